@@ -8,6 +8,9 @@ specimens:
   synthetic:
     individuals: 1        # per synthetic genus (the paper: 10); 2 or more for a stronger diet test
     faces: 60000
+    roughness:            # scan-like texture along the normals (mm); amplitude 0 turns it off
+      amplitude: 0.012
+      correlation_length: 0.12
 
 prepare:
   analysis_faces: 10000   # every specimen is cleaned and decimated to this many faces
@@ -20,22 +23,29 @@ experiments:
     levels: [20000, 16000, 12000, 8000, 4000, 2000]
     bandwidths: [0.04, 0.06, 0.08, 0.10]
   remeshing:
-    replicates: 3         # the paper: 70
-    method: isotropic
-    bandwidths: [0.08]
+    method: correspondence  # the paper's: donors' triangles carried onto each tooth
+    donors: panel           # panel (fixed, see config/README.md) or all (every other specimen)
+    panel: []               # donor ids; empty: the first specimen of each genus
+    panel_size: 7
+    replicates: 3           # isotropic and poisson only
+    bandwidths: [0.04, 0.06, 0.08]   # the paper also 0.10 (config/paper.yaml); here for time
   noise:
     replicates: 5         # the paper: 100
     amplitude: 0.003
     frame: unit_area
-    bandwidths: [0.08]
+    bandwidths: [0.04, 0.06, 0.08]   # the paper also 0.10
   smoothing:
     bandwidth: 0.08
     protocols:
-      avizo_like_laplacian: {method: laplacian, iterations: 100}
+      # Avizo's "Smooth Surface" is proprietary: its stand-in was chosen on real teeth
+      # (README, "Avizo stand-in"); an approximation.
+      avizo_standin: {method: taubin, iterations: 100, step: 0.6, mu: -0.605}
       hc_laplacian: {method: hc_laplacian, iterations: 3}
-      implicit_fairing: {method: implicit_fairing, iterations: 3}
-  smoothing_series:        # one specimen, from the raw mesh each time
-    method: laplacian
+      implicit_fairing: {method: implicit_fairing, iterations: 3}   # as MorphoTester
+  smoothing_series:        # one specimen, from the raw mesh each time (the Avizo stand-in)
+    method: taubin
+    step: 0.6
+    mu: -0.605
     iterations: [20, 40, 60, 80, 100, 120, 140, 160, 180, 200]
     bandwidth: 0.08
   boundary:                # faces touching the boundary, for the first specimens
@@ -47,3 +57,4 @@ experiments:
     noisy_copies: 20      # the paper: 100
     amplitude: 0.001
     bandwidths: [0.08]
+    constructions: [literal, trimmed]   # the paper's Delaunay mesh, and one without hull slivers

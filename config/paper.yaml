@@ -7,6 +7,9 @@ specimens:
   synthetic:
     individuals: 10
     faces: 60000
+    roughness:            # scan-like texture along the normals (mm); amplitude 0 turns it off
+      amplitude: 0.012
+      correlation_length: 0.12
 
 prepare:
   analysis_faces: 10000   # every specimen is cleaned and decimated to this many faces
@@ -19,22 +22,29 @@ experiments:
     levels: [20000, 16000, 12000, 8000, 4000, 2000]
     bandwidths: [0.04, 0.06, 0.08, 0.10]
   remeshing:
-    replicates: 70
-    method: isotropic
-    bandwidths: [0.08]
+    method: correspondence  # the paper's: donors' triangles carried onto each tooth
+    donors: all             # the paper: every other specimen (70 x 69 transfers)
+    panel: []               # donor ids; empty: the first specimen of each genus
+    panel_size: 7
+    replicates: 3           # isotropic and poisson only
+    bandwidths: [0.04, 0.06, 0.08, 0.10]
   noise:
     replicates: 100
     amplitude: 0.003
     frame: unit_area
-    bandwidths: [0.08]
+    bandwidths: [0.04, 0.06, 0.08, 0.10]
   smoothing:
     bandwidth: 0.08
     protocols:
-      avizo_like_laplacian: {method: laplacian, iterations: 100}
+      # Avizo's "Smooth Surface" is proprietary: its stand-in was chosen on real teeth
+      # (README, "Avizo stand-in"); an approximation.
+      avizo_standin: {method: taubin, iterations: 100, step: 0.6, mu: -0.605}
       hc_laplacian: {method: hc_laplacian, iterations: 3}
-      implicit_fairing: {method: implicit_fairing, iterations: 3}
-  smoothing_series:        # one specimen, from the raw mesh each time
-    method: laplacian
+      implicit_fairing: {method: implicit_fairing, iterations: 3}   # as MorphoTester
+  smoothing_series:        # one specimen, from the raw mesh each time (the Avizo stand-in)
+    method: taubin
+    step: 0.6
+    mu: -0.605
     iterations: [20, 40, 60, 80, 100, 120, 140, 160, 180, 200]
     bandwidth: 0.08
   boundary:                # faces touching the boundary, for the first specimens
@@ -46,3 +56,4 @@ experiments:
     noisy_copies: 100
     amplitude: 0.001
     bandwidths: [0.08]
+    constructions: [literal, trimmed]   # the paper's Delaunay mesh, and one without hull slivers

@@ -23,9 +23,11 @@ def shared_mesh_names() -> list[str]:
 
 
 def conformance_rows(name: str) -> list[dict]:
-    """Rows of a tab-separated table of ../shared/data/conformance, or none when absent."""
+    """Rows of a tab-separated table of ../shared/data/conformance (lines starting with # are
+    comments), or none when absent."""
     path = SHARED_DATA / "conformance" / name
     if not path.is_file():
         return []
     with open(path, newline="") as stream:
-        return list(csv.DictReader(stream, delimiter="\t"))
+        lines = [line for line in stream if not line.startswith("#")]
+    return list(csv.DictReader(lines, delimiter="\t"))

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from conftest import shared_mesh
+from conftest import conformance_rows, shared_mesh
 from dnekit import Mesh, ParameterError, load_mesh
 from dnekit.cli import main
 from dnekit.geometry import boundary_edges, edges
@@ -99,7 +99,9 @@ def roughness(mesh):
     return np.linalg.norm(mesh.vertices, axis=1).std()
 
 
-@pytest.mark.parametrize("method", ["hc_laplacian", "laplacian", "taubin", "implicit_fairing"])
+@pytest.mark.parametrize("method", ["hc_laplacian", "laplacian", "laplacian_free_boundary",
+                                    "cotangent_laplacian", "taubin", "implicit_fairing",
+                                    "implicit_fairing_normalized"])
 def test_smoothing_reduces_roughness_and_keeps_a_plane_flat(method):
     vertices, faces = icosphere(4)
     noisy = add_uniform_noise(Mesh(vertices, faces), 0.02, seed=3, frame="raw")
@@ -117,14 +119,50 @@ def test_implicit_fairing_of_a_raised_hexagon_centre():
     vertices = np.vstack([[0, 0, 0.3], np.column_stack([np.cos(angles), np.sin(angles),
                                                           np.zeros(6)])])
     faces = np.array([[0, 1 + k, 1 + (k + 1) % 6] for k in range(6)])
-    result = smooth(Mesh(vertices, faces), "implicit_fairing", iterations=1, step=0.1)
+    result = smooth(Mesh(vertices, faces), "implicit_fairing_normalized", iterations=1, step=0.1)
     np.testing.assert_allclose(result.vertices[0], [0, 0, 0.3 / 1.1], atol=1e-15)
     np.testing.assert_array_equal(result.vertices[1:], vertices[1:])
 
 
+def test_implicit_fairing_reproduces_morphotesters_own_unit_test():
+    rows = conformance_rows("morphotester_implicit_fairing.tsv")
+    if not rows:
+        pytest.skip("../shared/data/conformance/morphotester_implicit_fairing.tsv not available")
+
+    def table(kind):
+        return np.array([[float(r["a"]), float(r["b"]), float(r["c"])] for r in rows
+                         if r["kind"] == kind])
+
+    vertices, faces, expected = table("vertex"), table("face").astype(np.int64), table("expected")
+    result = smooth(Mesh(vertices, faces), "implicit_fairing", iterations=3, step=0.1)
+    np.testing.assert_allclose(result.vertices, expected, rtol=0, atol=1e-8)
+    # The earlier, normalized variant is a different operator: far from MorphoTester's.
+    other = smooth(Mesh(vertices, faces), "implicit_fairing_normalized", 3, 0.1)
+    assert np.abs(other.vertices - expected).max() > 0.1
+
+
+def test_uniform_laplacian_holds_or_frees_the_boundary():
+    vertices, faces = grid(6)
+    vertices[:, 2] = np.random.default_rng(2).uniform(-0.05, 0.05, len(vertices))
+    rim = np.unique(boundary_edges(faces))
+    held = smooth(Mesh(vertices, faces), "laplacian", 5)
+    free = smooth(Mesh(vertices, faces), "laplacian_free_boundary", 5)
+    np.testing.assert_array_equal(held.vertices[rim], vertices[rim])
+    assert np.abs(free.vertices[rim] - vertices[rim]).max() > 1e-3
+
+
+def test_bad_steps_and_divergence_are_errors_not_meshes():
+    mesh = Mesh(*icosphere(2), path="ball.ply")
+    for step in (float("nan"), float("inf"), 0.0, -1.0):
+        with pytest.raises(ParameterError, match="step must be a positive number"):
+            smooth(mesh, "laplacian", 3, step=step)
+    with pytest.raises(PrepError, match="ball.ply: Laplacian smoothing diverged"):
+        smooth(mesh, "laplacian", 50, step=5)
+
+
 def test_bad_smoothing_options():
     mesh = Mesh(*icosphere(1))
-    with pytest.raises(ParameterError, match="hc_laplacian, laplacian, taubin, implicit_fairing"):
+    with pytest.raises(ParameterError, match="hc_laplacian, laplacian, .*implicit_fairing"):
         smooth(mesh, "bilateral")
     with pytest.raises(ParameterError, match="iterations must not be negative"):
         smooth(mesh, "taubin", -1)

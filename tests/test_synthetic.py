@@ -100,3 +100,50 @@ def test_synth_commands(tmp_path):
     assert main(["synth", "molars", str(tmp_path / "m"), "--seed", "2", "--individuals", "1",
                  "--faces", "12000"]) == 0
     assert len(list((tmp_path / "m").glob("synthetic_*.ply"))) == 7
+
+
+def test_trimmed_sin_surfaces_have_no_sliver_tilted_vertex():
+    from dnekit.study import SLIVER_CURVATURE, replicate_seed
+
+    # The study's own seeds: 2 of these 20 literal surfaces have a vertex that a hull
+    # sliver tilts; no trimmed one does.
+    counts = {}
+    for construction in ("literal", "trimmed"):
+        counts[construction] = 0
+        for replicate in range(20):
+            surface = sin_surface(2000, replicate_seed(20190401, "sin", replicate), construction)
+            (result,) = ariadne(surface, 0.08, "geodesic")
+            counts[construction] += int((result.curvature > SLIVER_CURVATURE).any())
+            if construction == "trimmed":
+                x, y, z = surface.vertices.T
+                assert (0 <= x).all() and (x <= 1).all() and (0 <= y).all() and (y <= 1).all()
+                np.testing.assert_allclose(z, 0.3 * np.sin(2 * x) * np.sin(2 * y))
+                assert 1950 <= surface.n_vertices <= 2000
+    assert counts == {"literal": 2, "trimmed": 0}
+    with pytest.raises(ParameterError, match="choose one of literal, trimmed"):
+        sin_surface(100, 1, "convex")
+
+
+def test_roughness_gives_smoothing_something_to_remove():
+    from dnekit.prep import decimate, smooth
+    from dnekit.synthetic import DEFAULT_ROUGHNESS, Roughness
+
+    params = GENERA["synthetic_ateles"][1]
+    ratios = {}
+    for label, roughness in (("smooth", None), ("rough", DEFAULT_ROUGHNESS)):
+        mesh = decimate(synthetic_molar(params, 30_000, seed=4, roughness=roughness), 10_000)
+        raw = dne(mesh).dne
+        ratios[label] = [dne(smooth(mesh, method, 3)).dne / raw
+                         for method in ("hc_laplacian", "implicit_fairing")]
+    # On the shared real teeth HC Laplacian x3 leaves DNE at 0.36-0.81 of raw and
+    # MorphoTester's fairing x3 at 0.48-0.85 (README); the rough crown falls in both.
+    assert 0.36 <= ratios["rough"][0] <= 0.81 and 0.48 <= ratios["rough"][1] <= 0.85
+    assert ratios["smooth"][0] > ratios["rough"][0] + 0.2
+    # Seeded, and zero amplitude is no roughness at all.
+    first, again = (synthetic_molar(params, 8000, 4, roughness=DEFAULT_ROUGHNESS)
+                    for _ in range(2))
+    np.testing.assert_array_equal(first.vertices, again.vertices)
+    flat = synthetic_molar(params, 8000, 4, roughness=Roughness(0.0))
+    np.testing.assert_array_equal(flat.vertices, synthetic_molar(params, 8000, 4).vertices)
+    with pytest.raises(ParameterError, match="amplitude must not be negative"):
+        Roughness(-1.0)

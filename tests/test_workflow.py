@@ -43,9 +43,9 @@ def studies(tmp_path_factory):
     copy_workflow(second)
     # The second study is given one published value, to see it printed beside ours.
     values = second / "config" / "paper_values.yaml"
-    values.write_text(values.read_text().replace(
-        "ariadne_0.08: {triangle_count_teeth: null", "ariadne_0.08: {triangle_count_teeth: 0.0123")
-        + "  Fo-X: {rfi: 0.5}\n")  # a misspelt row, to be reported
+    text = values.read_text().replace("ariadne_0.08: {triangle_count_teeth: 0.0117",
+                                      "ariadne_0.08: {triangle_count_teeth: 0.0123")
+    values.write_text(text.replace("\ntable3:\n", "\ntable3:\n  Fo-X: {rfi: 0.5}\n"))  # misspelt
     for folder in (first, second):
         done = snakemake(folder, "--cores", "2")
         assert done.returncode == 0, done.stderr[-3000:]
@@ -59,12 +59,65 @@ def test_tables_are_written_and_byte_identical(studies):
                             "table3_tukey.csv", "table2_smoothing.csv",
                             "supplementary_cv_triangle_count.csv",
                             "supplementary_cv_remeshing.csv", "supplementary_cv_noise.csv",
-                            "smoothing_series.csv", "boundary_energy.csv"])
+                            "smoothing_series.csv", "boundary_energy.csv",
+                            "remeshing_transfers.csv", "sin_surface_affected_vertices.csv",
+                            "claims.csv"])
     for name in names:
-        assert (first / "results" / name).read_bytes() == (second / "results" / name).read_bytes()
+        ours, again = ((study / "results" / name).read_bytes() for study in (first, second))
+        if name == "claims.csv":
+            # The second study was given a different published value; the claims' own
+            # figures must still agree byte for byte.
+            ours, again = (pd.read_csv(study / "results" / name).drop(columns="paper")
+                           .to_csv().encode() for study in (first, second))
+        assert ours == again, name
     summary = (first / "results" / "summary.md").read_text()
     assert "every specimen here is synthetic" in summary
-    assert "0 of its 129 cells are filled in; **none has been transcribed yet**" in summary
+    # Every number the paper prints in Tables 1-3 (Table 2's raw = 1 apart), beside ours.
+    assert "119 of its 139 cells are filled in" in summary
+    # The claims come first, those that do not hold before those that do.
+    assert summary.index("## The paper's findings, checked") < summary.index("## Table 1")
+
+
+def test_claims_are_computed_from_the_tables(studies):
+    results = studies[0] / "results"
+    found = pd.read_csv(results / "claims.csv")
+    assert list(found.columns) == ["claim_id", "claim", "paper", "ours", "holds", "n_holding",
+                                   "n_tested"]
+    assert set(found.holds) <= {"yes", "no", "not applicable"}
+    order = found.holds.map({"no": 0, "yes": 1, "not applicable": 2})
+    assert order.is_monotonic_increasing
+    # One claim recomputed here from the table it rests on.
+    cv = pd.read_csv(results / "supplementary_cv_remeshing.csv")
+    cv = cv[~cv.specimen_id.str.startswith("synthetic_sin_surface")].pivot(
+        index="specimen_id", columns="metric", values="cv")
+    row = found.set_index("claim_id").loc["per_tooth_cv_remeshing_ariadne_0.08"]
+    assert row.n_tested == 7 and row.n_holding == (cv["ariadne_0.08"] < cv.dne).sum()
+    assert row.holds == ("yes" if row.n_holding == 7 else "no")
+
+
+def test_correspondence_remeshing_uses_the_panel_of_donors(studies):
+    results = studies[0] / "results"
+    transfers = pd.read_csv(results / "remeshing_transfers.csv")
+    # Panel of 3 (the first specimen of each of the first 3 genera): 3 x 2 + 4 x 3 transfers.
+    panel = {"synthetic_alouatta_01", "synthetic_brachyteles_01", "synthetic_ateles_01"}
+    assert set(transfers.donor_id) == panel and len(transfers) == 18
+    assert (transfers.specimen_id != transfers.donor_id).all()
+    # At 3,000 faces the tall synthetic cusps get few donor vertices from flat donors: the
+    # distance is reported (and summarized), within 2 % on real molars (test_correspondence).
+    distance = transfers.hausdorff_over_diagonal
+    assert ((distance > 0) & (distance < 0.2)).all()
+    above = int((distance > 0.02).sum())
+    assert f"{above} of {len(transfers)} above 2 %" in (results / "summary.md").read_text()
+    assert (transfers.n_folded_faces >= 0).all()
+    # Each transferred mesh has its donor's faces.
+    prepared = {p.stem: p for p in (studies[0] / "resources" / "prepared").glob("*.ply")}
+    from dnekit import load_mesh
+    for row in transfers.itertuples():
+        assert row.n_faces == load_mesh(prepared[row.donor_id]).n_faces
+    affected = pd.read_csv(results / "sin_surface_affected_vertices.csv")
+    assert set(affected.specimen_id) == {"synthetic_sin_surface",
+                                         "synthetic_sin_surface_trimmed"}
+    assert (affected[affected.specimen_id.str.endswith("trimmed")].n_affected_vertices == 0).all()
 
 
 def test_summary_prints_published_values_beside_ours(studies):
@@ -78,20 +131,23 @@ def test_summary_prints_published_values_beside_ours(studies):
     row = next(line for line in lines if line.startswith("| ariadne_0.08 |"))
     cells = dict(zip(split(lines[0]), split(row), strict=True))
     assert cells["triangle_count_teeth_paper"] == "0.0123"
-    assert cells["noise_teeth_paper"] == "-" and cells["noise_teeth"] not in ("-", "")
-    assert "2 of its 130 cells are filled in" in summary
-    assert "Published values with no cell of ours beside them: table3: Fo-X / rfi." in summary
+    assert cells["noise_teeth_paper"] == "0.0039" and cells["noise_teeth"] not in ("-", "")
+    assert cells["noise_sin_surface_paper"] == "-"
+    assert "120 of its 140 cells are filled in" in summary
+    unmatched = summary.split("Published values with no cell of ours beside them: ")[1]
+    assert "table3: Fo-X / rfi;" in unmatched.split(". Not printed")[0]
     assert "| Saimiri ariadne_0.08 |" in summary and "| Fo-Fr |" in summary
 
 
 def test_metrics_have_one_row_per_variant_metric_and_bandwidth(studies):
     metrics = pd.read_csv(studies[0] / "results" / "metrics.csv")
     counts = metrics.groupby("experiment").size().to_dict()
-    # 7 specimens: 3 levels x (1 ariaDNE + DNE); 2 replicates x 2; diet: 2 ariaDNE + DNE + RFI;
-    # smoothing (one per genus = 7): raw + 3 protocols, x 2 metrics; sin: 3 + 3 surfaces x 2;
+    # 7 specimens: 3 levels x (1 ariaDNE + DNE); re-meshing: itself and 18 transfers, x 2;
+    # noise: 2 replicates x 2; diet: 2 ariaDNE + DNE + RFI; smoothing (one per genus = 7):
+    # raw + 3 protocols, x 2 metrics; sin: 3 surfaces x 2 metrics x 2 constructions;
     # smoothing series (one specimen): raw + 2 iteration counts, x 2 metrics.
-    assert counts == {"triangle_count": 7 * 3 * 2, "remeshing": 7 * 2 * 2 + 3 * 2,
-                      "noise": 7 * 2 * 2 + 3 * 2, "diet": 7 * 4, "smoothing": 7 * 4 * 2,
+    assert counts == {"triangle_count": 7 * 3 * 2, "remeshing": (7 + 18) * 2 + 3 * 2 * 2,
+                      "noise": 7 * 2 * 2 + 3 * 2 * 2, "diet": 7 * 4, "smoothing": 7 * 4 * 2,
                       "smoothing_series": 3 * 2}
     series = pd.read_csv(studies[0] / "results" / "smoothing_series.csv")
     assert series[series.iterations == 0].over_raw.tolist() == [1.0, 1.0]
@@ -156,6 +212,8 @@ def test_adding_a_specimen_runs_only_its_jobs_and_the_aggregates(studies, tmp_pa
     done = snakemake(study, "--cores", "2", "-n")
     assert done.returncode == 0, done.stderr[-2000:]
     # The new specimen's jobs (a new genus, so its smoothing too), and what aggregates them.
+    # The donor panel (first specimen of each of the first 3 genera) is unchanged, so no
+    # other specimen's re-meshing reruns.
     assert job_counts(done.stdout + done.stderr) == {
         "all": 1, "diet": 1, "figures": 1, "noise": 1, "prepare": 1, "remeshing": 1,
         "smoothing": 1, "tables": 1, "triangle_count": 1}
@@ -246,7 +304,7 @@ def test_real_specimens_from_the_sample_sheet_run_end_to_end(tmp_path):
     done = snakemake(tmp_path, "--cores", "2")
     assert done.returncode == 0, done.stderr[-3000:]
     metrics = pd.read_csv(tmp_path / "results" / "metrics.csv")
-    teeth = metrics[metrics.specimen_id != "synthetic_sin_surface"]
+    teeth = metrics[~metrics.specimen_id.str.startswith("synthetic_sin_surface")]
     assert set(teeth.source) == {"real"} and teeth.specimen_id.nunique() == 6
     assert np.isfinite(teeth.value).all() and (teeth.value > 0).all()
     # Real scans of ~10,000 faces decimated to 8k, 4k and 2k: DNE moves more than ariaDNE.

@@ -3,20 +3,25 @@ seed: 7
 specimens:
   use: synthetic
   sheet: config/specimens.tsv
-  synthetic: {individuals: 1, faces: 20000}
+  synthetic:
+    individuals: 1
+    faces: 20000
+    roughness: {amplitude: 0.012, correlation_length: 0.12}
 prepare: {analysis_faces: 3000}
 distance: euclidean
 bandwidths: [0.06, 0.08]
 experiments:
   triangle_count: {levels: [8000, 4000, 2000], bandwidths: [0.08]}
-  remeshing: {replicates: 2, method: isotropic, bandwidths: [0.08]}
+  remeshing: {method: correspondence, donors: panel, panel: [], panel_size: 3, replicates: 2,
+              bandwidths: [0.08]}
   noise: {replicates: 2, amplitude: 0.003, frame: unit_area, bandwidths: [0.08]}
   smoothing:
     bandwidth: 0.08
     protocols:
-      avizo_like_laplacian: {method: laplacian, iterations: 100}
+      avizo_standin: {method: taubin, iterations: 100, step: 0.6, mu: -0.605}
       hc_laplacian: {method: hc_laplacian, iterations: 3}
       implicit_fairing: {method: implicit_fairing, iterations: 3}
-  smoothing_series: {method: laplacian, iterations: [20, 40], bandwidth: 0.08}
+  smoothing_series: {method: taubin, step: 0.6, mu: -0.605, iterations: [20, 40], bandwidth: 0.08}
   boundary: {specimens: 1, bandwidth: 0.08}
-  sin_surface: {points: 500, surfaces: 3, noisy_copies: 3, amplitude: 0.001, bandwidths: [0.08]}
+  sin_surface: {points: 500, surfaces: 3, noisy_copies: 3, amplitude: 0.001, bandwidths: [0.08],
+                constructions: [literal, trimmed]}

@@ -16,9 +16,10 @@ from .geometry import boundary_vertices, edges, face_areas
 from .mesh import Mesh
 
 DECIMATION_METHODS = ("quadric", "fast")
-SMOOTHING_METHODS = ("hc_laplacian", "laplacian", "taubin", "implicit_fairing")
+SMOOTHING_METHODS = ("hc_laplacian", "laplacian", "laplacian_free_boundary", "cotangent_laplacian",
+                     "taubin", "implicit_fairing", "implicit_fairing_normalized")
 NOISE_FRAMES = ("unit_area", "raw")
-REMESH_METHODS = ("isotropic", "poisson")
+REMESH_METHODS = ("correspondence", "isotropic", "poisson")
 
 
 class PrepError(MeshError):
@@ -96,25 +97,39 @@ def smooth(mesh: Mesh, method: str = "hc_laplacian", iterations: int = 3,
         ``hc_laplacian``: MeshLab's HC Laplacian smoothing (the paper's MeshLab filter),
         applied `iterations` times.
         ``laplacian``: uniform-weight Laplacian, x <- x + step (mean of neighbours - x),
-        step 0.6 by default. It stands in for Avizo's proprietary "Smooth Surface" module
-        (whose default lambda is 0.6) and is an approximation of it. Boundary vertices are
-        held fixed, so an open crown keeps its cervical margin.
+        step 0.6 by default, boundary vertices held fixed.
+        ``laplacian_free_boundary``: the same with every vertex moving.
+        ``cotangent_laplacian``: x <- x + step (cotangent-weighted mean of neighbours - x),
+        boundary vertices held fixed.
         ``taubin``: MeshLab's Taubin lambda|mu smoothing (step is lambda, 0.5 by default).
-        ``implicit_fairing``: implicit (backward Euler) curvature flow (Desbrun et al. 1999):
-        solve (I - step L) x' = x once per iteration with L the cotangent Laplacian
-        normalized by its row sums (so that step is scale-free), step 0.1 by default,
-        with a sparse LU factorization. Boundary vertices are held fixed.
+        ``implicit_fairing``: implicit fairing exactly as MorphoTester 1.1.1 computes it:
+        L[i, j] = cot alpha + cot beta over the edge's two opposite angles, L[i, i] = -sum,
+        built once from the input; every vertex moves; each iteration solves
+        (I - step L) x' = x (step 0.1 by default, one sparse LU factorization).
+        ``implicit_fairing_normalized``: dnekit's earlier variant: the cotangent Laplacian
+        normalized by its row sums, rebuilt each iteration, boundary held fixed.
+
+    Which of these stands in for Avizo's proprietary "Smooth Surface" module is decided on
+    evidence (README, "Avizo stand-in"); all of them are approximations of it.
     iterations : int
     """
     _choice("smoothing method", method, SMOOTHING_METHODS)
     if iterations < 0:
         raise ParameterError(f"iterations must not be negative, got {iterations}")
+    if step is not None and not (np.isfinite(step) and step > 0):
+        raise ParameterError(f"the smoothing step must be a positive number, got {step}")
     if iterations == 0:
         return Mesh(mesh.vertices.copy(), mesh.faces.copy(), None, mesh.path)
-    if method == "laplacian":
-        return _uniform_laplacian(mesh, iterations, 0.6 if step is None else step)
+    if method in ("laplacian", "laplacian_free_boundary", "cotangent_laplacian"):
+        weights = (cotangent_weights(mesh.vertices, mesh.faces)
+                   if method == "cotangent_laplacian" else _adjacency(mesh))
+        fixed = method != "laplacian_free_boundary"
+        return _explicit_laplacian(mesh, weights, iterations, 0.6 if step is None else step,
+                                   fixed)
     if method == "implicit_fairing":
-        return _implicit_fairing(mesh, iterations, 0.1 if step is None else step)
+        return _implicit_fairing_morphotester(mesh, iterations, 0.1 if step is None else step)
+    if method == "implicit_fairing_normalized":
+        return _implicit_fairing_normalized(mesh, iterations, 0.1 if step is None else step)
     meshset = _meshlab(mesh)
     if method == "hc_laplacian":
         for _ in range(iterations):
@@ -122,22 +137,41 @@ def smooth(mesh: Mesh, method: str = "hc_laplacian", iterations: int = 3,
     else:
         _apply(meshset, mesh, "apply_coord_taubin_smoothing",
                lambda_=0.5 if step is None else step, mu=mu, stepsmoothnum=iterations)
-    return Mesh(_current(meshset, mesh).vertices, mesh.faces.copy(), None, mesh.path)
+    return _finite(Mesh(_current(meshset, mesh).vertices, mesh.faces.copy(), None, mesh.path),
+                   method)
 
 
-def _uniform_laplacian(mesh: Mesh, iterations: int, step: float) -> Mesh:
+def _finite(mesh: Mesh, method: str) -> Mesh:
+    """The smoothed mesh, or an error when the operator diverged (a step too large)."""
+    if not np.isfinite(mesh.vertices).all() or np.abs(mesh.vertices).max() > 1e30:
+        raise PrepError(f"{method} smoothing diverged (coordinates became infinite or NaN): "
+                        "use a smaller step", mesh.path)
+    return mesh
+
+
+def _adjacency(mesh: Mesh) -> sp.csr_matrix:
+    """0/1 vertex adjacency: the weights of the uniform Laplacian."""
     pairs = edges(mesh.faces)
     n = mesh.n_vertices
-    adjacency = sp.coo_matrix((np.ones(2 * len(pairs)),
-                               (np.r_[pairs[:, 0], pairs[:, 1]], np.r_[pairs[:, 1], pairs[:, 0]])),
-                              shape=(n, n)).tocsr()
-    degree = np.asarray(adjacency.sum(axis=1)).ravel()
-    moving = (~boundary_vertices(mesh.faces, n) & (degree > 0))[:, None]
+    return sp.coo_matrix((np.ones(2 * len(pairs)),
+                          (np.r_[pairs[:, 0], pairs[:, 1]], np.r_[pairs[:, 1], pairs[:, 0]])),
+                         shape=(n, n)).tocsr()
+
+
+def _explicit_laplacian(mesh: Mesh, weights: sp.csr_matrix, iterations: int, step: float,
+                        fixed_boundary: bool) -> Mesh:
+    """x <- x + step (weighted mean of the neighbours - x), `iterations` times; the weights
+    are taken once from the input mesh."""
+    total = np.asarray(weights.sum(axis=1)).ravel()
+    moving = total > 0
+    if fixed_boundary:
+        moving &= ~boundary_vertices(mesh.faces, mesh.n_vertices)
+    mean_operator = sp.diags(np.where(moving, 1 / np.where(total != 0, total, 1), 0)) @ weights
     vertices = mesh.vertices.copy()
     for _ in range(iterations):
-        mean = (adjacency @ vertices) / np.maximum(degree, 1)[:, None]
-        vertices = np.where(moving, vertices + step * (mean - vertices), vertices)
-    return Mesh(vertices, mesh.faces.copy(), None, mesh.path)
+        vertices = np.where(moving[:, None],
+                            vertices + step * (mean_operator @ vertices - vertices), vertices)
+    return _finite(Mesh(vertices, mesh.faces.copy(), None, mesh.path), "Laplacian")
 
 
 def cotangent_weights(vertices: np.ndarray, faces: np.ndarray) -> sp.csr_matrix:
@@ -155,7 +189,19 @@ def cotangent_weights(vertices: np.ndarray, faces: np.ndarray) -> sp.csr_matrix:
                          shape=(n, n)).tocsr()
 
 
-def _implicit_fairing(mesh: Mesh, iterations: int, step: float) -> Mesh:
+def _implicit_fairing_morphotester(mesh: Mesh, iterations: int, step: float) -> Mesh:
+    # MorphoTester adds, per face corner, the cotangents of both other corners' angles to
+    # the two edges at that corner: an interior edge gets cot alpha + cot beta, unhalved.
+    weights = 2 * cotangent_weights(mesh.vertices, mesh.faces)
+    laplacian = weights - sp.diags(np.asarray(weights.sum(axis=1)).ravel())
+    factor = splu((sp.eye(mesh.n_vertices) - step * laplacian).tocsc())
+    vertices = mesh.vertices.copy()
+    for _ in range(iterations):
+        vertices = factor.solve(vertices)
+    return _finite(Mesh(vertices, mesh.faces.copy(), None, mesh.path), "implicit fairing")
+
+
+def _implicit_fairing_normalized(mesh: Mesh, iterations: int, step: float) -> Mesh:
     n = mesh.n_vertices
     fixed = boundary_vertices(mesh.faces, n)
     vertices = mesh.vertices.copy()
@@ -166,7 +212,7 @@ def _implicit_fairing(mesh: Mesh, iterations: int, step: float) -> Mesh:
         laplacian = sp.diags((~fixed).astype(float)) @ laplacian
         system = (sp.eye(n) - step * laplacian).tocsc()
         vertices = splu(system).solve(vertices)
-    return Mesh(vertices, mesh.faces.copy(), None, mesh.path)
+    return _finite(Mesh(vertices, mesh.faces.copy(), None, mesh.path), "implicit fairing")
 
 
 def add_uniform_noise(mesh: Mesh, amplitude: float, seed: int, frame: str = "unit_area") -> Mesh:
@@ -213,8 +259,15 @@ def hausdorff_distance(first: Mesh, second: Mesh) -> float:
     return float(max(distances))
 
 
-def remesh(mesh: Mesh, seed: int, method: str = "isotropic", iterations: int = 6) -> Mesh:
-    """A different triangulation of the same surface with about the same face count.
+def remesh(mesh: Mesh, seed: int = 0, method: str = "isotropic", iterations: int = 6,
+           donor: Mesh | None = None) -> Mesh:
+    """A different triangulation of the same surface.
+
+    ``correspondence``: the paper's method. The `donor` mesh's triangles are carried onto
+    this surface through a correspondence between the two crowns (`dnekit.correspondence`):
+    the result has the donor's connectivity and every vertex on this surface. Both must be
+    open, single-component surfaces. `seed` is not used (the method is deterministic);
+    `dnekit.correspondence.transfer` also returns the fit and the folded faces.
 
     ``isotropic``: MeshLab's isotropic explicit remeshing, started from the mesh with its
     vertices moved by a seeded random perturbation of 2 % of the mean edge length, aiming
@@ -228,6 +281,12 @@ def remesh(mesh: Mesh, seed: int, method: str = "isotropic", iterations: int = 6
     import pymeshlab
 
     _choice("remeshing method", method, REMESH_METHODS)
+    if method == "correspondence":
+        from .correspondence import transfer
+
+        if donor is None:
+            raise ParameterError("correspondence re-meshing needs a donor mesh")
+        return transfer(donor, mesh).mesh
     if method == "poisson":
         return _poisson_remesh(mesh, seed)
     pairs = edges(mesh.faces)

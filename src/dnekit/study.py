@@ -21,7 +21,7 @@ from .dne import dne, dne_options
 from .errors import ParameterError
 from .geometry import boundary_vertices
 from .mesh import Mesh
-from .prep import add_uniform_noise, decimate, remesh, smooth
+from .prep import add_uniform_noise, decimate, hausdorff_distance, remesh, smooth
 from .rfi import rfi
 
 METRIC_COLUMNS = ("specimen_id", "experiment", "variant", "replicate", "metric", "bandwidth",
@@ -89,13 +89,49 @@ def triangle_count(mesh: Mesh, specimen_id: str, levels: Sequence[int],
 
 def remeshing(mesh: Mesh, specimen_id: str, replicates: int, seed: int, method: str,
               bandwidths: Sequence[float], distance: str, workers: int = 1) -> list[dict]:
-    """Measure `replicates` seeded re-meshings of the same surface."""
+    """Measure `replicates` seeded re-meshings of the same surface (`isotropic` or
+    `poisson`; see `correspondence_remeshing` for the paper's method)."""
     rows = []
     for replicate in range(replicates):
         variant = remesh(mesh, replicate_seed(seed, specimen_id, replicate), method)
         rows += variant_rows(specimen_id, "remeshing", method, replicate,
                       measure(variant, bandwidths, distance, workers=workers))
     return rows
+
+
+TRANSFER_COLUMNS = ("specimen_id", "donor_id", "n_vertices", "n_faces", "angle_degrees",
+                    "reflected", "misfit", "hausdorff_over_diagonal", "n_folded_faces",
+                    "n_snapped_vertices")
+
+
+def correspondence_remeshing(mesh: Mesh, specimen_id: str, donors: dict[str, Mesh],
+                             bandwidths: Sequence[float], distance: str,
+                             workers: int = 1) -> tuple[list[dict], pd.DataFrame]:
+    """The paper's re-meshing: the specimen's own mesh (variant ``self``) and one mesh per
+    donor, the donor's triangles carried onto this specimen's surface.
+
+    Returns the metric rows and one row per donor describing the transfer (turn, mirror,
+    misfit, symmetric Hausdorff distance over the bounding-box diagonal, folded faces).
+    """
+    from .correspondence import transfer
+
+    rows = variant_rows(specimen_id, "remeshing", "self", 0,
+                        measure(mesh, bandwidths, distance, workers=workers))
+    diagonal = float(np.linalg.norm(np.ptp(mesh.vertices, axis=0)))
+    transfers = []
+    for replicate, donor_id in enumerate(sorted(donors), start=1):
+        moved = transfer(donors[donor_id], mesh)
+        rows += variant_rows(specimen_id, "remeshing", donor_id, replicate,
+                             measure(moved.mesh, bandwidths, distance, workers=workers))
+        transfers.append({
+            "specimen_id": specimen_id, "donor_id": donor_id,
+            "n_vertices": moved.mesh.n_vertices, "n_faces": moved.mesh.n_faces,
+            "angle_degrees": moved.angle_degrees, "reflected": moved.reflected,
+            "misfit": moved.misfit,
+            "hausdorff_over_diagonal": hausdorff_distance(mesh, moved.mesh) / diagonal,
+            "n_folded_faces": moved.n_folded_faces,
+            "n_snapped_vertices": moved.n_snapped_vertices})
+    return rows, pd.DataFrame(transfers, columns=TRANSFER_COLUMNS)
 
 
 def noise(mesh: Mesh, specimen_id: str, replicates: int, seed: int, amplitude: float,
@@ -110,27 +146,33 @@ def noise(mesh: Mesh, specimen_id: str, replicates: int, seed: int, amplitude: f
     return rows
 
 
+def smoothed(mesh: Mesh, protocol: dict) -> Mesh:
+    """The mesh smoothed by a protocol {method, iterations, and optionally step and mu}."""
+    return smooth(mesh, protocol["method"], protocol["iterations"], protocol.get("step"),
+                  protocol.get("mu", -0.53))
+
+
 def smoothing(mesh: Mesh, specimen_id: str, protocols: dict, bandwidth: float, distance: str,
               workers: int = 1) -> list[dict]:
-    """The raw mesh and one smoothed copy per protocol {name: (method, iterations)}."""
+    """The raw mesh and one smoothed copy per protocol {name: {method, iterations, ...}}."""
     rows = variant_rows(specimen_id, "smoothing", "raw", 0,
                  measure(mesh, [bandwidth], distance, workers=workers))
-    for name, (method, iterations) in protocols.items():
+    for name, protocol in protocols.items():
         rows += variant_rows(specimen_id, "smoothing", name, 0,
-                      measure(smooth(mesh, method, iterations), [bandwidth], distance,
-                              workers=workers))
+                      measure(smoothed(mesh, protocol), [bandwidth], distance, workers=workers))
     return rows
 
 
-def smoothing_series(mesh: Mesh, specimen_id: str, method: str, iterations: Sequence[int],
+def smoothing_series(mesh: Mesh, specimen_id: str, protocol: dict, iterations: Sequence[int],
                      bandwidth: float, distance: str, workers: int = 1) -> list[dict]:
-    """The raw mesh and one copy smoothed for each iteration count (from the raw mesh)."""
+    """The raw mesh and one copy smoothed for each iteration count (from the raw mesh), by
+    a protocol {method, and optionally step and mu}."""
     rows = variant_rows(specimen_id, "smoothing_series", "0", 0,
                         measure(mesh, [bandwidth], distance, workers=workers))
     for count in iterations:
         rows += variant_rows(specimen_id, "smoothing_series", str(count), 0,
-                             measure(smooth(mesh, method, count), [bandwidth], distance,
-                                     workers=workers))
+                             measure(smoothed(mesh, {**protocol, "iterations": count}),
+                                     [bandwidth], distance, workers=workers))
     return rows
 
 
@@ -161,6 +203,50 @@ def diet(mesh: Mesh, specimen_id: str, bandwidths: Sequence[float], distance: st
     """ariaDNE at every bandwidth, DNE and RFI of the prepared specimen."""
     return variant_rows(specimen_id, "diet", "prepared", 0,
                  measure(mesh, bandwidths, distance, with_rfi=True, workers=workers))
+
+
+# A vertex of the sin-surface with ariaDNE curvature above this is one that a hull sliver
+# tilted (the surface's own curvature stays below 0.01 at the study's bandwidths).
+SLIVER_CURVATURE = 0.1
+AFFECTED_COLUMNS = ("specimen_id", "experiment", "replicate", "bandwidth", "max_curvature",
+                    "n_affected_vertices")
+
+
+def sin_surfaces(construction: str, points: int, surfaces: int, noisy_copies: int,
+                 amplitude: float, seed: int, bandwidths: Sequence[float], distance: str,
+                 workers: int = 1) -> tuple[list[dict], pd.DataFrame]:
+    """The sin-surface experiments for one construction (`dnekit.synthetic.sin_surface`):
+    `surfaces` re-triangulated surfaces (experiment ``remeshing``) and `noisy_copies` of the
+    first one with U[-amplitude, amplitude] noise in the surface's own units (``noise``).
+
+    The seeds do not depend on the construction, so both constructions share the points in
+    the unit square. Also returns, per mesh and bandwidth, the largest vertex curvature and
+    how many vertices exceed `SLIVER_CURVATURE`.
+    """
+    from .synthetic import sin_surface
+
+    rows, affected = [], []
+
+    def measured(mesh, experiment, variant, replicate):
+        results = ariadne(mesh, bandwidths, distance, workers=workers)
+        values = [("ariadne", r.bandwidth, r.total) for r in results]
+        values.append(("dne", np.nan, dne(mesh, preset="molar").dne))
+        rows.extend(variant_rows(mesh.path, experiment, variant, replicate, values))
+        affected.extend({"specimen_id": mesh.path, "experiment": experiment,
+                         "replicate": replicate, "bandwidth": r.bandwidth,
+                         "max_curvature": float(r.curvature.max()),
+                         "n_affected_vertices": int((r.curvature > SLIVER_CURVATURE).sum())}
+                        for r in results)
+
+    for replicate in range(surfaces):
+        measured(sin_surface(points, replicate_seed(seed, "sin", replicate), construction),
+                 "remeshing", "delaunay", replicate)
+    base = sin_surface(points, replicate_seed(seed, "sin", 0), construction)
+    for replicate in range(noisy_copies):
+        noisy = add_uniform_noise(base, amplitude, replicate_seed(seed, "sin-noise", replicate),
+                                  frame="raw")
+        measured(noisy, "noise", f"uniform_{amplitude:g}_raw", replicate)
+    return rows, pd.DataFrame(affected, columns=AFFECTED_COLUMNS)
 
 
 def metric_label(metric: str, bandwidth: float) -> str:
@@ -213,13 +299,20 @@ def anova_and_tukey(values: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
     return pd.DataFrame(anova_rows), tukey_table.sort_index()
 
 
+SIN_PREFIX = "synthetic_sin_surface"
+
+
 def table1(metrics: pd.DataFrame) -> pd.DataFrame:
     """Mean coefficient of variation by metric and perturbation (the paper's Table 1):
-    teeth for triangle count, re-meshing and noise, and the sin-surfaces apart."""
+    teeth for triangle count, re-meshing and noise, and each sin-surface construction
+    apart (``sin_surface`` for the paper's literal one, ``sin_surface_trimmed``...)."""
     columns = {}
-    is_sin = metrics.specimen_id == "synthetic_sin_surface"
+    is_sin = metrics.specimen_id.str.startswith(SIN_PREFIX)
+    groups = [("teeth", metrics[~is_sin])] + [
+        (specimen.removeprefix("synthetic_"), metrics[metrics.specimen_id == specimen])
+        for specimen in sorted(metrics.specimen_id[is_sin].unique())]
     for experiment in ("triangle_count", "remeshing", "noise"):
-        for label, subset in (("teeth", metrics[~is_sin]), ("sin_surface", metrics[is_sin])):
+        for label, subset in groups:
             cv = coefficients_of_variation(subset, experiment)
             if len(cv):
                 columns[f"{experiment}_{label}"] = cv.groupby("metric").cv.mean()

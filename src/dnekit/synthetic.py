@@ -17,6 +17,7 @@ import numpy as np
 from scipy.spatial import Delaunay
 
 from .errors import ParameterError
+from .geometry import vertex_normals
 from .io import save_ply, write_atomically
 from .mesh import Mesh
 
@@ -28,22 +29,56 @@ CREST_PAIRS = ((0, 1), (2, 3), (0, 2), (1, 3))
 WALL_START = 0.74
 
 
-def sin_surface(n_points: int = 2000, seed: int = 0) -> Mesh:
-    """The paper's test surface z = 0.3 sin(2x) sin(2y), (x, y) uniform on [0, 1]^2,
-    triangulated by Delaunay, faces wound towards +Z.
+SIN_CONSTRUCTIONS = ("literal", "trimmed")
+# The trimmed construction draws points this far beyond each side of the unit square.
+SIN_MARGIN = 0.1
+
+
+def sin_surface(n_points: int = 2000, seed: int = 0, construction: str = "literal") -> Mesh:
+    """The paper's test surface z = 0.3 sin(2x) sin(2y) on 0 <= x, y <= 1, triangulated by
+    Delaunay, faces wound towards +Z.
+
+    ``literal`` is the paper's construction: `n_points` uniform points of the unit square
+    and their Delaunay triangulation. Its convex hull is lined with long slivers that stand
+    almost vertical once lifted onto the surface (README, "Delaunay sin-surfaces").
+    ``trimmed`` avoids them: the same `n_points` in the square plus points of the same
+    density in a margin of `SIN_MARGIN` around it, triangulated together, and only the
+    triangles with all three corners in the square kept; so every triangle is an interior
+    Delaunay triangle and the mesh's edge runs along the square (ragged, with no slivers).
 
     Examples
     --------
     >>> surface = sin_surface(500, seed=1)
     >>> surface.n_vertices, bool(surface.n_faces > 900)
     (500, True)
+    >>> trimmed = sin_surface(500, seed=1, construction="trimmed")
+    >>> bool(trimmed.vertices[:, :2].min() >= 0 and trimmed.vertices[:, :2].max() <= 1)
+    True
     """
     if n_points < 3:
         raise ParameterError(f"a sin-surface needs at least 3 points, got {n_points}")
-    xy = np.random.default_rng(seed).uniform(0.0, 1.0, (n_points, 2))
-    faces = _upward(xy, Delaunay(xy).simplices.astype(np.int64))
+    if construction not in SIN_CONSTRUCTIONS:
+        raise ParameterError(f"unknown sin-surface construction {construction!r}; choose one of "
+                             f"{', '.join(SIN_CONSTRUCTIONS)}")
+    rng = np.random.default_rng(seed)
+    xy = rng.uniform(0.0, 1.0, (n_points, 2))
+    if construction == "trimmed":
+        side = 1 + 2 * SIN_MARGIN
+        pool = rng.uniform(-SIN_MARGIN, 1 + SIN_MARGIN,
+                           (int(np.ceil(n_points * (side**2 - 1) * 1.5)), 2))
+        outside = pool[((pool < 0) | (pool > 1)).any(axis=1)]
+        margin = outside[: int(round(n_points * (side**2 - 1)))]
+        triangles = Delaunay(np.vstack([xy, margin])).simplices.astype(np.int64)
+        triangles = triangles[(triangles < n_points).all(axis=1)]
+        used = np.unique(triangles)
+        index = np.full(n_points, -1, dtype=np.int64)
+        index[used] = np.arange(len(used))
+        xy, faces = xy[used], _upward(xy[used], index[triangles])
+    else:
+        faces = _upward(xy, Delaunay(xy).simplices.astype(np.int64))
     z = 0.3 * np.sin(2 * xy[:, 0]) * np.sin(2 * xy[:, 1])
-    return Mesh(np.column_stack([xy, z]), faces, path="synthetic_sin_surface")
+    name = "synthetic_sin_surface" + ("" if construction == "literal" else f"_{construction}")
+    return Mesh(np.column_stack([xy, z]), faces, path=name)
 
 
 def _upward(xy: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -133,8 +168,53 @@ def _wall(rho: np.ndarray) -> np.ndarray:
     return 1 - t**3
 
 
+@dataclass(frozen=True)
+class Roughness:
+    """Scan-like small-scale roughness: a seeded Gaussian random field of standard deviation
+    `amplitude` and correlation length `correlation_length` (both in mm), added along the
+    vertex normals. Real scans carry such texture (enamel microrelief, reconstruction
+    noise), and smoothing removes it; a crown without it has nothing for smoothing to take.
+    """
+
+    amplitude: float = 0.0
+    correlation_length: float = 0.1
+
+    def __post_init__(self):
+        if not (np.isfinite(self.amplitude) and self.amplitude >= 0):
+            raise ParameterError(f"roughness amplitude must not be negative, got {self.amplitude}")
+        if not (np.isfinite(self.correlation_length) and self.correlation_length > 0):
+            raise ParameterError("roughness correlation length must be positive, got "
+                                 f"{self.correlation_length}")
+
+
+# Default roughness of the synthetic sample (README, "Synthetic specimens": chosen so that
+# HC Laplacian and implicit fairing lower DNE as they do on real teeth).
+DEFAULT_ROUGHNESS = Roughness(amplitude=0.012, correlation_length=0.12)
+# Random Fourier modes of the roughness field: enough for a field indistinguishable from
+# a Gaussian one at this scale.
+ROUGHNESS_MODES = 256
+
+
+def roughness_field(points: np.ndarray, roughness: Roughness,
+                    rng: np.random.Generator) -> np.ndarray:
+    """A Gaussian random field with squared-exponential covariance, sampled at `points`
+    (random Fourier features: sqrt(2 / K) sum_k cos(w_k . x + phase_k), w_k ~ N(0, I / l^2)).
+
+    Examples
+    --------
+    >>> x = np.random.default_rng(0).uniform(0, 50, (4000, 3))
+    >>> field = roughness_field(x, Roughness(0.01, 0.1), np.random.default_rng(1))
+    >>> bool(0.008 < field.std() < 0.012)
+    True
+    """
+    frequencies = rng.normal(0.0, 1.0 / roughness.correlation_length, (ROUGHNESS_MODES, 3))
+    phases = rng.uniform(0.0, 2 * np.pi, ROUGHNESS_MODES)
+    waves = np.cos(points @ frequencies.T + phases)
+    return roughness.amplitude * np.sqrt(2.0 / ROUGHNESS_MODES) * waves.sum(axis=1)
+
+
 def synthetic_molar(params: MolarParameters, n_faces: int = 60_000, seed: int = 0,
-                    place: bool = True) -> Mesh:
+                    place: bool = True, roughness: Roughness | None = None) -> Mesh:
     """An open crown surface like a segmented enamel cap.
 
     The footprint is an ellipse; the occlusal surface carries the cusps, crests, basin and
@@ -143,7 +223,8 @@ def synthetic_molar(params: MolarParameters, n_faces: int = 60_000, seed: int = 
     triangles are near-uniform in 3D; there are at least `n_faces` of them (about 1 %
     more). With `place`, the crown is turned about Z by a random angle and moved by a
     random translation (seeded): ariaDNE and DNE do not depend on either, and the
-    occlusal plane stays in XY so that RFI and OPCR remain meaningful.
+    occlusal plane stays in XY so that RFI and OPCR remain meaningful. `roughness` (none by
+    default) adds a seeded scan-like texture along the vertex normals (`Roughness`).
 
     Raises
     ------
@@ -188,6 +269,9 @@ def synthetic_molar(params: MolarParameters, n_faces: int = 60_000, seed: int = 
     faces = _upward(unrolled, Delaunay(unrolled).simplices.astype(np.int64))
     z = _wall(np.hypot(u, v)) * _crown_height(u, v, params, cusps)
     vertices = np.column_stack([scale * u, scale * params.width_ratio * v, z])
+    if roughness is not None and roughness.amplitude > 0:
+        field = roughness_field(vertices, roughness, rng)
+        vertices = vertices + field[:, None] * vertex_normals(vertices, faces)
     if place:
         turn = rng.uniform(0, 2 * np.pi)
         rotation = np.array([[np.cos(turn), -np.sin(turn), 0],
@@ -237,9 +321,11 @@ def individual(params: MolarParameters, rng: np.random.Generator) -> MolarParame
 SAMPLE_COLUMNS = ("specimen_id", "path", "genus", "diet", "source")
 
 
-def synthetic_sample(out_dir, seed: int, individuals: int = 10, n_faces: int = 60_000) -> Path:
+def synthetic_sample(out_dir, seed: int, individuals: int = 10, n_faces: int = 60_000,
+                     roughness: Roughness = DEFAULT_ROUGHNESS) -> Path:
     """Write the synthetic sample (7 genera x `individuals` molars) as binary PLY files and
-    a sample sheet ``synthetic_specimens.tsv``; return the sheet's path.
+    a sample sheet ``synthetic_specimens.tsv``; return the sheet's path. Every molar gets
+    its own seeded `roughness` (`DEFAULT_ROUGHNESS` unless told otherwise).
 
     The sheet has the columns specimen_id, path (relative to the sheet), genus, diet,
     source (= synthetic), and one column per shape parameter.
@@ -253,7 +339,8 @@ def synthetic_sample(out_dir, seed: int, individuals: int = 10, n_faces: int = 6
             rng = np.random.default_rng([seed, genus_number, number])
             shape = individual(params, rng)
             specimen = f"{genus}_{number:02d}"
-            mesh = synthetic_molar(shape, n_faces, seed=int(rng.integers(2**31)))
+            mesh = synthetic_molar(shape, n_faces, seed=int(rng.integers(2**31)),
+                                   roughness=roughness)
             save_ply(out_dir / f"{specimen}.ply", mesh)
             rows.append({"specimen_id": specimen, "path": f"{specimen}.ply", "genus": genus,
                          "diet": diet, "source": "synthetic", **asdict(shape)})

@@ -69,9 +69,39 @@ EXPERIMENTS = ("triangle_count", "remeshing", "noise", "diet")
 SERIES_SPECIMEN = SPECIMENS.specimen_id.iloc[0]
 BOUNDARY_SPECIMENS = SPECIMENS.specimen_id.iloc[: config["experiments"]["boundary"]["specimens"]].tolist()
 
+SIN_CONSTRUCTIONS = config["experiments"]["sin_surface"]["constructions"]
+
+
+def remeshing_panel():
+    """The donors of correspondence re-meshing when `donors: panel`: the configured ids,
+    or else the first specimen of each genus in sheet order, at most `panel_size` of them
+    (so that adding a specimen to the sheet leaves every other specimen's jobs alone)."""
+    settings = config["experiments"]["remeshing"]
+    panel = settings.get("panel") or (
+        SPECIMENS.drop_duplicates("genus").specimen_id.tolist()[: settings["panel_size"]])
+    unknown = [donor for donor in panel if donor not in SPECIMENS.index]
+    if unknown:
+        raise ValueError(f"experiments.remeshing.panel: no specimen {', '.join(unknown)} "
+                         "in this study")
+    return panel
+
+
+def remeshing_donors(specimen):
+    """The donors whose triangles are carried onto `specimen` (none unless the method is
+    correspondence): every other specimen (`donors: all`, the paper's design) or the panel."""
+    settings = config["experiments"]["remeshing"]
+    if settings["method"] != "correspondence":
+        return []
+    donors = SPECIMENS.specimen_id.tolist() if settings["donors"] == "all" else REMESHING_PANEL
+    return [donor for donor in donors if donor != specimen]
+
+
+REMESHING_PANEL = remeshing_panel()
+
 TABLE_NAMES = ("metrics", "table1_robustness_cv", "supplementary_cv_triangle_count",
                "supplementary_cv_remeshing", "supplementary_cv_noise", "table2_smoothing",
-               "smoothing_series", "boundary_energy", "anova", "table3_tukey")
+               "smoothing_series", "boundary_energy", "anova", "table3_tukey",
+               "remeshing_transfers", "sin_surface_affected_vertices", "claims")
 TABLES = [f"results/{name}.{ext}" for name in TABLE_NAMES for ext in ("csv", "md")]
 
 

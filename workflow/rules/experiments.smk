@@ -19,7 +19,32 @@ rule triangle_count:
         "../scripts/experiment.py"
 
 
-for _experiment in ("remeshing", "noise", "diet"):
+rule remeshing:
+    input:
+        mesh="resources/prepared/{specimen}.ply",
+        donors=lambda wildcards: expand("resources/prepared/{donor}.ply",
+                                        donor=remeshing_donors(wildcards.specimen)),
+    output:
+        metrics="results/experiments/remeshing/{specimen}.csv",
+        transfers="results/experiments/remeshing_transfers/{specimen}.csv",
+    params:
+        settings=config["experiments"]["remeshing"],
+        distance=config["distance"],
+        seed=config["seed"],
+        donor_ids=lambda wildcards: remeshing_donors(wildcards.specimen),
+    log:
+        "logs/remeshing/{specimen}.log",
+    benchmark:
+        "results/benchmarks/remeshing/{specimen}.tsv"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=240,
+    script:
+        "../scripts/experiment.py"
+
+
+for _experiment in ("noise", "diet"):
 
     rule:
         name:
@@ -103,13 +128,16 @@ rule smoothing:
 
 rule sin_surfaces:
     output:
-        "results/experiments/sin_surface/synthetic_sin_surfaces.csv",
+        metrics="results/experiments/sin_surface/synthetic_sin_surfaces_{construction}.csv",
+        affected="results/experiments/sin_surface/affected_vertices_{construction}.csv",
     params:
         settings=config["experiments"]["sin_surface"],
         distance=config["distance"],
         seed=config["seed"],
+    wildcard_constraints:
+        construction="|".join(SIN_CONSTRUCTIONS),
     log:
-        "logs/sin_surfaces.log",
+        "logs/sin_surfaces_{construction}.log",
     threads: 1
     resources:
         mem_mb=2000,

@@ -6,6 +6,7 @@ rule synthetic_sample:
         seed=config["seed"],
         individuals=config["specimens"]["synthetic"]["individuals"],
         faces=config["specimens"]["synthetic"]["faces"],
+        roughness=config["specimens"]["synthetic"].get("roughness"),
     log:
         "logs/synthetic_sample.log",
     threads: 1

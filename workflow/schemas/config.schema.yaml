@@ -16,6 +16,12 @@ properties:
         properties:
           individuals: {type: integer, minimum: 1}
           faces: {type: integer, minimum: 20000}
+          roughness:
+            type: object
+            required: [amplitude, correlation_length]
+            properties:
+              amplitude: {type: number, minimum: 0}
+              correlation_length: {type: number, exclusiveMinimum: 0}
   prepare:
     type: object
     required: [analysis_faces]
@@ -46,7 +52,10 @@ properties:
         required: [replicates, method, bandwidths]
         properties:
           replicates: {type: integer, minimum: 2}
-          method: {type: string, enum: [isotropic, poisson]}
+          method: {type: string, enum: [correspondence, isotropic, poisson]}
+          donors: {type: string, enum: [panel, all], default: panel}
+          panel: {type: array, items: {type: string}, default: []}
+          panel_size: {type: integer, minimum: 1, default: 7}
           bandwidths: *bandwidths
       noise:
         type: object
@@ -68,13 +77,20 @@ properties:
               type: object
               required: [method, iterations]
               properties:
-                method: {type: string, enum: [hc_laplacian, laplacian, taubin, implicit_fairing]}
+                method: &smoothing_method
+                  type: string
+                  enum: [hc_laplacian, laplacian, laplacian_free_boundary, cotangent_laplacian,
+                         taubin, implicit_fairing, implicit_fairing_normalized]
                 iterations: {type: integer, minimum: 0}
+                step: &step {type: number, exclusiveMinimum: 0}
+                mu: &mu {type: number, exclusiveMaximum: 0}
       smoothing_series:
         type: object
         required: [method, iterations, bandwidth]
         properties:
-          method: {type: string, enum: [hc_laplacian, laplacian, taubin, implicit_fairing]}
+          method: *smoothing_method
+          step: *step
+          mu: *mu
           iterations: {type: array, minItems: 1, items: {type: integer, minimum: 1}}
           bandwidth: {type: number, exclusiveMinimum: 0}
       boundary:
@@ -85,10 +101,15 @@ properties:
           bandwidth: {type: number, exclusiveMinimum: 0}
       sin_surface:
         type: object
-        required: [points, surfaces, noisy_copies, amplitude, bandwidths]
+        required: [points, surfaces, noisy_copies, amplitude, bandwidths, constructions]
         properties:
           points: {type: integer, minimum: 3}
           surfaces: {type: integer, minimum: 2}
           noisy_copies: {type: integer, minimum: 2}
           amplitude: {type: number, minimum: 0}
           bandwidths: *bandwidths
+          constructions:
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {type: string, enum: [literal, trimmed]}

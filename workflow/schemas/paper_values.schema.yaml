@@ -16,4 +16,13 @@ properties:
   table1: {$ref: "#/$defs/table"}
   table2: {$ref: "#/$defs/table"}
   table3: {$ref: "#/$defs/table"}
+  not_printed:
+    type: array
+    items:
+      type: object
+      required: [cells, reason]
+      properties:
+        cells: {type: string}
+        reason: {type: string}
+      additionalProperties: false
 additionalProperties: false

@@ -10,27 +10,33 @@ rule = snakemake.rule  # noqa: F821
 specimen = snakemake.wildcards.specimen  # noqa: F821
 settings = snakemake.params.settings  # noqa: F821
 distance = snakemake.params.distance  # noqa: F821
+transfers = None
 try:
     mesh = load_mesh(snakemake.input[0])  # noqa: F821
     if rule == "triangle_count":
         rows = study.triangle_count(mesh, specimen, settings["levels"], settings["bandwidths"],
                                     distance)
+    elif rule == "remeshing" and settings["method"] == "correspondence":
+        donors = {donor: load_mesh(path) for donor, path in
+                  zip(snakemake.params.donor_ids, snakemake.input.donors, strict=True)}  # noqa: F821
+        rows, transfers = study.correspondence_remeshing(mesh, specimen, donors,
+                                                         settings["bandwidths"], distance)
     elif rule == "remeshing":
         rows = study.remeshing(mesh, specimen, settings["replicates"], snakemake.params.seed,  # noqa: F821
                                settings["method"], settings["bandwidths"], distance)
+        transfers = pd.DataFrame(columns=study.TRANSFER_COLUMNS)
     elif rule == "noise":
         rows = study.noise(mesh, specimen, settings["replicates"], snakemake.params.seed,  # noqa: F821
                            settings["amplitude"], settings["frame"], settings["bandwidths"],
                            distance)
     elif rule == "smoothing_series":
-        rows = study.smoothing_series(mesh, specimen, settings["method"], settings["iterations"],
+        rows = study.smoothing_series(mesh, specimen, settings, settings["iterations"],
                                       settings["bandwidth"], distance)
     elif rule == "boundary_energy":
         table = study.boundary_energy(mesh, specimen, settings["bandwidth"], distance)
     elif rule == "smoothing":
-        protocols = {name: (p["method"], p["iterations"])
-                     for name, p in settings["protocols"].items()}
-        rows = study.smoothing(mesh, specimen, protocols, settings["bandwidth"], distance)
+        rows = study.smoothing(mesh, specimen, settings["protocols"], settings["bandwidth"],
+                               distance)
     else:
         rows = study.diet(mesh, specimen, snakemake.params.bandwidths, distance)  # noqa: F821
 except DnekitError as error:
@@ -38,3 +44,5 @@ except DnekitError as error:
 if rule != "boundary_energy":
     table = pd.DataFrame(rows, columns=study.METRIC_COLUMNS)
 table.to_csv(snakemake.output[0], index=False, float_format="%.17g")  # noqa: F821
+if transfers is not None:
+    transfers.to_csv(snakemake.output.transfers, index=False, float_format="%.17g")  # noqa: F821

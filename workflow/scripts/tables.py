@@ -7,16 +7,17 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from dnekit import study
+from dnekit import claims, study
 
 out = {Path(p).name: Path(p) for p in snakemake.output}  # noqa: F821
 specimens = pd.DataFrame(snakemake.params.specimens)  # noqa: F821
 inputs = [*snakemake.input.experiments, *snakemake.input.smoothing,  # noqa: F821
-          snakemake.input.sin, snakemake.input.series]  # noqa: F821
+          *snakemake.input.sin, snakemake.input.series]  # noqa: F821
 metrics = pd.concat([pd.read_csv(path) for path in inputs], ignore_index=True)
 info = specimens[["specimen_id", "genus", "diet", "source"]]
 metrics = metrics.merge(info, on="specimen_id", how="left")
-metrics.loc[metrics.specimen_id == "synthetic_sin_surface", "source"] = "synthetic"
+is_sin = metrics.specimen_id.str.startswith(study.SIN_PREFIX)
+metrics.loc[is_sin, "source"] = "synthetic"
 metrics = metrics.sort_values(["specimen_id", "experiment", "variant", "replicate", "metric",
                                "bandwidth"], kind="mergesort").reset_index(drop=True)
 
@@ -39,15 +40,27 @@ def write(name: str, table: pd.DataFrame) -> None:
     out[f"{name}.md"].write_text(markdown(table))
 
 
+def read_all(paths) -> pd.DataFrame:
+    return pd.concat([pd.read_csv(path) for path in paths], ignore_index=True)
+
+
 write("metrics", metrics)
+teeth_cv = {}
 for experiment in ("triangle_count", "remeshing", "noise"):
-    write(f"supplementary_cv_{experiment}", study.coefficients_of_variation(metrics, experiment))
+    cv = study.coefficients_of_variation(metrics, experiment)
+    write(f"supplementary_cv_{experiment}", cv)
+    teeth_cv[experiment] = cv[~cv.specimen_id.str.startswith(study.SIN_PREFIX)]
+transfers = read_all(snakemake.input.transfers)  # noqa: F821
+write("remeshing_transfers", transfers)
+affected = read_all(snakemake.input.affected)  # noqa: F821
+write("sin_surface_affected_vertices", affected)
 table1 = study.table1(metrics).reset_index()
 write("table1_robustness_cv", table1)
 table2 = study.table2(metrics)
 write("table2_smoothing", table2)
-write("smoothing_series", study.smoothing_series_table(metrics))
-boundary = pd.concat([pd.read_csv(p) for p in snakemake.input.boundary], ignore_index=True)  # noqa: F821
+series = study.smoothing_series_table(metrics)
+write("smoothing_series", series)
+boundary = read_all(snakemake.input.boundary)  # noqa: F821
 write("boundary_energy", boundary)
 anova, tukey = study.anova_and_tukey(study.labelled(metrics, "diet"))
 write("anova", anova)
@@ -56,6 +69,9 @@ write("table3_tukey", table3)
 
 with open(snakemake.input.paper_values) as stream:  # noqa: F821
     paper = yaml.safe_load(stream)
+findings = claims.all_claims(teeth_cv, table1.set_index("metric"), table2, series, boundary,
+                             anova, tukey, paper)
+write("claims", findings)
 ours = {"table1": table1.set_index("metric"),
         "table2": study.table2_by_genus(table2, specimens), "table3": tukey}
 beside = {name: study.beside_published(table, paper[name]).reset_index()
@@ -71,7 +87,9 @@ published_note = (
        "; **none has been transcribed yet**, so no comparison with the paper is made here.")
     + (f" Notes: {paper['notes']}" if paper.get("notes") else "")
     + (" Published values with no cell of ours beside them: " + "; ".join(unmatched) + "."
-       if unmatched else ""))
+       if unmatched else "")
+    + "".join(f" Not printed by the paper: {item['cells']} ({item['reason']})."
+              for item in paper.get("not_printed", [])))
 
 config = snakemake.params.config  # noqa: F821
 sources = sorted(set(specimens.source))
@@ -84,20 +102,46 @@ summary = [
        "are not the paper's platyrrhine molars." if sources == ["synthetic"] else
        "real specimens from config/specimens.tsv."),
     f"Counts used: triangle count levels {counts['triangle_count']['levels']}; "
-    f"{counts['remeshing']['replicates']} re-meshings ({counts['remeshing']['method']}) and "
-    f"{counts['noise']['replicates']} noisy copies (U[-{counts['noise']['amplitude']}, "
+    + (f"re-meshing by correspondence ({counts['remeshing'].get('donors', 'panel')} donors: "
+       f"{len(transfers)} transfers) and " if counts["remeshing"]["method"] == "correspondence"
+       else f"{counts['remeshing']['replicates']} re-meshings ({counts['remeshing']['method']}) "
+       "and ")
+    + f"{counts['noise']['replicates']} noisy copies (U[-{counts['noise']['amplitude']}, "
     f"{counts['noise']['amplitude']}], {counts['noise']['frame']} frame) per specimen; "
     f"{counts['sin_surface']['surfaces']} sin-surfaces and "
-    f"{counts['sin_surface']['noisy_copies']} noisy copies of one; distance "
+    f"{counts['sin_surface']['noisy_copies']} noisy copies of one, constructions "
+    f"{', '.join(counts['sin_surface']['constructions'])}; distance "
     f"{config['distance']}.",
     "",
     "Provenance: dnekit " + version("dnekit") + ", pymeshlab " + version("pymeshlab")
     + ", snakemake " + version("snakemake") + f", config hash {snakemake.params.config_hash}.",  # noqa: F821
     "",
+    "## The paper's findings, checked", "",
+    f"{(findings.holds == 'yes').sum()} of {len(findings)} claims hold, "
+    f"{(findings.holds == 'no').sum()} do not, {(findings.holds == 'not applicable').sum()} "
+    "cannot be tested on this study (results/claims.csv; computed from the tables below, "
+    "those that do not hold first).", "",
+    markdown(findings[["holds", "claim", "paper", "ours"]]),
     "## Table 1: mean coefficient of variation", "",
     markdown(beside["table1"]),
     "## Table 2: smoothing (value / raw, and COV over the smoothed surfaces)", "",
     markdown(beside["table2"]),
+    "## Re-meshing: how the donors' triangles were carried over", "",
+    (f"{len(transfers)} transfers (method {counts['remeshing']['method']}); symmetric "
+     f"Hausdorff distance over the bounding-box diagonal: median "
+     f"{transfers.hausdorff_over_diagonal.median():.4f}, largest "
+     f"{transfers.hausdorff_over_diagonal.max():.4f}, "
+     f"{int((transfers.hausdorff_over_diagonal > 0.02).sum())} of {len(transfers)} above 2 %; "
+     f"{int(transfers.n_folded_faces.sum())} folded faces in all "
+     f"(most in one mesh: {int(transfers.n_folded_faces.max())}); "
+     f"{int(transfers.reflected.astype(bool).sum())} donors mirrored. Per transfer: "
+     "results/remeshing_transfers.csv." if len(transfers) else
+     f"Method {counts['remeshing']['method']}: no donors."), "",
+    "## Sin-surfaces: vertices tilted by hull slivers", "",
+    markdown(affected.assign(affected=affected.n_affected_vertices > 0)
+             .groupby(["specimen_id", "experiment"])
+             .agg(meshes=("replicate", "nunique"), meshes_affected=("affected", "sum"),
+                  largest_curvature=("max_curvature", "max")).reset_index()),
     "## Boundary faces: energy relative to the mean face", "",
     markdown(boundary.groupby("metric").relative_energy.describe().reset_index()),
     "## ANOVA of each metric on diet", "", markdown(anova),

@@ -1,0 +1,102 @@
+"""Re-meshing by correspondence on real molars: the donor's triangles on the target."""
+
+import numpy as np
+import pytest
+
+from conftest import shared_mesh
+from dnekit import Mesh, clean_mesh, load_mesh
+from dnekit.correspondence import disk_map, transfer
+from dnekit.errors import MeshError
+from dnekit.geometry import boundary_edges, face_areas
+from dnekit.prep import hausdorff_distance, remesh
+from dnekit.shapes import grid, icosphere
+
+
+def prepared(name):
+    clean = clean_mesh(load_mesh(shared_mesh(name)), warn_components=False)
+    return Mesh(clean.vertices / clean.scale + clean.center, clean.faces, path=name)
+
+
+@pytest.fixture(scope="module")
+def target():
+    return prepared("callicebus_ariadne.ply")
+
+
+def diagonal(mesh):
+    return float(np.linalg.norm(np.ptp(mesh.vertices, axis=0)))
+
+
+def distance_to_surface(points, mesh):
+    import igl
+
+    squared, _, _ = igl.point_mesh_squared_distance(points, mesh.vertices, mesh.faces)
+    return np.sqrt(squared)
+
+
+@pytest.mark.parametrize("donor_name", ["Cercocebus_atys_89373.ply", "molar_Tooth.ply",
+                                        "Colobus_guereza_1938-9-9-4.ply"])
+def test_transfer_carries_the_donors_connectivity_onto_the_target(target, donor_name):
+    donor = prepared(donor_name)
+    moved = transfer(donor, target)
+    result = moved.mesh
+    # The donor's triangles, vertex for vertex (or all reversed, to keep the target's
+    # winding), and its vertex count.
+    assert result.n_vertices == donor.n_vertices and result.n_faces == donor.n_faces
+    assert (np.array_equal(result.faces, donor.faces)
+            or np.array_equal(result.faces, donor.faces[:, ::-1]))
+    # Every vertex on the target surface, and the two surfaces close everywhere.
+    assert distance_to_surface(result.vertices, target).max() < 1e-9 * diagonal(target)
+    assert hausdorff_distance(target, result) <= 0.02 * diagonal(target)
+    assert len(boundary_edges(result.faces)) > 0                 # still open
+    assert moved.n_folded_faces <= 0.001 * result.n_faces
+    assert 0 <= moved.misfit < 0.2
+    # Uneven, foreign triangles: not the target's own.
+    assert result.n_vertices != target.n_vertices
+    again = transfer(donor, target)
+    np.testing.assert_array_equal(again.mesh.vertices, result.vertices)
+    assert (again.angle_degrees, again.reflected) == (moved.angle_degrees, moved.reflected)
+
+
+def test_a_mirror_image_donor_is_mirrored_back(target):
+    # The target's own mesh mirrored (a left tooth for a right one): the best match is the
+    # mirrored disk, and every donor vertex lands on its own original position.
+    mirrored = Mesh(target.vertices * [-1, 1, 1], target.faces[:, ::-1])
+    moved = transfer(mirrored, target)
+    assert moved.reflected
+    assert moved.misfit < 1e-9
+    assert np.abs(moved.mesh.vertices - target.vertices).max() < 1e-9 * diagonal(target)
+    # The faces keep the target's winding.
+    np.testing.assert_array_equal(moved.mesh.faces, target.faces)
+
+
+def test_remesh_by_correspondence_is_the_transferred_mesh(target):
+    donor = prepared("molar_Tooth.ply")
+    np.testing.assert_array_equal(remesh(target, method="correspondence", donor=donor).vertices,
+                                  transfer(donor, target).mesh.vertices)
+    with pytest.raises(Exception, match="needs a donor mesh"):
+        remesh(target, method="correspondence")
+
+
+def test_closed_and_multi_component_surfaces_get_a_clear_error(target):
+    sphere = Mesh(*icosphere(3), path="ball.ply")
+    with pytest.raises(MeshError, match="ball.ply: .*closed surface"):
+        transfer(target, sphere)
+    with pytest.raises(MeshError, match="donor mesh is a closed surface"):
+        transfer(sphere, target)
+    vertices, faces = grid(4)
+    two = Mesh(np.vstack([vertices, vertices + 5]), np.vstack([faces, faces + len(vertices)]),
+               path="two.ply")
+    with pytest.raises(MeshError, match="two.ply: .*one connected surface.*2 components"):
+        transfer(target, two)
+
+
+def test_disk_map_has_no_folded_triangle_and_puts_the_rim_on_the_circle(target):
+    uv = disk_map(target.vertices, target.faces)
+    a, b, c = (uv[target.faces[:, k]] for k in range(3))
+    signed = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    assert (signed > 0).all() or (signed < 0).all()
+    rim = np.unique(boundary_edges(target.faces))
+    np.testing.assert_allclose(np.linalg.norm(uv[rim], axis=1), 1.0, atol=1e-12)
+    # The disk's triangles tile it: their areas sum to the polygon's area (just below pi).
+    area = face_areas(np.column_stack([uv, np.zeros(len(uv))]), target.faces).sum()
+    assert np.pi * 0.99 < area < np.pi
