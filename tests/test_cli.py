@@ -29,7 +29,7 @@ def test_ariadne_command_writes_one_row_per_mesh_and_bandwidth(tmp_path):
     assert float(rows[1]["ariadne"]) == pytest.approx(0.1054873495696, rel=1e-9)
     assert float(rows[1]["ariadne_convex"]) + float(rows[1]["ariadne_concave"]) == \
         pytest.approx(float(rows[1]["ariadne"]), rel=1e-12)
-    vertex_rows = read_rows(tmp_path / "pv" / "callicebus_ariadne.ariadne.csv")
+    vertex_rows = read_rows(tmp_path / "pv" / "callicebus_ariadne.ply.ariadne.csv")
     assert len(vertex_rows) == int(rows[0]["n_vertices"]) == 5061
     energy = sum(float(r["local_energy_0.08"]) for r in vertex_rows)
     assert energy == pytest.approx(float(rows[1]["ariadne"]), rel=1e-12)

@@ -25,8 +25,9 @@ winding: a sphere wound outwards is all convex, its inside-out copy all concave.
 from __future__ import annotations
 
 import math
+import multiprocessing
+import signal
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from functools import partial
 
@@ -45,6 +46,9 @@ DEFAULT_TOLERANCE = 1e-16
 # vertices, so that a block is a small patch and offsets from its centre stay small.
 BLOCK_ENTRIES = 8_000_000
 MAX_BLOCK = 96
+# The unit-area frame's smallest meaningful bandwidth: a mesh would need 1e12 vertices to
+# resolve it, and below about 1e-154 its square underflows.
+MIN_BANDWIDTH = 1e-6
 # Below this many vertices, starting worker processes costs more than it saves.
 PARALLEL_MIN_VERTICES = 3000
 
@@ -171,6 +175,10 @@ def _check_parameters(mesh, bandwidths, distance, cut_thresh, tolerance, workers
     for bandwidth in bandwidths:
         if not (bandwidth > 0 and math.isfinite(bandwidth)):
             raise ParameterError(f"{name}: bandwidth must be a positive number, got {bandwidth}")
+        if bandwidth < MIN_BANDWIDTH:
+            raise ParameterError(f"{name}: bandwidth {bandwidth:g} is below any mesh's "
+                                 f"resolution (at least {MIN_BANDWIDTH:g} in the unit-area "
+                                 "frame)")
     if distance not in DISTANCES:
         raise ParameterError(f"unknown distance {distance!r}; choose one of {', '.join(DISTANCES)}")
     if not 0 <= cut_thresh < 1:
@@ -211,7 +219,9 @@ def _weighted_sums(vertices, faces, bandwidths, distance, cut_thresh, tolerance,
     else:
         # Interleaved shares balance the work: early blocks reach more later vertices.
         shares = [blocks[w::workers] for w in range(workers)]
-        with ProcessPoolExecutor(max_workers=workers, initializer=_one_blas_thread) as pool:
+        # multiprocessing's Pool terminates its workers when the with-block is left by an
+        # error or an interrupt, so none is left behind.
+        with multiprocessing.get_context().Pool(workers, initializer=_worker_setup) as pool:
             sums = sum(pool.map(work, shares))
     # The query vertex itself (weight 1, offset 0) is added here: its moments, taken from
     # the block centre and moved back, would only add rounding error.
@@ -219,9 +229,13 @@ def _weighted_sums(vertices, faces, bandwidths, distance, cut_thresh, tolerance,
     return sums[:, rank]
 
 
-def _one_blas_thread():
-    # Each worker is one core's share: BLAS threads of its own would only compete.
+def _worker_setup():
+    # Each worker is one core's share: BLAS threads of its own would only compete. An
+    # interrupt is the main process's to handle: it terminates the workers, which then
+    # end quietly (no handler inherited from the main process).
     threadpool_limits(1)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 def _block_sums(vertices, faces, bandwidths, distance, threshold, radius, blocks):

@@ -10,7 +10,9 @@ from __future__ import annotations
 import argparse
 import csv
 import io
+import math
 import os
+import signal
 import sys
 import warnings
 from pathlib import Path
@@ -22,20 +24,54 @@ from .io import write_atomically
 METRICS = ("ariadne", "dne", "rfi", "opcr")
 
 
+class Terminated(BaseException):
+    """SIGTERM, raised like Ctrl-C so that every temporary file and worker is cleaned up."""
+
+
+_MAIN_PROCESS = os.getpid()
+
+
+def _terminate(signum, frame):
+    # A worker forked before it set up its own handlers ends at once, quietly.
+    if os.getpid() != _MAIN_PROCESS:
+        os._exit(128 + signum)
+    raise Terminated
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = _parser()
     args = parser.parse_args(argv)
     if not hasattr(args, "run"):
         parser.print_help()
         return 2
+    global _MAIN_PROCESS
+    _MAIN_PROCESS = os.getpid()
+    previous = signal.signal(signal.SIGTERM, _terminate)
     with warnings.catch_warnings():
         warnings.simplefilter("always")
         warnings.showwarning = _one_line_warning
         try:
+            _check_arguments(args)
             return args.run(args)
+        except KeyboardInterrupt:
+            print("dnekit: interrupted; nothing was written", file=sys.stderr)
+            return 130
+        except Terminated:
+            print("dnekit: terminated; nothing was written", file=sys.stderr)
+            return 143
         except DnekitError as error:
+            if args.debug:
+                raise
             print(f"dnekit: error: {error}", file=sys.stderr)
             return 1
+        except OSError as error:
+            if args.debug:
+                raise
+            where = f"{error.filename}: " if error.filename else ""
+            print(f"dnekit: error: {where}{error.strerror or error}", file=sys.stderr)
+            return 1
+        finally:
+            signal.signal(signal.SIGTERM, previous)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -43,6 +79,9 @@ def _parser() -> argparse.ArgumentParser:
         prog="dnekit", description="Dental topography metrics on triangle meshes."
     )
     parser.add_argument("--version", action="version", version=f"dnekit {__version__}")
+    parser.add_argument("--debug", action="store_true",
+                        help="show the full traceback of an error")
+    parser.set_defaults(debug=False)
     commands = parser.add_subparsers(title="commands")
 
     common = argparse.ArgumentParser(add_help=False)
@@ -77,8 +116,29 @@ def _parser() -> argparse.ArgumentParser:
     opcr = commands.add_parser(
         "opcr", parents=[common], help="orientation patch count rotated (occlusal plane in XY)",
         description="OPC averaged over rotations about Z, as molaR or MorphoTester counts it.")
+    opcr.add_argument("--preset", dest="opc_preset", choices=("molar", "morphotester"),
+                      default=None, help="molaR's or MorphoTester's way of counting "
+                      "patches (default molar; --opc-preset is the same)")
     _opcr_options(opcr)
     opcr.set_defaults(run=_run_opcr)
+
+    view = commands.add_parser(
+        "view", help="an interactive 3D page of a mesh coloured by local energy",
+        description="Write an offline HTML page showing the mesh coloured by ariaDNE's local "
+        "energy per vertex, DNE's per face, or ariaDNE's convex / concave split (buttons "
+        "switch between them; hovering shows the value).")
+    view.add_argument("mesh", type=Path, metavar="MESH")
+    view.add_argument("--output", "-o", type=Path, required=True, help="HTML page to write")
+    view.add_argument("--metric", choices=("ariadne", "dne"), default="ariadne",
+                      help="the colouring shown first (default ariadne)")
+    view.add_argument("--bandwidth", "-e", type=float, default=0.08, metavar="E",
+                      help="ariaDNE bandwidth (default 0.08)")
+    view.add_argument("--distance", choices=("geodesic", "euclidean"), default="geodesic")
+    view.add_argument("--js", choices=("inline", "shared"), default="inline",
+                      help="embed plotly's JavaScript (one self-contained file, default) or "
+                      "write it once beside the page as plotly.min.js, shared by every page "
+                      "in that folder")
+    view.set_defaults(run=_run_view)
 
     prep = commands.add_parser("prep", help="mesh preparation: decimate, smooth, noise, remesh")
     operations = prep.add_subparsers(title="operations")
@@ -100,12 +160,12 @@ def _parser() -> argparse.ArgumentParser:
     smooth.set_defaults(run=_run_prep, operation="smooth")
     noise = operations.add_parser("noise", parents=[io_arguments], help="uniform noise")
     noise.add_argument("--amplitude", type=float, required=True)
-    noise.add_argument("--seed", type=int, required=True)
+    noise.add_argument("--seed", type=_seed, required=True)
     noise.add_argument("--frame", choices=("unit_area", "raw"), default="unit_area")
     noise.set_defaults(run=_run_prep, operation="noise")
     remesh = operations.add_parser("remesh", parents=[io_arguments],
                                    help="a different triangulation of the same surface")
-    remesh.add_argument("--seed", type=int, required=True)
+    remesh.add_argument("--seed", type=_seed, required=True)
     remesh.add_argument("--method", choices=("isotropic", "poisson"), default="isotropic")
     remesh.set_defaults(run=_run_prep, operation="remesh")
 
@@ -113,12 +173,12 @@ def _parser() -> argparse.ArgumentParser:
     kinds = synth.add_subparsers(title="kinds")
     sin = kinds.add_parser("sin", help="the paper's Delaunay sin-surface")
     sin.add_argument("output", type=Path, metavar="OUT")
-    sin.add_argument("--seed", type=int, required=True)
+    sin.add_argument("--seed", type=_seed, required=True)
     sin.add_argument("--points", type=int, default=2000)
     sin.set_defaults(run=_run_synth, kind="sin")
     molars = kinds.add_parser("molars", help="the 7-genus synthetic molar sample")
     molars.add_argument("output", type=Path, metavar="OUTDIR")
-    molars.add_argument("--seed", type=int, required=True)
+    molars.add_argument("--seed", type=_seed, required=True)
     molars.add_argument("--individuals", type=int, default=10)
     molars.add_argument("--faces", type=int, default=60_000)
     molars.set_defaults(run=_run_synth, kind="molars")
@@ -143,7 +203,7 @@ def _ariadne_options(parser):
                         help="weights not above this are ignored (default 0)")
     parser.add_argument("--tolerance", type=float, default=None,
                         help="weights below this are dropped (default 1e-16; 0 = none)")
-    parser.add_argument("--jobs", "-j", type=int, default=_available_cores(),
+    parser.add_argument("--jobs", "-j", type=_at_least_one, default=_available_cores(),
                         help="processes sharing the work on large meshes (default: all cores)")
 
 
@@ -178,6 +238,110 @@ def _opcr_options(parser):
                         help="smallest counted patch (default: molaR 3, MorphoTester 5)")
 
 
+def _seed(text: str) -> int:
+    value = int(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"a seed is a whole number of at least 0, got {value}")
+    return value
+
+
+def _at_least_one(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
+
+
+def _number(value) -> str:
+    """A number as plain decimal text, the shortest that reads back to the same float."""
+    return repr(float(value))
+
+
+def _check_arguments(args) -> None:
+    """Refuse, before any work, outputs that would overwrite an input or cannot be written,
+    and duplicated bandwidths."""
+    from .errors import ParameterError
+
+    inputs = [Path(p) for p in getattr(args, "meshes", [])]
+    for single in ("input", "mesh"):
+        if getattr(args, single, None) is not None:
+            inputs.append(getattr(args, single))
+    # synth molars writes a folder; prep's OUT is positional.
+    label = "OUT" if hasattr(args, "input") else "--output"
+    outputs = [] if getattr(args, "kind", None) == "molars" else [
+        (label, getattr(args, "output", None))]
+    for option, target in outputs:
+        if target is None:
+            continue
+        target = Path(target)
+        for source in inputs:
+            if _same_file(source, target):
+                raise ParameterError(f"{target}: {option} would overwrite the input {source}")
+        if target.is_dir():
+            raise ParameterError(f"{target}: {option} is a directory, not a file")
+        _check_writable_parent(target, option)
+    per_vertex = getattr(args, "per_vertex", None)
+    if per_vertex is not None:
+        if per_vertex.exists() and not per_vertex.is_dir():
+            raise ParameterError(f"{per_vertex}: --per-vertex must be a directory")
+        _check_writable_parent(per_vertex / "x", "--per-vertex")
+    bandwidths = getattr(args, "bandwidth", None) or []
+    bandwidths = bandwidths if isinstance(bandwidths, list) else [bandwidths]
+    for bandwidth in bandwidths:
+        if not math.isfinite(bandwidth) or bandwidth <= 0:
+            raise ParameterError("--bandwidth: a bandwidth must be a positive number, got "
+                                 f"{bandwidth}")
+    repeated = sorted({b for b in bandwidths if bandwidths.count(b) > 1})
+    if repeated:
+        raise ParameterError(f"--bandwidth {_number(repeated[0])} is given twice")
+
+
+def _same_file(first: Path, second: Path) -> bool:
+    """Whether two paths name one file (through '..', symbolic or hard links)."""
+    try:
+        return second.exists() and first.exists() and os.path.samefile(first, second)
+    except OSError:
+        return False
+
+
+def _check_writable_parent(target: Path, option: str) -> None:
+    from .errors import ParameterError
+
+    ancestor = target.parent
+    while not ancestor.exists():
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise ParameterError(f"{target}: {option} lies under {ancestor}, which is a file")
+    if not os.access(ancestor, os.W_OK | os.X_OK):
+        raise ParameterError(f"{target}: {option} cannot be written ({ancestor} is not "
+                             "writable)")
+
+
+def per_vertex_names(paths) -> dict[str, str]:
+    """A file name for each mesh's per-vertex table that no other mesh of the run shares:
+    the mesh's file name (extension kept) plus ``.ariadne.csv``, prefixed by as many of its
+    parent folders (joined with ``__``) as it takes to tell apart meshes of the same name.
+
+    Examples
+    --------
+    >>> per_vertex_names(["a/tooth.ply", "b/tooth.ply", "a/tooth.obj"])["b/tooth.ply"]
+    'b__tooth.ply.ariadne.csv'
+    """
+    resolved = {path: Path(os.path.abspath(path)).parts for path in paths}
+    names = {}
+    for path, parts in resolved.items():
+        depth = 1
+        while True:
+            name = "__".join(parts[-depth:])
+            clashes = [other for other, o in resolved.items()
+                       if other != path and "__".join(o[-depth:]) == name]
+            if not clashes or depth == len(parts):
+                break
+            depth += 1
+        names[path] = name + ".ariadne.csv"
+    return names
+
+
 def _available_cores() -> int:
     if hasattr(os, "sched_getaffinity"):
         return len(os.sched_getaffinity(0))
@@ -193,7 +357,9 @@ def _run_table(args, rows_for) -> int:
     from tqdm import tqdm
 
     rows, failed = [], False
-    progress = tqdm(args.meshes, unit="mesh", disable=len(args.meshes) < 2, file=sys.stderr)
+    # A progress bar only where someone watches it (a terminal), never in a log file.
+    progress = tqdm(args.meshes, unit="mesh", file=sys.stderr,
+                    disable=len(args.meshes) < 2 or not sys.stderr.isatty())
     for path in progress:
         try:
             rows.extend(rows_for(path))
@@ -201,6 +367,7 @@ def _run_table(args, rows_for) -> int:
             if not args.keep_going:
                 raise
             failed = True
+            progress.clear()
             print(f"dnekit: error: {error}", file=sys.stderr)
     if rows:
         write_csv(args.output, rows)
@@ -228,8 +395,8 @@ def _run_ariadne(args) -> int:
         return [{
             "file": path, "n_vertices": clean.n_vertices, "n_faces": clean.n_faces,
             "distance": result.distance, "bandwidth": result.bandwidth,
-            "ariadne": repr(result.total), "ariadne_convex": repr(result.convex),
-            "ariadne_concave": repr(result.concave),
+            "ariadne": _number(result.total), "ariadne_convex": _number(result.convex),
+            "ariadne_concave": _number(result.concave),
             "n_zero_area_faces": report.n_zero_area_faces,
             "n_duplicate_faces": report.n_duplicate_faces,
             "n_unreferenced_vertices": report.n_unreferenced_vertices,
@@ -238,8 +405,9 @@ def _run_ariadne(args) -> int:
         } for result in results]
 
     status = _run_table(args, rows_for)
+    names = per_vertex_names(args.meshes)
     for path, results in per_vertex.items():
-        write_csv(args.per_vertex / f"{Path(path).stem}.ariadne.csv", _vertex_rows(results))
+        write_csv(args.per_vertex / names[path], _vertex_rows(results))
     return status
 
 
@@ -256,8 +424,8 @@ def _dne_result(args, path):
 
 def _dne_columns(result) -> dict:
     return {
-        "dne": repr(result.dne), "dne_convex": repr(result.convex),
-        "dne_concave": repr(result.concave), "n_faces": result.n_faces,
+        "dne": _number(result.dne), "dne_convex": _number(result.convex),
+        "dne_concave": _number(result.concave), "n_faces": result.n_faces,
         "n_boundary_faces": result.n_boundary_faces,
         "n_outlier_faces": result.n_outlier_faces,
         "n_ill_conditioned_faces": result.n_ill_conditioned_faces,
@@ -275,8 +443,8 @@ def _rfi_columns(args, path) -> dict:
     from .rfi import rfi
 
     result = rfi(load_mesh(path), args.projection, threads=_available_cores())
-    return {"rfi": repr(result.rfi), "rfi_ratio": repr(result.ratio),
-            "area_3d": repr(result.area_3d), "area_2d": repr(result.area_2d)}
+    return {"rfi": _number(result.rfi), "rfi_ratio": _number(result.ratio),
+            "area_3d": _number(result.area_3d), "area_2d": _number(result.area_2d)}
 
 
 def _run_rfi(args) -> int:
@@ -291,7 +459,7 @@ def _opcr_columns(args, path) -> dict:
     preset = args.opc_preset or getattr(args, "preset", None) or "molar"
     result = opcr(load_mesh(path, round_to_declared=PRESET_ROUNDS_TO_DECLARED[preset]),
                   preset, args.steps, args.step_degrees, args.min_faces)
-    return {"opcr": repr(result.opcr),
+    return {"opcr": _number(result.opcr),
             "opc_runs": " ".join(str(count) for _, count in result.runs)}
 
 
@@ -312,9 +480,10 @@ def _run_metrics(args) -> int:
         row = {"file": path}
         if "ariadne" in chosen:
             for result in _ariadne_results(args, path):
-                row[f"ariadne_{result.bandwidth:g}"] = repr(result.total)
-                row[f"ariadne_convex_{result.bandwidth:g}"] = repr(result.convex)
-                row[f"ariadne_concave_{result.bandwidth:g}"] = repr(result.concave)
+                label = _number(result.bandwidth)
+                row[f"ariadne_{label}"] = _number(result.total)
+                row[f"ariadne_convex_{label}"] = _number(result.convex)
+                row[f"ariadne_concave_{label}"] = _number(result.concave)
         if "dne" in chosen:
             row.update(_dne_columns(_dne_result(args, path)))
         if "rfi" in chosen:
@@ -331,8 +500,8 @@ def _run_prep(args) -> int:
     from .errors import ParameterError
     from .io import load_mesh, save_ply
 
-    if args.output.resolve() == args.input.resolve():
-        raise ParameterError(f"{args.output}: the output would overwrite the input")
+    if args.output.suffix.lower() != ".ply":
+        raise ParameterError(f"{args.output}: prep writes binary PLY; name the output .ply")
     mesh = load_mesh(args.input)
     if args.operation == "decimate":
         result = prep.decimate(mesh, args.faces, args.method)
@@ -343,9 +512,27 @@ def _run_prep(args) -> int:
     else:
         result = prep.remesh(mesh, args.seed, args.method)
     save_ply(args.output, result)
-    print(f"{args.output}: {result.n_vertices} vertices, {result.n_faces} faces",
-          file=sys.stderr)
+    print(f"{args.output}: {_count(result.n_vertices, 'vertex', 'vertices')}, "
+          f"{_count(result.n_faces, 'face', 'faces')}", file=sys.stderr)
     return 0
+
+
+def _run_view(args) -> int:
+    from .errors import ParameterError
+    from .io import load_mesh
+    from .view import energy_figure, write_page
+
+    if args.output.suffix.lower() not in (".html", ".htm"):
+        raise ParameterError(f"{args.output}: view writes an HTML page; name it .html")
+    figure, _ = energy_figure(load_mesh(args.mesh), args.bandwidth, args.distance, args.metric,
+                              workers=_available_cores())
+    write_page(figure, args.output, args.js)
+    print(f"{args.output}: page of {args.mesh}", file=sys.stderr)
+    return 0
+
+
+def _count(n: int, one: str, many: str) -> str:
+    return f"{n:,} {one if n == 1 else many}"
 
 
 def _run_synth(args) -> int:
@@ -367,9 +554,9 @@ def _vertex_rows(results) -> list[dict]:
     for i in range(clean.n_vertices):
         row = {"vertex": int(clean.vertex_index[i])}
         for result in results:
-            suffix = f"_{result.bandwidth:g}"
-            row["curvature" + suffix] = repr(float(result.curvature[i]))
-            row["local_energy" + suffix] = repr(float(result.local_energy[i]))
+            suffix = f"_{_number(result.bandwidth)}"
+            row["curvature" + suffix] = _number(result.curvature[i])
+            row["local_energy" + suffix] = _number(result.local_energy[i])
             row["convex" + suffix] = int(result.is_convex[i])
         rows.append(row)
     return rows

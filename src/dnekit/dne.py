@@ -10,6 +10,7 @@ its own.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -251,6 +252,10 @@ def dne(mesh: Mesh, options: DNEOptions | None = None, preset: str = "molar") ->
     excluded[ill] = ILL_CONDITIONED
     boundary = _boundary_faces(faces, len(vertices), options.boundary)
     excluded[boundary & (excluded == KEPT)] = BOUNDARY
+    if len(faces) > 1 and boundary.all():
+        warnings.warn(f"{mesh.name}: every face lies on the boundary, so DNE is 0; the mesh "
+                      "looks unwelded (each face with vertices of its own): merge duplicate "
+                      "vertices first", stacklevel=2)
 
     kept_energy = np.where(excluded == KEPT, energy, 0.0)
     stored = mesh.normals if mesh.normals is not None else area_weighted_normals(vertices, faces)

@@ -81,11 +81,11 @@ def load_mesh(path, round_to_declared: bool = False) -> Mesh:
     reader = {".ply": _read_ply, ".obj": _read_obj, ".stl": _read_stl, ".off": _read_off}[suffix]
     try:
         vertices, polygons, normals = reader(data, round_to_declared)
+        faces, n_triangulated = _triangulate(polygons)
     except MeshReadError as error:
         raise MeshReadError(error.problem, path) from None
-    except (ValueError, IndexError, UnicodeDecodeError) as error:
+    except (ValueError, IndexError, UnicodeDecodeError, OverflowError) as error:
         raise MeshReadError(f"malformed {suffix[1:].upper()} file ({error})", path) from None
-    faces, n_triangulated = _triangulate(polygons)
     return _checked_mesh(vertices, faces, normals, path, n_triangulated)
 
 
@@ -118,17 +118,35 @@ def save_ply(path, mesh: Mesh) -> None:
 
 
 def write_atomically(path: Path, payload: bytes) -> None:
-    """Write `payload` to a temporary file beside `path`, then rename it: all or nothing."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    """Write `payload` to a temporary file beside `path`, then rename it: all or nothing.
+    An error names `path`, not the temporary file."""
+    temporary = None
     try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.",
+                                             suffix=".tmp")
+        # mkstemp makes the file private (0600); a result file gets the usual permissions.
+        os.fchmod(handle, 0o666 & ~_umask())
         with os.fdopen(handle, "wb") as stream:
             stream.write(payload)
         os.replace(temporary, path)
+    except OSError as error:
+        _remove(temporary)
+        raise OSError(error.errno, error.strerror, str(path)) from None
     except BaseException:
-        if os.path.exists(temporary):
-            os.unlink(temporary)
+        _remove(temporary)
         raise
+
+
+def _remove(temporary) -> None:
+    if temporary is not None and os.path.exists(temporary):
+        os.unlink(temporary)
+
+
+def _umask() -> int:
+    current = os.umask(0)
+    os.umask(current)
+    return current
 
 
 def _checked_mesh(vertices, faces, normals, path, n_triangulated) -> Mesh:
@@ -187,10 +205,11 @@ def _triangulate(polygons) -> tuple[np.ndarray, int]:
 def _parse_ply_header(data: bytes):
     if not data.startswith(b"ply"):
         raise MeshReadError("not a PLY file (it does not start with 'ply')")
-    end = re.search(rb"end_header\r?\n", data)
+    end = re.search(rb"(?:^|\n)end_header[ \t]*\r?\n", data)
     if end is None:
         raise MeshReadError("PLY header has no end_header line")
-    lines = data[: end.start()].decode("ascii").splitlines()
+    # Comments may be in any encoding; the keywords themselves are ASCII.
+    lines = data[: end.start()].decode("latin-1").splitlines()
     file_format, elements = None, []
     for line in lines[1:]:
         words = line.split()
@@ -220,12 +239,16 @@ def _ply_type(name: str) -> str:
 
 
 def _read_ply(data: bytes, round_to_declared: bool):
+    data = data.removeprefix(b"\xef\xbb\xbf")     # a UTF-8 byte-order mark
     file_format, elements, body_start = _parse_ply_header(data)
     if file_format == "ascii":
         tables = _read_ply_ascii(data[body_start:], elements)
     else:
         order = "<" if file_format == "binary_little_endian" else ">"
-        tables = _read_ply_binary(data[body_start:], elements, order)
+        tables, used = _read_ply_binary(data[body_start:], elements, order)
+        if data[body_start + used:].strip():
+            raise MeshReadError(f"the file holds {len(data) - body_start - used} bytes more "
+                                "than its header declares (element counts too small?)")
 
     vertex = tables.get("vertex")
     if vertex is None or not all(axis in vertex for axis in "xyz"):
@@ -271,6 +294,9 @@ def _read_ply_ascii(body: bytes, elements):
             continue
         table, position = _read_ascii_list_element(tokens, position, element, list_at)
         tables[element["name"]] = table
+    if position < len(tokens):
+        raise MeshReadError(f"the file holds {len(tokens) - position} values more than its "
+                            "header declares (element counts too small?)")
     return tables
 
 
@@ -288,18 +314,19 @@ def _read_ascii_list_element(tokens, position, element, list_at):
             values = np.array(chunk, dtype=np.float64).reshape(count, row)
             if np.all(values[:, before] == items):
                 table = {}
-                for i, (name, _, _) in enumerate(properties):
+                for i, (name, _, kind) in enumerate(properties):
                     if i < before:
                         table[name] = values[:, i]
                     elif i == before:
-                        table[name] = values[:, before + 1: before + 1 + items].astype(np.int64)
+                        table[name] = _list_values(values[:, before + 1: before + 1 + items],
+                                                   kind, name)
                     else:
                         table[name] = values[:, i + items]
                 return table, position + count * row
     # General path: rows of different lengths (mixed polygons), read one by one.
     table = {name: [] for name, _, _ in properties}
     for row_number in range(count):
-        for name, count_type, _ in properties:
+        for name, count_type, kind in properties:
             if position >= len(tokens):
                 raise _truncated(element, row_number)
             if count_type:
@@ -307,7 +334,7 @@ def _read_ascii_list_element(tokens, position, element, list_at):
                 values = tokens[position + 1: position + 1 + items]
                 if len(values) < items:
                     raise _truncated(element, row_number)
-                table[name].append([int(v) for v in values])
+                table[name].append(_list_values(np.array(values, dtype=np.float64), kind, name))
                 position += 1 + items
             else:
                 table[name].append(float(tokens[position]))
@@ -331,7 +358,18 @@ def _read_ply_binary(body: bytes, elements, order: str):
             continue
         table, position = _read_binary_list_element(body, position, element, order)
         tables[element["name"]] = table
-    return tables
+    return tables, position
+
+
+def _list_values(values: np.ndarray, kind: str, name: str) -> np.ndarray:
+    """A list property's values: integers must be integers (a face index of 0.5 is an
+    error, not vertex 0); float lists (texture coordinates) stay floats."""
+    if np.dtype(kind).kind in "iu":
+        if not np.all(values == np.round(values)):
+            bad = values[values != np.round(values)].ravel()[0]
+            raise MeshReadError(f"{name} holds {bad:g}, which is not an integer")
+        return values.astype(np.int64)
+    return values
 
 
 def _read_binary_list_element(body, position, element, order):
@@ -392,7 +430,7 @@ def _truncated(element, rows_read: int) -> MeshReadError:
 
 def _read_obj(data: bytes, round_to_declared: bool):
     vertices, normals, polygons, corner_normals = [], [], [], []
-    for line in data.decode("utf-8", errors="replace").splitlines():
+    for number, line in enumerate(data.decode("utf-8", errors="replace").splitlines(), 1):
         words = line.split()
         if not words:
             continue
@@ -402,9 +440,10 @@ def _read_obj(data: bytes, round_to_declared: bool):
             normals.append([float(w) for w in words[1:4]])
         elif words[0] == "f":
             corners = [corner.split("/") for corner in words[1:]]
-            polygons.append([_obj_index(c[0], len(vertices)) for c in corners])
+            polygons.append([_obj_index(c[0], len(vertices), number) for c in corners])
             corner_normals.append(
-                [_obj_index(c[2], len(normals)) if len(c) > 2 and c[2] else -1 for c in corners]
+                [_obj_index(c[2], len(normals), number) if len(c) > 2 and c[2] else -1
+                 for c in corners]
             )
     vertices = np.array(vertices, dtype=np.float64).reshape(-1, 3)
     # Only normals given one per vertex, in vertex order, are vertex normals.
@@ -417,8 +456,14 @@ def _read_obj(data: bytes, round_to_declared: bool):
     return vertices, polygons, stored
 
 
-def _obj_index(token: str, count: int) -> int:
+def _obj_index(token: str, count: int, line: int) -> int:
+    """An OBJ index (1-based, or negative: relative to the end of the list so far) as a
+    0-based index; out-of-range indices are reported as written."""
     index = int(token)
+    if index == 0:
+        raise MeshReadError(f"line {line}: index 0 (OBJ indices start at 1)")
+    if index > count or index < -count:
+        raise MeshReadError(f"line {line}: index {index} but only {count} defined so far")
     return index - 1 if index > 0 else count + index
 
 
@@ -451,6 +496,11 @@ def _read_off(data: bytes, round_to_declared: bool):
     return table[:, :3], polygons, normals
 
 
+def _looks_like_text(data: bytes) -> bool:
+    """ASCII STL is text; a binary STL may still begin with 'solid' in its header."""
+    return b"\x00" not in data[:4096] and b"facet" in data[:4096]
+
+
 def _read_stl(data: bytes, round_to_declared: bool):
     is_binary = len(data) >= 84 and len(data) == 84 + 50 * int(
         np.frombuffer(data, "<u4", 1, 80)[0]
@@ -458,9 +508,14 @@ def _read_stl(data: bytes, round_to_declared: bool):
     if is_binary:
         record = np.dtype([("normal", "<f4", (3,)), ("corners", "<f4", (3, 3)), ("attr", "<u2")])
         triangles = np.frombuffer(data, dtype=record, offset=84)["corners"].astype(np.float64)
-    elif data.lstrip().startswith(b"solid"):
+    elif data.lstrip().startswith(b"solid") and _looks_like_text(data):
         numbers = re.findall(rb"vertex\s+(\S+)\s+(\S+)\s+(\S+)", data)
         triangles = np.array(numbers, dtype=np.float64).reshape(-1, 3, 3)
+    elif len(data) >= 84:
+        declared = int(np.frombuffer(data, "<u4", 1, 80)[0])
+        raise MeshReadError(f"binary STL of {len(data)} bytes, but its header declares "
+                            f"{declared} triangles ({84 + 50 * declared} bytes): truncated "
+                            "or padded")
     else:
         raise MeshReadError("neither binary STL (size does not match its triangle count) "
                             "nor ascii STL (no 'solid' keyword)")

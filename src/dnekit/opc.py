@@ -73,6 +73,8 @@ def _fill_like_molar(bins: np.ndarray) -> np.ndarray:
     the second face (its loop's indexing skips the first)."""
     bins = bins.copy()
     n = len(bins)
+    if not (bins >= 0).any():
+        return bins
     for i in np.flatnonzero(bins < 0):
         replace = i + 1
         while replace >= n or bins[replace] < 0:
@@ -146,10 +148,16 @@ def opcr(
         raise ParameterError(f"unknown preset {preset!r}; choose one of {', '.join(OPC_PRESETS)}")
     if steps < 1:
         raise ParameterError(f"steps must be at least 1, got {steps}")
+    if not np.isfinite(step_degrees):
+        raise ParameterError(f"the rotation step must be a finite number of degrees, "
+                             f"got {step_degrees}")
     min_faces = OPC_PRESETS[preset]["min_faces"] if min_faces is None else min_faces
     if min_faces < 1:
         raise ParameterError(f"min_faces must be at least 1, got {min_faces}")
     cross = face_cross_products(mesh.vertices, mesh.faces)
+    if not np.isfinite(cross).all() or not np.any(np.linalg.norm(cross, axis=1) > 0):
+        raise MeshError("no face has a usable normal (the coordinates are too small, too "
+                        "large or not finite for their cross products)", mesh.path)
     if not np.any(cross[:, :2] != 0):
         raise MeshError("every face lies flat in XY: OPC needs faces with a direction "
                         "(occlusal plane in XY, crown up)", mesh.path)

@@ -53,12 +53,20 @@ def projected_area(vertices: np.ndarray, faces: np.ndarray, threads: int = 1) ->
     >>> round(projected_area(V, F), 12)
     4.0
     """
-    import shapely
-
     # Triangles seen edge-on cover no area and only slow the union down.
     corners = vertices[faces][_projected_triangle_areas(vertices, faces) > 0][:, :, :2]
     if len(corners) == 0:
         return 0.0
+    # GEOS works best (and at all, near 1e150) on coordinates of order one: unite in a
+    # centred frame of unit extent and scale the area back.
+    centre = corners.reshape(-1, 2).mean(axis=0)
+    extent = float(np.ptp(corners.reshape(-1, 2), axis=0).max())
+    return _union_area((corners - centre) / extent, threads) * extent * extent
+
+
+def _union_area(corners: np.ndarray, threads: int) -> float:
+    import shapely
+
     n_pieces = min(2 * threads, len(corners) // MIN_PIECE_FACES) if threads > 1 else 1
     if n_pieces < 2:
         return float(shapely.union_all(shapely.polygons(corners)).area)
@@ -136,14 +144,22 @@ def rfi(mesh: Mesh, projection: str = "exact", threads: int = 1) -> RFIResult:
     if projection not in PROJECTIONS:
         raise ParameterError(
             f"unknown projection {projection!r}; choose one of {', '.join(PROJECTIONS)}")
-    area_3d = 0.5 * float(np.linalg.norm(face_cross_products(mesh.vertices, mesh.faces),
+    # Areas are taken in a centred frame of unit extent and scaled back, so that meshes
+    # in any unit (1e-100 .. 1e150) neither underflow nor overflow.
+    extent = float(np.ptp(mesh.vertices, axis=0).max())
+    if not (np.isfinite(extent) and extent > 0):
+        raise MeshError("the mesh has no extent (all vertices at one point)", mesh.path)
+    vertices = (mesh.vertices - mesh.vertices.mean(axis=0)) / extent
+    area_3d = 0.5 * float(np.linalg.norm(face_cross_products(vertices, mesh.faces),
                                          axis=1).sum())
-    if not _projected_triangle_areas(mesh.vertices, mesh.faces).sum() > 0:
+    if not _projected_triangle_areas(vertices, mesh.faces).sum() > 0:
         raise MeshError("the projection onto the XY plane has no area: RFI needs the "
                         "occlusal plane in XY", mesh.path)
+    area_3d *= extent * extent
     if projection == "exact":
-        area_2d = projected_area(mesh.vertices, mesh.faces, threads)
+        area_2d = projected_area(vertices, mesh.faces, threads) * extent * extent
     else:
+        # MorphoTester's picture has margins and a scale bar in the file's own units.
         area_2d = raster_projected_area(mesh.vertices, mesh.faces)
     ratio = area_3d / area_2d
     return RFIResult(rfi=0.5 * math.log(ratio), ratio=ratio, area_3d=area_3d, area_2d=area_2d)

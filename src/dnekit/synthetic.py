@@ -333,17 +333,23 @@ def synthetic_sample(out_dir, seed: int, individuals: int = 10, n_faces: int = 6
     if individuals < 1:
         raise ParameterError(f"individuals must be at least 1, got {individuals}")
     out_dir = Path(out_dir)
-    rows = []
+    rows, meshes = [], {}
+    # Every molar is made before any is written: a molar that cannot be made at this face
+    # count stops the whole sample, with its name, and leaves no part of it behind.
     for genus_number, (genus, (diet, params)) in enumerate(GENERA.items()):
         for number in range(1, individuals + 1):
             rng = np.random.default_rng([seed, genus_number, number])
             shape = individual(params, rng)
             specimen = f"{genus}_{number:02d}"
-            mesh = synthetic_molar(shape, n_faces, seed=int(rng.integers(2**31)),
-                                   roughness=roughness)
-            save_ply(out_dir / f"{specimen}.ply", mesh)
+            try:
+                meshes[specimen] = synthetic_molar(shape, n_faces, seed=int(rng.integers(2**31)),
+                                                   roughness=roughness)
+            except ParameterError as error:
+                raise ParameterError(f"synthetic molar {specimen}: {error}") from None
             rows.append({"specimen_id": specimen, "path": f"{specimen}.ply", "genus": genus,
                          "diet": diet, "source": "synthetic", **asdict(shape)})
+    for specimen, mesh in meshes.items():
+        save_ply(out_dir / f"{specimen}.ply", mesh)
     buffer = io.StringIO()
     writer = csv.DictWriter(buffer, fieldnames=list(SAMPLE_COLUMNS)
                             + [f.name for f in fields(MolarParameters)],

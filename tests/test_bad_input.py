@@ -1,0 +1,405 @@
+"""Bad and unusual input: never lose a file, never hang, one line per user error (issue 10).
+
+Each test asserts the exit status, the single message line, and which files exist after.
+"""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import shared_mesh
+from dnekit import load_mesh
+from dnekit.cli import main, per_vertex_names
+from dnekit.errors import MeshReadError
+
+PLY_TRIANGLE = ("ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\n"
+                "property double y\nproperty double z\nelement face 1\n"
+                "property list uchar int vertex_indices\nend_header\n"
+                "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n")
+
+
+def write_off(path, vertices, faces):
+    path.write_text(f"OFF\n{len(vertices)} {len(faces)} 0\n"
+                    + "".join(" ".join(repr(float(c)) for c in v) + "\n" for v in vertices)
+                    + "".join(f"3 {a} {b} {c}\n" for a, b, c in faces))
+
+
+def error_lines(capsys) -> list[str]:
+    return [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+
+
+def one_error(capsys, *fragments) -> str:
+    lines = error_lines(capsys)
+    assert len(lines) == 1, lines
+    assert lines[0].startswith("dnekit: error: ") and "Traceback" not in lines[0]
+    for fragment in fragments:
+        assert fragment in lines[0], lines[0]
+    return lines[0]
+
+
+@pytest.fixture
+def tooth(tmp_path):
+    path = tmp_path / "tooth.ply"
+    path.write_bytes(shared_mesh("signdne_low.ply").read_bytes())
+    return path
+
+
+@pytest.mark.parametrize("command", [["ariadne", "--distance", "euclidean"], ["dne"], ["rfi"],
+                                     ["opcr"], ["metrics", "--metrics", "dne"]])
+def test_output_naming_an_input_is_refused_before_any_work(tooth, tmp_path, capsys, command):
+    before = tooth.read_bytes()
+    os.link(tooth, tmp_path / "hard.ply")
+    os.symlink(tooth, tmp_path / "soft.ply")
+    sub = tmp_path / "sub"
+    sub.mkdir()
+    for output in (tooth, tmp_path / "hard.ply", tmp_path / "soft.ply", sub / ".." / "tooth.ply"):
+        assert main([command[0], str(tooth), *command[1:], "--output", str(output)]) == 1
+        one_error(capsys, "would overwrite the input")
+    assert tooth.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["hard.ply", "soft.ply", "sub",
+                                                          "tooth.ply"]
+
+
+def test_per_vertex_files_never_collide(tmp_path):
+    mesh = shared_mesh("signdne_low.ply").read_bytes()
+    paths = []
+    for folder, name in (("a", "tooth.ply"), ("b", "tooth.ply"), ("a", "tooth.off")):
+        (tmp_path / folder).mkdir(exist_ok=True)
+        target = tmp_path / folder / name
+        if name.endswith(".ply"):
+            target.write_bytes(mesh)
+        else:
+            m = load_mesh(shared_mesh("signdne_low.ply"))
+            write_off(target, m.vertices, m.faces)
+        paths.append(str(target))
+    out = tmp_path / "pv"
+    assert main(["ariadne", *paths, "--distance", "euclidean", "--per-vertex", str(out),
+                 "--output", str(tmp_path / "a.csv")]) == 0
+    assert sorted(p.name for p in out.iterdir()) == [
+        "a__tooth.ply.ariadne.csv", "b__tooth.ply.ariadne.csv", "tooth.off.ariadne.csv"]
+    assert set(per_vertex_names(paths).values()) == {p.name for p in out.iterdir()}
+
+
+def test_numbers_are_plain_decimals_and_bandwidth_columns_distinct(tooth, tmp_path):
+    out = tmp_path / "m.csv"
+    assert main(["metrics", str(tooth), "--metrics", "ariadne,rfi", "--projection", "raster",
+                 "--distance", "euclidean", "-e", "0.08", "0.080000001",
+                 "--output", str(out)]) == 0
+    text = out.read_text()
+    assert "np." not in text and "float64" not in text
+    header, row = text.strip().splitlines()
+    names = header.split(",")
+    assert "ariadne_0.08" in names and "ariadne_0.080000001" in names
+    assert len(names) == len(set(names)) == len(row.split(","))
+    for value in row.split(",")[1:]:
+        float(value)
+
+
+def test_a_bandwidth_given_twice_is_an_error(tooth, capsys, tmp_path):
+    assert main(["ariadne", str(tooth), "-e", "0.08", "0.08", "-o", str(tmp_path / "x.csv")]) == 1
+    one_error(capsys, "--bandwidth 0.08 is given twice")
+    assert not (tmp_path / "x.csv").exists()
+
+
+@pytest.mark.parametrize(("arguments", "message"), [
+    (["--method", "laplacian", "--step", "nan"], "step must be a positive number"),
+    (["--method", "laplacian", "--step", "5", "--iterations", "50"], "diverged"),
+])
+def test_smoothing_that_would_write_nan_or_huge_coordinates_fails(tooth, tmp_path, capsys,
+                                                                    arguments, message):
+    out = tmp_path / "out.ply"
+    assert main(["prep", "smooth", str(tooth), str(out), *arguments]) == 1
+    one_error(capsys, message)
+    assert not out.exists()
+
+
+def test_ply_body_longer_than_its_header_or_a_float_index_is_an_error(tmp_path):
+    extra = tmp_path / "extra.ply"
+    extra.write_text(PLY_TRIANGLE + "3 0 2 1\n")
+    with pytest.raises(MeshReadError, match="extra.ply: the file holds 4 values more than its "
+                       "header declares"):
+        load_mesh(extra)
+    fractional = tmp_path / "fraction.ply"
+    fractional.write_text(PLY_TRIANGLE.replace("3 0 1 2\n", "3 0.5 1 2\n"))
+    with pytest.raises(MeshReadError, match="vertex_indices holds 0.5, which is not an integer"):
+        load_mesh(fractional)
+
+
+def test_dne_of_an_unwelded_mesh_warns(tmp_path, capsys):
+    mesh = load_mesh(shared_mesh("signdne_low.ply"))
+    corners = mesh.vertices[mesh.faces].reshape(-1, 3)
+    path = tmp_path / "soup.off"
+    write_off(path, corners, np.arange(len(corners)).reshape(-1, 3))
+    assert main(["dne", str(path), "--output", str(tmp_path / "d.csv")]) == 0
+    err = capsys.readouterr().err
+    assert "dnekit: warning: " in err and "soup.off: every face lies on the boundary" in err
+    assert "unwelded" in err
+
+
+@pytest.mark.parametrize("step", ["nan", "inf"])
+def test_opcr_with_a_non_finite_step_is_an_error_not_a_hang(tooth, capsys, step):
+    assert main(["opcr", str(tooth), "--step-degrees", step]) == 1
+    one_error(capsys, "rotation step must be a finite number")
+
+
+def test_opcr_of_a_mesh_without_usable_normals_is_an_error_not_a_hang(tmp_path, capsys):
+    path = tmp_path / "tiny.off"
+    mesh = load_mesh(shared_mesh("signdne_low.ply"))
+    write_off(path, mesh.vertices * 1e-150, mesh.faces)
+    assert main(["opcr", str(path)]) == 1
+    one_error(capsys, "tiny.off", "no face has a usable normal")
+
+
+def test_rfi_far_from_the_origin_and_huge(tmp_path):
+    mesh = load_mesh(shared_mesh("signdne_low.ply"))
+    from dnekit import Mesh
+    from dnekit.rfi import rfi
+
+    reference = rfi(mesh)
+    for scale in (1e150, 1e-100):
+        scaled = rfi(Mesh(mesh.vertices * scale, mesh.faces))
+        assert scaled.rfi == pytest.approx(reference.rfi, rel=1e-9)
+
+
+@pytest.mark.parametrize("output_kind", ["directory", "under_a_file", "unwritable"])
+def test_unusable_outputs_are_one_line_and_nothing_is_written(tooth, tmp_path, capsys,
+                                                             output_kind):
+    if output_kind == "directory":
+        output = tmp_path / "folder"
+        output.mkdir()
+        fragment = "is a directory"
+    elif output_kind == "under_a_file":
+        output = tooth.parent / "tooth.ply" / "out.csv"
+        fragment = "which is a file"
+    elif os.geteuid() == 0:
+        # Root writes through permission bits; sysfs refuses it new files all the same.
+        output = Path("/sys/dnekit-test.csv")
+        fragment = "/sys/dnekit-test.csv: Permission denied"
+    else:
+        locked = tmp_path / "locked"
+        locked.mkdir(mode=0o500)
+        output = locked / "out.csv"
+        fragment = "cannot be written"
+    assert main(["dne", str(tooth), "--output", str(output)]) == 1
+    one_error(capsys, fragment)
+
+
+def test_per_vertex_naming_a_file_fails_before_any_output(tooth, tmp_path, capsys):
+    (tmp_path / "taken").write_text("x")
+    out = tmp_path / "out.csv"
+    assert main(["ariadne", str(tooth), "--output", str(out), "--per-vertex",
+                 str(tmp_path / "taken")]) == 1
+    one_error(capsys, "--per-vertex must be a directory")
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("command", [["prep", "noise", "IN", "OUT", "--amplitude", "0.001"],
+                                     ["synth", "sin", "OUT"]])
+def test_a_negative_seed_is_a_usage_error(tooth, tmp_path, capsys, command):
+    words = [str(tooth) if w == "IN" else str(tmp_path / "o.ply") if w == "OUT" else w
+             for w in command]
+    with pytest.raises(SystemExit) as stop:
+        main([*words, "--seed", "-3"])
+    assert stop.value.code == 2
+    assert "a seed is a whole number of at least 0" in capsys.readouterr().err
+
+
+def test_tiny_bandwidth_is_a_clear_error(tooth, capsys):
+    assert main(["ariadne", str(tooth), "-e", "1e-300"]) == 1
+    one_error(capsys, "below any mesh's resolution")
+
+
+def test_synthetic_sample_that_cannot_be_made_writes_nothing(tmp_path, capsys):
+    out = tmp_path / "sample"
+    assert main(["synth", "molars", str(out), "--seed", "1", "--individuals", "1",
+                 "--faces", "2000"]) == 1
+    one_error(capsys, "synthetic molar synthetic_", "cannot resolve")
+    assert not out.exists() or not any(out.iterdir())
+
+
+@pytest.mark.parametrize("variant", ["float_list_first", "utf8_comment", "latin1_comment",
+                                     "bom", "spaces_after_end_header"])
+def test_valid_ply_layouts_that_meshlab_writes_are_read(tmp_path, variant):
+    text = PLY_TRIANGLE.encode()
+    if variant == "float_list_first":
+        text = text.replace(b"element face 1\n",
+                            b"element face 1\nproperty list uchar float texcoord\n")
+        text = text.replace(b"3 0 1 2\n", b"6 0.1 0.2 0.3 0.4 0.5 0.6 3 0 1 2\n")
+    elif variant == "utf8_comment":
+        text = text.replace(b"format ascii 1.0\n", "format ascii 1.0\ncomment Zähne µm\n".encode())
+    elif variant == "latin1_comment":
+        text = text.replace(b"format ascii 1.0\n",
+                            "format ascii 1.0\ncomment Zähne\n".encode("latin-1"))
+    elif variant == "bom":
+        text = b"\xef\xbb\xbf" + text
+    else:
+        text = text.replace(b"end_header\n", b"end_header   \n")
+    path = tmp_path / f"{variant}.ply"
+    path.write_bytes(text)
+    mesh = load_mesh(path)
+    assert mesh.faces.tolist() == [[0, 1, 2]]
+    np.testing.assert_array_equal(mesh.vertices, [[0, 0, 0], [1, 0, 0], [0, 1, 0]])
+
+
+def test_messages_name_the_file(tmp_path):
+    two = tmp_path / "two.off"
+    two.write_text("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n")
+    with pytest.raises(MeshReadError, match="two.off: a face has 2 corners"):
+        load_mesh(two)
+    zero = tmp_path / "zero.obj"
+    zero.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n")
+    with pytest.raises(MeshReadError, match="zero.obj: line 4: index 0 .OBJ indices start at 1"):
+        load_mesh(zero)
+    beyond = tmp_path / "beyond.obj"
+    beyond.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n")
+    with pytest.raises(MeshReadError, match="beyond.obj: line 4: index 4 but only 3"):
+        load_mesh(beyond)
+    stl = tmp_path / "bad.stl"
+    stl.write_bytes(b"solid binary header".ljust(80, b"\0") + np.uint32(2).tobytes()
+                    + b"\0" * 50)
+    with pytest.raises(MeshReadError, match="bad.stl: binary STL of 134 bytes, but its header "
+                       "declares 2 triangles"):
+        load_mesh(stl)
+
+
+def test_prep_refuses_an_output_that_is_not_ply(tooth, tmp_path, capsys):
+    assert main(["prep", "decimate", str(tooth), str(tmp_path / "out.stl"), "--faces",
+                 "1000"]) == 1
+    one_error(capsys, "prep writes binary PLY")
+    assert not (tmp_path / "out.stl").exists()
+
+
+def test_outputs_follow_the_umask(tooth, tmp_path):
+    previous = os.umask(0o022)
+    try:
+        assert main(["dne", str(tooth), "--output", str(tmp_path / "d.csv")]) == 0
+    finally:
+        os.umask(previous)
+    assert (tmp_path / "d.csv").stat().st_mode & 0o777 == 0o644
+
+
+def test_preset_works_for_opcr_too(tooth, tmp_path):
+    assert main(["opcr", str(tooth), "--preset", "morphotester", "-o",
+                 str(tmp_path / "a.csv")]) == 0
+    assert main(["opcr", str(tooth), "--opc-preset", "morphotester", "-o",
+                 str(tmp_path / "b.csv")]) == 0
+    assert (tmp_path / "a.csv").read_text() == (tmp_path / "b.csv").read_text()
+
+
+@pytest.mark.parametrize(("signal_number", "status", "line"), [
+    (signal.SIGINT, 130, "dnekit: interrupted; nothing was written"),
+    (signal.SIGTERM, 143, "dnekit: terminated; nothing was written")])
+def test_a_stopped_pooled_run_exits_with_one_line_and_no_workers(tmp_path, signal_number,
+                                                                 status, line):
+    import psutil
+
+    big = shared_mesh("signdne_high.ply")
+    out = tmp_path / "out.csv"
+    process = subprocess.Popen([sys.executable, "-m", "dnekit.cli", "ariadne", str(big),
+                                "--jobs", "2", "-e", "0.12", "--distance", "euclidean",
+                                "--output", str(out)],
+                               stderr=subprocess.PIPE, text=True)
+    parent = psutil.Process(process.pid)
+    deadline = time.monotonic() + 60
+    while len(parent.children(recursive=True)) < 2 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    children = parent.children(recursive=True)
+    assert children, "the pooled run started no workers"
+    process.send_signal(signal_number)                 # to the main process only
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == status
+    assert [text for text in err.splitlines() if text.strip()] == [line]
+    gone, alive = psutil.wait_procs(children, timeout=10)
+    assert not alive
+    assert not out.exists() and list(tmp_path.iterdir()) == []
+
+
+PLY_TYPES = {"char": "i1", "uchar": "u1", "short": "i2", "ushort": "u2", "int": "i4",
+             "uint": "u4", "float": "f4", "double": "f8"}
+
+
+def random_ply(rng, vertices, faces) -> bytes:
+    """The same mesh in a random valid PLY layout: property order, extra properties,
+    coordinate and list types, format and byte order, comments in any encoding."""
+    file_format = rng.choice(["ascii", "binary_little_endian", "binary_big_endian"])
+    coordinate = rng.choice(["float", "double"])
+    vertex_props = [(axis, coordinate) for axis in "xyz"]
+    vertex_props += [(f"extra{k}", rng.choice(list(PLY_TYPES))) for k in range(rng.integers(3))]
+    vertex_props = [vertex_props[i] for i in rng.permutation(len(vertex_props))]
+    count_type = rng.choice(["uchar", "ushort", "int", "uint"])
+    index_type = rng.choice(["int", "uint"])
+    face_props = [("vertex_indices", "list", count_type, index_type)]
+    if rng.random() < 0.5:
+        face_props.append(("texcoord", "list", "uchar", rng.choice(["float", "double"])))
+    if rng.random() < 0.5:
+        face_props.append(("flags", "scalar", rng.choice(["uchar", "int"]), None))
+    face_props = [face_props[i] for i in rng.permutation(len(face_props))]
+    comment = rng.choice(["plain", "Zähne µm"]).encode(rng.choice(["utf-8", "latin-1"]))
+    header = [b"ply", f"format {file_format} 1.0".encode(), b"comment " + comment,
+              f"element vertex {len(vertices)}".encode()]
+    header += [f"property {kind} {name}".encode() for name, kind in vertex_props]
+    header.append(f"element face {len(faces)}".encode())
+    for name, shape, first, second in face_props:
+        header.append(f"property list {first} {second} {name}".encode() if shape == "list"
+                      else f"property {first} {name}".encode())
+    header.append(b"end_header")
+    values = {axis: vertices[:, k] for k, axis in enumerate("xyz")}
+    order = {"ascii": None, "binary_little_endian": "<", "binary_big_endian": ">"}[file_format]
+    rows = []
+    for i in range(len(vertices)):
+        rows.append([(values[name][i] if name in values else 7, kind)
+                     for name, kind in vertex_props])
+    face_rows = []
+    for face in faces:
+        row = []
+        for name, shape, first, second in face_props:
+            if name == "vertex_indices":
+                row.append(([3, *face], (first, second)))
+            elif shape == "list":
+                row.append(([6, 0.25, 0.5, 0.75, 1.0, 0.125, 0.5], (first, second)))
+            else:
+                row.append(([1], (first, first)))
+        face_rows.append(row)
+    if order is None:
+        def text(value, kind):
+            return repr(float(np.array(value, PLY_TYPES[kind]))) if kind in ("float",
+                                                                             "double") \
+                else str(int(value))
+        body = "".join(" ".join(text(v, k) for v, k in row) + "\n" for row in rows)
+        for row in face_rows:
+            words = []
+            for items, (_, second) in row:
+                words.append(str(items[0]))
+                words += [text(v, second) for v in items[1:]]
+            body += " ".join(words) + "\n"
+        return b"\n".join(header) + b"\n" + body.encode()
+    chunks = []
+    for row in rows:
+        chunks += [np.array(v, order + PLY_TYPES[k]).tobytes() for v, k in row]
+    for row in face_rows:
+        for items, (first, second) in row:
+            chunks.append(np.array(items[0], order + PLY_TYPES[first]).tobytes())
+            chunks.append(np.array(items[1:], order + PLY_TYPES[second]).tobytes())
+    return b"\n".join(header) + b"\n" + b"".join(chunks)
+
+
+def test_every_valid_ply_layout_reads_the_same_mesh(tmp_path):
+    rng = np.random.default_rng(11)
+    mesh = load_mesh(shared_mesh("signdne_low.ply"))
+    vertices = mesh.vertices[:60]
+    faces = mesh.faces[(mesh.faces < 60).all(axis=1)]
+    for trial in range(60):
+        path = tmp_path / f"layout{trial}.ply"
+        data = random_ply(rng, vertices, faces)
+        path.write_bytes(data)
+        read = load_mesh(path)
+        coordinate = "float" if b"property float x" in data else "double"
+        np.testing.assert_array_equal(read.vertices,
+                                      vertices.astype(PLY_TYPES[coordinate]).astype(float))
+        np.testing.assert_array_equal(read.faces, faces)
