@@ -24,3 +24,4 @@ rule all:
         TABLES,
         "results/summary.md",
         expand("results/figures/{name}.png", name=FIGURES),
+        expand("results/views/{specimen}.html", specimen=SPECIMENS.specimen_id),

@@ -35,7 +35,7 @@ def error_lines(capsys) -> list[str]:
 
 
 def one_error(capsys, *fragments) -> str:
-    lines = error_lines(capsys)
+    lines = [line for line in error_lines(capsys) if not line.startswith("dnekit: warning: ")]
     assert len(lines) == 1, lines
     assert lines[0].startswith("dnekit: error: ") and "Traceback" not in lines[0]
     for fragment in fragments:
@@ -97,8 +97,11 @@ def test_numbers_are_plain_decimals_and_bandwidth_columns_distinct(tooth, tmp_pa
     names = header.split(",")
     assert "ariadne_0.08" in names and "ariadne_0.080000001" in names
     assert len(names) == len(set(names)) == len(row.split(","))
-    for value in row.split(",")[1:]:
-        float(value)
+    cells = dict(zip(names, row.split(","), strict=True))
+    assert cells.pop("orient") == "none" and cells.pop("rotation") == ""
+    for name, value in cells.items():
+        if name != "file":
+            float(value)
 
 
 def test_a_bandwidth_given_twice_is_an_error(tooth, capsys, tmp_path):

@@ -91,7 +91,7 @@ def test_dne_rfi_and_metrics_commands(tmp_path):
 
     assert main(["rfi", tooth, "--output", str(out)]) == 0
     (row,) = read_rows(out)
-    assert list(row) == ["file", "rfi", "rfi_ratio", "area_3d", "area_2d"]
+    assert list(row) == ["file", "rfi", "rfi_ratio", "area_3d", "area_2d", "orient", "rotation"]
     assert round(float(row["area_3d"]), 5) == 69.54166
 
     assert main(["opcr", tooth, "--output", str(out)]) == 0

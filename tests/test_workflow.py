@@ -177,11 +177,36 @@ def test_figures_and_report(studies):
     figures = sorted(p.name for p in (folder / "results" / "figures").glob("*.png"))
     assert figures == sorted(f"{name}.png" for name in (
         "cv_bars", "triangle_count", "remeshing", "noise", "smoothing_series", "boundary",
-        "diet", "energy_render"))
-    assert (folder / "results" / "figures" / "diet.png").read_bytes()[:4] == b"\x89PNG"
+        "diet", "energy_render", "table1_paper", "table2_paper", "claims"))
+    for name in figures:
+        assert (folder / "results" / "figures" / name).read_bytes()[:4] == b"\x89PNG"
     done = snakemake(folder, "--report", "results/report.html")
     assert done.returncode == 0, done.stderr[-2000:]
-    assert "energy_render.png" in (folder / "results" / "report.html").read_text(errors="ignore")
+    report = (folder / "results" / "report.html").read_text(errors="ignore")
+    for name in ("energy_render.png", "table1_paper.png", "claims.png"):
+        assert name in report
+    assert "results/views/SPECIMEN.html" in report
+
+
+def test_every_specimen_has_its_interactive_page(studies):
+    views = studies[0] / "results" / "views"
+    pages = sorted(p.name for p in views.glob("*.html"))
+    assert pages == sorted(f"synthetic_{g}_01.html" for g in (
+        "alouatta", "brachyteles", "ateles", "callicebus", "chiropotes", "pithecia", "saimiri"))
+    assert (views / "plotly.min.js").stat().st_size > 1_000_000
+    for page in pages:
+        text = (views / page).read_text()
+        assert 'src="plotly.min.js"' in text and "Plotly.newPlot" in text
+        assert (views / page).stat().st_size < 3_000_000
+
+
+def test_the_report_needs_nothing_beyond_the_declared_dependencies():
+    # snakemake --report imports pygments, which snakemake does not require: dnekit must.
+    from importlib.metadata import requires
+
+    declared = {r.split(">")[0].split("=")[0].split("<")[0].strip().lower()
+                for r in requires("dnekit") if "extra ==" not in r}
+    assert {"pygments", "snakemake", "plotly", "matplotlib"} <= declared
 
 
 def test_second_run_does_nothing(studies):
@@ -216,7 +241,7 @@ def test_adding_a_specimen_runs_only_its_jobs_and_the_aggregates(studies, tmp_pa
     # other specimen's re-meshing reruns.
     assert job_counts(done.stdout + done.stderr) == {
         "all": 1, "diet": 1, "figures": 1, "noise": 1, "prepare": 1, "remeshing": 1,
-        "smoothing": 1, "tables": 1, "triangle_count": 1}
+        "smoothing": 1, "tables": 1, "triangle_count": 1, "view": 1}
 
 
 def test_bad_sample_sheet_is_reported_row_by_row(tmp_path):

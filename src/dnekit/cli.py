@@ -111,6 +111,7 @@ def _parser() -> argparse.ArgumentParser:
         description="Boyer's relief index ln(sqrt(A3D)/sqrt(A2D)) and the ratio A3D/A2D; "
         "the mesh must have its occlusal plane in XY.")
     _rfi_options(rfi)
+    _orient_option(rfi)
     rfi.set_defaults(run=_run_rfi)
 
     opcr = commands.add_parser(
@@ -120,6 +121,7 @@ def _parser() -> argparse.ArgumentParser:
                       default=None, help="molaR's or MorphoTester's way of counting "
                       "patches (default molar; --opc-preset is the same)")
     _opcr_options(opcr)
+    _orient_option(opcr)
     opcr.set_defaults(run=_run_opcr)
 
     view = commands.add_parser(
@@ -191,6 +193,7 @@ def _parser() -> argparse.ArgumentParser:
     _dne_options(metrics)
     _rfi_options(metrics)
     _opcr_options(metrics)
+    _orient_option(metrics)
     metrics.set_defaults(run=_run_metrics)
     return parser
 
@@ -218,6 +221,13 @@ def _dne_options(parser):
                         help="percent of highest energies dropped (default 0.1)")
     parser.add_argument("--outlier-by", choices=OUTLIER_BY)
     parser.add_argument("--outlier-mode", choices=OUTLIER_MODES)
+
+
+def _orient_option(parser):
+    parser.add_argument("--orient", choices=("none", "cervix"), default="none",
+                        help="none: measure the mesh as it lies (occlusal plane in XY, crown "
+                        "up); cervix: first turn it so that the plane of its cervical margin "
+                        "is XY and the crown faces +Z (the rotation is written out)")
 
 
 def _rfi_options(parser):
@@ -438,13 +448,29 @@ def _run_dne(args) -> int:
         {"file": path, "preset": args.preset, **_dne_columns(_dne_result(args, path))}])
 
 
+def _oriented(args, mesh):
+    """The mesh as RFI and OPCR see it, and the orientation columns: turned by its cervix
+    (`--orient cervix`), or as it lies, with a warning when its crown faces -Z."""
+    from .orient import cervix_orientation, faces_down
+
+    if args.orient == "cervix":
+        orientation = cervix_orientation(mesh)
+        return orientation.apply(mesh), {"orient": "cervix", "rotation": orientation.text()}
+    if faces_down(mesh):
+        warnings.warn(f"{mesh.name}: the crown faces -Z (its cervical margin lies above it); "
+                      "RFI and OPCR assume it faces +Z: use --orient cervix", stacklevel=2)
+    return mesh, {"orient": "none", "rotation": ""}
+
+
 def _rfi_columns(args, path) -> dict:
     from .io import load_mesh
     from .rfi import rfi
 
-    result = rfi(load_mesh(path), args.projection, threads=_available_cores())
+    mesh, orientation = _oriented(args, load_mesh(path))
+    result = rfi(mesh, args.projection, threads=_available_cores())
     return {"rfi": _number(result.rfi), "rfi_ratio": _number(result.ratio),
-            "area_3d": _number(result.area_3d), "area_2d": _number(result.area_2d)}
+            "area_3d": _number(result.area_3d), "area_2d": _number(result.area_2d),
+            **orientation}
 
 
 def _run_rfi(args) -> int:
@@ -457,10 +483,11 @@ def _opcr_columns(args, path) -> dict:
     from .opc import opcr
 
     preset = args.opc_preset or getattr(args, "preset", None) or "molar"
-    result = opcr(load_mesh(path, round_to_declared=PRESET_ROUNDS_TO_DECLARED[preset]),
-                  preset, args.steps, args.step_degrees, args.min_faces)
+    mesh, orientation = _oriented(
+        args, load_mesh(path, round_to_declared=PRESET_ROUNDS_TO_DECLARED[preset]))
+    result = opcr(mesh, preset, args.steps, args.step_degrees, args.min_faces)
     return {"opcr": _number(result.opcr),
-            "opc_runs": " ".join(str(count) for _, count in result.runs)}
+            "opc_runs": " ".join(str(count) for _, count in result.runs), **orientation}
 
 
 def _run_opcr(args) -> int:

@@ -9,6 +9,7 @@ import pandas as pd
 
 from .study import labelled
 
+METRIC_COLOURS = {"ariadne": "#c0392b", "dne": "#7f8c8d"}
 DIET_COLOURS = {"folivore": "#1b9e77", "frugivore": "#d95f02", "hard-object": "#7570b3",
                 "insectivore": "#e7298a"}
 
@@ -36,12 +37,22 @@ def cv_bars(table1: pd.DataFrame, path) -> None:
     figure, axes = plt.subplots(1, len(columns), figsize=(3 * len(columns), 3.2), sharey=False)
     for axis, column in zip(np.atleast_1d(axes), columns, strict=True):
         data = table1[["metric", column]].dropna()
-        axis.bar(data.metric, data[column], color=["#c0392b" if m.startswith("ariadne")
-                                                   else "#7f8c8d" for m in data.metric])
+        axis.bar(data.metric, data[column], color=[METRIC_COLOURS["ariadne"]
+                                                   if m.startswith("ariadne")
+                                                   else METRIC_COLOURS["dne"] for m in data.metric])
         axis.set_title(column.replace("_", " "), fontsize=8)
         axis.tick_params(axis="x", labelrotation=60, labelsize=7)
         axis.set_ylabel("mean CV")
+    _metric_legend(figure)
     _save(figure, path)
+
+
+def _metric_legend(figure) -> None:
+    from matplotlib.patches import Patch
+
+    figure.legend(handles=[Patch(color=METRIC_COLOURS[m], label=label)
+                           for m, label in (("ariadne", "ariaDNE"), ("dne", "DNE"))],
+                  loc="upper right", fontsize=7, frameon=False)
 
 
 def triangle_count_curves(metrics: pd.DataFrame, path, labels=("ariadne_0.08", "dne")) -> None:
@@ -58,6 +69,8 @@ def triangle_count_curves(metrics: pd.DataFrame, path, labels=("ariadne_0.08", "
         axis.set_title(label)
         axis.set_xlabel("faces")
         axis.set_ylabel("value / value at most faces")
+    np.atleast_1d(axes)[-1].legend(fontsize=5, frameon=False, title="specimen",
+                                   title_fontsize=6)
     _save(figure, path)
 
 
@@ -81,7 +94,7 @@ def smoothing_series_plot(series: pd.DataFrame, path) -> None:
     figure, axis = plt.subplots(figsize=(4.5, 3.2))
     for label, group in series.groupby("metric"):
         axis.plot(group.iterations, group.over_raw, marker="o", ms=3, label=label)
-    axis.set_xlabel("Laplacian iterations")
+    axis.set_xlabel("smoothing iterations (Avizo stand-in)")
     axis.set_ylabel("value / raw value")
     axis.legend(fontsize=7)
     _save(figure, path)
@@ -92,7 +105,9 @@ def boundary_histograms(boundary: pd.DataFrame, path) -> None:
     figure, axes = plt.subplots(1, 2, figsize=(7, 3), sharey=True)
     for axis, metric in zip(axes, ("ariadne", "dne"), strict=True):
         values = boundary[boundary.metric == metric].relative_energy
-        axis.hist(values, bins=40, color="#c0392b" if metric == "ariadne" else "#7f8c8d")
+        axis.hist(values, bins=40, color=METRIC_COLOURS[metric],
+                  label="ariaDNE" if metric == "ariadne" else "DNE")
+        axis.legend(fontsize=7, frameon=False)
         axis.set_title(f"{metric}: boundary faces")
         axis.set_xlabel("energy / mean face energy")
     axes[0].set_ylabel("faces")
@@ -112,6 +127,11 @@ def diet_boxes(metrics: pd.DataFrame, path, labels=("ariadne_0.08", "dne", "rfi"
             patch.set_facecolor(DIET_COLOURS.get(data[data.genus == genus].diet.iloc[0], "grey"))
         axis.set_xticks(range(1, len(genera) + 1), genera, rotation=60, fontsize=6)
         axis.set_title(label)
+    from matplotlib.patches import Patch
+
+    present = [d for d in DIET_COLOURS if d in set(rows.diet)]
+    figure.legend(handles=[Patch(color=DIET_COLOURS[d], label=d) for d in present],
+                  loc="upper right", fontsize=7, frameon=False, title="diet", title_fontsize=7)
     _save(figure, path)
 
 
@@ -133,4 +153,74 @@ def energy_render(vertices, faces, ariadne_face, dne_face, path) -> None:
         axis.set_aspect("equal")
         axis.axis("off")
         axis.set_title(title, fontsize=9)
+    _save(figure, path)
+
+
+def table1_beside_paper(table1: pd.DataFrame, published: dict, path) -> None:
+    """Table 1's teeth columns as grouped bars, ours beside the paper's, log scale."""
+    plt = _pyplot()
+    columns = [c for c in ("triangle_count_teeth", "remeshing_teeth", "noise_teeth")
+               if c in table1.columns]
+    figure, axes = plt.subplots(1, len(columns), figsize=(3.6 * len(columns), 3.4),
+                                sharey=True)
+    for axis, column in zip(np.atleast_1d(axes), columns, strict=True):
+        labels = table1.index.tolist()
+        position = np.arange(len(labels))
+        ours = table1[column].to_numpy(dtype=float)
+        paper = np.array([np.nan if (v := (published.get(label) or {}).get(column)) is None
+                          else float(v) for label in labels])
+        axis.bar(position - 0.2, ours, 0.4, color="#2c7fb8", label="dnekit")
+        axis.bar(position + 0.2, paper, 0.4, color="#fdae61", label="paper")
+        axis.set_xticks(position, labels, rotation=60, fontsize=7)
+        axis.set_yscale("log")
+        axis.set_title(column.replace("_teeth", "").replace("_", " "), fontsize=8)
+    np.atleast_1d(axes)[0].set_ylabel("mean CV (log scale)")
+    np.atleast_1d(axes)[-1].legend(fontsize=7, frameon=False)
+    _save(figure, path)
+
+
+def table2_beside_paper(table2: pd.DataFrame, published: dict, path) -> None:
+    """Table 2's value / raw per genus and protocol, ours (filled) beside the paper's
+    (open), for ariaDNE and DNE. `table2` is indexed 'Genus metric'."""
+    plt = _pyplot()
+    ratios = [c for c in table2.columns if c.endswith("_over_raw")]
+    figure, axes = plt.subplots(1, 2, figsize=(9, 3.6), sharey=True)
+    for axis, metric in zip(axes, ("ariadne_0.08", "dne"), strict=True):
+        rows = [r for r in table2.index if r.endswith(f" {metric}")]
+        genera = [r.rsplit(" ", 1)[0] for r in rows]
+        for number, column in enumerate(ratios):
+            colour = plt.get_cmap("tab10")(number)
+            position = np.arange(len(rows)) + (number - 1) * 0.25
+            axis.scatter(position, table2.loc[rows, column], color=colour, marker="o",
+                         label=f"{column.removesuffix('_over_raw')} (dnekit)")
+            paper = [np.nan if (v := (published.get(r) or {}).get(column)) is None else v
+                     for r in rows]
+            axis.scatter(position, paper, facecolors="none", edgecolors=colour, marker="s",
+                         label=f"{column.removesuffix('_over_raw')} (paper)")
+        axis.axhline(1.0, color="grey", lw=0.5)
+        axis.set_xticks(np.arange(len(rows)), genera, rotation=60, fontsize=7)
+        axis.set_title("ariaDNE (eps 0.08)" if metric != "dne" else "DNE", fontsize=9)
+    axes[0].set_ylabel("smoothed / raw")
+    axes[1].legend(fontsize=6, frameon=False, loc="center left", bbox_to_anchor=(1, 0.5))
+    _save(figure, path)
+
+
+CLAIM_COLOURS = {"yes": "#1a9850", "no": "#d73027", "not applicable": "#bdbdbd"}
+
+
+def claims_panel(claims: pd.DataFrame, path) -> None:
+    """Every claim as one row: green holds, red does not, grey cannot be tested."""
+    plt = _pyplot()
+    from matplotlib.patches import Patch
+
+    figure, axis = plt.subplots(figsize=(9, 0.6 + 0.22 * len(claims)))
+    for row, claim in enumerate(claims.itertuples()):
+        axis.barh(row, 1, color=CLAIM_COLOURS[claim.holds])
+        axis.text(0.01, row, claim.claim, va="center", fontsize=6)
+    axis.set_ylim(len(claims) - 0.5, -0.5)
+    axis.set_xlim(0, 1)
+    axis.axis("off")
+    axis.legend(handles=[Patch(color=c, label=f"holds: {h}") for h, c in CLAIM_COLOURS.items()],
+                loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=3, fontsize=7,
+                frameon=False)
     _save(figure, path)

@@ -90,9 +90,10 @@ def energy_figure(mesh: Mesh, bandwidth: float = 0.08, distance: str = "geodesic
     return figure, values
 
 
-def write_page(figure, path, js: str = "inline") -> Path:
+def write_page(figure, path, js: str = "inline", write_library: bool = True) -> Path:
     """Write the figure as an offline HTML page: plotly's JavaScript embedded (`inline`) or
-    in a ``plotly.min.js`` beside the page, written once and shared (`shared`)."""
+    in a ``plotly.min.js`` beside the page, written once and shared (`shared`; with
+    `write_library` False the caller provides that file)."""
     from plotly.offline import get_plotlyjs
 
     if js not in JS_MODES:
@@ -101,7 +102,7 @@ def write_page(figure, path, js: str = "inline") -> Path:
     path = Path(path)
     html = figure.to_html(include_plotlyjs=True if js == "inline" else "plotly.min.js",
                           full_html=True, config={"displaylogo": False})
-    if js == "shared":
+    if js == "shared" and write_library:
         library = path.parent / "plotly.min.js"
         script = get_plotlyjs().encode()
         if not library.is_file() or library.read_bytes() != script:

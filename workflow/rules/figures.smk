@@ -1,19 +1,23 @@
 FIGURES = ["cv_bars", "triangle_count", "remeshing", "noise", "smoothing_series", "boundary",
-           "diet", "energy_render"]
+           "diet", "energy_render", "table1_paper", "table2_paper", "claims"]
 
 
 rule figures:
     input:
         metrics="results/metrics.csv",
         table1="results/table1_robustness_cv.csv",
+        table2="results/table2_smoothing.csv",
+        claims="results/claims.csv",
         series="results/smoothing_series.csv",
         boundary="results/boundary_energy.csv",
         mesh=f"resources/prepared/{SERIES_SPECIMEN}.ply",
+        paper_values=PAPER_VALUES,
     output:
         **{name: report(f"results/figures/{name}.png", caption=f"../report/{name}.rst",
                         category="Figures") for name in FIGURES},
     params:
         distance=config["distance"],
+        specimens=SPECIMENS.to_dict("records"),
     log:
         "logs/figures.log",
     threads: 1
@@ -22,3 +26,40 @@ rule figures:
         runtime=10,
     script:
         "../scripts/figures.py"
+
+
+# One interactive 3D page per specimen; plotly's JavaScript is written once beside them.
+rule plotly_js:
+    output:
+        "results/views/plotly.min.js",
+    log:
+        "logs/views/plotly_js.log",
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    run:
+        from plotly.offline import get_plotlyjs
+
+        from dnekit.io import write_atomically
+
+        write_atomically(Path(output[0]), get_plotlyjs().encode())
+
+
+rule view:
+    input:
+        mesh="resources/prepared/{specimen}.ply",
+        library="results/views/plotly.min.js",
+    output:
+        "results/views/{specimen}.html",
+    params:
+        distance=config["distance"],
+        bandwidth=config["experiments"]["smoothing"]["bandwidth"],
+    log:
+        "logs/views/{specimen}.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    script:
+        "../scripts/view.py"

@@ -1,8 +1,9 @@
 """Draw every figure of the study (rule figures)."""
 
 import pandas as pd
+import yaml
 
-from dnekit import ariadne, clean_mesh, load_mesh, plots
+from dnekit import ariadne, clean_mesh, load_mesh, plots, study
 from dnekit.dne import dne as dne_of
 from dnekit.dne import dne_options
 from dnekit.mesh import Mesh
@@ -17,6 +18,14 @@ plots.replicate_boxes(metrics, "noise", out.noise)
 plots.smoothing_series_plot(pd.read_csv(inputs.series), out.smoothing_series)
 plots.boundary_histograms(pd.read_csv(inputs.boundary), out.boundary)
 plots.diet_boxes(metrics, out.diet)
+with open(inputs.paper_values) as stream:
+    published = yaml.safe_load(stream)
+plots.table1_beside_paper(pd.read_csv(inputs.table1).set_index("metric"), published["table1"],
+                          out.table1_paper)
+table2 = study.table2_by_genus(pd.read_csv(inputs.table2),
+                               pd.DataFrame(snakemake.params.specimens))  # noqa: F821
+plots.table2_beside_paper(table2, published["table2"], out.table2_paper)
+plots.claims_panel(pd.read_csv(inputs.claims), out.claims)
 
 clean = clean_mesh(load_mesh(inputs.mesh), warn_components=False)
 (result,) = ariadne(clean, 0.08, snakemake.params.distance)  # noqa: F821

@@ -1,0 +1,114 @@
+"""Orienting a crown for RFI and OPCR by its cervical margin.
+
+RFI and OPCR are measured on the projection onto XY with the crown towards +Z, so a tooth
+scanned in any other pose gives wrong values. `cervix_orientation` finds the pose from the
+tooth itself: the plane fitted (least squares) to the cervical margin, the longest boundary
+loop, with its normal pointing to the side the crown lies on, becomes the XY plane facing
++Z; the margin's long axis in that plane becomes X (its sign set by the skew of the margin
+along it), so that the result does not depend on how the input was turned.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import MeshError
+from .geometry import boundary_edges
+from .mesh import Mesh
+
+
+@dataclass(frozen=True)
+class Orientation:
+    """The rotation (about the margin's centroid) that puts the crown up in XY."""
+
+    rotation: np.ndarray
+    centre: np.ndarray
+    crown_normal: np.ndarray
+
+    def apply(self, mesh: Mesh) -> Mesh:
+        """The mesh turned into the occlusal frame."""
+        vertices = (mesh.vertices - self.centre) @ self.rotation.T + self.centre
+        return Mesh(vertices, mesh.faces, None, mesh.path, mesh.n_triangulated)
+
+    def text(self) -> str:
+        """The rotation matrix, row by row, as plain decimals (for output tables)."""
+        return " ".join(repr(float(value)) for value in self.rotation.ravel())
+
+
+def cervical_margin(mesh: Mesh) -> np.ndarray:
+    """Vertex indices of the longest boundary loop (the cervical margin of an open crown).
+
+    Raises
+    ------
+    MeshError
+        When the mesh has no boundary (a closed surface has no margin to orient by).
+    """
+    pairs = boundary_edges(mesh.faces)
+    if len(pairs) == 0:
+        raise MeshError("the mesh has no boundary: a closed surface has no cervical margin "
+                        "to orient by (use --orient none)", mesh.path)
+    import igl
+
+    return igl.boundary_loop(np.ascontiguousarray(mesh.faces, dtype=np.int64))
+
+
+def crown_normal(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
+    """The unit normal of the plane fitted to the margin, pointing to the crown's side,
+    and the margin's centroid."""
+    margin = mesh.vertices[cervical_margin(mesh)]
+    centre = margin.mean(axis=0)
+    _, _, axes = np.linalg.svd(margin - centre, full_matrices=False)
+    normal = axes[2]
+    if ((mesh.vertices - centre) @ normal).mean() < 0:
+        normal = -normal
+    return normal, centre
+
+
+def _turn_onto_z(normal: np.ndarray) -> np.ndarray:
+    """The rotation taking `normal` to +Z by the shortest turn (Rodrigues)."""
+    z = np.array([0.0, 0.0, 1.0])
+    axis = np.cross(normal, z)
+    sine, cosine = np.linalg.norm(axis), float(normal @ z)
+    if sine < 1e-15:
+        return np.eye(3) if cosine > 0 else np.diag([1.0, -1.0, -1.0])
+    axis = axis / sine
+    cross = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + sine * cross + (1 - cosine) * cross @ cross
+
+
+def cervix_orientation(mesh: Mesh) -> Orientation:
+    """The rotation that puts the cervical plane in XY, the crown towards +Z and the
+    margin's long axis along X.
+
+    Examples
+    --------
+    >>> from dnekit.shapes import grid
+    >>> V, F = grid(6)
+    >>> V[:, 2] = 0.3 * np.exp(-8 * ((V[:, 0] - 0.5) ** 2 + (V[:, 1] - 0.5) ** 2))
+    >>> upside_down = Mesh(V * [1, 1, -1], F)
+    >>> bool(cervix_orientation(upside_down).apply(upside_down).vertices[:, 2].max() > 0.29)
+    True
+    """
+    normal, centre = crown_normal(mesh)
+    tilt = _turn_onto_z(normal)
+    margin = (mesh.vertices[cervical_margin(mesh)] - centre) @ tilt.T
+    flat = margin[:, :2] - margin[:, :2].mean(axis=0)
+    _, _, axes = np.linalg.svd(flat, full_matrices=False)
+    long_axis = axes[0]
+    if ((flat @ long_axis) ** 3).sum() < 0:
+        long_axis = -long_axis
+    angle = -np.arctan2(long_axis[1], long_axis[0])
+    spin = np.array([[np.cos(angle), -np.sin(angle), 0], [np.sin(angle), np.cos(angle), 0],
+                     [0, 0, 1]])
+    return Orientation(rotation=spin @ tilt, centre=centre, crown_normal=normal)
+
+
+def faces_down(mesh: Mesh) -> bool:
+    """Whether an open crown faces -Z as it lies (its crown side of the margin is below);
+    False for a closed mesh, which has no margin to judge by."""
+    if len(boundary_edges(mesh.faces)) == 0:
+        return False
+    normal, _ = crown_normal(mesh)
+    return bool(normal[2] < 0)
