@@ -16,6 +16,7 @@ prepare:
   analysis_faces: 10000   # every specimen is cleaned and decimated to this many faces
 
 distance: geodesic
+orient: cervix            # RFI and OPCR on the crown turned by its cervical margin (or none)
 bandwidths: [0.02, 0.04, 0.06, 0.08, 0.10, 0.12]
 
 experiments:
@@ -58,3 +59,12 @@ experiments:
     amplitude: 0.001
     bandwidths: [0.08]
     constructions: [literal, trimmed]   # the paper's Delaunay mesh, and one without hull slivers
+  eps_profile:              # ariaDNE of every specimen over a grid of bandwidths, one pass
+    bandwidths: [0.02, 0.03, 0.04, 0.05, 0.06, 0.07, 0.08, 0.09, 0.10, 0.11, 0.12, 0.13, 0.14, 0.15, 0.16, 0.17, 0.18, 0.19, 0.20]
+
+# Beyond the paper: model selection over eps and diet inference (README, "Diet inference").
+diet_inference:
+  components: 3             # principal components of the eps-profile kept (models b, c)
+  bootstrap: 100            # bootstrap samples over specimens for the choice of eps
+  choose_by: bic            # the criterion whose eps model (a) uses: aic, bic or loo_accuracy
+  validation: leave_one_out # or leave_one_genus_out: no genus predicted from itself

@@ -61,7 +61,9 @@ def test_tables_are_written_and_byte_identical(studies):
                             "supplementary_cv_remeshing.csv", "supplementary_cv_noise.csv",
                             "smoothing_series.csv", "boundary_energy.csv",
                             "remeshing_transfers.csv", "sin_surface_affected_vertices.csv",
-                            "claims.csv"])
+                            "claims.csv", "eps_profile.csv", "eps_selection.csv",
+                            "eps_selection_chosen.csv", "diet_accuracy.csv",
+                            "diet_confusion.csv", "diet_inference.csv"])
     for name in names:
         ours, again = ((study / "results" / name).read_bytes() for study in (first, second))
         if name == "claims.csv":
@@ -143,12 +145,12 @@ def test_metrics_have_one_row_per_variant_metric_and_bandwidth(studies):
     metrics = pd.read_csv(studies[0] / "results" / "metrics.csv")
     counts = metrics.groupby("experiment").size().to_dict()
     # 7 specimens: 3 levels x (1 ariaDNE + DNE); re-meshing: itself and 18 transfers, x 2;
-    # noise: 2 replicates x 2; diet: 2 ariaDNE + DNE + RFI; smoothing (one per genus = 7):
+    # noise: 2 replicates x 2; diet: 2 ariaDNE + DNE + RFI + OPCR; smoothing (one per genus):
     # raw + 3 protocols, x 2 metrics; sin: 3 surfaces x 2 metrics x 2 constructions;
     # smoothing series (one specimen): raw + 2 iteration counts, x 2 metrics.
     assert counts == {"triangle_count": 7 * 3 * 2, "remeshing": (7 + 18) * 2 + 3 * 2 * 2,
-                      "noise": 7 * 2 * 2 + 3 * 2 * 2, "diet": 7 * 4, "smoothing": 7 * 4 * 2,
-                      "smoothing_series": 3 * 2}
+                      "noise": 7 * 2 * 2 + 3 * 2 * 2, "diet": 7 * 5, "smoothing": 7 * 4 * 2,
+                      "smoothing_series": 3 * 2, "eps_profile": 7 * 5}
     series = pd.read_csv(studies[0] / "results" / "smoothing_series.csv")
     assert series[series.iterations == 0].over_raw.tolist() == [1.0, 1.0]
     boundary = pd.read_csv(studies[0] / "results" / "boundary_energy.csv")
@@ -177,7 +179,8 @@ def test_figures_and_report(studies):
     figures = sorted(p.name for p in (folder / "results" / "figures").glob("*.png"))
     assert figures == sorted(f"{name}.png" for name in (
         "cv_bars", "triangle_count", "remeshing", "noise", "smoothing_series", "boundary",
-        "diet", "energy_render", "table1_paper", "table2_paper", "claims"))
+        "diet", "energy_render", "table1_paper", "table2_paper", "claims", "eps_profile",
+        "eps_selection"))
     for name in figures:
         assert (folder / "results" / "figures" / name).read_bytes()[:4] == b"\x89PNG"
     done = snakemake(folder, "--report", "results/report.html")
@@ -240,8 +243,9 @@ def test_adding_a_specimen_runs_only_its_jobs_and_the_aggregates(studies, tmp_pa
     # The donor panel (first specimen of each of the first 3 genera) is unchanged, so no
     # other specimen's re-meshing reruns.
     assert job_counts(done.stdout + done.stderr) == {
-        "all": 1, "diet": 1, "figures": 1, "noise": 1, "prepare": 1, "remeshing": 1,
-        "smoothing": 1, "tables": 1, "triangle_count": 1, "view": 1}
+        "all": 1, "diet": 1, "diet_inference": 1, "eps_profile": 1, "figures": 1, "noise": 1,
+        "prepare": 1, "remeshing": 1, "smoothing": 1, "tables": 1, "triangle_count": 1,
+        "view": 1}
 
 
 def test_bad_sample_sheet_is_reported_row_by_row(tmp_path):
@@ -312,7 +316,7 @@ REAL_SPECIMENS = {  # file of ../shared/data/meshes: (genus, diet)
     "Cercocebus_atys_89373.ply": ("Cercocebus", "hard-object"),
     "Cercopithecus_mitis_452554.ply": ("Cercopithecus", "frugivore"),
     "callicebus_ariadne.ply": ("Callicebus", "frugivore"),
-    "molar_Tooth.ply": ("Chlorocebus", "frugivore"),
+    "molar_Tooth.ply": ("Chlorocebus", ""),      # diet left blank: to be classified
 }
 
 
@@ -339,5 +343,21 @@ def test_real_specimens_from_the_sample_sheet_run_end_to_end(tmp_path):
     assert (by_metric.dne > by_metric["ariadne_0.08"]).all()
     tukey = pd.read_csv(tmp_path / "results" / "table3_tukey.csv")
     assert sorted(tukey.diet_pair) == ["Fo-Fr", "Fo-H", "Fr-H"]
-    summary = (tmp_path / "results" / "summary.md").read_text()
-    assert "real specimens from config/specimens.tsv" in summary
+    # The specimen of unknown diet has every metric, is left out of the fits, is classified.
+    assert set(teeth[teeth.specimen_id == "molar_Tooth"].experiment) >= {
+        "triangle_count", "remeshing", "noise", "diet", "eps_profile"}
+    accuracy = pd.read_csv(tmp_path / "results" / "diet_accuracy.csv")
+    assert (accuracy.n == 5).all() and len(accuracy) == 3
+    predicted = pd.read_csv(tmp_path / "results" / "diet_inference.csv")
+    assert set(predicted.specimen_id) == {"molar_Tooth"} and len(predicted) == 3
+    assert set(predicted.predicted_diet) <= {"folivore", "frugivore", "hard-object"}
+    probabilities = predicted[[c for c in predicted.columns if c.startswith("p_")]]
+    np.testing.assert_allclose(probabilities.sum(axis=1), 1.0, rtol=1e-9)
+    profile = pd.read_csv(tmp_path / "results" / "eps_profile.csv")
+    assert profile.groupby("specimen_id").size().eq(5).all()
+    assert "molar_Tooth" in summary_text(tmp_path)
+    assert "real specimens from config/specimens.tsv" in summary_text(tmp_path)
+
+
+def summary_text(folder):
+    return (folder / "results" / "summary.md").read_text()

@@ -9,6 +9,7 @@ specimens:
     roughness: {amplitude: 0.012, correlation_length: 0.12}
 prepare: {analysis_faces: 3000}
 distance: euclidean
+orient: cervix
 bandwidths: [0.06, 0.08]
 experiments:
   triangle_count: {levels: [8000, 4000, 2000], bandwidths: [0.08]}
@@ -25,3 +26,5 @@ experiments:
   boundary: {specimens: 1, bandwidth: 0.08}
   sin_surface: {points: 500, surfaces: 3, noisy_copies: 3, amplitude: 0.001, bandwidths: [0.08],
                 constructions: [literal, trimmed]}
+  eps_profile: {bandwidths: [0.04, 0.06, 0.08, 0.1, 0.12]}
+diet_inference: {components: 2, bootstrap: 20, choose_by: bic, validation: leave_one_out}

@@ -88,7 +88,8 @@ def cervix_orientation(mesh: Mesh) -> Orientation:
     >>> V, F = grid(6)
     >>> V[:, 2] = 0.3 * np.exp(-8 * ((V[:, 0] - 0.5) ** 2 + (V[:, 1] - 0.5) ** 2))
     >>> upside_down = Mesh(V * [1, 1, -1], F)
-    >>> bool(cervix_orientation(upside_down).apply(upside_down).vertices[:, 2].max() > 0.29)
+    >>> upright = cervix_orientation(upside_down).apply(upside_down)
+    >>> bool(upright.vertices[:, 2].argmax() == V[:, 2].argmax())   # the peak is on top
     True
     """
     normal, centre = crown_normal(mesh)

@@ -224,3 +224,48 @@ def claims_panel(claims: pd.DataFrame, path) -> None:
                 loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=3, fontsize=7,
                 frameon=False)
     _save(figure, path)
+
+
+def eps_profiles(profile: pd.DataFrame, path) -> None:
+    """ariaDNE against the bandwidth: each specimen a thin line in its diet's colour, each
+    diet's median bold with its interquartile band."""
+    plt = _pyplot()
+    figure, axis = plt.subplots(figsize=(5.5, 3.8))
+    for _, group in profile.groupby("specimen_id"):
+        colour = DIET_COLOURS.get(group.diet.iloc[0], "black")
+        axis.plot(group.bandwidth, group.ariadne, color=colour, lw=0.5, alpha=0.5,
+                  ls="-" if group.diet.iloc[0] in DIET_COLOURS else "--")
+    for diet_name, group in profile.groupby("diet"):
+        if diet_name not in DIET_COLOURS:
+            continue
+        summary = group.groupby("bandwidth").ariadne.quantile([0.25, 0.5, 0.75]).unstack()
+        axis.fill_between(summary.index, summary[0.25], summary[0.75],
+                          color=DIET_COLOURS[diet_name], alpha=0.2)
+        axis.plot(summary.index, summary[0.5], color=DIET_COLOURS[diet_name], lw=2,
+                  label=f"{diet_name} (n = {group.specimen_id.nunique()})")
+    if (~profile.diet.isin(list(DIET_COLOURS))).any():
+        axis.plot([], [], color="black", ls="--", lw=0.8, label="unknown diet")
+    axis.set_xlabel("bandwidth eps")
+    axis.set_ylabel("ariaDNE")
+    axis.legend(fontsize=7, frameon=False)
+    _save(figure, path)
+
+
+def eps_selection(criteria: pd.DataFrame, chosen: pd.DataFrame, path) -> None:
+    """AIC, BIC and leave-one-out accuracy against the bandwidth, the choices marked."""
+    plt = _pyplot()
+    figure, axes = plt.subplots(1, 2, figsize=(8, 3.2))
+    for name, colour in (("aic", "#1f78b4"), ("bic", "#33a02c")):
+        axes[0].plot(criteria.bandwidth, criteria[name], color=colour, marker="o", ms=3,
+                     label=name.upper())
+    axes[1].plot(criteria.bandwidth, criteria.loo_accuracy, color="#e31a1c", marker="o",
+                 ms=3, label="LDA leave-one-out accuracy")
+    picks = chosen.set_index("criterion").bandwidth
+    for axis, names in ((axes[0], ("aic", "bic")), (axes[1], ("loo_accuracy",))):
+        for name in names:
+            axis.axvline(picks[name], color="grey", lw=0.8, ls=":")
+        axis.set_xlabel("bandwidth eps")
+        axis.legend(fontsize=7, frameon=False)
+    axes[0].set_ylabel("criterion (standardized ariaDNE ~ diet)")
+    axes[1].set_ylabel("accuracy")
+    _save(figure, path)

@@ -43,15 +43,13 @@ def replicate_seed(seed: int, specimen_id: str, replicate: int) -> int:
     return int.from_bytes(digest[:8], "little")
 
 
-def measure(mesh: Mesh, bandwidths: Sequence[float], distance: str, with_rfi: bool = False,
+def measure(mesh: Mesh, bandwidths: Sequence[float], distance: str,
             workers: int = 1) -> list[tuple[str, float, float]]:
-    """(metric, bandwidth, value) for ariaDNE at each bandwidth and DNE (molaR defaults),
-    and RFI when asked. DNE and RFI have no bandwidth (NaN)."""
+    """(metric, bandwidth, value) for ariaDNE at each bandwidth and DNE (molaR defaults);
+    DNE has no bandwidth (NaN)."""
     values = [("ariadne", r.bandwidth, r.total)
               for r in ariadne(mesh, bandwidths, distance, workers=workers)]
     values.append(("dne", np.nan, dne(mesh, preset="molar").dne))
-    if with_rfi:
-        values.append(("rfi", np.nan, rfi(mesh, threads=workers).rfi))
     return values
 
 
@@ -199,10 +197,26 @@ def boundary_energy(mesh: Mesh, specimen_id: str, bandwidth: float, distance: st
 
 
 def diet(mesh: Mesh, specimen_id: str, bandwidths: Sequence[float], distance: str,
-         workers: int = 1) -> list[dict]:
-    """ariaDNE at every bandwidth, DNE and RFI of the prepared specimen."""
-    return variant_rows(specimen_id, "diet", "prepared", 0,
-                 measure(mesh, bandwidths, distance, with_rfi=True, workers=workers))
+         workers: int = 1, orient: str = "cervix") -> list[dict]:
+    """ariaDNE at every bandwidth, DNE, and RFI and OPCR (molaR's) of the prepared
+    specimen; RFI and OPCR on the crown turned by its cervical margin (`orient="cervix"`,
+    `dnekit.orient`) or as it lies (``none``)."""
+    from .opc import opcr
+    from .orient import cervix_orientation
+
+    values = measure(mesh, bandwidths, distance, workers=workers)
+    upright = cervix_orientation(mesh).apply(mesh) if orient == "cervix" else mesh
+    values += [("rfi", np.nan, rfi(upright, threads=workers).rfi),
+               ("opcr", np.nan, opcr(upright).opcr)]
+    return variant_rows(specimen_id, "diet", "prepared", 0, values)
+
+
+def eps_profile(mesh: Mesh, specimen_id: str, bandwidths: Sequence[float], distance: str,
+                workers: int = 1) -> list[dict]:
+    """ariaDNE of the prepared specimen at every bandwidth of the profile, one pass."""
+    return variant_rows(specimen_id, "eps_profile", "prepared", 0,
+                        [("ariadne", r.bandwidth, r.total)
+                         for r in ariadne(mesh, bandwidths, distance, workers=workers)])
 
 
 # A vertex of the sin-surface with ariaDNE curvature above this is one that a hull sliver

@@ -34,13 +34,17 @@ def real_specimens():
             problems.append(f"{where}: duplicate specimen_id {row.specimen_id}")
         if not Path(row.path).is_file():
             problems.append(f"{where}: no such file {row.path}")
-        if row.diet not in DIETS:
-            problems.append(f"{where}: unknown diet {row.diet!r} (one of {', '.join(DIETS)})")
+        if row.diet not in (*DIETS, "", "unknown"):
+            problems.append(f"{where}: unknown diet {row.diet!r} (one of {', '.join(DIETS)}; "
+                            "empty or 'unknown' for a specimen to classify)")
     if problems:
         raise ValueError("invalid sample sheet:\n" + "\n".join(problems))
     # An optional column: absent or empty means a real specimen.
     source = table["source"] if "source" in table.columns else pd.Series("", index=table.index)
     table["source"] = source.replace("", "real")
+    # A specimen of unknown diet (a fossil) gets every metric and experiment, is left out of
+    # the ANOVA, Tukey and model fitting, and is classified.
+    table["diet"] = table["diet"].replace("", "unknown")
     return table[["specimen_id", "path", "genus", "diet", "source"]]
 
 
@@ -65,7 +69,7 @@ def specimen_table():
 SPECIMENS = specimen_table()
 # One specimen per genus (the first listed) for the smoothing experiment.
 SMOOTHED = SPECIMENS.groupby("genus", sort=True).specimen_id.first().tolist()
-EXPERIMENTS = ("triangle_count", "remeshing", "noise", "diet")
+EXPERIMENTS = ("triangle_count", "remeshing", "noise", "diet", "eps_profile")
 SERIES_SPECIMEN = SPECIMENS.specimen_id.iloc[0]
 BOUNDARY_SPECIMENS = SPECIMENS.specimen_id.iloc[: config["experiments"]["boundary"]["specimens"]].tolist()
 

@@ -44,7 +44,7 @@ rule remeshing:
         "../scripts/experiment.py"
 
 
-for _experiment in ("noise", "diet"):
+for _experiment in ("noise", "diet", "eps_profile"):
 
     rule:
         name:
@@ -58,6 +58,7 @@ for _experiment in ("noise", "diet"):
             distance=config["distance"],
             bandwidths=config["bandwidths"],
             seed=config["seed"],
+            orient=config.get("orient", "cervix"),
         log:
             f"logs/{_experiment}/{{specimen}}.log",
         benchmark:
@@ -144,3 +145,33 @@ rule sin_surfaces:
         runtime=30,
     script:
         "../scripts/sin_surfaces.py"
+
+
+rule diet_inference:
+    input:
+        profiles=expand("results/experiments/eps_profile/{specimen}.csv",
+                        specimen=SPECIMENS.specimen_id),
+        diet=expand("results/experiments/diet/{specimen}.csv", specimen=SPECIMENS.specimen_id),
+    output:
+        profile="results/eps_profile.csv",
+        criteria="results/eps_selection.csv",
+        chosen="results/eps_selection_chosen.csv",
+        accuracy="results/diet_accuracy.csv",
+        confusion="results/diet_confusion.csv",
+        predictions="results/diet_inference.csv",
+        profile_figure=report("results/figures/eps_profile.png",
+                              caption="../report/eps_profile.rst", category="Diet"),
+        selection_figure=report("results/figures/eps_selection.png",
+                                caption="../report/eps_selection.rst", category="Diet"),
+    params:
+        specimens=SPECIMENS.to_dict("records"),
+        settings=config["diet_inference"],
+        seed=config["seed"],
+    log:
+        "logs/diet_inference.log",
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    script:
+        "../scripts/diet_inference.py"

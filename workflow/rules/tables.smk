@@ -13,6 +13,9 @@ rule tables:
         boundary=expand("results/experiments/boundary/{specimen}.csv",
                         specimen=BOUNDARY_SPECIMENS),
         paper_values=PAPER_VALUES,
+        diet_accuracy="results/diet_accuracy.csv",
+        diet_inference="results/diet_inference.csv",
+        eps_chosen="results/eps_selection_chosen.csv",
     output:
         TABLES,
         summary="results/summary.md",

@@ -1,8 +1,17 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 description: settings of the ariaDNE robustness study (config/README.md)
 type: object
-required: [seed, specimens, prepare, distance, bandwidths, experiments]
+required: [seed, specimens, prepare, distance, bandwidths, experiments, diet_inference]
 properties:
+  orient: {type: string, enum: [none, cervix], default: cervix}
+  diet_inference:
+    type: object
+    required: [components, bootstrap, choose_by, validation]
+    properties:
+      components: {type: integer, minimum: 1}
+      bootstrap: {type: integer, minimum: 0}
+      choose_by: {type: string, enum: [aic, bic, loo_accuracy]}
+      validation: {type: string, enum: [leave_one_out, leave_one_genus_out]}
   seed: {type: integer}
   specimens:
     type: object
@@ -39,7 +48,7 @@ properties:
   experiments:
     type: object
     required: [triangle_count, remeshing, noise, smoothing, smoothing_series, boundary,
-               sin_surface]
+               sin_surface, eps_profile]
     properties:
       triangle_count:
         type: object
@@ -113,3 +122,8 @@ properties:
             minItems: 1
             uniqueItems: true
             items: {type: string, enum: [literal, trimmed]}
+      eps_profile:
+        type: object
+        required: [bandwidths]
+        properties:
+          bandwidths: {type: array, minItems: 2, items: {type: number, exclusiveMinimum: 0}}

@@ -6,6 +6,6 @@ properties:
   specimen_id: {type: string, pattern: "^[A-Za-z0-9_.-]+$"}
   path: {type: string, minLength: 1}
   genus: {type: string, minLength: 1}
-  diet: {type: string, enum: [folivore, frugivore, hard-object, insectivore]}
+  diet: {type: string, enum: [folivore, frugivore, hard-object, insectivore, unknown]}
   source: {type: string}
   notes: {type: string}

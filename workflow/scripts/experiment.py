@@ -1,5 +1,5 @@
 """Run one experiment on one specimen and write its rows (rules triangle_count, remeshing,
-noise, smoothing, smoothing_series, boundary_energy, diet)."""
+noise, smoothing, smoothing_series, boundary_energy, diet, eps_profile)."""
 
 import pandas as pd
 
@@ -37,8 +37,11 @@ try:
     elif rule == "smoothing":
         rows = study.smoothing(mesh, specimen, settings["protocols"], settings["bandwidth"],
                                distance)
+    elif rule == "eps_profile":
+        rows = study.eps_profile(mesh, specimen, settings["bandwidths"], distance)
     else:
-        rows = study.diet(mesh, specimen, snakemake.params.bandwidths, distance)  # noqa: F821
+        rows = study.diet(mesh, specimen, snakemake.params.bandwidths, distance,  # noqa: F821
+                          orient=snakemake.params.orient)  # noqa: F821
 except DnekitError as error:
     raise SystemExit(f"specimen {specimen}, {rule}: {error}") from None
 if rule != "boundary_energy":

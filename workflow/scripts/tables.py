@@ -62,7 +62,8 @@ series = study.smoothing_series_table(metrics)
 write("smoothing_series", series)
 boundary = read_all(snakemake.input.boundary)  # noqa: F821
 write("boundary_energy", boundary)
-anova, tukey = study.anova_and_tukey(study.labelled(metrics, "diet"))
+diet_rows = study.labelled(metrics, "diet")
+anova, tukey = study.anova_and_tukey(diet_rows[diet_rows.diet != "unknown"])
 write("anova", anova)
 table3 = tukey.reset_index()
 write("table3_tukey", table3)
@@ -147,6 +148,21 @@ summary = [
     "## ANOVA of each metric on diet", "", markdown(anova),
     "## Table 3: Tukey HSD p-values for the diet pairs", "",
     markdown(beside["table3"]),
+    "## Beyond the paper: the bandwidth by model selection, and diet inference", "",
+    f"Fitted on the {int((specimens.diet != 'unknown').sum())} specimens of known diet; "
+    f"{int((specimens.diet == 'unknown').sum())} of unknown diet are classified. The "
+    "bandwidth each criterion chooses (AIC and BIC of the one-way diet model of standardized "
+    "ariaDNE, statsmodels OLS; leave-one-out accuracy of an LDA on ariaDNE, scikit-learn), "
+    "with the 2.5-97.5 % range of its choice over a bootstrap of specimens:", "",
+    markdown(pd.read_csv(snakemake.input.eps_chosen)),  # noqa: F821
+    "Linear discriminant analysis (features standardized inside each cross-validation fold; "
+    "LDA assumes normal features within each diet with one covariance matrix shared by all "
+    "diets, and the diets' shares of the sample as priors); accuracy against chance (the "
+    "largest diet's share):", "",
+    markdown(pd.read_csv(snakemake.input.diet_accuracy)),  # noqa: F821
+    "Specimens of unknown diet (results/diet_inference.csv; one row per model):", "",
+    (markdown(predictions) if len(predictions := pd.read_csv(
+        snakemake.input.diet_inference)) else "None in this study.\n"),  # noqa: F821
     published_note,
 ]
 out["summary.md"].write_text("\n".join(summary) + "\n")
