@@ -2,7 +2,8 @@
 
     ./run python benchmarks/bench_prep.py
 
-Decimating a 128,000-face mesh to 2,000 faces should take at most 3 s (issue 4).
+Decimating a 128,000-face mesh to 2,000 faces should take at most 3 s (issue 4); the
+smoothing operators, the Avizo stand-in and re-meshing by correspondence are timed too.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 import dnekit
-from dnekit.prep import add_uniform_noise, decimate, remesh, smooth
+from dnekit.prep import add_uniform_noise, decimate, hausdorff_distance, remesh, smooth
 from dnekit.shapes import grid
 
 MESHES = Path(__file__).resolve().parents[2] / "shared" / "data" / "meshes"
@@ -26,6 +27,12 @@ def timed(label, function):
     return result
 
 
+def prepared(path) -> dnekit.Mesh:
+    """The mesh as the workflow prepares it: cleaned, in the file's units."""
+    clean = dnekit.clean_mesh(dnekit.load_mesh(path), warn_components=False)
+    return dnekit.Mesh(clean.vertices / clean.scale + clean.center, clean.faces)
+
+
 def main() -> None:
     vertices, faces = grid(253)
     x, y = vertices[:, 0], vertices[:, 1]
@@ -36,10 +43,22 @@ def main() -> None:
     timed("fast-simplification to 2,000 faces", lambda: decimate(big, 2000, "fast"))
     tooth = dnekit.load_mesh(MESHES / "signdne_high.ply")
     print(f"signdne_high: {tooth.n_faces:,} faces")
-    for method in ("hc_laplacian", "laplacian", "taubin", "implicit_fairing"):
+    for method in ("hc_laplacian", "laplacian", "taubin", "implicit_fairing",
+                   "implicit_fairing_normalized"):
         timed(f"smooth {method}, 3 iterations", lambda m=method: smooth(tooth, m, 3))
+    timed("Avizo stand-in (Taubin 0.6 / -0.605), 100 iterations",
+          lambda: smooth(tooth, "taubin", 100, 0.6, -0.605))
     timed("uniform noise", lambda: add_uniform_noise(tooth, 0.003, seed=1))
     timed("isotropic remeshing", lambda: remesh(tooth, seed=1))
+    target, donor = (prepared(MESHES / name) for name in ("callicebus_ariadne.ply",
+                                                          "Colobus_guereza_1938-9-9-4.ply"))
+    print(f"correspondence: {donor.n_faces:,}-face donor onto a {target.n_faces:,}-face target")
+    moved = timed("correspondence re-meshing (disk maps, alignment, transfer)",
+                  lambda: remesh(target, method="correspondence", donor=donor))
+    start = time.perf_counter()
+    distance = hausdorff_distance(target, moved)
+    print(f"symmetric Hausdorff distance (MeshLab): {time.perf_counter() - start:.2f} s -> "
+          f"{distance / np.linalg.norm(np.ptp(target.vertices, axis=0)):.4f} of the diagonal")
 
 
 if __name__ == "__main__":

@@ -27,11 +27,11 @@ experiments:
     method: correspondence  # the paper's: donors' triangles carried onto each tooth
     donors: panel           # panel (fixed, see config/README.md) or all (every other specimen)
     panel: []               # donor ids; empty: the first specimen of each genus
-    panel_size: 7
+    panel_size: 5           # the first specimen of each of the first 5 genera
     replicates: 3           # isotropic and poisson only
     bandwidths: [0.04, 0.06, 0.08]   # the paper also 0.10 (config/paper.yaml); here for time
   noise:
-    replicates: 5         # the paper: 100
+    replicates: 4         # the paper: 100
     amplitude: 0.003
     frame: unit_area
     bandwidths: [0.04, 0.06, 0.08]   # the paper also 0.10

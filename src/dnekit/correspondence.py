@@ -30,7 +30,13 @@ import scipy.sparse as sp
 from scipy.sparse.linalg import spsolve
 
 from .errors import MeshError
-from .geometry import boundary_edges, connected_components, face_areas, face_normals
+from .geometry import (
+    boundary_edges,
+    connected_components,
+    face_areas,
+    face_cross_products,
+    face_normals,
+)
 from .mesh import Mesh
 
 # The coarse search over rotations of the donor's disk, then a finer one around the best.
@@ -63,13 +69,16 @@ class Transfer:
 
 
 def _compact(mesh: Mesh, role: str) -> tuple[np.ndarray, np.ndarray]:
-    """Vertices and faces with unreferenced vertices dropped, checked to be one open piece."""
-    if mesh.n_faces == 0:
-        raise MeshError(f"the {role} mesh has no faces", mesh.path)
-    used = np.unique(mesh.faces)
+    """Vertices and faces with faces of zero area (they have no angles for the harmonic
+    map) and then unreferenced vertices dropped, checked to be one open piece."""
+    faces = mesh.faces[np.linalg.norm(face_cross_products(mesh.vertices, mesh.faces),
+                                      axis=1) > 0]
+    if len(faces) == 0:
+        raise MeshError(f"the {role} mesh has no faces of non-zero area", mesh.path)
+    used = np.unique(faces)
     index = np.full(mesh.n_vertices, -1, dtype=np.int64)
     index[used] = np.arange(len(used))
-    vertices, faces = mesh.vertices[used], index[mesh.faces]
+    vertices, faces = mesh.vertices[used], index[faces]
     n_components, _ = connected_components(faces, len(vertices))
     if n_components > 1:
         raise MeshError(f"correspondence re-meshing needs one connected surface; the {role} "
