@@ -136,23 +136,30 @@ def diet_boxes(metrics: pd.DataFrame, path, labels=("ariadne_0.08", "dne", "rfi"
 
 
 def energy_render(vertices, faces, ariadne_face, dne_face, path) -> None:
-    """The crown seen from above, shaded red by face energy on grey: ariaDNE above DNE."""
+    """The crown seen from above, shaded red by face energy on grey: ariaDNE above DNE,
+    each with a colour bar (energy relative to its 99th percentile)."""
     plt = _pyplot()
     from matplotlib.collections import PolyCollection
+    from matplotlib.colors import LinearSegmentedColormap
 
-    figure, axes = plt.subplots(2, 1, figsize=(4, 7))
+    shading = LinearSegmentedColormap.from_list("energy", ["#bfbfbf", "#cc0d0d"])
+    figure, axes = plt.subplots(2, 1, figsize=(4.4, 7))
     order = np.argsort(vertices[faces].mean(axis=1)[:, 2])   # draw low faces first
     for axis, values, title in ((axes[0], ariadne_face, "ariaDNE local energy"),
                                 (axes[1], dne_face, "DNE (e x area)")):
         scale = np.quantile(values, 0.99) or 1.0
-        shade = np.clip(values / scale, 0, 1)[:, None]
-        colours = (1 - shade) * np.array([0.75, 0.75, 0.75]) + shade * np.array([0.8, 0.05, 0.05])
-        axis.add_collection(PolyCollection(vertices[faces[order]][:, :, :2],
-                                           facecolors=colours[order], edgecolors="none"))
+        collection = PolyCollection(vertices[faces[order]][:, :, :2], cmap=shading,
+                                    edgecolors="none")
+        collection.set_array(np.clip(values[order] / scale, 0, 1))
+        collection.set_clim(0, 1)
+        axis.add_collection(collection)
         axis.autoscale()
         axis.set_aspect("equal")
         axis.axis("off")
         axis.set_title(title, fontsize=9)
+        bar = figure.colorbar(collection, ax=axis, fraction=0.04)
+        bar.set_label("energy / 99th percentile", fontsize=7)
+        bar.ax.tick_params(labelsize=6)
     _save(figure, path)
 
 
