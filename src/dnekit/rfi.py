@@ -157,7 +157,8 @@ def rfi(mesh: Mesh, projection: str = "exact", threads: int = 1) -> RFIResult:
                         "occlusal plane in XY", mesh.path)
     area_3d *= extent * extent
     if projection == "exact":
-        area_2d = projected_area(vertices, mesh.faces, threads) * extent * extent
+        # projected_area takes its own unit frame.
+        area_2d = projected_area(mesh.vertices, mesh.faces, threads)
     else:
         # MorphoTester's picture has margins and a scale bar in the file's own units.
         area_2d = raster_projected_area(mesh.vertices, mesh.faces)
