@@ -19,6 +19,14 @@ include: "workflow/rules/tables.smk"
 include: "workflow/rules/figures.smk"
 
 
+# On a cluster these take seconds and run in the submitting Snakemake, not as jobs.
+localrules:
+    all,
+    plotly_js,
+    tables,
+    figures,
+
+
 rule all:
     input:
         TABLES,

@@ -11,9 +11,15 @@ from scipy.sparse.csgraph import dijkstra
 from scipy.spatial.distance import pdist, squareform
 
 
-def oracle_ariadne(vertices, faces, bandwidths, distance="geodesic", cut_thresh=0.0):
-    """Return (total, curvature, local energy) per bandwidth, computed literally."""
+def oracle_ariadne(vertices, faces, bandwidths, distance="geodesic", cut_thresh=0.0, at=None):
+    """Return (total, curvature, local energy) per bandwidth, computed literally.
+
+    With `at` (vertex indices), curvature is computed only at those vertices (the others
+    are NaN, and so is the total): each vertex's value is its own computation over the
+    whole mesh, so a sample checks large meshes in a fraction of the time.
+    """
     n = len(vertices)
+    at = np.arange(n) if at is None else np.asarray(at)
     face_normal = np.zeros((len(faces), 3))
     face_area = np.zeros(len(faces))
     for f, (a, b, c) in enumerate(faces):
@@ -45,15 +51,15 @@ def oracle_ariadne(vertices, faces, bandwidths, distance="geodesic", cut_thresh=
             vertices[np.repeat(np.arange(n), np.diff(graph.indptr))] - vertices[graph.indices],
             axis=1,
         )
-        dist = dijkstra(graph, directed=False)
+        dist = dijkstra(graph, directed=False, indices=at)
     else:
-        dist = squareform(pdist(vertices))
+        dist = squareform(pdist(vertices))[at]
 
     bandwidths = np.asarray(bandwidths, dtype=float)
-    curvature = np.zeros((len(bandwidths), n))
-    for i in range(n):
+    curvature = np.full((len(bandwidths), n), np.nan)
+    for row, i in enumerate(at):
         p = vertices[i] - vertices
-        kernel = np.exp(-(dist[i] ** 2)[None, :] / bandwidths[:, None] ** 2)
+        kernel = np.exp(-(dist[row] ** 2)[None, :] / bandwidths[:, None] ** 2)
         # Weights not above cut_thresh are left out; a zero weight adds nothing.
         w = np.where(kernel > cut_thresh, kernel, 0.0)
         # Row k of w @ products is sum_j w_kj p_ja p_jb for the nine (a, b).

@@ -31,3 +31,21 @@ def conformance_rows(name: str) -> list[dict]:
     with open(path, newline="") as stream:
         lines = [line for line in stream if not line.startswith("#")]
     return list(csv.DictReader(lines, delimiter="\t"))
+
+
+@pytest.fixture(scope="session")
+def small_study(tmp_path_factory):
+    """The CI regression study (tests/workflow_small.yaml) run once locally with --cores 2.
+
+    Shared by tests/test_workflow.py and the cluster test, which compares its SLURM run
+    with this one (both are in the xdist group "workflow", so one worker builds it once).
+    Tests must not change it; copy it first.
+    """
+    from test_workflow import copy_workflow, snakemake
+
+    folder = tmp_path_factory.mktemp("small_study")
+    copy_workflow(folder)
+    done = snakemake(folder, "--cores", "2")
+    assert done.returncode == 0, done.stderr[-3000:]
+    return folder
+

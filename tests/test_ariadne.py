@@ -4,24 +4,43 @@ import pytest
 from ariadne_oracle import oracle_ariadne
 from conftest import shared_mesh, shared_mesh_names
 from dnekit import DEFAULT_BANDWIDTHS, Mesh, ParameterError, ariadne, clean_mesh, load_mesh
+from dnekit.geometry import boundary_vertices
 from dnekit.shapes import grid, icosphere
 
 DISTANCES = ("geodesic", "euclidean")
 
 
-def assert_matches_oracle(clean, distance, bandwidths=DEFAULT_BANDWIDTHS):
+def assert_matches_oracle(clean, distance, bandwidths=DEFAULT_BANDWIDTHS, sample=None):
     """Totals within 1e-9 relative; per vertex within 1e-9 relative or 1e-12 absolute.
 
     Curvature is a ratio in [0, 1/3]; on all but flat vertices (curvature near 1e-9) neither
     program resolves it to 1e-9 relative, so an absolute floor of 1e-12 applies there.
+    With `sample`, the oracle computes that many seeded vertices (every boundary vertex
+    among them, up to a third of the sample) and the total is checked as the sum of the
+    engine's local energies (each checked against the oracle's at the sampled vertices).
     """
-    expected = oracle_ariadne(clean.vertices, clean.faces, bandwidths, distance)
+    n = len(clean.vertices)
+    at = None
+    if sample is not None and sample < n:
+        rng = np.random.default_rng(11)
+        boundary = boundary_vertices(clean.faces, n)
+        boundary = rng.permutation(boundary)[: sample // 3]
+        inner = np.setdiff1d(np.arange(n), boundary)
+        at = np.sort(np.concatenate([boundary, rng.choice(inner, sample - len(boundary),
+                                                          replace=False)]))
+    expected = oracle_ariadne(clean.vertices, clean.faces, bandwidths, distance, at=at)
     results = ariadne(clean, bandwidths, distance)
-    largest_area = 1.0 / len(clean.vertices)
+    largest_area = 1.0 / n
+    checked = slice(None) if at is None else at
     for result, (total, curvature, local) in zip(results, expected, strict=True):
-        assert result.total == pytest.approx(total, rel=1e-9)
-        np.testing.assert_allclose(result.curvature, curvature, rtol=1e-9, atol=1e-12)
-        np.testing.assert_allclose(result.local_energy, local, rtol=1e-9,
+        if at is None:
+            assert result.total == pytest.approx(total, rel=1e-9)
+        else:
+            # The local energies (curvature x the oracle's vertex area) are checked below.
+            assert result.total == pytest.approx(result.local_energy.sum(), rel=1e-12)
+        np.testing.assert_allclose(result.curvature[checked], curvature[checked], rtol=1e-9,
+                                   atol=1e-12)
+        np.testing.assert_allclose(result.local_energy[checked], local[checked], rtol=1e-9,
                                    atol=1e-12 * largest_area * 10)
 
 
@@ -45,7 +64,10 @@ def test_engine_matches_oracle_on_synthetic_meshes(distance):
 @pytest.mark.parametrize("distance", DISTANCES)
 @pytest.mark.parametrize("name", shared_mesh_names() or ["(shared meshes absent)"])
 def test_engine_matches_oracle_on_shared_meshes(name, distance):
-    assert_matches_oracle(clean_mesh(load_mesh(shared_mesh(name))), distance)
+    # The literal oracle is quadratic (a dense n x n distance matrix): meshes above 2,000
+    # vertices are checked at 1,000 of them, each over the whole mesh.
+    clean = clean_mesh(load_mesh(shared_mesh(name)))
+    assert_matches_oracle(clean, distance, sample=1000 if clean.n_vertices > 2000 else None)
 
 
 @pytest.mark.parametrize(

@@ -9,6 +9,7 @@ from dnekit.diet import UNKNOWN, bandwidth_selection, diet_models
 from dnekit.dne import dne
 from dnekit.opc import opcr
 from dnekit.orient import cervix_orientation
+from dnekit.prep import decimate
 from dnekit.rfi import rfi
 from dnekit.synthetic import GENERA, individual, synthetic_molar
 
@@ -20,12 +21,13 @@ BLANKED = ("synthetic_alouatta_2", "synthetic_pithecia_0", "synthetic_saimiri_1"
 
 @pytest.fixture(scope="module")
 def sample():
-    """3 individuals of each synthetic genus: eps-profile (Euclidean), DNE, RFI, OPCR."""
+    """3 individuals of each synthetic genus (decimated to 4,000 faces): eps-profile
+    (Euclidean), DNE, RFI, OPCR."""
     rows, profile = [], []
     for number, (genus, (diet, params)) in enumerate(GENERA.items()):
         for k in range(3):
             shape = individual(params, np.random.default_rng([3, number, k]))
-            mesh = synthetic_molar(shape, 12_000, seed=k)
+            mesh = decimate(synthetic_molar(shape, 12_000, seed=k), 4_000)
             upright = cervix_orientation(mesh).apply(mesh)
             specimen = f"{genus}_{k}"
             row = {"specimen_id": specimen, "genus": genus,

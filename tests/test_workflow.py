@@ -1,4 +1,4 @@
-"""End to end: the Snakemake workflow on a small synthetic study, twice.
+"""End to end: the Snakemake workflow on a small synthetic study (conftest's small_study).
 
 Key tables are compared with golden values stored in tests/golden/workflow_small.json
 (produced by this workflow; a change that moves them fails here and must be explained).
@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-# One worker runs this whole module, so the two studies of the fixture are built once.
+# One worker runs this module and the cluster test, so the study is built once.
 pytestmark = pytest.mark.xdist_group("workflow")
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -37,19 +37,22 @@ def snakemake(folder: Path, *arguments: str) -> subprocess.CompletedProcess:
 
 
 @pytest.fixture(scope="module")
-def studies(tmp_path_factory):
-    first, second = tmp_path_factory.mktemp("first"), tmp_path_factory.mktemp("second")
-    copy_workflow(first)
-    copy_workflow(second)
-    # The second study is given one published value, to see it printed beside ours.
+def studies(small_study, tmp_path_factory):
+    """The regression study, and a copy of it given one published value (and a misspelt
+    one), to see them printed beside ours: only the steps that read the published values
+    rerun. The study from scratch a second time is the cluster test's SLURM run, compared
+    byte for byte with this one (tests/cluster/test_slurm.py)."""
+    second = tmp_path_factory.mktemp("second") / "study"
+    shutil.copytree(small_study, second, symlinks=True)  # keeps times and .snakemake records
     values = second / "config" / "paper_values.yaml"
     text = values.read_text().replace("ariadne_0.08: {triangle_count_teeth: 0.0117",
                                       "ariadne_0.08: {triangle_count_teeth: 0.0123")
     values.write_text(text.replace("\ntable3:\n", "\ntable3:\n  Fo-X: {rfi: 0.5}\n"))  # misspelt
-    for folder in (first, second):
-        done = snakemake(folder, "--cores", "2")
-        assert done.returncode == 0, done.stderr[-3000:]
-    return first, second
+    done = snakemake(second, "--cores", "2")
+    assert done.returncode == 0, done.stderr[-3000:]
+    counts = job_counts(done.stdout + done.stderr)
+    assert counts and not set(counts) & {"prepare", "triangle_count", "remeshing", "noise"}
+    return small_study, second
 
 
 def test_tables_are_written_and_byte_identical(studies):

@@ -1,10 +1,13 @@
 """Run one experiment on one specimen and write its rows (rules triangle_count, remeshing,
 noise, smoothing, smoothing_series, boundary_energy, diet, eps_profile)."""
 
+from pathlib import Path
+
 import pandas as pd
 
 from dnekit import load_mesh, study
 from dnekit.errors import DnekitError
+from dnekit.io import write_atomically
 
 rule = snakemake.rule  # noqa: F821
 specimen = snakemake.wildcards.specimen  # noqa: F821
@@ -46,6 +49,13 @@ except DnekitError as error:
     raise SystemExit(f"specimen {specimen}, {rule}: {error}") from None
 if rule != "boundary_energy":
     table = pd.DataFrame(rows, columns=study.METRIC_COLUMNS)
-table.to_csv(snakemake.output[0], index=False, float_format="%.17g")  # noqa: F821
+
+
+def write(frame: pd.DataFrame, path: str) -> None:
+    # Whole or absent: a job killed while writing (scancel, out of memory) leaves no table.
+    write_atomically(Path(path), frame.to_csv(index=False, float_format="%.17g").encode())
+
+
+write(table, snakemake.output[0])  # noqa: F821
 if transfers is not None:
-    transfers.to_csv(snakemake.output.transfers, index=False, float_format="%.17g")  # noqa: F821
+    write(transfers, snakemake.output.transfers)  # noqa: F821

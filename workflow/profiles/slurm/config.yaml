@@ -1,14 +1,47 @@
-# Example cluster profile (pip install snakemake-executor-plugin-slurm):
-#   snakemake --workflow-profile workflow/profiles/slurm
-# Every rule declares threads, mem_mb and runtime (minutes); jobs are one per specimen and
-# experiment, so a cluster run parallelises over specimens.
+# The paper's study on a SLURM cluster (pip install snakemake-executor-plugin-slurm; the
+# README's section "On a SLURM cluster"):
+#   snakemake --workflow-profile workflow/profiles/slurm --default-resources slurm_account=<account>
+# Tested on a real one-node Slurm 22.05 cluster by tests/cluster/test_slurm.py.
 executor: slurm
-jobs: 100
+# Jobs handed to SLURM at once. Large, so that every job of an array rule (below) can
+# gather: with fewer, the executor waits for a rule's remaining jobs for ever.
+jobs: 1000
 configfile: config/paper.yaml
+# No account here (a placeholder is rejected or charged): give yours as above or in your
+# own profile; where the cluster has no accounts, add --slurm-no-account. Without either
+# the executor guesses the account of your latest job (sacct), or goes on without one.
 default-resources:
-  slurm_partition: "normal"
-  slurm_account: "your_account"
-  mem_mb: 4000
-  runtime: 120
+  mem_mb: 2000
+  runtime: 30
+# Per job of the paper profile (70 specimens of 10,000 faces, geodesic), from the measured
+# jobs of the default study scaled by the measured cost of one ariaDNE evaluation (README,
+# "On a SLURM cluster"): about 3x the expected run time, peak memory under 0.3 GB a job.
+set-resources:
+  prepare: {mem_mb: 2000, runtime: 10}
+  triangle_count: {mem_mb: 2000, runtime: 10}
+  remeshing: {mem_mb: 2000, runtime: 30}       # 69 donors x (transfer + ariaDNE)
+  noise: {mem_mb: 2000, runtime: 30}           # 100 noisy copies
+  smoothing: {mem_mb: 1000, runtime: 5}
+  smoothing_series: {mem_mb: 1000, runtime: 10}
+  boundary_energy: {mem_mb: 1000, runtime: 5}
+  diet: {mem_mb: 1000, runtime: 5}
+  eps_profile: {mem_mb: 1000, runtime: 5}
+  view: {mem_mb: 1000, runtime: 5}
+  sin_surfaces: {mem_mb: 2000, runtime: 120}   # 100 surfaces x 101 meshes of 2,000 points
+  diet_inference: {mem_mb: 2000, runtime: 30}
+# How the executor learns that jobs ended. With accounting (slurmdbd) the default, sacct,
+# is right. Without it sacct cannot answer: give `--slurm-status-command squeue`, which sees
+# a job only until the cluster's MinJobAge (default 300 s) after it ends, so the first
+# check must come well before that (the executor wants MinJobAge >= 3 x this delay).
+slurm-init-seconds-before-status-checks: 20
 rerun-incomplete: true
+# A job killed by the cluster (node failure, preemption) is submitted once more; a job
+# that fails on its input fails again, with its log.
+retries: 1
+# Output files on a shared file system appear on the submitting host with a delay.
 latency-wait: 60
+# The many short per-specimen jobs go to SLURM as job arrays, one sbatch call per rule
+# instead of one per specimen (measured in the README: benchmarks/bench_slurm.py).
+slurm-array-jobs: "prepare,smoothing,diet,eps_profile,view"
+# The aggregations take seconds: they run in the submitting Snakemake (Snakefile's
+# localrules), not as jobs.
