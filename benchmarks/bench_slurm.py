@@ -5,7 +5,8 @@ job arrays, beside the same study run locally.
 
 Starts the cluster of tests/cluster/slurm_cluster.py (installing Debian's packages where
 missing), runs `tests/workflow_small.yaml` with `--workflow-profile workflow/profiles/slurm`
-once as one sbatch job per Snakemake job and once with `--slurm-array-jobs all`, checks
+once as one sbatch job per Snakemake job (`--slurm-array-jobs none`: no rule of that name)
+and once as the profile has it (job arrays for the short per-specimen rules), checks
 that both give the local run's tables byte for byte, and prints each job's time in SLURM
 (start to end, from squeue) beside its own run time (Snakemake's benchmark files).
 """
@@ -72,9 +73,10 @@ def main() -> None:
         print(f"local, --cores 2: {local_wall:.0f} s")
         with one_node_cluster() as cluster:
             print(f"cluster: node {cluster.node}, {os.cpu_count()} CPUs")
-            for label, extra in (("one sbatch job per Snakemake job", []),
-                                 ("--slurm-array-jobs all", ["--slurm-array-jobs", "all"])):
-                folder = scratch / label.split()[0].strip("-")
+            for label, extra in (("one sbatch job per Snakemake job",
+                                  ["--slurm-array-jobs", "none"]),
+                                 ("the profile's job arrays", [])):
+                folder = scratch / ("arrays" if not extra else "single")
                 folder.mkdir()
                 copy_workflow(folder)
                 before = set(job_times(cluster))

@@ -280,6 +280,9 @@ BAD_FILES = {
 }
 
 
+# The studies of their own below need not wait for the worker of the shared study (and of
+# the cluster test): another worker takes them.
+@pytest.mark.xdist_group("workflow_own_studies")
 @pytest.mark.parametrize("kind", sorted(BAD_FILES))
 def test_a_bad_specimen_fails_alone_with_keep_going(tmp_path, kind):
     from dnekit import save_ply
@@ -323,6 +326,7 @@ REAL_SPECIMENS = {  # file of ../shared/data/meshes: (genus, diet)
 }
 
 
+@pytest.mark.xdist_group("workflow_own_studies")
 def test_real_specimens_from_the_sample_sheet_run_end_to_end(tmp_path):
     from conftest import shared_mesh
 

@@ -3,9 +3,10 @@
 #   snakemake --workflow-profile workflow/profiles/slurm --default-resources slurm_account=<account>
 # Tested on a real one-node Slurm 22.05 cluster by tests/cluster/test_slurm.py.
 executor: slurm
-# Jobs handed to SLURM at once. Large, so that every job of an array rule (below) can
-# gather: with fewer, the executor waits for a rule's remaining jobs for ever.
-jobs: 1000
+# Jobs handed to SLURM at once: the paper profile has about 570, so most queue at once.
+# With job arrays (--slurm-array-jobs, below) it must exceed the jobs of any array rule:
+# the executor waits until all of a rule's jobs have arrived.
+jobs: 500
 configfile: config/paper.yaml
 # No account here (a placeholder is rejected or charged): give yours as above or in your
 # own profile; where the cluster has no accounts, add --slurm-no-account. Without either
@@ -40,8 +41,8 @@ rerun-incomplete: true
 retries: 1
 # Output files on a shared file system appear on the submitting host with a delay.
 latency-wait: 60
-# The many short per-specimen jobs go to SLURM as job arrays, one sbatch call per rule
-# instead of one per specimen (measured in the README: benchmarks/bench_slurm.py).
-slurm-array-jobs: "prepare,smoothing,diet,eps_profile,view"
+# No job arrays: on the CI study they did not cut the overhead (308 s against 288 s without,
+# benchmarks/bench_slurm.py), which is each job's own Snakemake start, not sbatch. Where a
+# cluster limits submissions, add e.g. --slurm-array-jobs prepare,smoothing,diet,eps_profile,view
 # The aggregations take seconds: they run in the submitting Snakemake (Snakefile's
 # localrules), not as jobs.
