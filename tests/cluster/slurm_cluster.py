@@ -82,11 +82,12 @@ class Cluster:
     def jobs(self) -> list[dict[str, str]]:
         """Jobs the controller knows (running, pending and recently ended)."""
         out = self.command("squeue", "--noheader", "--states=all",
-                           "--format=%i|%j|%T|%k")
+                           "--format=%i|%j|%T|%M|%k")
         rows = []
         for line in out.splitlines():
-            jobid, name, state, comment = line.split("|", 3)
-            rows.append({"jobid": jobid, "name": name, "state": state, "comment": comment})
+            jobid, name, state, elapsed, comment = line.split("|", 4)
+            rows.append({"jobid": jobid, "name": name, "state": state, "elapsed": elapsed,
+                         "comment": comment})
         return rows
 
     def log(self, daemon: str) -> str:

@@ -88,7 +88,11 @@ class FaultInjector(threading.Thread):
                 running = []
             for job in running:
                 rule = job["comment"]
-                if not self.cancelled and rule.startswith(f"rule_{CANCELLED_RULE}_"):
+                # A job seconds from its end might complete before the signal lands; each
+                # job here runs for at least 5 s (its own Snakemake start).
+                just_started = job["elapsed"] in ("0:00", "0:01", "0:02")
+                if (not self.cancelled and just_started
+                        and rule.startswith(f"rule_{CANCELLED_RULE}_")):
                     self.cluster.command("scancel", job["jobid"])
                     self.cancelled[job["jobid"]] = rule
                 elif not self.killed and rule.startswith(f"rule_{KILLED_RULE}_"):
