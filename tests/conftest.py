@@ -39,7 +39,7 @@ def small_study(tmp_path_factory):
 
     Shared by tests/test_workflow.py and the cluster test, which compares its SLURM run
     with this one (both are in the xdist group "workflow", so one worker builds it once).
-    Tests must not change it; copy it first.
+    Tests may add to it (the report) but must not change its tables; copy it first.
     """
     from test_workflow import copy_workflow, snakemake
 

@@ -14,9 +14,10 @@ configfile: config/paper.yaml
 default-resources:
   mem_mb: 2000
   runtime: 30
-# Per job of the paper profile (70 specimens of 10,000 faces, geodesic), from the measured
-# jobs of the default study scaled by the measured cost of one ariaDNE evaluation (README,
-# "On a SLURM cluster"): about 3x the expected run time, peak memory under 0.3 GB a job.
+# Per job of the paper profile (70 specimens of 10,000 faces, geodesic), measured on one
+# specimen (README, "On a SLURM cluster"): triangle count 48 s, re-meshing 5.6 s a donor
+# (69 donors: about 6.6 min), noise 4.6 s a copy (100: about 7.7 min), smoothing 14 s,
+# eps-profile 10 s, diet 7 s; at most 214 MB a job. Limits are at least 4x the time.
 set-resources:
   prepare: {mem_mb: 2000, runtime: 10}
   triangle_count: {mem_mb: 2000, runtime: 10}
