@@ -54,12 +54,13 @@ def cervical_margin(mesh: Mesh) -> np.ndarray:
     return igl.boundary_loop(np.ascontiguousarray(mesh.faces, dtype=np.int64))
 
 
-def crown_normal(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
-    """The unit normal of the plane fitted to the margin, pointing to the crown's side,
-    and the margin's centroid."""
-    margin = mesh.vertices[cervical_margin(mesh)]
-    centre = margin.mean(axis=0)
-    _, _, axes = np.linalg.svd(margin - centre, full_matrices=False)
+def crown_normal(mesh: Mesh, margin: np.ndarray | None = None
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """The unit normal of the plane fitted to the margin (vertex indices; found when not
+    given), pointing to the crown's side, and the margin's centroid."""
+    points = mesh.vertices[cervical_margin(mesh) if margin is None else margin]
+    centre = points.mean(axis=0)
+    _, _, axes = np.linalg.svd(points - centre, full_matrices=False)
     normal = axes[2]
     if ((mesh.vertices - centre) @ normal).mean() < 0:
         normal = -normal
@@ -92,9 +93,10 @@ def cervix_orientation(mesh: Mesh) -> Orientation:
     >>> bool(upright.vertices[:, 2].argmax() == V[:, 2].argmax())   # the peak is on top
     True
     """
-    normal, centre = crown_normal(mesh)
+    loop = cervical_margin(mesh)
+    normal, centre = crown_normal(mesh, loop)
     tilt = _turn_onto_z(normal)
-    margin = (mesh.vertices[cervical_margin(mesh)] - centre) @ tilt.T
+    margin = (mesh.vertices[loop] - centre) @ tilt.T
     flat = margin[:, :2] - margin[:, :2].mean(axis=0)
     _, _, axes = np.linalg.svd(flat, full_matrices=False)
     long_axis = axes[0]
