@@ -1,20 +1,24 @@
+import importlib
+
 import numpy as np
 import pytest
 
 from ariadne_oracle import oracle_ariadne
 from conftest import shared_mesh, shared_mesh_names
 from dnekit import DEFAULT_BANDWIDTHS, Mesh, ParameterError, ariadne, clean_mesh, load_mesh
+from dnekit.ariadne import DEFAULT_TOLERANCE
 from dnekit.geometry import boundary_vertices
 from dnekit.shapes import grid, icosphere
 
 DISTANCES = ("geodesic", "euclidean")
 
 
-def assert_matches_oracle(clean, distance, bandwidths=DEFAULT_BANDWIDTHS, sample=None):
-    """Totals within 1e-9 relative; per vertex within 1e-9 relative or 1e-12 absolute.
+def assert_matches_oracle(clean, distance, bandwidths=DEFAULT_BANDWIDTHS, sample=None,
+                          tolerance=DEFAULT_TOLERANCE, total_rel=1e-13):
+    """Totals within 1e-13 relative; per vertex, curvature within 1e-13 absolute.
 
-    Curvature is a ratio in [0, 1/3]; on all but flat vertices (curvature near 1e-9) neither
-    program resolves it to 1e-9 relative, so an absolute floor of 1e-12 applies there.
+    Curvature is a ratio in [0, 1/3], resolved by both programs to ~1e-15 absolute; on
+    all but flat vertices (curvature near 1e-9) no program resolves it to 1e-13 relative.
     With `sample`, the oracle computes that many seeded vertices (every boundary vertex
     among them, up to a third of the sample) and the total is checked as the sum of the
     engine's local energies (each checked against the oracle's at the sampled vertices).
@@ -29,19 +33,19 @@ def assert_matches_oracle(clean, distance, bandwidths=DEFAULT_BANDWIDTHS, sample
         at = np.sort(np.concatenate([boundary, rng.choice(inner, sample - len(boundary),
                                                           replace=False)]))
     expected = oracle_ariadne(clean.vertices, clean.faces, bandwidths, distance, at=at)
-    results = ariadne(clean, bandwidths, distance)
-    largest_area = 1.0 / n
+    results = ariadne(clean, bandwidths, distance, tolerance=tolerance)
     checked = slice(None) if at is None else at
     for result, (total, curvature, local) in zip(results, expected, strict=True):
         if at is None:
-            assert result.total == pytest.approx(total, rel=1e-9)
+            assert result.total == pytest.approx(total, rel=total_rel)
         else:
             # The local energies (curvature x the oracle's vertex area) are checked below.
-            assert result.total == pytest.approx(result.local_energy.sum(), rel=1e-12)
-        np.testing.assert_allclose(result.curvature[checked], curvature[checked], rtol=1e-9,
-                                   atol=1e-12)
-        np.testing.assert_allclose(result.local_energy[checked], local[checked], rtol=1e-9,
-                                   atol=1e-12 * largest_area * 10)
+            assert result.total == pytest.approx(result.local_energy.sum(), rel=1e-13)
+        np.testing.assert_allclose(result.curvature[checked], curvature[checked], rtol=0,
+                                   atol=1e-13)
+        # Vertex areas: Heron's formula in the oracle, cross products in the engine.
+        np.testing.assert_allclose(result.local_energy[checked], local[checked], rtol=1e-12,
+                                   atol=1e-13 / n)
 
 
 def bumpy_surface(seed=0, n=14):
@@ -56,8 +60,12 @@ def bumpy_surface(seed=0, n=14):
 
 @pytest.mark.parametrize("distance", DISTANCES)
 def test_engine_matches_oracle_on_synthetic_meshes(distance):
+    # Untruncated: on these small, nearly flat meshes the weights below 1e-16 that the
+    # default drops move totals by up to 5e-11 (the truncation test bounds that effect).
+    # The nearly flat bumpy surface has a small total: 1e-12 relative is 4e-16 per vertex.
     for vertices, faces in (bumpy_surface(), icosphere(2)):
-        assert_matches_oracle(clean_mesh(Mesh(vertices, faces)), distance)
+        assert_matches_oracle(clean_mesh(Mesh(vertices, faces)), distance, tolerance=0,
+                              total_rel=1e-12)
 
 
 @pytest.mark.slow
@@ -150,20 +158,92 @@ def test_truncation_keeps_results_within_1e9_of_untruncated():
             assert b.total == pytest.approx(a.total, rel=1e-9)
 
 
-def test_block_size_does_not_change_the_result():
+def test_block_size_does_not_change_the_numpy_engine():
     clean = clean_mesh(Mesh(*bumpy_surface(1)))
-    (reference,) = ariadne(clean, 0.06, "geodesic")
+    (reference,) = ariadne(clean, 0.06, "geodesic", engine="numpy")
     for block_size in (1, 7, 1000):
-        (result,) = ariadne(clean, 0.06, "geodesic", block_size=block_size)
+        (result,) = ariadne(clean, 0.06, "geodesic", block_size=block_size, engine="numpy")
         np.testing.assert_allclose(result.curvature, reference.curvature, rtol=1e-10, atol=1e-13)
 
 
-def test_worker_processes_give_the_same_result():
+def test_worker_processes_give_the_same_result_in_the_numpy_engine():
     clean = clean_mesh(load_mesh(shared_mesh("Cercocebus_atys_89373.ply")))
-    alone = ariadne(clean, (0.04, 0.1), "euclidean")
-    shared = ariadne(clean, (0.04, 0.1), "euclidean", workers=2)
+    alone = ariadne(clean, (0.04, 0.1), "euclidean", engine="numpy")
+    shared = ariadne(clean, (0.04, 0.1), "euclidean", workers=2, engine="numpy")
     for a, b in zip(alone, shared, strict=True):
         np.testing.assert_allclose(b.curvature, a.curvature, rtol=1e-12, atol=1e-15)
+
+
+@pytest.mark.parametrize("distance", DISTANCES)
+def test_compiled_engine_gives_the_same_bits_with_any_number_of_threads(distance):
+    # Each vertex's sums are made by one thread, in one order, whatever the sharing.
+    clean = clean_mesh(load_mesh(shared_mesh("signdne_normal.ply")))
+    alone = ariadne(clean, (0.02, 0.12), distance, workers=1)
+    for workers in (2, 3):
+        for a, b in zip(alone, ariadne(clean, (0.02, 0.12), distance, workers=workers),
+                        strict=True):
+            assert b.total == a.total
+            np.testing.assert_array_equal(b.curvature, a.curvature)
+            np.testing.assert_array_equal(b.normals, a.normals)
+
+
+def assert_engines_agree(clean, distance, bandwidths=DEFAULT_BANDWIDTHS, **options):
+    """Totals and their signed parts within 1e-13 relative; curvature within 1e-12 absolute.
+
+    Per vertex the NumPy engine is the less exact of the two: it moves moments taken from a
+    block centre to each vertex, which costs up to ~1e-13 of a curvature's scale (both are
+    checked against the literal oracle, where the compiled one is within ~1e-14).
+    """
+    compiled = ariadne(clean, bandwidths, distance, **options)
+    reference = ariadne(clean, bandwidths, distance, engine="numpy", **options)
+    for a, b in zip(compiled, reference, strict=True):
+        assert a.total == pytest.approx(b.total, rel=1e-13)
+        assert a.convex == pytest.approx(b.convex, rel=1e-13, abs=1e-13 * b.total)
+        assert a.concave == pytest.approx(b.concave, rel=1e-13, abs=1e-13 * b.total)
+        np.testing.assert_allclose(a.curvature, b.curvature, rtol=0, atol=1e-12)
+        assert (a.is_convex != b.is_convex).mean() < 1e-3
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("distance", DISTANCES)
+@pytest.mark.parametrize("name", shared_mesh_names() or ["(shared meshes absent)"])
+def test_compiled_engine_matches_numpy_engine_on_shared_meshes(name, distance):
+    assert_engines_agree(clean_mesh(load_mesh(shared_mesh(name))), distance)
+
+
+@pytest.mark.parametrize("distance", DISTANCES)
+def test_compiled_engine_matches_numpy_engine_without_truncation(distance):
+    # tolerance 0: every pair, and the geodesic kernel's heap instead of its buckets.
+    clean = clean_mesh(load_mesh(shared_mesh("signdne_low.ply")))
+    assert_engines_agree(clean, distance, tolerance=0)
+
+
+def test_heap_and_bucket_dijkstra_give_the_same_result(monkeypatch):
+    clean = clean_mesh(load_mesh(shared_mesh("signdne_low.ply")))
+    buckets = ariadne(clean, DEFAULT_BANDWIDTHS, "geodesic")
+    ariadne_module = importlib.import_module("dnekit.ariadne")
+    monkeypatch.setattr(ariadne_module, "MAX_BUCKETS_PER_VERTEX", 0)
+    heap = ariadne(clean, DEFAULT_BANDWIDTHS, "geodesic")
+    for a, b in zip(buckets, heap, strict=True):
+        assert a.total == pytest.approx(b.total, rel=1e-14)
+        np.testing.assert_allclose(a.curvature, b.curvature, rtol=0, atol=1e-14)
+
+
+def test_compiled_exp_is_within_an_ulp_of_numpy():
+    from dnekit.kernels import _weights
+
+    exponents = np.concatenate([-np.geomspace(1e-300, 707.9, 200_000),
+                                np.random.default_rng(5).uniform(-707.9, 0, 200_000), [0.0]])
+    out = np.empty_like(exponents)
+    _weights(-exponents, len(exponents), 1.0, -np.inf, out)
+    expected = np.exp(exponents)
+    assert np.all(np.abs(out - expected) <= np.spacing(expected))
+    # Not above the threshold, or at most exp(-708) (invisible beside a sum of weights >= 1):
+    # left out.
+    _weights(np.array([1.0, 2.0, 708.0]), 3, 1.0, -1.5, out)
+    assert out[0] == np.exp(-1.0) and out[1] == 0.0
+    _weights(np.array([708.0]), 1, 1.0, -np.inf, out)
+    assert out[0] == 0.0
 
 
 def test_cut_thresh_leaves_out_small_weights():

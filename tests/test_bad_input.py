@@ -298,29 +298,54 @@ def test_preset_works_for_opcr_too(tooth, tmp_path):
 @pytest.mark.parametrize(("signal_number", "status", "line"), [
     (signal.SIGINT, 130, "dnekit: interrupted; nothing was written"),
     (signal.SIGTERM, 143, "dnekit: terminated; nothing was written")])
-def test_a_stopped_pooled_run_exits_with_one_line_and_no_workers(tmp_path, signal_number,
-                                                                 status, line):
+def test_a_stopped_threaded_run_exits_promptly_with_one_line(tmp_path, signal_number, status,
+                                                            line):
     import psutil
 
+    from dnekit import ariadne, load_mesh
+
+    # Compiled (and cached) before: a compilation under way cannot be interrupted.
+    ariadne(load_mesh(shared_mesh("signdne_low.ply")), 0.12, "geodesic", workers=2)
     big = shared_mesh("signdne_high.ply")
     out = tmp_path / "out.csv"
     process = subprocess.Popen([sys.executable, "-m", "dnekit.cli", "ariadne", str(big),
-                                "--jobs", "2", "-e", "0.12", "--distance", "euclidean",
+                                "--jobs", "2", "-e", "0.12", "--distance", "geodesic",
                                 "--output", str(out)],
                                stderr=subprocess.PIPE, text=True)
+    parent = psutil.Process(process.pid)
+    # Past the imports and into the kernels (several seconds of work on two threads).
+    deadline = time.monotonic() + 60
+    while sum(parent.cpu_times()[:2]) < 2.5 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert process.poll() is None, "the run ended before it could be stopped"
+    process.send_signal(signal_number)
+    stopped = time.monotonic()
+    _, err = process.communicate(timeout=60)
+    # The running batches (tens of milliseconds each) finish; the others never start.
+    assert time.monotonic() - stopped < 2.0
+    assert process.returncode == status
+    assert [text for text in err.splitlines() if text.strip()] == [line]
+    assert not out.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_a_stopped_pooled_run_of_the_numpy_engine_leaves_no_workers():
+    import psutil
+
+    code = ("import dnekit\n"
+            f"m = dnekit.load_mesh({str(shared_mesh('signdne_high.ply'))!r})\n"
+            "dnekit.ariadne(m, 0.12, 'euclidean', workers=2, engine='numpy')\n")
+    process = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.PIPE, text=True)
     parent = psutil.Process(process.pid)
     deadline = time.monotonic() + 60
     while len(parent.children(recursive=True)) < 2 and time.monotonic() < deadline:
         time.sleep(0.05)
     children = parent.children(recursive=True)
     assert children, "the pooled run started no workers"
-    process.send_signal(signal_number)                 # to the main process only
+    process.send_signal(signal.SIGINT)
     _, err = process.communicate(timeout=60)
-    assert process.returncode == status
-    assert [text for text in err.splitlines() if text.strip()] == [line]
+    assert process.returncode != 0 and "KeyboardInterrupt" in err
     gone, alive = psutil.wait_procs(children, timeout=10)
     assert not alive
-    assert not out.exists() and list(tmp_path.iterdir()) == []
 
 
 PLY_TYPES = {"char": "i1", "uchar": "u1", "short": "i2", "ushort": "u2", "int": "i4",

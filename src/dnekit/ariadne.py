@@ -37,7 +37,7 @@ from threadpoolctl import threadpool_limits
 from .clean import CleanMesh, clean_mesh
 from .distances import DISTANCES, spatial_order, upper_distance_blocks
 from .errors import ParameterError
-from .geometry import vertex_areas, vertex_normals
+from .geometry import edge_graph, vertex_areas, vertex_normals
 from .mesh import Mesh
 
 DEFAULT_BANDWIDTHS = (0.02, 0.04, 0.06, 0.08, 0.10, 0.12)
@@ -51,6 +51,13 @@ MAX_BLOCK = 96
 MIN_BANDWIDTH = 1e-6
 # Below this many vertices, starting worker processes costs more than it saves.
 PARALLEL_MIN_VERTICES = 3000
+ENGINES = ("compiled", "numpy")
+# The compiled Euclidean scan takes sources, and skips candidates, by blocks of this many
+# consecutive (spatially ordered) vertices, each with its bounding sphere.
+EUCLIDEAN_BLOCK = 32
+# A bucket queue with buckets as wide as the shortest edge pays a visit to each bucket up
+# to the truncation radius; past this many buckets per vertex the binary heap is cheaper.
+MAX_BUCKETS_PER_VERTEX = 4
 
 
 @dataclass(frozen=True)
@@ -90,6 +97,7 @@ def ariadne(
     tolerance: float = DEFAULT_TOLERANCE,
     block_size: int | None = None,
     workers: int = 1,
+    engine: str = "compiled",
 ) -> tuple[AriadneResult, ...]:
     """ariaDNE of a mesh for one or several bandwidths.
 
@@ -105,9 +113,15 @@ def ariadne(
     tolerance : float
         Weights below this are dropped; 0 keeps every pair (slow, exact).
     block_size : int, optional
-        Query vertices per block (memory use grows with it).
+        NumPy engine only: query vertices per block (memory use grows with it).
     workers : int
-        Processes sharing the distance work (worth it from a few thousand vertices).
+        Threads (compiled engine) or processes (NumPy engine) sharing the pair work.
+    engine : "compiled" or "numpy"
+        "compiled" (the default) runs the numba kernels of `dnekit.kernels`: a bounded
+        Dijkstra or a block-culled scan per vertex that accumulates every bandwidth's
+        moments as it goes. "numpy" is the readable reference they are tested against:
+        dense blocks of distances (scipy's Dijkstra or cdist) weighed with NumPy. Both
+        give the same values to about 1e-13.
 
     Returns
     -------
@@ -123,14 +137,14 @@ def ariadne(
     (True, 0.051)
     """
     bandwidths = [float(b) for b in np.atleast_1d(bandwidths)]
-    _check_parameters(mesh, bandwidths, distance, cut_thresh, tolerance, workers)
+    _check_parameters(mesh, bandwidths, distance, cut_thresh, tolerance, workers, engine)
     clean = mesh if isinstance(mesh, CleanMesh) else clean_mesh(mesh)
 
     vertices, faces = clean.vertices, clean.faces
     normals = vertex_normals(vertices, faces)
     areas = vertex_areas(vertices, faces)
     sums = _weighted_sums(vertices, faces, bandwidths, distance, cut_thresh, tolerance,
-                          block_size, workers)
+                          block_size, workers, engine)
 
     n = len(vertices)
     curvature = np.empty((len(bandwidths), n))
@@ -168,7 +182,7 @@ def ariadne(
     return tuple(results)
 
 
-def _check_parameters(mesh, bandwidths, distance, cut_thresh, tolerance, workers):
+def _check_parameters(mesh, bandwidths, distance, cut_thresh, tolerance, workers, engine):
     name = getattr(mesh, "path", None) or "<array mesh>"
     if not bandwidths:
         raise ParameterError(f"{name}: no bandwidth given")
@@ -187,6 +201,8 @@ def _check_parameters(mesh, bandwidths, distance, cut_thresh, tolerance, workers
         raise ParameterError(f"tolerance must be in [0, 1), got {tolerance}")
     if workers < 1:
         raise ParameterError(f"workers must be at least 1, got {workers}")
+    if engine not in ENGINES:
+        raise ParameterError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
 
 
 # The six distinct entries of a symmetric 3 x 3 matrix, in the order the sums store them.
@@ -194,39 +210,79 @@ _UPPER = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))
 
 
 def _weighted_sums(vertices, faces, bandwidths, distance, cut_thresh, tolerance, block_size,
-                   workers):
+                   workers, engine):
     """Per bandwidth, per vertex i: sum_j w_ij times [1, p, the six products p_a p_b] with
     p = x_j - x_i, as an (n_bandwidths, n, 10) array.
 
-    Vertices are processed in a spatially coherent order, in blocks. A block's distances
-    reach only the vertices after its first one, and every pair serves both its vertices.
-    Offsets are taken from the block's mean position and then moved to each query vertex,
-    so that the sums never involve large coordinates (no cancellation).
+    Vertices are processed in a spatially coherent order (near vertices near in memory).
     """
     order = spatial_order(vertices)
     rank = np.empty_like(order)
     rank[order] = np.arange(len(order))
     ordered, ordered_faces = vertices[order], rank[faces]
-    n = len(ordered)
+    threshold = max(cut_thresh, tolerance)
+    if engine == "compiled":
+        sums = _compiled_sums(ordered, ordered_faces, bandwidths, distance, threshold, workers)
+    else:
+        sums = _numpy_sums(ordered, ordered_faces, bandwidths, distance, threshold, block_size,
+                           workers)
+    # Both engines leave the query vertex itself (weight 1, offset 0) out and add it here:
+    # its moments, taken from a block centre and moved back, would only add rounding error.
+    sums[:, :, 0] += 1.0
+    return sums[:, rank]
+
+
+def _compiled_sums(vertices, faces, bandwidths, distance, threshold, workers):
+    """The weighted sums by the numba kernels (vertices in spatial order)."""
+    from . import kernels  # numba's import and the kernels' cache cost ~0.5 s: only here
+
+    vertices = np.ascontiguousarray(vertices, dtype=np.float64)
+    coefficients = np.array([1.0 / (b * b) for b in bandwidths])
+    # A little slack on the radii: the weight test (exponent > log threshold) decides.
+    radii = np.array([truncation_radius(b, threshold) for b in bandwidths]) * (1 + 1e-9)
+    log_threshold = math.log(threshold) if threshold > 0 else -math.inf
+    n = len(vertices)
+    if distance == "geodesic":
+        graph = edge_graph(vertices, faces)
+        lengths = graph.data.astype(np.float64)
+        shortest = lengths.min() if len(lengths) else 0.0
+        # Buckets narrower than the shortest edge make the bucket queue exact.
+        width = shortest * (1 - 1e-9)
+        if not (width > 0 and math.isfinite(radii.max())
+                and radii.max() / width <= MAX_BUCKETS_PER_VERTEX * n):
+            width = 0.0
+        return kernels.geodesic_sums(vertices, graph.indptr.astype(np.int32),
+                                     graph.indices.astype(np.int32), lengths, coefficients,
+                                     radii, log_threshold, width, workers=workers)
+    starts = np.append(np.arange(0, n, EUCLIDEAN_BLOCK), n)
+    centres = np.add.reduceat(vertices, starts[:-1]) / np.diff(starts)[:, None]
+    spread = np.linalg.norm(vertices - np.repeat(centres, np.diff(starts), axis=0), axis=1)
+    block_radii = np.maximum.reduceat(spread, starts[:-1]) * (1 + 1e-9)
+    return kernels.euclidean_sums(vertices, starts.astype(np.int64), centres, block_radii,
+                                  coefficients, radii, log_threshold, workers=workers)
+
+
+def _numpy_sums(vertices, faces, bandwidths, distance, threshold, block_size, workers):
+    """The weighted sums by dense blocks of distances (the reference engine).
+
+    A block's distances reach only the vertices after its first one, and every pair serves
+    both its vertices. Offsets are taken from the block's mean position and then moved to
+    each query vertex, so that the sums never involve large coordinates (no cancellation).
+    """
+    n = len(vertices)
     if block_size is None:
         block_size = int(np.clip(BLOCK_ENTRIES // max(n, 1), 16, MAX_BLOCK))
     blocks = [(start, min(start + block_size, n)) for start in range(0, n, block_size)]
-    threshold = max(cut_thresh, tolerance)
-    work = partial(_block_sums, ordered, ordered_faces, tuple(bandwidths), distance, threshold,
+    work = partial(_block_sums, vertices, faces, tuple(bandwidths), distance, threshold,
                    truncation_radius(max(bandwidths), threshold))
     if workers <= 1 or n < PARALLEL_MIN_VERTICES:
-        sums = work(blocks)
-    else:
-        # Interleaved shares balance the work: early blocks reach more later vertices.
-        shares = [blocks[w::workers] for w in range(workers)]
-        # multiprocessing's Pool terminates its workers when the with-block is left by an
-        # error or an interrupt, so none is left behind.
-        with multiprocessing.get_context().Pool(workers, initializer=_worker_setup) as pool:
-            sums = sum(pool.map(work, shares))
-    # The query vertex itself (weight 1, offset 0) is added here: its moments, taken from
-    # the block centre and moved back, would only add rounding error.
-    sums[:, :, 0] += 1.0
-    return sums[:, rank]
+        return work(blocks)
+    # Interleaved shares balance the work: early blocks reach more later vertices.
+    shares = [blocks[w::workers] for w in range(workers)]
+    # multiprocessing's Pool terminates its workers when the with-block is left by an
+    # error or an interrupt, so none is left behind.
+    with multiprocessing.get_context().Pool(workers, initializer=_worker_setup) as pool:
+        return sum(pool.map(work, shares))
 
 
 def _worker_setup():

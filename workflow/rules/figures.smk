@@ -57,6 +57,8 @@ rule view:
         bandwidth=config["experiments"]["smoothing"]["bandwidth"],
     log:
         "logs/views/{specimen}.log",
+    benchmark:
+        "results/benchmarks/view/{specimen}.tsv"
     threads: 1
     resources:
         mem_mb=1000,

@@ -7,6 +7,8 @@ rule prepare:
         analysis_faces=config["prepare"]["analysis_faces"],
     log:
         "logs/prepare/{specimen}.log",
+    benchmark:
+        "results/benchmarks/prepare/{specimen}.tsv"
     threads: 1
     resources:
         mem_mb=2000,
