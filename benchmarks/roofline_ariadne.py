@@ -1,0 +1,117 @@
+"""What bounds geodesic and Euclidean ariaDNE: the pair work counted and each part timed.
+
+Run from the repository root: ./run python benchmarks/roofline_ariadne.py
+
+On `signdne_high` (20,000 faces) at the six default bandwidths it counts the Dijkstra's
+settled vertices, edge relaxations and queue entries, and the pair-bandwidth terms of the
+weights and moments, times each part alone on one thread (the Dijkstra balls without the
+moments; the weight and moment loops on buffers of the same length), and sets their sum
+beside the whole engine on one and two threads.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+from numba import njit
+
+from dnekit import DEFAULT_BANDWIDTHS, ariadne, clean_mesh, kernels, load_mesh
+from dnekit.ariadne import truncation_radius
+from dnekit.distances import spatial_order
+from dnekit.geometry import edge_graph
+
+MESH = Path(__file__).resolve().parents[2] / "shared" / "data" / "meshes" / "signdne_high.ply"
+
+
+@njit(cache=True)
+def _all_balls(indptr, indices, lengths, radius, width, radii, n):
+    """Every vertex's Dijkstra ball; returns settled vertices, relaxations, pair terms."""
+    n_buckets = int(radius / width) + 2
+    distance = np.full(n, np.inf)
+    entry_key = np.empty(len(indices) + 1)
+    entry_vertex = np.empty(len(indices) + 1, dtype=np.int32)
+    entry_next = np.empty(len(indices) + 1, dtype=np.int32)
+    head = np.full(n_buckets, -1, dtype=np.int32)
+    bucket_end = np.empty(n_buckets, dtype=np.int32)
+    degree = np.max(indptr[1:] - indptr[:-1])
+    better_vertex = np.empty(degree, dtype=np.int32)
+    better_key = np.empty(degree)
+    settled = np.empty(n, dtype=np.int32)
+    settled_distance = np.empty(n)
+    n_settled = 0
+    n_relaxed = 0
+    n_terms = 0
+    for source in range(n):
+        count = kernels._ball_by_buckets(source, indptr, indices, lengths, radius, width,
+                                         distance, head, entry_next, entry_vertex, entry_key,
+                                         better_vertex, better_key, settled, settled_distance,
+                                         bucket_end)
+        n_settled += count
+        for t in range(count):
+            v = settled[t]
+            n_relaxed += indptr[v + 1] - indptr[v]
+        for k in range(len(radii)):
+            n_terms += bucket_end[min(int(radii[k] / width), n_buckets - 1)] - 1
+    return n_settled, n_relaxed, n_terms
+
+
+def main() -> None:
+    clean = clean_mesh(load_mesh(MESH))
+    order = spatial_order(clean.vertices)
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    vertices = np.ascontiguousarray(clean.vertices[order])
+    graph = edge_graph(vertices, rank[clean.faces])
+    indptr, indices = graph.indptr.astype(np.int32), graph.indices.astype(np.int32)
+    n = len(vertices)
+    radii = np.array([truncation_radius(b, 1e-16) for b in DEFAULT_BANDWIDTHS]) * (1 + 1e-9)
+    width = graph.data.min() * (1 - 1e-9)
+    _all_balls(indptr, indices, graph.data, radii.max(), width, radii, 50)
+    start = time.perf_counter()
+    settled, relaxed, terms = _all_balls(indptr, indices, graph.data, radii.max(), width,
+                                         radii, n)
+    dijkstra = time.perf_counter() - start
+
+    length = settled // n
+    rng = np.random.default_rng(0)
+    squared = rng.uniform(0, radii.max() ** 2, length)
+    px, py, pz = rng.normal(size=(3, length)) * 0.1
+    weights = np.empty(length)
+    out = np.empty(10)
+    for _ in range(3):
+        kernels._weights(squared, length, 100.0, math.log(1e-16), weights)
+        kernels._moments(weights, px, py, pz, length, out)
+    repeats = 2000
+    start = time.perf_counter()
+    for _ in range(repeats):
+        kernels._weights(squared, length, 100.0, math.log(1e-16), weights)
+    weight_ns = (time.perf_counter() - start) / (repeats * length) * 1e9
+    start = time.perf_counter()
+    for _ in range(repeats):
+        kernels._moments(weights, px, py, pz, length, out)
+    moment_ns = (time.perf_counter() - start) / (repeats * length) * 1e9
+
+    whole = {}
+    for workers in (1, 2):
+        ariadne(clean, DEFAULT_BANDWIDTHS, "geodesic", workers=workers)
+        start = time.perf_counter()
+        ariadne(clean, DEFAULT_BANDWIDTHS, "geodesic", workers=workers)
+        whole[workers] = time.perf_counter() - start
+
+    pair_work = terms * (weight_ns + moment_ns) * 1e-9
+    print(f"signdne_high: {n:,} vertices, six bandwidths 0.02-0.12, geodesic")
+    print(f"Dijkstra: {settled:.3e} settled vertices (ordered pairs within 6.07 x 0.12), "
+          f"{relaxed:.3e} edge relaxations; {dijkstra:.2f} s on one thread = "
+          f"{dijkstra / settled * 1e9:.1f} ns a settled vertex, "
+          f"{dijkstra / relaxed * 1e9:.1f} ns a relaxation")
+    print(f"weights and moments: {terms:.3e} pair-bandwidth terms x ({weight_ns:.2f} + "
+          f"{moment_ns:.2f}) ns = {pair_work:.2f} s on one thread")
+    print(f"sum of the parts {dijkstra + pair_work:.2f} s; the engine in process: "
+          f"{whole[1]:.2f} s on one thread, {whole[2]:.2f} s on two")
+
+
+if __name__ == "__main__":
+    main()
