@@ -207,7 +207,7 @@ def _ariadne_options(parser):
     parser.add_argument("--tolerance", type=float, default=None,
                         help="weights below this are dropped (default 1e-16; 0 = none)")
     parser.add_argument("--jobs", "-j", type=_at_least_one, default=_available_cores(),
-                        help="processes sharing the work on large meshes (default: all cores)")
+                        help="threads sharing the pair work (default: all cores)")
 
 
 def _dne_options(parser):
