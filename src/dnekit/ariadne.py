@@ -55,8 +55,9 @@ ENGINES = ("compiled", "numpy")
 # The compiled Euclidean scan takes sources, and skips candidates, by blocks of this many
 # consecutive (spatially ordered) vertices, each with its bounding sphere.
 EUCLIDEAN_BLOCK = 32
-# A bucket queue with buckets as wide as the shortest edge pays a visit to each bucket up
-# to the truncation radius; past this many buckets per vertex the binary heap is cheaper.
+# A bucket queue with buckets as wide as the shortest edge visits every bucket up to the
+# truncation radius from every vertex: past this many buckets per mesh vertex (very uneven
+# edges) the binary heap is cheaper.
 MAX_BUCKETS_PER_VERTEX = 4
 
 
