@@ -1,4 +1,5 @@
 import importlib
+import sys
 
 import numpy as np
 import pytest
@@ -227,6 +228,16 @@ def test_heap_and_bucket_dijkstra_give_the_same_result(monkeypatch):
     for a, b in zip(buckets, heap, strict=True):
         assert a.total == pytest.approx(b.total, rel=1e-14)
         np.testing.assert_allclose(a.curvature, b.curvature, rtol=0, atol=1e-14)
+
+
+def test_numpy_engine_stands_in_where_numba_is_missing(monkeypatch):
+    clean = clean_mesh(load_mesh(shared_mesh("signdne_low.ply")))
+    (reference,) = ariadne(clean, 0.08, "geodesic", engine="numpy")
+    # A None entry in sys.modules makes `import dnekit.kernels` raise ImportError.
+    monkeypatch.setitem(sys.modules, "dnekit.kernels", None)
+    with pytest.warns(RuntimeWarning, match="kernels are unavailable.*using the NumPy engine"):
+        (result,) = ariadne(clean, 0.08, "geodesic")
+    assert result.total == reference.total
 
 
 def test_compiled_exp_is_within_an_ulp_of_numpy():

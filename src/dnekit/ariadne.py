@@ -24,9 +24,11 @@ winding: a sphere wound outwards is all convex, its inside-out copy all concave.
 
 from __future__ import annotations
 
+import importlib
 import math
 import multiprocessing
 import signal
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import partial
@@ -222,7 +224,7 @@ def _weighted_sums(vertices, faces, bandwidths, distance, cut_thresh, tolerance,
     rank[order] = np.arange(len(order))
     ordered, ordered_faces = vertices[order], rank[faces]
     threshold = max(cut_thresh, tolerance)
-    if engine == "compiled":
+    if engine == "compiled" and _kernels() is not None:
         sums = _compiled_sums(ordered, ordered_faces, bandwidths, distance, threshold, workers)
     else:
         sums = _numpy_sums(ordered, ordered_faces, bandwidths, distance, threshold, block_size,
@@ -233,10 +235,22 @@ def _weighted_sums(vertices, faces, bandwidths, distance, cut_thresh, tolerance,
     return sums[:, rank]
 
 
+def _kernels():
+    """The compiled kernels, or None (with a warning) where numba cannot be imported: the
+    NumPy engine then stands in (same values, slower)."""
+    try:
+        # Imported here, not with dnekit: numba's import and start cost ~0.5 s.
+        kernels = importlib.import_module(".kernels", __package__)
+    except ImportError as error:
+        warnings.warn(f"dnekit: the compiled ariaDNE kernels are unavailable ({error}); "
+                      "using the NumPy engine", RuntimeWarning, stacklevel=4)
+        return None
+    return kernels
+
+
 def _compiled_sums(vertices, faces, bandwidths, distance, threshold, workers):
     """The weighted sums by the numba kernels (vertices in spatial order)."""
-    from . import kernels  # numba's import and the kernels' cache cost ~0.5 s: only here
-
+    kernels = _kernels()
     vertices = np.ascontiguousarray(vertices, dtype=np.float64)
     coefficients = np.array([1.0 / (b * b) for b in bandwidths])
     # A little slack on the radii: the weight test (exponent > log threshold) decides.
