@@ -26,21 +26,15 @@ from dnekit.geometry import edge_graph
 MESH = Path(__file__).resolve().parents[2] / "shared" / "data" / "meshes" / "signdne_high.ply"
 
 
-@njit(cache=True)
+# Not cached: numba's cache of a function is keyed on its own file only, so a cached copy
+# would keep calling the kernels as they were when it was compiled.
+@njit
 def _all_balls(indptr, indices, lengths, radius, width, radii, n):
     """Every vertex's Dijkstra ball; returns settled vertices, relaxations, pair terms."""
     n_buckets = int(radius / width) + 2
-    distance = np.full(n, np.inf)
-    entry_key = np.empty(len(indices) + 1)
-    entry_vertex = np.empty(len(indices) + 1, dtype=np.int32)
-    entry_next = np.empty(len(indices) + 1, dtype=np.int32)
-    head = np.full(n_buckets, -1, dtype=np.int32)
-    bucket_end = np.empty(n_buckets, dtype=np.int32)
-    degree = np.max(indptr[1:] - indptr[:-1])
-    better_vertex = np.empty(degree, dtype=np.int32)
-    better_key = np.empty(degree)
-    settled = np.empty(n, dtype=np.int32)
-    settled_distance = np.empty(n)
+    (distance, entry_key, entry_vertex, entry_next, head, bucket_end, better_vertex,
+     better_key, settled, settled_distance) = kernels.dijkstra_scratch(n, indptr, indices,
+                                                                       n_buckets)
     n_settled = 0
     n_relaxed = 0
     n_terms = 0

@@ -224,8 +224,10 @@ def _weighted_sums(vertices, faces, bandwidths, distance, cut_thresh, tolerance,
     rank[order] = np.arange(len(order))
     ordered, ordered_faces = vertices[order], rank[faces]
     threshold = max(cut_thresh, tolerance)
-    if engine == "compiled" and _kernels() is not None:
-        sums = _compiled_sums(ordered, ordered_faces, bandwidths, distance, threshold, workers)
+    kernels = _kernels() if engine == "compiled" else None
+    if kernels is not None:
+        sums = _compiled_sums(kernels, ordered, ordered_faces, bandwidths, distance, threshold,
+                              workers)
     else:
         sums = _numpy_sums(ordered, ordered_faces, bandwidths, distance, threshold, block_size,
                            workers)
@@ -248,9 +250,9 @@ def _kernels():
     return kernels
 
 
-def _compiled_sums(vertices, faces, bandwidths, distance, threshold, workers):
-    """The weighted sums by the numba kernels (vertices in spatial order)."""
-    kernels = _kernels()
+def _compiled_sums(kernels, vertices, faces, bandwidths, distance, threshold, workers):
+    """The weighted sums by the numba kernels (the `dnekit.kernels` module; vertices in
+    spatial order)."""
     vertices = np.ascontiguousarray(vertices, dtype=np.float64)
     coefficients = np.array([1.0 / (b * b) for b in bandwidths])
     # A little slack on the radii: the weight test (exponent > log threshold) decides.

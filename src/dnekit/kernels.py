@@ -274,6 +274,30 @@ def _ball_by_buckets(source, indptr, indices, lengths, radius, width, distance, 
 
 
 @njit(cache=True, nogil=True)
+def dijkstra_scratch(n, indptr, indices, n_buckets):
+    """The work arrays of `_ball_by_buckets` (and, first five of them, `_ball_by_heap`) for
+    a graph of n vertices: distance, entry key / vertex / next (or heap key / vertex),
+    bucket heads, bucket ends, the two better-neighbour buffers, settled vertices and their
+    distances. A vertex's entries come from its relaxations, so there are at most as many as
+    directed edges, plus the source's."""
+    largest_degree = np.max(indptr[1:] - indptr[:-1]) if n > 0 else 0
+    return (np.full(n, np.inf), np.empty(len(indices) + 1),
+            np.empty(len(indices) + 1, dtype=np.int32),
+            np.empty(len(indices) + 1, dtype=np.int32),
+            np.full(n_buckets, -1, dtype=np.int32), np.empty(n_buckets, dtype=np.int32),
+            np.empty(largest_degree, dtype=np.int32), np.empty(largest_degree),
+            np.empty(n, dtype=np.int32), np.empty(n))
+
+
+@njit(cache=True, nogil=True)
+def _pair_buffers(n):
+    """Squared distances, offsets (x, y, z) and weights of up to n candidates: rows of one
+    block, each contiguous."""
+    buffers = np.empty((5, n))
+    return buffers[0], buffers[1], buffers[2], buffers[3], buffers[4]
+
+
+@njit(cache=True, nogil=True)
 def _geodesic_sources(first, last, vertices, indptr, indices, lengths, coefficients, radii,
                       log_threshold, bucket_width, sums):
     """The moments of sources first .. last - 1 (see `geodesic_sums`)."""
@@ -281,22 +305,9 @@ def _geodesic_sources(first, last, vertices, indptr, indices, lengths, coefficie
     n_bandwidths = len(coefficients)
     largest = radii.max()
     n_buckets = int(largest / bucket_width) + 2 if bucket_width > 0 else 1
-    distance = np.full(n, np.inf)
-    entry_key = np.empty(len(indices) + 1)
-    entry_vertex = np.empty(len(indices) + 1, dtype=np.int32)
-    entry_next = np.empty(len(indices) + 1, dtype=np.int32)
-    head = np.full(n_buckets, -1, dtype=np.int32)
-    bucket_end = np.empty(n_buckets, dtype=np.int32)
-    largest_degree = np.max(indptr[1:] - indptr[:-1]) if n > 0 else 0
-    better_vertex = np.empty(largest_degree, dtype=np.int32)
-    better_key = np.empty(largest_degree)
-    settled = np.empty(n, dtype=np.int32)
-    settled_distance = np.empty(n)
-    squared = np.empty(n)
-    px = np.empty(n)
-    py = np.empty(n)
-    pz = np.empty(n)
-    weights = np.empty(n)
+    (distance, entry_key, entry_vertex, entry_next, head, bucket_end, better_vertex,
+     better_key, settled, settled_distance) = dijkstra_scratch(n, indptr, indices, n_buckets)
+    squared, px, py, pz, weights = _pair_buffers(n)
     counts = np.empty(n_bandwidths, dtype=np.int64)
     for source in range(first, last):
         if bucket_width > 0:
@@ -337,11 +348,7 @@ def _euclidean_blocks(first, last, vertices, block_starts, block_centres, block_
     cx = np.empty(n)
     cy = np.empty(n)
     cz = np.empty(n)
-    squared = np.empty(n)
-    px = np.empty(n)
-    py = np.empty(n)
-    pz = np.empty(n)
-    weights = np.empty(n)
+    squared, px, py, pz, weights = _pair_buffers(n)
     gap = np.empty(n_blocks)
     counts = np.empty(n_bandwidths, dtype=np.int64)
     for own in range(first, last):
