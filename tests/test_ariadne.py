@@ -8,7 +8,7 @@ from ariadne_oracle import oracle_ariadne
 from conftest import shared_mesh, shared_mesh_names
 from dnekit import DEFAULT_BANDWIDTHS, Mesh, ParameterError, ariadne, clean_mesh, load_mesh
 from dnekit.ariadne import DEFAULT_TOLERANCE
-from dnekit.geometry import boundary_vertices
+from dnekit.geometry import boundary_vertices, edge_graph
 from dnekit.shapes import grid, icosphere
 
 DISTANCES = ("geodesic", "euclidean")
@@ -223,7 +223,10 @@ def test_heap_and_bucket_dijkstra_give_the_same_result(monkeypatch):
     clean = clean_mesh(load_mesh(shared_mesh("signdne_low.ply")))
     buckets = ariadne(clean, DEFAULT_BANDWIDTHS, "geodesic")
     ariadne_module = importlib.import_module("dnekit.ariadne")
+    lengths = edge_graph(clean.vertices, clean.faces).data
+    assert ariadne_module.bucket_width(lengths, 0.73, clean.n_vertices) > 0
     monkeypatch.setattr(ariadne_module, "MAX_BUCKETS_PER_VERTEX", 0)
+    assert ariadne_module.bucket_width(lengths, 0.73, clean.n_vertices) == 0.0
     heap = ariadne(clean, DEFAULT_BANDWIDTHS, "geodesic")
     for a, b in zip(buckets, heap, strict=True):
         assert a.total == pytest.approx(b.total, rel=1e-14)

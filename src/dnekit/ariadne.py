@@ -250,6 +250,24 @@ def _kernels():
     return kernels
 
 
+def bucket_width(lengths: np.ndarray, radius: float, n_vertices: int) -> float:
+    """The bucket width of the geodesic kernel's queue, or 0 for its binary heap.
+
+    Buckets narrower than the shortest edge make the bucket queue exact; the heap is taken
+    where there is no radius or the buckets up to it would be too many.
+
+    Examples
+    --------
+    >>> bucket_width(np.array([0.5, 1.0]), 2.0, 10) > 0, bucket_width(np.array([0.5]), np.inf, 10)
+    (True, 0.0)
+    """
+    width = (lengths.min() if len(lengths) else 0.0) * (1 - 1e-9)
+    too_many = radius / width > MAX_BUCKETS_PER_VERTEX * n_vertices if width > 0 else True
+    if math.isfinite(radius) and not too_many:
+        return float(width)
+    return 0.0
+
+
 def _compiled_sums(kernels, vertices, faces, bandwidths, distance, threshold, workers):
     """The weighted sums by the numba kernels (the `dnekit.kernels` module; vertices in
     spatial order)."""
@@ -262,12 +280,7 @@ def _compiled_sums(kernels, vertices, faces, bandwidths, distance, threshold, wo
     if distance == "geodesic":
         graph = edge_graph(vertices, faces)
         lengths = graph.data.astype(np.float64)
-        shortest = lengths.min() if len(lengths) else 0.0
-        # Buckets narrower than the shortest edge make the bucket queue exact.
-        width = shortest * (1 - 1e-9)
-        if not (width > 0 and math.isfinite(radii.max())
-                and radii.max() / width <= MAX_BUCKETS_PER_VERTEX * n):
-            width = 0.0
+        width = bucket_width(lengths, radii.max(), n)
         return kernels.geodesic_sums(vertices, graph.indptr.astype(np.int32),
                                      graph.indices.astype(np.int32), lengths, coefficients,
                                      radii, log_threshold, width, workers=workers)
