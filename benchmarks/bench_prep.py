@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 import dnekit
+from dnekit.correspondence import crown_map, transfer
 from dnekit.prep import add_uniform_noise, decimate, hausdorff_distance, remesh, smooth
 from dnekit.shapes import grid
 
@@ -53,12 +54,22 @@ def main() -> None:
     target, donor = (prepared(MESHES / name) for name in ("callicebus_ariadne.ply",
                                                           "Colobus_guereza_1938-9-9-4.ply"))
     print(f"correspondence: {donor.n_faces:,}-face donor onto a {target.n_faces:,}-face target")
-    moved = timed("correspondence re-meshing (disk maps, alignment, transfer)",
+    moved = timed("correspondence re-meshing (both disk maps, alignment, transfer)",
                   lambda: remesh(target, method="correspondence", donor=donor))
+    # In the workflow a specimen's map is made once for all its donors: the parts apart.
     start = time.perf_counter()
-    distance = hausdorff_distance(target, moved)
-    print(f"symmetric Hausdorff distance (MeshLab): {time.perf_counter() - start:.2f} s -> "
-          f"{distance / np.linalg.norm(np.ptp(target.vertices, axis=0)):.4f} of the diagonal")
+    target_map = crown_map(target)
+    print(f"one crown map (stretch-minimizing disk map, locator, grid): "
+          f"{time.perf_counter() - start:.2f} s")
+    donor_map = crown_map(donor, "donor")
+    timed("transfer between prepared crown maps (alignment, placement)",
+          lambda: transfer(donor_map, target_map).mesh)
+    diagonal = np.linalg.norm(np.ptp(target.vertices, axis=0))
+    for method in ("sampled", "meshlab"):
+        start = time.perf_counter()
+        distance = hausdorff_distance(target, moved, method)
+        print(f"symmetric Hausdorff distance ({method}): {time.perf_counter() - start:.2f} s "
+              f"-> {distance / diagonal:.4f} of the diagonal")
 
 
 if __name__ == "__main__":

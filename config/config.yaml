@@ -9,7 +9,7 @@ specimens:
     individuals: 1        # per synthetic genus (the paper: 10); 2 or more for a stronger diet test
     faces: 60000
     roughness:            # scan-like texture along the normals (mm); amplitude 0 turns it off
-      amplitude: 0.012
+      amplitude: 0.011
       correlation_length: 0.12
 
 prepare:

@@ -8,7 +8,7 @@ specimens:
     individuals: 10
     faces: 60000
     roughness:            # scan-like texture along the normals (mm); amplitude 0 turns it off
-      amplitude: 0.012
+      amplitude: 0.011
       correlation_length: 0.12
 
 prepare:

@@ -122,6 +122,17 @@ def test_smoothing_that_would_write_nan_or_huge_coordinates_fails(tooth, tmp_pat
     assert not out.exists()
 
 
+def test_cotangent_smoothing_of_a_mesh_with_flat_faces_is_a_clear_error(tmp_path, capsys):
+    # A real scan with two faces of zero area: their cotangents are undefined, and the
+    # sparse solver used to fail with "Factor is exactly singular" and a traceback.
+    raw = shared_mesh("Cercocebus_atys_89373.ply")
+    out = tmp_path / "out.ply"
+    assert main(["prep", "smooth", str(raw), str(out), "--method", "implicit_fairing"]) == 1
+    one_error(capsys, "Cercocebus_atys_89373.ply: implicit fairing needs every face to have "
+                      "an area (its cotangent weights); 2 faces have none")
+    assert not out.exists()
+
+
 def test_ply_body_longer_than_its_header_or_a_float_index_is_an_error(tmp_path):
     extra = tmp_path / "extra.ply"
     extra.write_text(PLY_TRIANGLE + "3 0 2 1\n")

@@ -5,11 +5,12 @@ import pytest
 
 from conftest import shared_mesh
 from dnekit import Mesh, clean_mesh, load_mesh
-from dnekit.correspondence import disk_map, transfer
+from dnekit.correspondence import crown_map, disk_map, transfer
 from dnekit.errors import MeshError
 from dnekit.geometry import boundary_edges, face_areas
-from dnekit.prep import hausdorff_distance, remesh
+from dnekit.prep import decimate, hausdorff_distance, remesh
 from dnekit.shapes import grid, icosphere
+from dnekit.synthetic import DEFAULT_ROUGHNESS, GENERA, synthetic_molar
 
 
 def prepared(name):
@@ -48,7 +49,9 @@ def test_transfer_carries_the_donors_connectivity_onto_the_target(target, donor_
     assert distance_to_surface(result.vertices, target).max() < 1e-9 * diagonal(target)
     assert hausdorff_distance(target, result) <= 0.02 * diagonal(target)
     assert len(boundary_edges(result.faces)) > 0                 # still open
-    assert moved.n_folded_faces <= 0.001 * result.n_faces
+    # A few transferred triangles fold over the sharpest crests (at most 14 of 9,977
+    # here; 5 with the harmonic map, which leaves tall cusps uncovered instead).
+    assert moved.n_folded_faces <= 0.002 * result.n_faces
     assert 0 <= moved.misfit < 0.2
     # Uneven, foreign triangles: not the target's own.
     assert result.n_vertices != target.n_vertices
@@ -90,8 +93,9 @@ def test_closed_and_multi_component_surfaces_get_a_clear_error(target):
         transfer(target, two)
 
 
-def test_disk_map_has_no_folded_triangle_and_puts_the_rim_on_the_circle(target):
-    uv = disk_map(target.vertices, target.faces)
+@pytest.mark.parametrize("method", ["stretch", "harmonic"])
+def test_disk_map_has_no_folded_triangle_and_puts_the_rim_on_the_circle(target, method):
+    uv = disk_map(target.vertices, target.faces, method)
     a, b, c = (uv[target.faces[:, k]] for k in range(3))
     signed = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
     assert (signed > 0).all() or (signed < 0).all()
@@ -100,3 +104,48 @@ def test_disk_map_has_no_folded_triangle_and_puts_the_rim_on_the_circle(target):
     # The disk's triangles tile it: their areas sum to the polygon's area (just below pi).
     area = face_areas(np.column_stack([uv, np.zeros(len(uv))]), target.faces).sum()
     assert np.pi * 0.99 < area < np.pi
+
+
+def area_ratio_spread(mesh, uv):
+    """The 5th..95th percentile ratio of disk area to surface area over the faces."""
+    flat = face_areas(np.column_stack([uv, np.zeros(len(uv))]), mesh.faces)
+    ratio = flat / face_areas(mesh.vertices, mesh.faces)
+    low, high = np.percentile(ratio, [5, 95])
+    return high / low
+
+
+def test_the_stretch_minimizing_map_spreads_the_area_more_evenly(target):
+    harmonic = disk_map(target.vertices, target.faces, "harmonic")
+    stretch = disk_map(target.vertices, target.faces, "stretch")
+    assert area_ratio_spread(target, stretch) < 0.6 * area_ratio_spread(target, harmonic)
+    with pytest.raises(Exception, match="unknown disk map 'lscm'"):
+        disk_map(target.vertices, target.faces, "lscm")
+
+
+def prepared_synthetic(genus, seed):
+    """A synthetic molar as the study prepares it: rough, decimated to 10,000 faces."""
+    molar = synthetic_molar(GENERA[genus][1], 60_000, seed, roughness=DEFAULT_ROUGHNESS)
+    return decimate(molar, 10_000)
+
+
+def test_a_flat_donor_covers_tall_cusps_within_the_bound():
+    # Tall, sharp cusps (Saimiri-like) under a flat donor (Callicebus-like): a conformal
+    # map squeezes the cusps into a small part of the disk, where few donor vertices land,
+    # and the re-meshed crown cuts them off; the stretch-minimizing map does not.
+    target = prepared_synthetic("synthetic_saimiri", 1)
+    donor = prepared_synthetic("synthetic_callicebus", 2)
+    bound = 0.02 * diagonal(target)
+    by_map = {}
+    for method in ("stretch", "harmonic"):
+        moved = transfer(crown_map(donor, "donor", method), crown_map(target, "target", method))
+        by_map[method] = hausdorff_distance(target, moved.mesh)
+    assert by_map["stretch"] <= bound / 2
+    assert by_map["stretch"] < 0.5 * by_map["harmonic"]
+
+
+def test_a_prepared_crown_map_gives_the_same_transfer(target):
+    donor = prepared("molar_Tooth.ply")
+    direct = transfer(donor, target)
+    reused = transfer(crown_map(donor, "donor"), crown_map(target))
+    np.testing.assert_array_equal(direct.mesh.vertices, reused.mesh.vertices)
+    assert (direct.angle_degrees, direct.reflected) == (reused.angle_degrees, reused.reflected)

@@ -71,6 +71,29 @@ def test_remeshing_gives_another_triangulation_of_the_same_surface(tooth, method
         assert edge_face_counts(result.faces).max() <= 2
 
 
+def test_hausdorff_distance_of_a_lifted_vertex_is_its_height():
+    vertices, faces = grid(10)
+    flat = Mesh(vertices, faces)
+    lifted = vertices.copy()
+    centre = int(np.argmin(np.linalg.norm(vertices[:, :2] - 0.5, axis=1)))
+    lifted[centre, 2] = 0.037
+    bump = Mesh(lifted, faces)
+    for method in ("sampled", "meshlab"):
+        assert hausdorff_distance(flat, bump, method) == pytest.approx(0.037, rel=1e-6)
+        assert hausdorff_distance(bump, flat, method) == pytest.approx(0.037, rel=1e-6)
+    assert hausdorff_distance(flat, flat) < 1e-15
+    with pytest.raises(ParameterError, match="choose one of sampled, meshlab"):
+        hausdorff_distance(flat, bump, "metro")
+
+
+def test_sampled_hausdorff_distance_agrees_with_meshlabs(tooth):
+    # A coarser mesh of a real molar: the largest distance is where it cuts the cusps.
+    coarse = decimate(tooth, 1000)
+    sampled = hausdorff_distance(tooth, coarse)
+    assert sampled > 0
+    assert sampled == pytest.approx(hausdorff_distance(tooth, coarse, "meshlab"), rel=1e-3)
+
+
 def test_noise_is_uniform_bounded_and_seeded():
     vertices, faces = grid(60)
     mesh = Mesh(vertices, faces)

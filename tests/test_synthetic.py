@@ -124,20 +124,37 @@ def test_trimmed_sin_surfaces_have_no_sliver_tilted_vertex():
         sin_surface(100, 1, "convex")
 
 
+def smoothing_ratios(mesh):
+    from dnekit.prep import smooth
+
+    raw = dne(mesh).dne
+    return [dne(smooth(mesh, method, 3)).dne / raw for method in ("hc_laplacian",
+                                                                   "implicit_fairing")]
+
+
+@pytest.mark.parametrize("genus", sorted(GENERA))
+def test_smoothing_lowers_dne_of_every_genus_as_on_real_teeth(genus):
+    from dnekit.prep import decimate
+    from dnekit.synthetic import DEFAULT_ROUGHNESS
+
+    # As the workflow prepares it: generated rough at 60,000 faces, decimated to 10,000.
+    mesh = decimate(synthetic_molar(GENERA[genus][1], 60_000, seed=4,
+                                    roughness=DEFAULT_ROUGHNESS), 10_000)
+    hc, fairing = smoothing_ratios(mesh)
+    # On the shared real teeth HC Laplacian x3 leaves DNE at 0.36-0.81 of raw and
+    # MorphoTester's fairing x3 at 0.48-0.85 (README, benchmarks/check_synthetic_sample.py).
+    assert 0.36 <= hc <= 0.81, hc
+    assert 0.48 <= fairing <= 0.85, fairing
+
+
 def test_roughness_gives_smoothing_something_to_remove():
-    from dnekit.prep import decimate, smooth
+    from dnekit.prep import decimate
     from dnekit.synthetic import DEFAULT_ROUGHNESS, Roughness
 
     params = GENERA["synthetic_ateles"][1]
-    ratios = {}
-    for label, roughness in (("smooth", None), ("rough", DEFAULT_ROUGHNESS)):
-        mesh = decimate(synthetic_molar(params, 30_000, seed=4, roughness=roughness), 10_000)
-        raw = dne(mesh).dne
-        ratios[label] = [dne(smooth(mesh, method, 3)).dne / raw
-                         for method in ("hc_laplacian", "implicit_fairing")]
-    # On the shared real teeth HC Laplacian x3 leaves DNE at 0.36-0.81 of raw and
-    # MorphoTester's fairing x3 at 0.48-0.85 (README); the rough crown falls in both.
-    assert 0.36 <= ratios["rough"][0] <= 0.81 and 0.48 <= ratios["rough"][1] <= 0.85
+    ratios = {label: smoothing_ratios(decimate(synthetic_molar(params, 30_000, seed=4,
+                                                               roughness=roughness), 10_000))
+              for label, roughness in (("smooth", None), ("rough", DEFAULT_ROUGHNESS))}
     assert ratios["smooth"][0] > ratios["rough"][0] + 0.2
     # Seeded, and zero amplitude is no roughness at all.
     first, again = (synthetic_molar(params, 8000, 4, roughness=DEFAULT_ROUGHNESS)

@@ -6,7 +6,7 @@ specimens:
   synthetic:
     individuals: 1
     faces: 20000
-    roughness: {amplitude: 0.012, correlation_length: 0.12}
+    roughness: {amplitude: 0.011, correlation_length: 0.12}
 prepare: {analysis_faces: 3000}
 distance: euclidean
 orient: cervix

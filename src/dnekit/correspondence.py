@@ -6,13 +6,19 @@ every other tooth of its sample onto it through pairwise correspondence maps (Bo
 crowns:
 
 1. each crown (a surface with the topology of a disk, its cervical margin the longest
-   boundary loop) is mapped to the unit disk by a harmonic map (libigl), its boundary on
-   the circle by arc length; a map that folds a triangle falls back to Tutte's uniform
-   weights, which cannot fold;
+   boundary loop) is mapped to the unit disk, its boundary on the circle by arc length.
+   The default map spreads the surface's area evenly over the disk (a stretch-minimizing
+   map: Tutte's embedding re-weighted by each vertex's L2 stretch, Yoshizawa, Belyaev &
+   Seidel 2004), so that a donor's vertices land on the target as densely as they lie on
+   the donor, also on tall cusps that a harmonic (conformal) map squeezes into a small
+   part of the disk; the harmonic map (libigl) stays as ``method="harmonic"`` of
+   `disk_map` and `crown_map`;
 2. the donor's disk is turned, and mirrored for mirror-image teeth, to the rotation that
    best matches the two surfaces: the one whose correspondence leaves the smallest misfit
    after an orthogonal Procrustes fit (rotation or reflection, scale, translation) of the
-   donor's vertices to the target points they land on;
+   donor's vertices to the target points they land on (coarse and fine searches over
+   turns read the target from a grid sampled once from its map; the last steps locate
+   the points exactly);
 3. every donor vertex is located in the target's disk and placed on the target surface by
    barycentric interpolation (libigl's point location); a donor vertex that falls just
    outside the target's polygonal disk goes to the nearest point of it.
@@ -29,19 +35,36 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import spsolve
 
-from .errors import MeshError
+from .errors import MeshError, ParameterError
 from .geometry import (
     boundary_edges,
     connected_components,
+    edges,
     face_areas,
     face_cross_products,
     face_normals,
+    vertex_face_sums,
 )
 from .mesh import Mesh
 
 # The coarse search over rotations of the donor's disk, then a finer one around the best.
 COARSE_STEP_DEGREES = 5.0
 FINE_STEP_DEGREES = 0.25
+# The searches read the target's surface from a grid of this many cells a side over the
+# disk's square, located once (a cell is about the size of a triangle of a 10,000-face
+# map): the coarse one over all turns, the fine one around each of the best FINE_SEARCHES
+# coarse turns; then the misfit is computed exactly (point location) this many fine steps
+# either side of the fine search's best.
+GRID_CELLS = 128
+FINE_SEARCHES = 2
+EXACT_STEPS = 2
+# The stretch-minimizing map: re-weightings tried, the least-stretched map kept. One
+# re-weighting takes most of the stretch away (on the default study's molars the
+# symmetric Hausdorff distance of the 30 transfers fell from at most 4.2 % of the diagonal
+# with Tutte's weights to 1.0 %); more make the map anisotropic and fold more of the
+# transferred triangles (8 in those 30 transfers with one, 50-57 with two to four).
+STRETCH_ITERATIONS = 1
+MAP_METHODS = ("stretch", "harmonic")
 # Donor vertices used to score a rotation (evenly spaced in the donor's vertex order).
 SCORING_VERTICES = 1500
 
@@ -95,15 +118,25 @@ def _signed_areas(uv: np.ndarray, faces: np.ndarray) -> np.ndarray:
                   - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
 
 
-def _tutte(vertices, faces, boundary, circle) -> np.ndarray:
-    """Tutte's embedding: every interior vertex at the mean of its neighbours."""
-    n = len(vertices)
-    pairs = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
-    adjacency = sp.coo_matrix((np.ones(2 * len(pairs)),
+def _neighbour_matrix(faces: np.ndarray, n_vertices: int) -> sp.csr_matrix:
+    """The mesh's adjacency as a CSR pattern (one entry per directed edge, sorted)."""
+    pairs = edges(faces)
+    adjacency = sp.csr_matrix((np.ones(2 * len(pairs)),
                                (np.r_[pairs[:, 0], pairs[:, 1]], np.r_[pairs[:, 1], pairs[:, 0]])),
-                              shape=(n, n)).tocsr()
-    adjacency.data[:] = 1.0
-    laplacian = sp.diags(np.asarray(adjacency.sum(axis=1)).ravel()) - adjacency
+                              shape=(n_vertices, n_vertices))
+    adjacency.sort_indices()
+    return adjacency
+
+
+def _weighted_embedding(adjacency: sp.csr_matrix, neighbour_weights: np.ndarray,
+                        boundary: np.ndarray, circle: np.ndarray) -> np.ndarray:
+    """Tutte's embedding with positive weights: every interior vertex at the weighted mean
+    of its neighbours, the boundary fixed on the circle. With positive weights and a convex
+    boundary no triangle folds (Tutte; Floater 1997), whatever the weights."""
+    n = adjacency.shape[0]
+    weights = adjacency.copy()
+    weights.data = neighbour_weights[weights.indices]
+    laplacian = (sp.diags(np.asarray(weights.sum(axis=1)).ravel()) - weights).tocsr()
     interior = np.setdiff1d(np.arange(n), boundary)
     uv = np.zeros((n, 2))
     uv[boundary] = circle
@@ -112,12 +145,48 @@ def _tutte(vertices, faces, boundary, circle) -> np.ndarray:
     return uv
 
 
-def disk_map(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """Harmonic map of a disk-like surface to the unit disk, (n, 2).
+def _squared_stretch(vertices: np.ndarray, faces: np.ndarray, uv: np.ndarray) -> np.ndarray:
+    """Each face's squared L2 stretch (Sander et al. 2001) of the map from the disk to the
+    surface, with the disk scaled to the surface's area (1 where area and shape are kept)."""
+    s, t = uv[faces, 0], uv[faces, 1]
+    q = vertices[faces]
+    twice_area = ((s[:, 1] - s[:, 0]) * (t[:, 2] - t[:, 0])
+                  - (s[:, 2] - s[:, 0]) * (t[:, 1] - t[:, 0]))
+    along_s = np.einsum("fk,fkd->fd", t[:, [1, 2, 0]] - t[:, [2, 0, 1]], q) / twice_area[:, None]
+    along_t = np.einsum("fk,fkd->fd", s[:, [2, 0, 1]] - s[:, [1, 2, 0]], q) / twice_area[:, None]
+    squared = 0.5 * ((along_s ** 2).sum(axis=1) + (along_t ** 2).sum(axis=1))
+    return squared * (0.5 * np.abs(twice_area).sum() / face_areas(vertices, faces).sum())
+
+
+def _stretch_minimizing(vertices, faces, boundary, circle) -> np.ndarray:
+    """Tutte's embedding re-weighted by the stretch at each vertex (Yoshizawa, Belyaev &
+    Seidel 2004): a neighbour's weight is divided by its L2 stretch, which pulls vertices
+    away from squeezed parts of the disk; the least-stretched map is kept."""
+    n = len(vertices)
+    adjacency = _neighbour_matrix(faces, n)
+    areas = face_areas(vertices, faces)
+    area_per_vertex = vertex_face_sums(faces, areas, n)
+    divisor = np.ones(n)
+    best_stretch, best_uv = np.inf, None
+    for _ in range(STRETCH_ITERATIONS + 1):
+        uv = _weighted_embedding(adjacency, 1.0 / divisor, boundary, circle)
+        squared = _squared_stretch(vertices, faces, uv)
+        stretch = float(np.sqrt((areas * squared).sum() / areas.sum()))
+        if not stretch < best_stretch:
+            break
+        best_stretch, best_uv = stretch, uv
+        divisor *= np.sqrt(vertex_face_sums(faces, areas * squared, n) / area_per_vertex)
+    return best_uv
+
+
+def disk_map(vertices: np.ndarray, faces: np.ndarray, method: str = "stretch") -> np.ndarray:
+    """Map of a disk-like surface to the unit disk, (n, 2).
 
     The longest boundary loop goes to the unit circle (by arc length); other loops (small
-    holes) stay free. Where the cotangent-weighted map folds a triangle, Tutte's uniform
-    weights are used instead.
+    holes) stay free. ``stretch`` (the default) spreads the surface's area evenly over the
+    disk and cannot fold a triangle; ``harmonic`` is libigl's cotangent-weighted map,
+    which keeps angles and squeezes tall parts, with Tutte's uniform weights where it
+    folds a triangle.
 
     Examples
     --------
@@ -129,15 +198,20 @@ def disk_map(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """
     import igl
 
+    if method not in MAP_METHODS:
+        raise ParameterError(f"unknown disk map {method!r}; choose one of {', '.join(MAP_METHODS)}")
     boundary = igl.boundary_loop(np.ascontiguousarray(faces, dtype=np.int64))
     circle = igl.map_vertices_to_circle(np.asfortranarray(vertices),
                                         np.ascontiguousarray(boundary, dtype=np.int32))
     circle = np.ascontiguousarray(circle)
+    if method == "stretch":
+        return np.ascontiguousarray(_stretch_minimizing(vertices, faces, boundary, circle))
     uv = igl.harmonic(np.ascontiguousarray(vertices), np.ascontiguousarray(faces, np.int64),
                       boundary, circle, 1)
     areas = _signed_areas(uv, faces)
     if not (np.all(areas > 0) or np.all(areas < 0)):
-        uv = _tutte(vertices, faces, boundary, circle)
+        uv = _weighted_embedding(_neighbour_matrix(faces, len(vertices)),
+                                 np.ones(len(vertices)), boundary, circle)
     return np.ascontiguousarray(uv)
 
 
@@ -166,6 +240,59 @@ class _DiskLocator:
         return face, weights, squared > 1e-24
 
 
+@dataclass(frozen=True)
+class CrownMap:
+    """A crown prepared for transfers: its compacted surface, its disk map, the point
+    location in that map, its vertices in the unit-area frame and the coarse search's grid.
+    Made once per specimen (`crown_map`) and used for every donor or target it meets."""
+
+    vertices: np.ndarray
+    faces: np.ndarray
+    uv: np.ndarray
+    unit: np.ndarray
+    locate: _DiskLocator
+    grid: np.ndarray          # (GRID_CELLS + 1, GRID_CELLS + 1, 3): unit-frame surface
+    path: object = None
+
+    def surface_points(self, points_uv: np.ndarray, frame: np.ndarray | None = None):
+        """The surface points (in `frame`, default the unit frame) under points of the disk,
+        with the faces and barycentric weights that place them and whether they lay outside."""
+        face, weights, outside = self.locate(points_uv)
+        corners = (self.unit if frame is None else frame)[self.faces[face]]
+        return np.einsum("ij,ijk->ik", weights, corners), face, outside
+
+    def grid_points(self, points_uv: np.ndarray) -> np.ndarray:
+        """The unit-frame surface under points of the disk, read bilinearly from the grid."""
+        position = (np.clip(points_uv, -1.0, 1.0) + 1.0) * (GRID_CELLS / 2)
+        cell = np.minimum(position.astype(np.int64), GRID_CELLS - 1)
+        fraction = (position - cell)[:, :, None]
+        i, j = cell[:, 0], cell[:, 1]
+        g = self.grid
+        lower = g[i, j] * (1 - fraction[:, 1]) + g[i, j + 1] * fraction[:, 1]
+        upper = g[i + 1, j] * (1 - fraction[:, 1]) + g[i + 1, j + 1] * fraction[:, 1]
+        return lower * (1 - fraction[:, 0]) + upper * fraction[:, 0]
+
+
+def crown_map(mesh: Mesh, role: str = "target", method: str = "stretch") -> CrownMap:
+    """Prepare a crown for `transfer` (see `CrownMap`); `role` names it in errors.
+
+    Raises
+    ------
+    MeshError
+        When the mesh is closed or has several components.
+    """
+    vertices, faces = _compact(mesh, role)
+    uv = disk_map(vertices, faces, method)
+    unit = _unit_frame(vertices, face_areas(vertices, faces).sum())
+    locate = _DiskLocator(uv, faces)
+    axis = np.linspace(-1.0, 1.0, GRID_CELLS + 1)
+    nodes = np.stack(np.meshgrid(axis, axis, indexing="ij"), axis=-1).reshape(-1, 2)
+    face, weights, _ = locate(nodes)
+    grid = np.einsum("ij,ijk->ik", weights, unit[faces[face]])
+    return CrownMap(vertices, faces, uv, unit, locate,
+                    grid.reshape(GRID_CELLS + 1, GRID_CELLS + 1, 3), mesh.path)
+
+
 def _turned(uv: np.ndarray, degrees: float, reflected: bool) -> np.ndarray:
     u = uv[:, 0]
     v = -uv[:, 1] if reflected else uv[:, 1]
@@ -186,8 +313,44 @@ def _misfit(source: np.ndarray, target: np.ndarray) -> float:
     return float(1 - singular.sum() ** 2 / ((x * x).sum() * (y * y).sum()))
 
 
-def transfer(donor: Mesh, target: Mesh) -> Transfer:
+def _best_turn(donor: CrownMap, target: CrownMap) -> tuple[float, float, bool]:
+    """The turn (and mirror) of the donor's disk with the least misfit: a coarse search on
+    the target's grid, a fine one around the best coarse turns, and exact point location
+    around the best fine ones. Returns (misfit, angle in degrees, reflected)."""
+    sample = np.unique(np.linspace(0, len(donor.vertices) - 1,
+                                   min(SCORING_VERTICES, len(donor.vertices))).astype(np.int64))
+    sample_uv, sample_unit = donor.uv[sample], donor.unit[sample]
+
+    def coarse(degrees, reflected):
+        return _misfit(sample_unit, target.grid_points(_turned(sample_uv, degrees, reflected)))
+
+    def exact(degrees, reflected):
+        landed, _, _ = target.surface_points(_turned(sample_uv, degrees, reflected))
+        return _misfit(sample_unit, landed)
+
+    angles = np.arange(0.0, 360.0, COARSE_STEP_DEGREES)
+    candidates = sorted((coarse(angle, reflected), angle, reflected)
+                        for reflected in (False, True) for angle in angles)
+    # The best coarse turns that are local minima of their mirror's circle of turns.
+    scores = {(angle, reflected): value for value, angle, reflected in candidates}
+    step = COARSE_STEP_DEGREES
+    minima = [(angle, reflected) for _, angle, reflected in candidates
+              if scores[(angle, reflected)] <= scores[((angle - step) % 360, reflected)]
+              and scores[(angle, reflected)] <= scores[((angle + step) % 360, reflected)]]
+    best = (np.inf, 0.0, False)
+    for angle, reflected in minima[:FINE_SEARCHES]:
+        fine = np.arange(angle - step, angle + step + FINE_STEP_DEGREES / 2, FINE_STEP_DEGREES)
+        _, near = min((coarse(a, reflected), a) for a in fine)
+        final = near + FINE_STEP_DEGREES * np.arange(-EXACT_STEPS, EXACT_STEPS + 1)
+        best = min([best] + [(exact(a, reflected), float(a % 360), reflected) for a in final])
+    return best
+
+
+def transfer(donor: Mesh | CrownMap, target: Mesh | CrownMap) -> Transfer:
     """Carry the donor's triangulation onto the target's surface (see the module text).
+
+    Either may be given as a `CrownMap` (from `crown_map`) to reuse its map across many
+    transfers; a mesh is prepared with the default map.
 
     Raises
     ------
@@ -203,50 +366,28 @@ def transfer(donor: Mesh, target: Mesh) -> Transfer:
     >>> moved.mesh.n_faces == len(G), moved.n_folded_faces
     (True, 0)
     """
-    donor_vertices, donor_faces = _compact(donor, "donor")
-    target_vertices, target_faces = _compact(target, "target")
-    donor_uv = disk_map(donor_vertices, donor_faces)
-    target_uv = disk_map(target_vertices, target_faces)
+    donor = donor if isinstance(donor, CrownMap) else crown_map(donor, "donor")
+    target = target if isinstance(target, CrownMap) else crown_map(target, "target")
+    misfit, angle, reflected = _best_turn(donor, target)
 
-    donor_unit = _unit_frame(donor_vertices, face_areas(donor_vertices, donor_faces).sum())
-    target_unit = _unit_frame(target_vertices, face_areas(target_vertices, target_faces).sum())
-    sample = np.unique(np.linspace(0, len(donor_vertices) - 1,
-                                   min(SCORING_VERTICES, len(donor_vertices))).astype(np.int64))
-
-    locate = _DiskLocator(target_uv, target_faces)
-
-    def score(degrees: float, reflected: bool) -> float:
-        face, weights, _ = locate(_turned(donor_uv[sample], degrees, reflected))
-        landed = np.einsum("ij,ijk->ik", weights, target_unit[target_faces[face]])
-        return _misfit(donor_unit[sample], landed)
-
-    candidates = [(score(angle, reflected), angle, reflected) for reflected in (False, True)
-                  for angle in np.arange(0.0, 360.0, COARSE_STEP_DEGREES)]
-    _, best_angle, reflected = min(candidates)
-    fine = np.arange(best_angle - COARSE_STEP_DEGREES, best_angle + COARSE_STEP_DEGREES
-                     + FINE_STEP_DEGREES / 2, FINE_STEP_DEGREES)
-    misfit, angle = min((score(a, reflected), float(a % 360)) for a in fine)
-
-    face, weights, outside = locate(_turned(donor_uv, angle, reflected))
-    vertices = np.einsum("ij,ijk->ik", weights, target_vertices[target_faces[face]])
+    turned = _turned(donor.uv, angle, reflected)
+    vertices, _, outside = target.surface_points(turned, frame=target.vertices)
     # The donor's rim lies on the circle, just outside the target's inscribed polygon:
     # only interior donor vertices that land outside are worth counting.
-    on_rim = np.zeros(len(donor_vertices), dtype=bool)
-    on_rim[boundary_edges(donor_faces).reshape(-1)] = True
+    on_rim = np.zeros(len(donor.vertices), dtype=bool)
+    on_rim[boundary_edges(donor.faces).reshape(-1)] = True
     # Keep the target's winding: mirroring the disk, or disks of opposite orientation,
     # reverse the donor's triangles as they land.
-    donor_orientation = np.sign(_signed_areas(_turned(donor_uv, angle, reflected),
-                                              donor_faces).sum())
-    target_orientation = np.sign(_signed_areas(target_uv, target_faces).sum())
-    faces = donor_faces if donor_orientation == target_orientation else donor_faces[:, ::-1]
+    donor_orientation = np.sign(_signed_areas(turned, donor.faces).sum())
+    target_orientation = np.sign(_signed_areas(target.uv, target.faces).sum())
+    faces = donor.faces if donor_orientation == target_orientation else donor.faces[:, ::-1]
     faces = np.ascontiguousarray(faces)
 
     # A transferred face is folded when it faces against the target triangle under its
     # centre.
-    centre_uv = _turned(donor_uv, angle, reflected)[donor_faces].mean(axis=1)
-    under, _, _ = locate(centre_uv)
+    _, under, _ = target.surface_points(turned[donor.faces].mean(axis=1))
     facing = (face_normals(vertices, faces)
-              * face_normals(target_vertices, target_faces)[under]).sum(axis=1)
+              * face_normals(target.vertices, target.faces)[under]).sum(axis=1)
     return Transfer(mesh=Mesh(vertices, faces, None, target.path), angle_degrees=angle,
                     reflected=bool(reflected), misfit=misfit,
                     n_folded_faces=int((facing < 0).sum()),

@@ -12,7 +12,7 @@ import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 
 from .errors import MeshError, ParameterError
-from .geometry import boundary_vertices, edges, face_areas
+from .geometry import boundary_vertices, edges, face_areas, face_cross_products
 from .mesh import Mesh
 
 DECIMATION_METHODS = ("quadric", "fast")
@@ -121,7 +121,7 @@ def smooth(mesh: Mesh, method: str = "hc_laplacian", iterations: int = 3,
     if iterations == 0:
         return Mesh(mesh.vertices.copy(), mesh.faces.copy(), None, mesh.path)
     if method in ("laplacian", "laplacian_free_boundary", "cotangent_laplacian"):
-        weights = (cotangent_weights(mesh.vertices, mesh.faces)
+        weights = (_cotangent_weights_of(mesh, mesh.vertices, method)
                    if method == "cotangent_laplacian" else _adjacency(mesh))
         fixed = method != "laplacian_free_boundary"
         return _explicit_laplacian(mesh, weights, iterations, 0.6 if step is None else step,
@@ -189,10 +189,21 @@ def cotangent_weights(vertices: np.ndarray, faces: np.ndarray) -> sp.csr_matrix:
                          shape=(n, n)).tocsr()
 
 
+def _cotangent_weights_of(mesh: Mesh, vertices: np.ndarray, method: str) -> sp.csr_matrix:
+    """`cotangent_weights`, or a clear error where a face of zero area (collinear corners,
+    as raw scans have) leaves its angles' cotangents undefined."""
+    flat = int((np.linalg.norm(face_cross_products(vertices, mesh.faces), axis=1) == 0).sum())
+    if flat:
+        raise PrepError(f"{method} needs every face to have an area (its cotangent weights); "
+                        f"{flat} faces have none: clean the mesh first (dnekit's cleaning "
+                        f"drops them)", mesh.path)
+    return cotangent_weights(vertices, mesh.faces)
+
+
 def _implicit_fairing_morphotester(mesh: Mesh, iterations: int, step: float) -> Mesh:
     # MorphoTester adds, per face corner, the cotangents of both other corners' angles to
     # the two edges at that corner: an interior edge gets cot alpha + cot beta, unhalved.
-    weights = 2 * cotangent_weights(mesh.vertices, mesh.faces)
+    weights = 2 * _cotangent_weights_of(mesh, mesh.vertices, "implicit fairing")
     laplacian = weights - sp.diags(np.asarray(weights.sum(axis=1)).ravel())
     factor = splu((sp.eye(mesh.n_vertices) - step * laplacian).tocsc())
     vertices = mesh.vertices.copy()
@@ -206,7 +217,7 @@ def _implicit_fairing_normalized(mesh: Mesh, iterations: int, step: float) -> Me
     fixed = boundary_vertices(mesh.faces, n)
     vertices = mesh.vertices.copy()
     for _ in range(iterations):
-        weights = cotangent_weights(vertices, mesh.faces)
+        weights = _cotangent_weights_of(mesh, vertices, "implicit fairing")
         total = np.asarray(weights.sum(axis=1)).ravel()
         laplacian = sp.diags(1 / np.where(total != 0, total, 1)) @ weights - sp.eye(n)
         laplacian = sp.diags((~fixed).astype(float)) @ laplacian
@@ -241,8 +252,42 @@ def add_uniform_noise(mesh: Mesh, amplitude: float, seed: int, frame: str = "uni
     return Mesh(unit / scale + centre, mesh.faces.copy(), None, mesh.path)
 
 
-def hausdorff_distance(first: Mesh, second: Mesh) -> float:
-    """Symmetric Hausdorff distance (MeshLab's filter, sampling vertices, edges and faces)."""
+HAUSDORFF_METHODS = ("sampled", "meshlab")
+# Points per face for the sampled Hausdorff distance: the barycentric lattice of this order
+# (3: the corners, two points on each edge and the centre, 10 points a face).
+HAUSDORFF_LATTICE_ORDER = 3
+
+
+def _lattice_samples(mesh: Mesh, order: int) -> np.ndarray:
+    """Points of every face on the barycentric lattice (i, j, k) / order."""
+    lattice = np.array([(i, j, order - i - j) for i in range(order + 1)
+                        for j in range(order + 1 - i)], dtype=np.float64) / order
+    points = np.einsum("lk,fkd->fld", lattice, mesh.vertices[mesh.faces])
+    return np.ascontiguousarray(points.reshape(-1, 3))
+
+
+def hausdorff_distance(first: Mesh, second: Mesh, method: str = "sampled") -> float:
+    """Symmetric Hausdorff distance between two surfaces, estimated from samples.
+
+    ``sampled`` (the default): each surface sampled on a barycentric lattice (corners, two
+    points on each edge, the centre of each face) and every sample's exact distance to
+    the other surface (libigl's AABB tree), both ways. ``meshlab``: MeshLab's filter
+    (vertices, edges and 10 random face samples per face), about four times slower; the
+    two agree where the largest distance is at a vertex, as at a cusp that a coarser mesh
+    cuts off (tested).
+    """
+    _choice("Hausdorff method", method, HAUSDORFF_METHODS)
+    if method == "sampled":
+        import igl
+
+        largest = 0.0
+        for sampled, other in ((first, second), (second, first)):
+            squared, _, _ = igl.point_mesh_squared_distance(
+                _lattice_samples(sampled, HAUSDORFF_LATTICE_ORDER),
+                np.ascontiguousarray(other.vertices, dtype=np.float64),
+                np.ascontiguousarray(other.faces, dtype=np.int64))
+            largest = max(largest, float(squared.max()))
+        return float(np.sqrt(largest))
     import pymeshlab
 
     meshset = _meshlab(first)

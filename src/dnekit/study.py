@@ -111,14 +111,15 @@ def correspondence_remeshing(mesh: Mesh, specimen_id: str, donors: dict[str, Mes
     Returns the metric rows and one row per donor describing the transfer (turn, mirror,
     misfit, symmetric Hausdorff distance over the bounding-box diagonal, folded faces).
     """
-    from .correspondence import transfer
+    from .correspondence import crown_map, transfer
 
+    target = crown_map(mesh, "target")      # its map and point location, once for all donors
     rows = variant_rows(specimen_id, "remeshing", "self", 0,
                         measure(mesh, bandwidths, distance, workers=workers))
     diagonal = float(np.linalg.norm(np.ptp(mesh.vertices, axis=0)))
     transfers = []
     for replicate, donor_id in enumerate(sorted(donors), start=1):
-        moved = transfer(donors[donor_id], mesh)
+        moved = transfer(donors[donor_id], target)
         rows += variant_rows(specimen_id, "remeshing", donor_id, replicate,
                              measure(moved.mesh, bandwidths, distance, workers=workers))
         transfers.append({

@@ -106,6 +106,7 @@ class MolarParameters:
     basin_depth : depth of the central basin
     crest_height : height of the crests joining neighbouring cusps, as a share of the lower
         cusp's height (0 for none)
+    crest_width : the crests' half-width (a Gaussian's), as a share of the footprint radius
     crenulation_amplitude : amplitude of fine ridges in the basin (0 for none)
     crenulation_waves : ridges across the footprint
     """
@@ -119,6 +120,10 @@ class MolarParameters:
     n_cusps: int = 4
     basin_depth: float = 0.25
     crest_height: float = 0.2
+    # Crests much narrower than a third of the footprint radius are knife-edges a few
+    # triangles wide at 10,000 faces, which MorphoTester's fairing sharpens (it raised DNE
+    # of the sharp-cusped genera by up to 18 %) where on real teeth it lowers DNE.
+    crest_width: float = 0.32
     crenulation_amplitude: float = 0.0
     crenulation_waves: float = 14.0
 
@@ -126,7 +131,7 @@ class MolarParameters:
         if self.n_cusps not in (4, 5):
             raise ParameterError(f"n_cusps must be 4 or 5, got {self.n_cusps}")
         for name in ("length", "width_ratio", "crown_height", "cusp_width", "cusp_sharpness",
-                     "crenulation_waves"):
+                     "crest_width", "crenulation_waves"):
             if not getattr(self, name) > 0:
                 raise ParameterError(f"{name} must be positive, got {getattr(self, name)}")
         for name in ("cusp_height", "basin_depth", "crest_height", "crenulation_amplitude"):
@@ -149,7 +154,8 @@ def _crown_height(u, v, params: MolarParameters, cusps) -> np.ndarray:
         along = np.clip(((u - ui) * (uj - ui) + (v - vi) * (vj - vi))
                         / ((uj - ui) ** 2 + (vj - vi) ** 2), 0, 1)
         off = np.hypot(u - (ui + along * (uj - ui)), v - (vi + along * (vj - vi)))
-        height = height + params.crest_height * params.cusp_height * np.exp(-(off / 0.08) ** 2)
+        height = height + (params.crest_height * params.cusp_height
+                           * np.exp(-(off / params.crest_width) ** 2))
     radius = np.hypot(u, v)
     basin = np.exp(-(radius / 0.4) ** 2)
     height = height - params.basin_depth * basin
@@ -189,7 +195,7 @@ class Roughness:
 
 # Default roughness of the synthetic sample (README, "Synthetic specimens": chosen so that
 # HC Laplacian and implicit fairing lower DNE as they do on real teeth).
-DEFAULT_ROUGHNESS = Roughness(amplitude=0.012, correlation_length=0.12)
+DEFAULT_ROUGHNESS = Roughness(amplitude=0.011, correlation_length=0.12)
 # Random Fourier modes of the roughness field: enough for a field indistinguishable from
 # a Gaussian one at this scale.
 ROUGHNESS_MODES = 256
@@ -283,7 +289,7 @@ def synthetic_molar(params: MolarParameters, n_faces: int = 60_000, seed: int = 
 # Seven synthetic genera mirroring the paper's diet design.
 GENERA = {
     "synthetic_alouatta": ("folivore", MolarParameters(
-        cusp_height=1.1, cusp_width=0.34, cusp_sharpness=1.3, basin_depth=0.45,
+        cusp_height=0.95, cusp_width=0.36, cusp_sharpness=1.3, basin_depth=0.45,
         crest_height=0.6, n_cusps=4)),
     "synthetic_brachyteles": ("folivore", MolarParameters(
         cusp_height=1.0, cusp_width=0.36, cusp_sharpness=1.4, basin_depth=0.4,
@@ -292,16 +298,16 @@ GENERA = {
         cusp_height=0.45, cusp_width=0.46, cusp_sharpness=2.4, basin_depth=0.15,
         crest_height=0.1, n_cusps=4)),
     "synthetic_callicebus": ("frugivore", MolarParameters(
-        cusp_height=0.5, cusp_width=0.44, cusp_sharpness=2.2, basin_depth=0.18,
+        cusp_height=0.55, cusp_width=0.44, cusp_sharpness=2.2, basin_depth=0.18,
         crest_height=0.12, n_cusps=4)),
     "synthetic_chiropotes": ("hard-object", MolarParameters(
         cusp_height=0.3, cusp_width=0.5, cusp_sharpness=3.0, basin_depth=0.1,
-        crest_height=0.05, n_cusps=4, crenulation_amplitude=0.12, crenulation_waves=14.0)),
+        crest_height=0.05, n_cusps=4, crenulation_amplitude=0.07, crenulation_waves=7.0)),
     "synthetic_pithecia": ("hard-object", MolarParameters(
         cusp_height=0.32, cusp_width=0.5, cusp_sharpness=2.6, basin_depth=0.1,
         crest_height=0.25, n_cusps=4)),
     "synthetic_saimiri": ("insectivore", MolarParameters(
-        length=3.0, cusp_height=1.2, cusp_width=0.28, cusp_sharpness=1.1, basin_depth=0.5,
+        length=3.0, cusp_height=0.85, cusp_width=0.34, cusp_sharpness=1.6, basin_depth=0.5,
         crest_height=0.3, n_cusps=4)),
 }
 
