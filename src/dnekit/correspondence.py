@@ -385,7 +385,7 @@ def transfer(donor: Mesh | CrownMap, target: Mesh | CrownMap) -> Transfer:
 
     # A transferred face is folded when it faces against the target triangle under its
     # centre.
-    _, under, _ = target.surface_points(turned[donor.faces].mean(axis=1))
+    under, _, _ = target.locate(turned[donor.faces].mean(axis=1))
     facing = (face_normals(vertices, faces)
               * face_normals(target.vertices, target.faces)[under]).sum(axis=1)
     return Transfer(mesh=Mesh(vertices, faces, None, target.path), angle_degrees=angle,
