@@ -59,7 +59,7 @@ def main() -> None:
     rank[order] = np.arange(len(order))
     vertices = np.ascontiguousarray(clean.vertices[order])
     graph = edge_graph(vertices, rank[clean.faces])
-    indptr, indices = graph.indptr.astype(np.int32), graph.indices.astype(np.int32)
+    indptr, indices = graph.indptr.astype(np.uint32), graph.indices.astype(np.uint32)
     n = len(vertices)
     radii = np.array([truncation_radius(b, 1e-16) for b in DEFAULT_BANDWIDTHS]) * (1 + 1e-9)
     width = graph.data.min() * (1 - 1e-9)

@@ -281,8 +281,8 @@ def _compiled_sums(kernels, vertices, faces, bandwidths, distance, threshold, wo
         graph = edge_graph(vertices, faces)
         lengths = graph.data.astype(np.float64)
         width = bucket_width(lengths, radii.max(), n)
-        return kernels.geodesic_sums(vertices, graph.indptr.astype(np.int32),
-                                     graph.indices.astype(np.int32), lengths, coefficients,
+        return kernels.geodesic_sums(vertices, graph.indptr.astype(np.uint32),
+                                     graph.indices.astype(np.uint32), lengths, coefficients,
                                      radii, log_threshold, width, workers=workers)
     starts = np.append(np.arange(0, n, EUCLIDEAN_BLOCK), n)
     centres = np.add.reduceat(vertices, starts[:-1]) / np.diff(starts)[:, None]

@@ -280,13 +280,16 @@ def dijkstra_scratch(n, indptr, indices, n_buckets):
     bucket heads, bucket ends, the two better-neighbour buffers, settled vertices and their
     distances. A vertex's entries come from its relaxations, so there are at most as many as
     directed edges, plus the source's."""
+    # Vertex numbers are unsigned: numba then skips its test for a negative (wrapped-around)
+    # index at every array access, about a fifth of the Dijkstra's time (measured: 37 ns
+    # against 46 ns a settled vertex). Entry links keep -1 as their end, so stay signed.
     largest_degree = np.max(indptr[1:] - indptr[:-1]) if n > 0 else 0
     return (np.full(n, np.inf), np.empty(len(indices) + 1),
-            np.empty(len(indices) + 1, dtype=np.int32),
+            np.empty(len(indices) + 1, dtype=np.uint32),
             np.empty(len(indices) + 1, dtype=np.int32),
             np.full(n_buckets, -1, dtype=np.int32), np.empty(n_buckets, dtype=np.int32),
-            np.empty(largest_degree, dtype=np.int32), np.empty(largest_degree),
-            np.empty(n, dtype=np.int32), np.empty(n))
+            np.empty(largest_degree, dtype=np.uint32), np.empty(largest_degree),
+            np.empty(n, dtype=np.uint32), np.empty(n))
 
 
 @njit(cache=True, nogil=True)
@@ -426,7 +429,7 @@ def geodesic_sums(vertices, indptr, indices, lengths, coefficients, radii, log_t
     Parameters
     ----------
     vertices : (n, 3) float64, C-contiguous
-    indptr, indices, lengths : the edge graph in CSR form (int32, int32, float64)
+    indptr, indices, lengths : the edge graph in CSR form (uint32, uint32, float64)
     coefficients : (n_bandwidths,) 1 / eps_k^2
     radii : (n_bandwidths,) bandwidth k's pairs lie within radii[k] (its truncation
         radius, or inf); each Dijkstra stops at the largest
