@@ -243,7 +243,7 @@ class _DiskLocator:
 @dataclass(frozen=True)
 class CrownMap:
     """A crown prepared for transfers: its compacted surface, its disk map, the point
-    location in that map, its vertices in the unit-area frame and the coarse search's grid.
+    location in that map, its vertices in the unit-area frame and the turn searches' grid.
     Made once per specimen (`crown_map`) and used for every donor or target it meets."""
 
     vertices: np.ndarray

@@ -272,7 +272,7 @@ def hausdorff_distance(first: Mesh, second: Mesh, method: str = "sampled") -> fl
     ``sampled`` (the default): each surface sampled on a barycentric lattice (corners, two
     points on each edge, the centre of each face) and every sample's exact distance to
     the other surface (libigl's AABB tree), both ways. ``meshlab``: MeshLab's filter
-    (vertices, edges and 10 random face samples per face), about four times slower; the
+    (vertices, edges and about 10 random samples a face), three to four times slower; the
     two agree where the largest distance is at a vertex, as at a cusp that a coarser mesh
     cuts off (tested).
     """
