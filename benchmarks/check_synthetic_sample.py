@@ -10,7 +10,7 @@ It then checks that a one-way ANOVA of ariaDNE on diet (at 20k faces) rejects eq
 exceeds that of ariaDNE. Then every molar as the workflow prepares it (10,000 faces) is
 smoothed by 3 iterations of HC Laplacian and of MorphoTester's implicit fairing, and its
 DNE after each over raw is checked to lie in the range the same two protocols give on the
-shared real teeth (measured here, as `compare_smoothing_on_real_teeth.py` prepares them).
+shared real teeth (measured here, prepared by `compare_smoothing_on_real_teeth.py`).
 It exits with status 1 when a check fails.
 """
 
@@ -28,6 +28,9 @@ import statsmodels.formula.api as smf
 from statsmodels.stats.anova import anova_lm
 
 import dnekit
+
+# The real teeth, prepared as the Avizo stand-in's comparison prepares them (same folder).
+from compare_smoothing_on_real_teeth import MESHES, TEETH, prepared
 from dnekit.dne import dne
 from dnekit.prep import decimate, smooth
 from dnekit.synthetic import synthetic_sample
@@ -35,12 +38,6 @@ from dnekit.synthetic import synthetic_sample
 LEVELS = (20_000, 16_000, 12_000, 8_000, 4_000, 2_000)
 ANALYSIS_FACES = 10_000
 PROTOCOLS = ("hc_laplacian", "implicit_fairing")
-MESHES = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "meshes"
-REAL_TEETH = ("Cercocebus_atys_89373.ply", "Cercopithecus_mitis_452554.ply",
-              "Colobus_guereza_1938-9-9-4.ply", "Theropithecus_gelada_1963-58.ply",
-              "callicebus_ariadne.ply", "molar_Tooth.ply", "signdne_normal.ply")
-
-
 def smoothing_ratios(mesh) -> list[float]:
     """DNE after 3 iterations of each protocol over DNE raw."""
     raw = dne(mesh, preset="molar").dne
@@ -49,15 +46,10 @@ def smoothing_ratios(mesh) -> list[float]:
 
 def real_teeth_ranges() -> np.ndarray | None:
     """(protocol, [low, high]) of the ratios on the shared real teeth, or None."""
-    teeth = [MESHES / name for name in REAL_TEETH if (MESHES / name).is_file()]
-    if not teeth:
+    names = [name for name in TEETH if (MESHES / name).is_file()]
+    if not names:
         return None
-    ratios = []
-    for path in teeth:
-        clean = dnekit.clean_mesh(dnekit.load_mesh(path), warn_components=False)
-        tooth = dnekit.Mesh(clean.vertices / clean.scale + clean.center, clean.faces)
-        ratios.append(smoothing_ratios(tooth))
-    ratios = np.array(ratios)
+    ratios = np.array([smoothing_ratios(prepared(name)) for name in names])
     return np.column_stack([ratios.min(axis=0), ratios.max(axis=0)])
 
 
