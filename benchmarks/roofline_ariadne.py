@@ -5,14 +5,16 @@ Run from the repository root: ./run python benchmarks/roofline_ariadne.py
 On `signdne_high` (20,000 faces) at the six default bandwidths it counts the Dijkstra's
 settled vertices, edge relaxations and queue entries, and the pair-bandwidth terms of the
 weights and moments, times each part alone on one thread (the Dijkstra balls without the
-moments; the weight and moment loops on buffers of the same length), and sets their sum
-beside the whole engine on one and two threads.
+moments; the lane patches' distances without the moments; the weight and moment loops on
+buffers of the same length), and sets their sum beside the whole engine on one and two
+threads, with its lane patches and source by source.
 """
 
 from __future__ import annotations
 
 import math
 import time
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -52,6 +54,29 @@ def _all_balls(indptr, indices, lengths, radius, width, radii, n):
     return n_settled, n_relaxed, n_terms
 
 
+@njit
+def _all_patches(vertices, indptr, indices, lengths, radius, width, n_bandwidths):
+    """Every patch's lane distances (no moments); returns window entries and settled pairs."""
+    n = len(vertices)
+    n_buckets = int(2 * radius * (1 + 1e-8) / width) + 3
+    scratch = kernels.dijkstra_scratch(n, indptr, indices, n_buckets)
+    patch = kernels.patch_scratch(n, n_bandwidths)
+    window, d = patch[0], patch[4]
+    n_entries = 0
+    n_pairs = 0
+    for first in range(0, n, kernels.LANES):
+        count = min(kernels.LANES, n - first)
+        n_window, _ = kernels._patch_distances(first, count, vertices, indptr, indices,
+                                               lengths, radius, width, scratch, patch)
+        n_entries += n_window * count
+        for i in range(n_window):
+            base = window[i] * kernels.LANES
+            for k in range(kernels.LANES):
+                n_pairs += d[base + k] <= radius
+                d[base + k] = np.inf
+    return n_entries, n_pairs
+
+
 def main() -> None:
     clean = clean_mesh(load_mesh(MESH))
     order = spatial_order(clean.vertices)
@@ -68,6 +93,12 @@ def main() -> None:
     settled, relaxed, terms = _all_balls(indptr, indices, graph.data, radii.max(), width,
                                          radii, n)
     dijkstra = time.perf_counter() - start
+
+    _all_patches(vertices, indptr, indices, graph.data, radii.max(), width, len(radii))
+    start = time.perf_counter()
+    entries, pairs = _all_patches(vertices, indptr, indices, graph.data, radii.max(), width,
+                                  len(radii))
+    lanes = time.perf_counter() - start
 
     length = settled // n
     rng = np.random.default_rng(0)
@@ -89,11 +120,16 @@ def main() -> None:
     moment_ns = (time.perf_counter() - start) / (repeats * length) * 1e9
 
     whole = {}
-    for workers in (1, 2):
-        ariadne(clean, DEFAULT_BANDWIDTHS, "geodesic", workers=workers)
-        start = time.perf_counter()
-        ariadne(clean, DEFAULT_BANDWIDTHS, "geodesic", workers=workers)
-        whole[workers] = time.perf_counter() - start
+    lane_sums = kernels.geodesic_sums
+    for patches in (True, False):
+        # The source-by-source kernel stands in for the engine's default here.
+        kernels.geodesic_sums = partial(lane_sums, patches=patches)
+        for workers in (1, 2):
+            ariadne(clean, DEFAULT_BANDWIDTHS, "geodesic", workers=workers)
+            start = time.perf_counter()
+            ariadne(clean, DEFAULT_BANDWIDTHS, "geodesic", workers=workers)
+            whole[patches, workers] = time.perf_counter() - start
+    kernels.geodesic_sums = lane_sums
 
     pair_work = terms * (weight_ns + moment_ns) * 1e-9
     print(f"signdne_high: {n:,} vertices, six bandwidths 0.02-0.12, geodesic")
@@ -103,8 +139,14 @@ def main() -> None:
           f"{dijkstra / relaxed * 1e9:.1f} ns a relaxation")
     print(f"weights and moments: {terms:.3e} pair-bandwidth terms x ({weight_ns:.2f} + "
           f"{moment_ns:.2f}) ns = {pair_work:.2f} s on one thread")
-    print(f"sum of the parts {dijkstra + pair_work:.2f} s; the engine in process: "
-          f"{whole[1]:.2f} s on one thread, {whole[2]:.2f} s on two")
+    print(f"lane patches ({kernels.LANES} sources each): {entries:.3e} window entries for "
+          f"{pairs:.3e} pairs within the radius (the Dijkstras' settled vertices: "
+          f"{settled:.3e}); {lanes:.2f} s on one thread = {lanes / pairs * 1e9:.1f} ns a pair, "
+          f"{dijkstra / lanes:.1f}x faster than the Dijkstras")
+    print(f"sum of the parts, Dijkstras {dijkstra + pair_work:.2f} s, lane patches "
+          f"{lanes + pair_work:.2f} s; the engine in process, lane patches: "
+          f"{whole[True, 1]:.2f} s on one thread, {whole[True, 2]:.2f} s on two; source by "
+          f"source: {whole[False, 1]:.2f} s on one thread, {whole[False, 2]:.2f} s on two")
 
 
 if __name__ == "__main__":

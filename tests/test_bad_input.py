@@ -319,12 +319,14 @@ def test_a_stopped_threaded_run_exits_promptly_with_one_line(tmp_path, signal_nu
     ariadne(load_mesh(shared_mesh("signdne_low.ply")), 0.12, "geodesic", workers=2)
     big = shared_mesh("signdne_high.ply")
     out = tmp_path / "out.csv"
+    # 30 bandwidths reaching most of the tooth: about 8 s of work on two threads.
+    bandwidths = [f"{0.12 + 0.02 * k:.2f}" for k in range(30)]
     process = subprocess.Popen([sys.executable, "-m", "dnekit.cli", "ariadne", str(big),
-                                "--jobs", "2", "-e", "0.12", "--distance", "geodesic",
+                                "--jobs", "2", "-e", *bandwidths, "--distance", "geodesic",
                                 "--output", str(out)],
                                stderr=subprocess.PIPE, text=True)
     parent = psutil.Process(process.pid)
-    # Past the imports and into the kernels (several seconds of work on two threads).
+    # Past the imports and into the kernels.
     deadline = time.monotonic() + 60
     while sum(parent.cpu_times()[:2]) < 2.5 and time.monotonic() < deadline:
         time.sleep(0.05)

@@ -12,9 +12,6 @@ from __future__ import annotations
 from collections.abc import Iterator
 
 import numpy as np
-from scipy.sparse.csgraph import dijkstra
-from scipy.spatial import cKDTree
-from scipy.spatial.distance import cdist
 
 from .errors import ParameterError
 from .geometry import edge_graph
@@ -22,12 +19,39 @@ from .geometry import edge_graph
 DISTANCES = ("geodesic", "euclidean")
 
 
-def spatial_order(vertices: np.ndarray) -> np.ndarray:
+def spatial_order(vertices: np.ndarray, group: int = 16) -> np.ndarray:
     """A permutation of the vertices that keeps near vertices near in the order.
 
-    It is the leaf order of a k-d tree, so consecutive vertices form compact patches.
+    It is the leaf order of a k-d tree whose every split falls on a multiple of `group`
+    from the start of its part, so that each run of `group` consecutive vertices (from
+    index 0) is one leaf, a compact patch: the geodesic kernel takes its sources that many
+    at a time, and the Euclidean one its blocks. Each part is split across its widest
+    extent; one sort a level (parts first, then the coordinate) does all parts at once.
+
+    Examples
+    --------
+    >>> points = np.column_stack([np.arange(8.0), np.zeros(8), np.zeros(8)])[::-1]
+    >>> [sorted(points[spatial_order(points, 2)[i:i + 2], 0].tolist()) for i in (0, 2, 4, 6)]
+    [[0.0, 1.0], [2.0, 3.0], [4.0, 5.0], [6.0, 7.0]]
     """
-    return cKDTree(vertices, leafsize=16).indices.astype(np.int64)
+    n = len(vertices)
+    order = np.arange(n)
+    starts = np.array([0])
+    while True:
+        sizes = np.diff(np.append(starts, n))
+        split = sizes > group
+        if not split.any():
+            return order
+        coordinates = vertices[order]
+        part = np.repeat(np.arange(len(starts)), sizes)
+        extent = (np.maximum.reduceat(coordinates, starts)
+                  - np.minimum.reduceat(coordinates, starts))
+        key = coordinates[np.arange(n), np.argmax(extent, axis=1)[part]]
+        # Parts that are single leaves already keep their order.
+        key = np.where(split[part], key, np.arange(n))
+        order = order[np.lexsort((key, part))]
+        middles = starts[split] + group * -(-sizes[split] // (2 * group))
+        starts = np.sort(np.concatenate([starts, middles]))
 
 
 def upper_distance_blocks(
@@ -58,6 +82,11 @@ def upper_distance_blocks(
     """
     if distance not in DISTANCES:
         raise ParameterError(f"unknown distance {distance!r}; choose one of {', '.join(DISTANCES)}")
+    # Imported here: only the NumPy engine needs them, and scipy.spatial alone costs every
+    # process that starts dnekit about 80 ms.
+    from scipy.sparse.csgraph import dijkstra
+    from scipy.spatial.distance import cdist
+
     graph = edge_graph(vertices, faces) if distance == "geodesic" else None
     for start, stop in blocks:
         if graph is not None:

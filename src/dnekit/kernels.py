@@ -10,9 +10,12 @@ Euclidean, as an (n_bandwidths, n, 10) array. They compute what the NumPy engine
 `dnekit.ariadne` computes (the reference the tests compare them with), source by source
 and without n-wide rows:
 
-- geodesic: a Dijkstra from the source that stops at the largest bandwidth's truncation
-  radius and settles vertices in increasing distance, so that each bandwidth's pairs are a
-  prefix of the settled list;
+- geodesic: the distances from 16 neighbouring sources at once, one lane of a vector
+  each, by sweeps over a window around them in order of distance from their centre (see
+  `_patch_distances`), so that each bandwidth's pairs lie in a prefix of the window; or,
+  where a patch cannot be done so, a Dijkstra from each source that stops at the largest
+  bandwidth's truncation radius and settles vertices in increasing distance, so that each
+  bandwidth's pairs are a prefix of the settled list;
 - Euclidean: vertices come in a spatially coherent order, cut into small blocks with a
   bounding sphere each; a block of sources visits only the blocks that can come within
   reach, nearest first, so that each bandwidth's candidates are a prefix again.
@@ -52,6 +55,13 @@ _TAYLOR = tuple(1.0 / math.factorial(k) for k in range(14))
 # milliseconds on a 10,000-vertex tooth.
 GEODESIC_BATCH = 64
 EUCLIDEAN_BATCH = 4
+# Geodesic sources per patch, one lane of a vector of doubles each (see _patch_distances).
+LANES = 16
+# Each source of a patch first gets its exact distances out to this many times the patch's
+# reach by a Dijkstra of its own: the centre's order is least like the source's own near
+# the source, and mistakes there would spread outward (measured on signdne_high: 0.5 % of
+# the lanes mended afterwards, 5 % worklist visits).
+SEED_REACH = 1.0
 
 
 @intrinsic
@@ -64,6 +74,68 @@ def _power_of_two(typing_context, exponent):
         return builder.bitcast(bits, ir.DoubleType())
 
     return types.float64(types.int64), codegen
+
+
+def _lanes_at(context, builder, array_type, array, start):
+    """Pointer to the LANES doubles of a 1-d float64 array from index `start`."""
+    data = context.make_array(array_type)(context, builder, array).data
+    lanes = ir.VectorType(ir.DoubleType(), LANES)
+    return builder.bitcast(builder.gep(data, [start]), lanes.as_pointer())
+
+
+@intrinsic
+def _relax_lanes(typing_context, d, target, source, length):
+    """d[target + k] = min(d[target + k], d[source + k] + length) for the LANES lanes k.
+
+    Written as one vector operation because numba leaves the same loop scalar: it unrolls
+    a loop of constant length, and turns off LLVM's vectorizer of straight-line code.
+    """
+
+    def codegen(context, builder, signature, arguments):
+        lanes = ir.VectorType(ir.DoubleType(), LANES)
+        to = _lanes_at(context, builder, signature.args[0], arguments[0], arguments[1])
+        row = _lanes_at(context, builder, signature.args[0], arguments[0], arguments[2])
+        current = builder.load(to, align=8)
+        one = builder.insert_element(ir.Constant(lanes, ir.Undefined), arguments[3],
+                                     ir.Constant(ir.IntType(32), 0))
+        length = builder.shuffle_vector(one, ir.Constant(lanes, ir.Undefined),
+                                        ir.Constant(ir.VectorType(ir.IntType(32), LANES),
+                                                    [0] * LANES))
+        candidate = builder.fadd(builder.load(row, align=8), length)
+        shorter = builder.fcmp_ordered("<", candidate, current)
+        builder.store(builder.select(shorter, candidate, current), to, align=8)
+        return context.get_dummy_value()
+
+    return types.void(d, types.intp, types.intp, types.float64), codegen
+
+
+@intrinsic
+def _copy_lanes(typing_context, source, start, target):
+    """target[0:LANES] = source[start:start + LANES]."""
+
+    def codegen(context, builder, signature, arguments):
+        origin = _lanes_at(context, builder, signature.args[0], arguments[0], arguments[1])
+        to = _lanes_at(context, builder, signature.args[2], arguments[2],
+                       ir.Constant(ir.IntType(64), 0))
+        builder.store(builder.load(origin, align=8), to, align=8)
+        return context.get_dummy_value()
+
+    return types.void(source, types.intp, target), codegen
+
+
+@intrinsic
+def _lanes_below(typing_context, d, start, before):
+    """The lanes k with d[start + k] < before[k], as the bits of an integer."""
+
+    def codegen(context, builder, signature, arguments):
+        now = _lanes_at(context, builder, signature.args[0], arguments[0], arguments[1])
+        then = _lanes_at(context, builder, signature.args[2], arguments[2],
+                         ir.Constant(ir.IntType(64), 0))
+        below = builder.fcmp_ordered("<", builder.load(now, align=8),
+                                     builder.load(then, align=8))
+        return builder.zext(builder.bitcast(below, ir.IntType(LANES)), ir.IntType(64))
+
+    return types.int64(d, types.intp, before), codegen
 
 
 @njit(inline="always")
@@ -342,6 +414,233 @@ def _geodesic_sources(first, last, vertices, indptr, indices, lengths, coefficie
 
 
 @njit(cache=True, nogil=True)
+def _ball(source, radius, width, indptr, indices, lengths, dijkstra, settled, settled_distance):
+    """Dijkstra from `source` within `radius` (bucket queue where width > 0, else the heap)
+    into settled[:count], settled_distance[:count]; returns count."""
+    (distance, entry_key, entry_vertex, entry_next, head, bucket_end, better_vertex,
+     better_key, _, _) = dijkstra
+    if width > 0:
+        # Only the buckets this radius can reach are closed at the end.
+        ends = bucket_end[:min(int(radius / width) + 2, len(bucket_end))]
+        return _ball_by_buckets(source, indptr, indices, lengths, radius, width, distance,
+                                head, entry_next, entry_vertex, entry_key, better_vertex,
+                                better_key, settled, settled_distance, ends)
+    return _ball_by_heap(source, indptr, indices, lengths, radius, distance, entry_key,
+                         entry_vertex, settled, settled_distance)
+
+
+@njit(cache=True, nogil=True)
+def patch_scratch(n, n_bandwidths):
+    """The work arrays of `_patch_distances` and `_patch_moments` for a graph of n vertices:
+    the window's vertices and centre distances, a seed ball's vertices and distances, the
+    lanes d (all inf between patches), the worklist and its membership flags, one vertex's
+    lanes before a sweep, each bandwidth's end in the window and the window's coordinates."""
+    return (np.empty(n, dtype=np.uint32), np.empty(n), np.empty(n, dtype=np.uint32),
+            np.empty(n), np.full(n * LANES, np.inf), np.empty(n * LANES, dtype=np.int64),
+            np.zeros(n * LANES, dtype=np.bool_), np.empty(LANES),
+            np.empty(n_bandwidths, dtype=np.int64), np.empty((3, n)))
+
+
+@njit(cache=True, nogil=True)
+def _patch_distances(first, count, vertices, indptr, indices, lengths, radius, width,
+                     dijkstra, patch):
+    """The distances from the `count` (<= LANES) sources first .. first + count - 1 at once.
+
+    Returns the size W of the patch's window (its vertices are window[:W], in order of
+    distance from the centre) and the reach, or W = -1 where the patch cannot be done so (a
+    source farther than `radius` from the patch's centre, or in another component).
+    d[v * LANES + k] is then the distance from source first + k to vertex v wherever that is
+    within `radius` (larger or inf elsewhere), bit for bit what a Dijkstra from the source
+    gives; the caller resets the window's lanes to inf.
+
+    The window is every vertex within radius + reach of the centre (the source nearest the
+    sources' mean; reach its largest distance to them), so it holds each source's whole ball
+    and every shortest path in it. The distances are the unique fixed point of
+    d(v) = min over neighbours u of fl(d(u) + length(u, v)), d(source) = 0, which is what
+    Dijkstra computes, and they are found by Gauss-Seidel sweeps over the window in the
+    centre's Dijkstra order, the LANES sources in the lanes of one vector operation per
+    edge. That order is nearly each source's own, except near the source, where each source
+    gets its exact distances out to SEED_REACH * reach by a Dijkstra first; so one forward
+    sweep sets nearly every distance, one backward sweep finds those still too large, and a
+    worklist carries their corrections on until nothing changes. Then every edge satisfies
+    the fixed point, so the distances are exact. On signdne_high at the six default
+    bandwidths: 8.6e7 window entries for 8.2e7 pairs, 5-6 times faster than the Dijkstras
+    (benchmarks/roofline_ariadne.py).
+    """
+    (window, window_distance, seed, seed_distance, d, queue, queued, before, _, _) = patch
+    last = first + count
+    mean_x = mean_y = mean_z = 0.0
+    for s in range(first, last):
+        mean_x += vertices[s, 0]
+        mean_y += vertices[s, 1]
+        mean_z += vertices[s, 2]
+    mean_x /= count
+    mean_y /= count
+    mean_z /= count
+    centre = first
+    nearest = np.inf
+    for s in range(first, last):
+        gap = ((vertices[s, 0] - mean_x) ** 2 + (vertices[s, 1] - mean_y) ** 2
+               + (vertices[s, 2] - mean_z) ** 2)
+        if gap < nearest:
+            nearest = gap
+            centre = s
+    # The reach, by Dijkstras from the centre growing from twice the straight-line reach
+    # (a path is rarely twice as long) until they find every source.
+    straight = 0.0
+    for s in range(first, last):
+        straight = max(straight, math.sqrt((vertices[s, 0] - vertices[centre, 0]) ** 2
+                                           + (vertices[s, 1] - vertices[centre, 1]) ** 2
+                                           + (vertices[s, 2] - vertices[centre, 2]) ** 2))
+    trial = min(2.0 * straight, radius)
+    reach = np.inf
+    while True:
+        found = _ball(centre, trial, width, indptr, indices, lengths, dijkstra, seed,
+                      seed_distance)
+        n_found = 0
+        farthest = 0.0
+        for t in range(found):
+            if seed[t] >= first and seed[t] < last:
+                n_found += 1
+                farthest = max(farthest, seed_distance[t])
+        if n_found == count:
+            reach = farthest
+            break
+        if trial >= radius:
+            break
+        trial = min(max(2.0 * trial, 1e-3 * radius), radius)
+    if reach == np.inf:
+        return -1, 0.0
+
+    n_window = _ball(centre, (radius + reach) * (1 + 1e-9), width, indptr, indices, lengths,
+                     dijkstra, window, window_distance)
+    # Each seed ball lies in the window: d(centre, v) <= reach + SEED_REACH * reach.
+    for k in range(count):
+        found = _ball(first + k, SEED_REACH * reach, width, indptr, indices, lengths, dijkstra,
+                      seed, seed_distance)
+        for t in range(found):
+            d[np.intp(seed[t]) * LANES + k] = seed_distance[t]
+    # Vertices outside the window keep inf lanes, so the sweeps can read every neighbour.
+    for i in range(n_window):
+        v = window[i]
+        base = np.intp(v) * LANES
+        for e in range(indptr[v], indptr[v + 1]):
+            _relax_lanes(d, base, np.intp(indices[e]) * LANES, lengths[e])
+    n_queued = 0
+    for i in range(n_window - 1, -1, -1):
+        v = window[i]
+        base = np.intp(v) * LANES
+        _copy_lanes(d, base, before)
+        for e in range(indptr[v], indptr[v + 1]):
+            _relax_lanes(d, base, np.intp(indices[e]) * LANES, lengths[e])
+        changed = _lanes_below(d, base, before)
+        if changed:
+            for k in range(LANES):
+                if (changed >> k) & 1:
+                    queue[n_queued] = base + k
+                    queued[base + k] = True
+                    n_queued += 1
+    # The worklist: a circular queue, each lane in it at most once. A path longer than the
+    # radius is not followed, so no vertex outside the window is ever set.
+    capacity = n_window * LANES
+    head = 0
+    tail = n_queued % capacity
+    while n_queued > 0:
+        x = queue[head]
+        head = head + 1 if head + 1 < capacity else 0
+        n_queued -= 1
+        queued[x] = False
+        v = x // LANES
+        k = x - v * LANES
+        value = d[x]
+        for e in range(indptr[v], indptr[v + 1]):
+            y = np.intp(indices[e]) * LANES + k
+            candidate = value + lengths[e]
+            if candidate < d[y] and candidate <= radius:
+                d[y] = candidate
+                if not queued[y]:
+                    queued[y] = True
+                    queue[tail] = y
+                    tail = tail + 1 if tail + 1 < capacity else 0
+                    n_queued += 1
+    return n_window, reach
+
+
+@njit(cache=True, nogil=True)
+def _patch_moments(first, count, n_window, reach, vertices, coefficients, radii,
+                   log_threshold, patch, squared, px, py, pz, weights, sums):
+    """sums[:, first + k] from the distances `_patch_distances` left in `patch`, whose lanes
+    it then resets to inf.
+
+    The window is in order of distance from the centre, so bandwidth b's pairs of every
+    source lie among the window's first ends[b] vertices, those within radii[b] + reach of
+    the centre: each source's pairs are taken in window order, and each bandwidth weighs that
+    prefix of them. The few in it beyond the bandwidth's radius from the source weigh 0, so
+    sorting the pairs by distance would cost more than it saves.
+    """
+    (window, window_distance, _, _, d, _, _, _, ends, coordinates) = patch
+    n_bandwidths = len(radii)
+    ends[:n_bandwidths] = 0
+    for i in range(n_window):
+        v = window[i]
+        coordinates[0, i] = vertices[v, 0]
+        coordinates[1, i] = vertices[v, 1]
+        coordinates[2, i] = vertices[v, 2]
+        for b in range(n_bandwidths):
+            if window_distance[i] <= (radii[b] + reach) * (1 + 1e-9):
+                ends[b] = i + 1
+    wx = coordinates[0]
+    wy = coordinates[1]
+    wz = coordinates[2]
+    for k in range(count):
+        source = first + k
+        x0 = vertices[source, 0]
+        y0 = vertices[source, 1]
+        z0 = vertices[source, 2]
+        for i in range(n_window):
+            value = d[np.intp(window[i]) * LANES + k]
+            squared[i] = value * value
+        for i in range(n_window):
+            px[i] = wx[i] - x0
+            py[i] = wy[i] - y0
+            pz[i] = wz[i] - z0
+        # The source's own pair is added by the caller: an infinite distance weighs 0.
+        for i in range(n_window):
+            if window[i] == source:
+                squared[i] = np.inf
+                break
+        _add_moments(source, squared, px, py, pz, ends, coefficients, log_threshold, weights,
+                     sums)
+    for i in range(n_window):
+        base = np.intp(window[i]) * LANES
+        d[base:base + LANES] = np.inf
+
+
+@njit(cache=True, nogil=True)
+def _geodesic_patches(first, last, vertices, indptr, indices, lengths, coefficients, radii,
+                      log_threshold, bucket_width, sums):
+    """The moments of the sources of patches first .. last - 1 (LANES sources each); a patch
+    `_patch_distances` cannot do goes source by source (`_geodesic_sources`)."""
+    n = len(vertices)
+    largest = radii.max()
+    n_buckets = int(2 * largest * (1 + 1e-8) / bucket_width) + 3 if bucket_width > 0 else 1
+    dijkstra = dijkstra_scratch(n, indptr, indices, n_buckets)
+    patch = patch_scratch(n, len(radii))
+    squared, px, py, pz, weights = _pair_buffers(n)
+    for p in range(first, last):
+        start = p * LANES
+        count = min(LANES, n - start)
+        n_window, reach = _patch_distances(start, count, vertices, indptr, indices, lengths,
+                                           largest, bucket_width, dijkstra, patch)
+        if n_window < 0:
+            _geodesic_sources(start, start + count, vertices, indptr, indices, lengths,
+                              coefficients, radii, log_threshold, bucket_width, sums)
+        else:
+            _patch_moments(start, count, n_window, reach, vertices, coefficients, radii,
+                           log_threshold, patch, squared, px, py, pz, weights, sums)
+
+
+@njit(cache=True, nogil=True)
 def _euclidean_blocks(first, last, vertices, block_starts, block_centres, block_radii,
                       coefficients, radii, log_threshold, sums):
     """The moments of the sources of blocks first .. last - 1 (see `euclidean_sums`)."""
@@ -424,7 +723,7 @@ def _in_batches(function, n_tasks, batch, arguments, workers, shape):
 
 
 def geodesic_sums(vertices, indptr, indices, lengths, coefficients, radii, log_threshold,
-                  bucket_width, workers=1):
+                  bucket_width, workers=1, patches=True):
     """Weighted moments over geodesic neighbours, as an (n_bandwidths, n, 10) array.
 
     Parameters
@@ -437,11 +736,18 @@ def geodesic_sums(vertices, indptr, indices, lengths, coefficients, radii, log_t
     log_threshold : float, weights not above exp(log_threshold) are left out
     bucket_width : float, below every edge length for the bucket queue; 0 for the heap
     workers : int, threads
+    patches : bool, LANES sources at a time (`_patch_distances`, the default) or a Dijkstra
+        from each source alone (the same distances; the reference of the tests)
     """
     arguments = (vertices, indptr, indices, lengths, coefficients, radii, log_threshold,
                  bucket_width)
-    return _in_batches(_geodesic_sources, len(vertices), GEODESIC_BATCH, arguments, workers,
-                       (len(coefficients), len(vertices), 10))
+    shape = (len(coefficients), len(vertices), 10)
+    if not patches:
+        return _in_batches(_geodesic_sources, len(vertices), GEODESIC_BATCH, arguments,
+                           workers, shape)
+    n_patches = -(-len(vertices) // LANES)
+    return _in_batches(_geodesic_patches, n_patches, GEODESIC_BATCH // LANES, arguments,
+                       workers, shape)
 
 
 def euclidean_sums(vertices, block_starts, block_centres, block_radii, coefficients, radii,

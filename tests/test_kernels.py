@@ -1,0 +1,141 @@
+"""The geodesic kernel's patches (16 sources at once) against Dijkstras from each source.
+
+The distances must be bit for bit what a Dijkstra gives (here scipy's, independent of the
+kernels); the moments made from them must agree with the source-by-source kernel to
+rounding, on real and on awkward meshes (two interleaved components, which no patch can
+span, and uneven edges, where the kernel takes its heap instead of its bucket queue).
+"""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.sparse.csgraph import dijkstra
+
+from conftest import shared_mesh
+from dnekit import DEFAULT_BANDWIDTHS, clean_mesh, load_mesh
+from dnekit.ariadne import bucket_width, truncation_radius
+from dnekit.distances import spatial_order
+from dnekit.geometry import edge_graph
+from dnekit.shapes import grid
+
+kernels = pytest.importorskip("dnekit.kernels")
+
+
+def bumpy(n=30, seed=0):
+    vertices, faces = grid(n)
+    rng = np.random.default_rng(seed)
+    vertices[:, :2] += rng.uniform(-0.3, 0.3, (len(vertices), 2)) / n
+    x, y = vertices[:, 0], vertices[:, 1]
+    vertices[:, 2] = 0.3 * np.sin(5 * x) * np.cos(4 * y)
+    return vertices, faces
+
+
+def two_sheets(n=20):
+    """Two bumpy sheets 1e-3 apart, not joined: kd-tree patches mix their vertices."""
+    vertices, faces = bumpy(n)
+    lifted = vertices + [0.0, 0.0, 1e-3]
+    return np.vstack([vertices, lifted]), np.vstack([faces, faces + len(vertices)])
+
+
+def kernel_inputs(vertices, faces, bandwidths, tolerance=1e-16, heap=False):
+    """The kernels' arguments, vertices in spatial order as the engine gives them."""
+    order = spatial_order(vertices)
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    vertices = np.ascontiguousarray(vertices[order])
+    graph = edge_graph(vertices, rank[faces])
+    radii = np.array([truncation_radius(b, tolerance) for b in bandwidths]) * (1 + 1e-9)
+    lengths = graph.data.astype(np.float64)
+    width = 0.0 if heap else bucket_width(lengths, radii.max(), len(vertices))
+    log_threshold = math.log(tolerance) if tolerance > 0 else -math.inf
+    return graph, (vertices, graph.indptr.astype(np.uint32), graph.indices.astype(np.uint32),
+                   lengths, np.array([1 / (b * b) for b in bandwidths]), radii, log_threshold,
+                   width)
+
+
+def patch_distances(arguments, first):
+    """(window size, reach, d) of the patch starting at source `first`, from the kernel."""
+    vertices, indptr, indices, lengths, _, radii, _, width = arguments
+    n = len(vertices)
+    radius = radii.max()
+    n_buckets = int(2 * radius * (1 + 1e-8) / width) + 3 if width > 0 else 1
+    scratch = kernels.dijkstra_scratch(n, indptr, indices, n_buckets)
+    patch = kernels.patch_scratch(n, len(radii))
+    count = min(kernels.LANES, n - first)
+    n_window, reach = kernels._patch_distances(first, count, vertices, indptr, indices,
+                                               lengths, radius, width, scratch, patch)
+    return n_window, reach, patch[4].reshape(n, kernels.LANES)[:, :count].T
+
+
+@pytest.mark.parametrize("heap", [False, True])
+@pytest.mark.parametrize("bandwidth", [0.05, 0.2, 1.0])
+def test_patch_distances_are_dijkstras_bit_for_bit(bandwidth, heap):
+    vertices, faces = bumpy()
+    graph, arguments = kernel_inputs(vertices, faces, [bandwidth], heap=heap)
+    radius = arguments[5].max()
+    n = len(arguments[0])
+    assert (arguments[7] > 0) != heap
+    done = 0
+    for first in range(0, n, kernels.LANES):
+        n_window, reach, distances = patch_distances(arguments, first)
+        if n_window < 0:
+            continue   # a patch wider than the radius: left to the Dijkstras (below)
+        done += 1
+        assert 0 <= reach <= radius
+        sources = np.arange(first, first + len(distances))
+        expected = dijkstra(graph, indices=sources, limit=radius)
+        within = expected <= radius
+        # The same pairs within the radius, and exactly the same distances for them.
+        np.testing.assert_array_equal(distances <= radius, within)
+        np.testing.assert_array_equal(distances[within], expected[within])
+    assert done >= 0.8 * n / kernels.LANES
+
+
+def test_patch_distances_without_a_radius_cover_the_whole_surface():
+    vertices, faces = bumpy(n=12)
+    graph, arguments = kernel_inputs(vertices, faces, [0.1], tolerance=0)
+    assert math.isinf(arguments[5].max()) and arguments[7] == 0.0
+    _, _, distances = patch_distances(arguments, 0)
+    np.testing.assert_array_equal(distances, dijkstra(graph, indices=np.arange(16)))
+
+
+def test_a_patch_across_two_components_is_left_to_the_dijkstras():
+    vertices, faces = two_sheets()
+    _, arguments = kernel_inputs(vertices, faces, [0.1])
+    n = len(arguments[0])
+    refused = [first for first in range(0, n, kernels.LANES)
+               if patch_distances(arguments, first)[0] < 0]
+    assert refused   # the test needs at least one patch with both sheets in it
+    lanes = kernels.geodesic_sums(*arguments, patches=True)
+    alone = kernels.geodesic_sums(*arguments, patches=False)
+    for first in refused:   # those sources go the same way: the same bits
+        np.testing.assert_array_equal(lanes[:, first:first + kernels.LANES],
+                                      alone[:, first:first + kernels.LANES])
+    np.testing.assert_allclose(lanes, alone, rtol=1e-13, atol=1e-13 * np.abs(alone).max())
+
+
+def assert_sums_agree(arguments, workers=1):
+    lanes = kernels.geodesic_sums(*arguments, workers=workers, patches=True)
+    alone = kernels.geodesic_sums(*arguments, workers=workers, patches=False)
+    # Each moment relative to its largest value over the mesh: the sums are the same terms
+    # added in another order.
+    scale = np.abs(alone).max(axis=1, keepdims=True)
+    assert np.all(np.abs(lanes - alone) <= 1e-13 * scale)
+    return lanes
+
+
+@pytest.mark.parametrize("heap", [False, True])
+def test_patch_moments_agree_with_the_dijkstras_on_a_bumpy_surface(heap):
+    vertices, faces = bumpy()
+    _, arguments = kernel_inputs(vertices, faces, (0.3, 0.05, 0.1), heap=heap)
+    assert_sums_agree(arguments)
+
+
+@pytest.mark.parametrize("name", ["signdne_low.ply", "signdne_normal.ply"])
+def test_patch_moments_agree_with_the_dijkstras_on_real_teeth(name):
+    clean = clean_mesh(load_mesh(shared_mesh(name)))
+    _, arguments = kernel_inputs(clean.vertices, clean.faces, DEFAULT_BANDWIDTHS)
+    one = assert_sums_agree(arguments)
+    # Each patch is made whole by one thread: the same bits with any number of them.
+    np.testing.assert_array_equal(kernels.geodesic_sums(*arguments, workers=2), one)
