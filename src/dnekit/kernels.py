@@ -59,8 +59,9 @@ EUCLIDEAN_BATCH = 4
 LANES = 16
 # Each source of a patch first gets its exact distances out to this many times the patch's
 # reach by a Dijkstra of its own: the centre's order is least like the source's own near
-# the source, and mistakes there would spread outward (measured on signdne_high: 0.5 % of
-# the lanes mended afterwards, 5 % worklist visits).
+# the source, and mistakes there would spread outward (signdne_high, six bandwidths: 0.2 %
+# of the window's lanes corrected by the backward sweep, the worklist then visiting 2 %;
+# in single tuning runs, seeds half as far took 1.4-1.5 times as long, twice as far 1.0-1.6).
 SEED_REACH = 1.0
 
 
