@@ -139,3 +139,13 @@ def test_patch_moments_agree_with_the_dijkstras_on_real_teeth(name):
     one = assert_sums_agree(arguments)
     # Each patch is made whole by one thread: the same bits with any number of them.
     np.testing.assert_array_equal(kernels.geodesic_sums(*arguments, workers=2), one)
+
+
+def test_batch_size_does_not_change_a_bit(monkeypatch):
+    # Large meshes get larger batches of patches (fewer work arrays); each patch is made
+    # whole by one call, so the batching cannot change the sums.
+    vertices, faces = bumpy()
+    _, arguments = kernel_inputs(vertices, faces, (0.05, 0.1))
+    default = kernels.geodesic_sums(*arguments, workers=2)
+    monkeypatch.setattr(kernels, "GEODESIC_MAX_BATCHES", 1)   # one batch for the whole mesh
+    np.testing.assert_array_equal(kernels.geodesic_sums(*arguments, workers=2), default)

@@ -57,6 +57,9 @@ GEODESIC_BATCH = 64
 EUCLIDEAN_BATCH = 4
 # Geodesic sources per patch, one lane of a vector of doubles each (see _patch_distances).
 LANES = 16
+# A batch of patches makes work arrays as long as the mesh (about 270 bytes a vertex, 1.8 ms
+# at 64,000 vertices): large meshes get larger batches, at most about this many a mesh.
+GEODESIC_MAX_BATCHES = 256
 # Each source of a patch first gets its exact distances out to this many times the patch's
 # reach by a Dijkstra of its own: the centre's order is least like the source's own near
 # the source, and mistakes there would spread outward (signdne_high, six bandwidths: 0.2 %
@@ -747,8 +750,8 @@ def geodesic_sums(vertices, indptr, indices, lengths, coefficients, radii, log_t
         return _in_batches(_geodesic_sources, len(vertices), GEODESIC_BATCH, arguments,
                            workers, shape)
     n_patches = -(-len(vertices) // LANES)
-    return _in_batches(_geodesic_patches, n_patches, GEODESIC_BATCH // LANES, arguments,
-                       workers, shape)
+    batch = max(GEODESIC_BATCH // LANES, n_patches // GEODESIC_MAX_BATCHES)
+    return _in_batches(_geodesic_patches, n_patches, batch, arguments, workers, shape)
 
 
 def euclidean_sums(vertices, block_starts, block_centres, block_radii, coefficients, radii,
