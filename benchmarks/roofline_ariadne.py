@@ -68,6 +68,8 @@ def _all_patches(vertices, indptr, indices, lengths, radius, width, n_bandwidths
         count = min(kernels.LANES, n - first)
         n_window, _ = kernels._patch_distances(first, count, vertices, indptr, indices,
                                                lengths, radius, width, scratch, patch)
+        if n_window < 0:
+            continue   # left to the Dijkstras (none on signdne_high)
         n_entries += n_window * count
         for i in range(n_window):
             base = window[i] * kernels.LANES
