@@ -58,8 +58,7 @@ def _all_balls(indptr, indices, lengths, radius, width, radii, n):
 def _all_patches(vertices, indptr, indices, lengths, radius, width, n_bandwidths):
     """Every patch's lane distances (no moments); returns window entries and settled pairs."""
     n = len(vertices)
-    n_buckets = int(2 * radius * (1 + 1e-8) / width) + 3
-    scratch = kernels.dijkstra_scratch(n, indptr, indices, n_buckets)
+    scratch = kernels.dijkstra_scratch(n, indptr, indices, kernels.patch_buckets(radius, width))
     patch = kernels.patch_scratch(n, n_bandwidths)
     window, d = patch[0], patch[4]
     n_entries = 0

@@ -59,8 +59,7 @@ def patch_distances(arguments, first):
     vertices, indptr, indices, lengths, _, radii, _, width = arguments
     n = len(vertices)
     radius = radii.max()
-    n_buckets = int(2 * radius * (1 + 1e-8) / width) + 3 if width > 0 else 1
-    scratch = kernels.dijkstra_scratch(n, indptr, indices, n_buckets)
+    scratch = kernels.dijkstra_scratch(n, indptr, indices, kernels.patch_buckets(radius, width))
     patch = kernels.patch_scratch(n, len(radii))
     count = min(kernels.LANES, n - first)
     n_window, reach = kernels._patch_distances(first, count, vertices, indptr, indices,

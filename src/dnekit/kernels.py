@@ -7,8 +7,8 @@ For each vertex i (a "source") and each bandwidth eps_k, the kernels return
 
 over every vertex j other than i, with d geodesic (shortest path along mesh edges) or
 Euclidean, as an (n_bandwidths, n, 10) array. They compute what the NumPy engine of
-`dnekit.ariadne` computes (the reference the tests compare them with), source by source
-and without n-wide rows:
+`dnekit.ariadne` computes (the reference the tests compare them with), each source's sums
+apart and without n-wide rows:
 
 - geodesic: the distances from 16 neighbouring sources at once, one lane of a vector
   each, by sweeps over a window around them in order of distance from their centre (see
@@ -57,8 +57,9 @@ GEODESIC_BATCH = 64
 EUCLIDEAN_BATCH = 4
 # Geodesic sources per patch, one lane of a vector of doubles each (see _patch_distances).
 LANES = 16
-# A batch of patches makes work arrays as long as the mesh (about 270 bytes a vertex, 1.8 ms
-# at 64,000 vertices): large meshes get larger batches, at most about this many a mesh.
+# A batch of patches makes work arrays as long as the mesh (counted: about 270 bytes a vertex;
+# measured: 1.8 ms at 64,000 vertices): large meshes get larger batches, at most about this
+# many a mesh.
 GEODESIC_MAX_BATCHES = 256
 # Each source of a patch first gets its exact distances out to this many times the patch's
 # reach by a Dijkstra of its own: the centre's order is least like the source's own near
@@ -113,14 +114,20 @@ def _relax_lanes(typing_context, d, target, source, length):
     return types.void(d, types.intp, types.intp, types.float64), codegen
 
 
+def _lanes_and_buffer(context, builder, signature, arguments):
+    """For (array, start, buffer) arguments: the lanes of array from start, and of buffer."""
+    at = _lanes_at(context, builder, signature.args[0], arguments[0], arguments[1])
+    buffer = _lanes_at(context, builder, signature.args[2], arguments[2],
+                       ir.Constant(ir.IntType(64), 0))
+    return at, buffer
+
+
 @intrinsic
 def _copy_lanes(typing_context, source, start, target):
     """target[0:LANES] = source[start:start + LANES]."""
 
     def codegen(context, builder, signature, arguments):
-        origin = _lanes_at(context, builder, signature.args[0], arguments[0], arguments[1])
-        to = _lanes_at(context, builder, signature.args[2], arguments[2],
-                       ir.Constant(ir.IntType(64), 0))
+        origin, to = _lanes_and_buffer(context, builder, signature, arguments)
         builder.store(builder.load(origin, align=8), to, align=8)
         return context.get_dummy_value()
 
@@ -132,9 +139,7 @@ def _lanes_below(typing_context, d, start, before):
     """The lanes k with d[start + k] < before[k], as the bits of an integer."""
 
     def codegen(context, builder, signature, arguments):
-        now = _lanes_at(context, builder, signature.args[0], arguments[0], arguments[1])
-        then = _lanes_at(context, builder, signature.args[2], arguments[2],
-                         ir.Constant(ir.IntType(64), 0))
+        now, then = _lanes_and_buffer(context, builder, signature, arguments)
         below = builder.fcmp_ordered("<", builder.load(now, align=8),
                                      builder.load(then, align=8))
         return builder.zext(builder.bitcast(below, ir.IntType(LANES)), ir.IntType(64))
@@ -621,14 +626,19 @@ def _patch_moments(first, count, n_window, reach, vertices, coefficients, radii,
 
 
 @njit(cache=True, nogil=True)
+def patch_buckets(radius, width):
+    """Buckets the Dijkstras of a patch need: its window reaches at most twice `radius`."""
+    return int(2 * radius * (1 + 1e-8) / width) + 3 if width > 0 else 1
+
+
+@njit(cache=True, nogil=True)
 def _geodesic_patches(first, last, vertices, indptr, indices, lengths, coefficients, radii,
                       log_threshold, bucket_width, sums):
     """The moments of the sources of patches first .. last - 1 (LANES sources each); a patch
     `_patch_distances` cannot do goes source by source (`_geodesic_sources`)."""
     n = len(vertices)
     largest = radii.max()
-    n_buckets = int(2 * largest * (1 + 1e-8) / bucket_width) + 3 if bucket_width > 0 else 1
-    dijkstra = dijkstra_scratch(n, indptr, indices, n_buckets)
+    dijkstra = dijkstra_scratch(n, indptr, indices, patch_buckets(largest, bucket_width))
     patch = patch_scratch(n, len(radii))
     squared, px, py, pz, weights = _pair_buffers(n)
     for p in range(first, last):
