@@ -260,6 +260,26 @@ def test_compiled_exp_is_within_an_ulp_of_numpy():
     assert out[0] == 0.0
 
 
+def test_vector_weights_are_the_bits_of_the_scalar_exp():
+    from dnekit.kernels import WEIGHT_WIDTH, _weights
+
+    # Whole vectors of WEIGHT_WIDTH go through the vector instructions, a shorter tail
+    # through the scalar `_exp`: one element at a time is the scalar path for every element.
+    rng = np.random.default_rng(11)
+    squared = np.concatenate([[0.0, 1.5, 1.5000001, 708.0, 800.0, np.inf, 1e-300, 36.8],
+                              rng.uniform(0, 40, 994)])
+    assert len(squared) % WEIGHT_WIDTH == 2
+    for coefficient, log_threshold in ((1.0, -np.inf), (1.0, -1.5), (25.0, np.log(1e-16))):
+        together = np.empty_like(squared)
+        _weights(squared, len(squared), coefficient, log_threshold, together)
+        alone = np.empty(1)
+        for t, value in enumerate(squared):
+            _weights(np.array([value]), 1, coefficient, log_threshold, alone)
+            assert together[t].tobytes() == alone[0].tobytes(), (t, value, coefficient)
+        kept = -squared * coefficient > max(log_threshold, -708.0)
+        assert np.all((together > 0) == kept)
+
+
 def test_cut_thresh_leaves_out_small_weights():
     clean = clean_mesh(Mesh(*bumpy_surface(2)))
     (plain,) = ariadne(clean, 0.1, "euclidean")

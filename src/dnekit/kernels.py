@@ -29,8 +29,9 @@ Why a hand-written exp: numba compiles math.exp to a call of the C library's exp
 element at a time (about 7 ns here), because the Intel SVML that would vectorize it is not
 in the PyPI build of llvmlite. The weights are most of the arithmetic, so `_exp` below,
 a textbook exp (Cody-Waite reduction by ln 2, degree-13 Taylor polynomial, 2^k built from
-its bits), is written without calls or branches so that the compiler vectorizes the weight
-loop (about 1.2 ns a weight; within 1 ulp of NumPy's exp on the range used).
+its bits), is written without calls or branches, and `_weights_at` evaluates it eight
+weights at a time in vector instructions (about 0.6 ns a weight; within 1 ulp of NumPy's exp
+on the range used).
 """
 
 from __future__ import annotations
@@ -41,6 +42,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 from llvmlite import ir
 from numba import njit, types
+from numba.core import cgutils
 from numba.extending import intrinsic
 
 _LOG2E = 1.4426950408889634
@@ -169,12 +171,78 @@ def _exp(x):
     return p * _power_of_two(np.int64(k))
 
 
+# Weights are computed this many at a time, as one vector (see `_weights_at`).
+WEIGHT_WIDTH = 8
+
+
+@intrinsic
+def _weights_at(typing_context, squared, start, coefficient, floor, out):
+    """out[start + k] = exp(-squared[start + k] * coefficient) where that exponent exceeds
+    `floor`, else 0, for the WEIGHT_WIDTH elements k: `_exp` on a vector.
+
+    Written in LLVM's vector instructions because LLVM's cost model vectorizes the loop of
+    `_exp` only four doubles wide on this kind of processor, where eight (one AVX-512
+    register) take a third less time (0.61 against 0.91 ns a weight); on a processor with
+    narrower registers LLVM splits the vector. The operations are those the compiler makes
+    of `_exp` with contraction (the same multiply-adds), so the weights are the same bits.
+    """
+
+    def codegen(context, builder, signature, arguments):
+        vector = ir.VectorType(ir.DoubleType(), WEIGHT_WIDTH)
+        integers = ir.VectorType(ir.IntType(64), WEIGHT_WIDTH)
+        fma = cgutils.get_or_insert_function(
+            builder.module, ir.FunctionType(vector, [vector] * 3),
+            f"llvm.fma.v{WEIGHT_WIDTH}f64")
+        floor_of = cgutils.get_or_insert_function(
+            builder.module, ir.FunctionType(vector, [vector]), f"llvm.floor.v{WEIGHT_WIDTH}f64")
+
+        def at(array_type, array):
+            data = context.make_array(array_type)(context, builder, array).data
+            return builder.bitcast(builder.gep(data, [arguments[1]]), vector.as_pointer())
+
+        def constant(value):
+            return ir.Constant(vector, [value] * WEIGHT_WIDTH)
+
+        def splat(value):
+            one = builder.insert_element(ir.Constant(vector, ir.Undefined), value,
+                                         ir.Constant(ir.IntType(32), 0))
+            return builder.shuffle_vector(one, ir.Constant(vector, ir.Undefined),
+                                          ir.Constant(ir.VectorType(ir.IntType(32),
+                                                                    WEIGHT_WIDTH),
+                                                      [0] * WEIGHT_WIDTH))
+
+        squares = builder.load(at(signature.args[0], arguments[0]), align=8)
+        exponent = builder.fmul(builder.fneg(squares), splat(arguments[2]))
+        low = splat(arguments[3])
+        kept = builder.fcmp_ordered(">", exponent, low)
+        x = builder.select(kept, exponent, low)
+        k = builder.call(floor_of, [builder.call(fma, [x, constant(_LOG2E), constant(0.5)])])
+        minus_k = builder.fneg(k)
+        r = builder.call(fma, [minus_k, constant(_LN2_HI), x])
+        r = builder.call(fma, [minus_k, constant(_LN2_LO), r])
+        p = constant(_TAYLOR[13])
+        for coefficient in (*_TAYLOR[12:1:-1], 1.0, 1.0):
+            p = builder.call(fma, [p, r, constant(coefficient)])
+        biased = builder.add(builder.fptosi(k, integers),
+                             ir.Constant(integers, [1023] * WEIGHT_WIDTH))
+        scale = builder.bitcast(builder.shl(biased, ir.Constant(integers, [52] * WEIGHT_WIDTH)),
+                                vector)
+        weights = builder.select(kept, builder.fmul(p, scale), constant(0.0))
+        builder.store(weights, at(signature.args[4], arguments[4]), align=8)
+        return context.get_dummy_value()
+
+    return types.void(squared, types.intp, types.float64, types.float64, out), codegen
+
+
 # "contract" lets the compiler fuse multiply-adds (each then rounds once: more exact).
 @njit(cache=True, nogil=True, fastmath={"contract"})
 def _weights(squared, count, coefficient, log_threshold, out):
     """out[t] = exp(-squared[t] * coefficient) where that exceeds the threshold, else 0."""
     floor = max(log_threshold, _EXP_FLOOR)
-    for t in range(count):
+    full = count - count % WEIGHT_WIDTH
+    for t in range(0, full, WEIGHT_WIDTH):
+        _weights_at(squared, t, coefficient, floor, out)
+    for t in range(full, count):
         exponent = -squared[t] * coefficient
         kept = exponent > floor
         out[t] = _exp(exponent if kept else floor) if kept else 0.0
