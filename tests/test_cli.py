@@ -2,6 +2,7 @@ import csv
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from conftest import shared_mesh
@@ -75,6 +76,37 @@ def test_console_script_runs_and_prints_csv(tmp_path):
     header, row = done.stdout.strip().splitlines()
     assert header.startswith("file,n_vertices,n_faces,distance,bandwidth,ariadne,")
     assert row.startswith(str(mesh))
+
+
+def test_command_exits_with_its_status_and_all_its_output(tmp_path):
+    # The command leaves by os._exit after flushing (dnekit.cli.run): every row, message and
+    # status must still come out, through a pipe as into a file.
+    import dnekit
+    from dnekit.shapes import grid
+
+    vertices, faces = grid(40)
+    vertices[:, 2] = 0.1 * np.sin(5 * vertices[:, 0])
+    good = tmp_path / "good.ply"
+    dnekit.save_ply(good, dnekit.Mesh(vertices, faces))
+    cloud = tmp_path / "cloud.off"
+    cloud.write_text("OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n")
+    command = [sys.executable, "-m", "dnekit.cli", "ariadne", str(good), str(cloud),
+               "--keep-going", "--distance", "euclidean", "-e", "0.04", "0.08", "0.12"]
+    done = subprocess.run(command, capture_output=True, text=True)
+    assert done.returncode == 1
+    assert "cloud.off: no faces" in done.stderr
+    rows = list(csv.DictReader(done.stdout.splitlines()))
+    assert [r["bandwidth"] for r in rows] == ["0.04", "0.08", "0.12"]
+    assert all(float(r["ariadne"]) > 0 for r in rows)
+
+    out = tmp_path / "out.csv"
+    done = subprocess.run([*command[:5], "--distance", "euclidean", "-e", "0.04", "0.08", "0.12",
+                           "--output", str(out),
+                           "--per-vertex", str(tmp_path / "pv")], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    table = read_rows(out)
+    assert [r["file"] for r in table] == [str(good)] * 3
+    assert len(read_rows(tmp_path / "pv" / "good.ply.ariadne.csv")) == int(table[0]["n_vertices"])
 
 
 def test_dne_rfi_and_metrics_commands(tmp_path):

@@ -8,6 +8,7 @@ atomically: a bad file stops the command with a one-line message and no output, 
 from __future__ import annotations
 
 import argparse
+import atexit
 import csv
 import io
 import math
@@ -601,5 +602,24 @@ def write_csv(path: Path | None, rows: list[dict]) -> None:
     write_atomically(Path(path), buffer.getvalue().encode())
 
 
+def run() -> None:
+    """The `dnekit` command: `main`, then an exit that skips the interpreter's teardown.
+
+    Once the output is flushed and the exit handlers have run, that teardown only frees
+    memory the operating system takes back anyway, object by object; with numba's type
+    registries loaded it takes about 0.15 s, a tenth of a short command (measured on
+    signdne_high, Euclidean, six bandwidths: 1.08-1.24 s against 1.23-1.32 s).
+    An exception leaves by the normal way, with its traceback.
+    """
+    code = main()
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+    except OSError:
+        sys.exit(code)   # a closed pipe: let the interpreter report it as usual
+    atexit._run_exitfuncs()
+    os._exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    run()
