@@ -30,6 +30,7 @@ import multiprocessing
 import signal
 import warnings
 from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from functools import partial
 
@@ -153,8 +154,15 @@ def ariadne(
     curvature = np.empty((len(bandwidths), n))
     chosen = np.empty((len(bandwidths), n, 3))
     side = np.empty((len(bandwidths), n))
+    # NumPy's eigen-decompositions release the GIL: the bandwidths' share the threads.
+    threads = min(workers, len(bandwidths))
+    if threads > 1:
+        with ThreadPoolExecutor(threads) as pool:
+            per_bandwidth = list(pool.map(_curvature, sums, [normals] * len(bandwidths)))
+    else:
+        per_bandwidth = [_curvature(sums[k], normals) for k in range(len(bandwidths))]
     for k, bandwidth in enumerate(bandwidths):
-        curvature[k], chosen[k], side[k], degenerate = _curvature(sums[k], normals)
+        curvature[k], chosen[k], side[k], degenerate = per_bandwidth[k]
         if degenerate.any():
             raise ParameterError(
                 f"{clean.path or '<array mesh>'}: at bandwidth {bandwidth:g}, "
