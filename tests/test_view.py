@@ -98,6 +98,9 @@ def test_shared_page_stays_small_and_inline_page_is_self_contained(page, tmp_pat
     assert parser.sources == [] and "plotly.js v" in html
     assert not (tmp_path / "plotly.min.js").exists()
     assert [t.get("visible", True) for t in plotted_traces(html)] == [False, True, False]
+    # Pages are reproducible: the same mesh and options give the same bytes.
+    assert main(["view", str(mesh), "-o", str(tmp_path / "again.html"), "--metric", "dne"]) == 0
+    assert (tmp_path / "again.html").read_bytes() == (tmp_path / "alone.html").read_bytes()
 
 
 def test_view_refuses_a_page_that_is_not_html(tmp_path, capsys):

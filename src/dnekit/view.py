@@ -100,8 +100,9 @@ def write_page(figure, path, js: str = "inline", write_library: bool = True) -> 
         raise ParameterError(f"unknown JavaScript mode {js!r}; choose one of "
                              f"{', '.join(JS_MODES)}")
     path = Path(path)
+    # A fixed element id (plotly draws a random one): the same figure, the same bytes.
     html = figure.to_html(include_plotlyjs=True if js == "inline" else "plotly.min.js",
-                          full_html=True, config={"displaylogo": False})
+                          full_html=True, config={"displaylogo": False}, div_id="dnekit-view")
     if js == "shared" and write_library:
         library = path.parent / "plotly.min.js"
         script = get_plotlyjs().encode()
