@@ -7,7 +7,7 @@ settled vertices, edge relaxations and queue entries, and the pair-bandwidth ter
 weights and moments, times each part alone on one thread (the Dijkstra balls without the
 moments; the lane patches' distances without the moments; the weight and moment loops on
 buffers of the same length), and sets their sum beside the whole engine on one and two
-threads, with its lane patches and source by source.
+threads, with its lane patches and source by source, and the Euclidean engine beside it.
 """
 
 from __future__ import annotations
@@ -131,6 +131,11 @@ def main() -> None:
             ariadne(clean, DEFAULT_BANDWIDTHS, "geodesic", workers=workers)
             whole[patches, workers] = time.perf_counter() - start
     kernels.geodesic_sums = lane_sums
+    for workers in (1, 2):
+        ariadne(clean, DEFAULT_BANDWIDTHS, "euclidean", workers=workers)
+        start = time.perf_counter()
+        ariadne(clean, DEFAULT_BANDWIDTHS, "euclidean", workers=workers)
+        whole["euclidean", workers] = time.perf_counter() - start
 
     pair_work = terms * (weight_ns + moment_ns) * 1e-9
     print(f"signdne_high: {n:,} vertices, six bandwidths 0.02-0.12, geodesic")
@@ -148,6 +153,8 @@ def main() -> None:
           f"{lanes + pair_work:.2f} s; the engine in process, lane patches: "
           f"{whole[True, 1]:.2f} s on one thread, {whole[True, 2]:.2f} s on two; source by "
           f"source: {whole[False, 1]:.2f} s on one thread, {whole[False, 2]:.2f} s on two")
+    print(f"Euclidean, the engine in process: {whole['euclidean', 1]:.2f} s on one thread, "
+          f"{whole['euclidean', 2]:.2f} s on two")
 
 
 if __name__ == "__main__":
