@@ -154,7 +154,7 @@ def ariadne(
     curvature = np.empty((len(bandwidths), n))
     chosen = np.empty((len(bandwidths), n, 3))
     side = np.empty((len(bandwidths), n))
-    # NumPy's eigen-decompositions release the GIL: the bandwidths' share the threads.
+    # NumPy's eigen-decompositions release the GIL: the bandwidths share the threads.
     threads = min(workers, len(bandwidths))
     if threads > 1:
         with ThreadPoolExecutor(threads) as pool:

@@ -617,6 +617,8 @@ def run() -> None:
         sys.stderr.flush()
     except OSError:
         sys.exit(code)   # a closed pipe: let the interpreter report it as usual
+    # The exit handlers (numba's, logging's, ...) as at a normal exit; every file of ours is
+    # closed by then (written atomically), so nothing else is left to flush.
     atexit._run_exitfuncs()
     os._exit(code)
 

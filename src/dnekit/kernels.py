@@ -83,11 +83,21 @@ def _power_of_two(typing_context, exponent):
     return types.float64(types.int64), codegen
 
 
-def _lanes_at(context, builder, array_type, array, start):
-    """Pointer to the LANES doubles of a 1-d float64 array from index `start`."""
+def _lanes_at(context, builder, array_type, array, start, width=LANES):
+    """Pointer to the `width` doubles of a 1-d float64 array from index `start`, as one
+    vector."""
     data = context.make_array(array_type)(context, builder, array).data
-    lanes = ir.VectorType(ir.DoubleType(), LANES)
+    lanes = ir.VectorType(ir.DoubleType(), width)
     return builder.bitcast(builder.gep(data, [start]), lanes.as_pointer())
+
+
+def _splat(builder, value, width):
+    """A vector of `width` copies of the double `value`."""
+    lanes = ir.VectorType(ir.DoubleType(), width)
+    one = builder.insert_element(ir.Constant(lanes, ir.Undefined), value,
+                                 ir.Constant(ir.IntType(32), 0))
+    return builder.shuffle_vector(one, ir.Constant(lanes, ir.Undefined),
+                                  ir.Constant(ir.VectorType(ir.IntType(32), width), [0] * width))
 
 
 @intrinsic
@@ -99,15 +109,10 @@ def _relax_lanes(typing_context, d, target, source, length):
     """
 
     def codegen(context, builder, signature, arguments):
-        lanes = ir.VectorType(ir.DoubleType(), LANES)
         to = _lanes_at(context, builder, signature.args[0], arguments[0], arguments[1])
         row = _lanes_at(context, builder, signature.args[0], arguments[0], arguments[2])
         current = builder.load(to, align=8)
-        one = builder.insert_element(ir.Constant(lanes, ir.Undefined), arguments[3],
-                                     ir.Constant(ir.IntType(32), 0))
-        length = builder.shuffle_vector(one, ir.Constant(lanes, ir.Undefined),
-                                        ir.Constant(ir.VectorType(ir.IntType(32), LANES),
-                                                    [0] * LANES))
+        length = _splat(builder, arguments[3], LANES)
         candidate = builder.fadd(builder.load(row, align=8), length)
         shorter = builder.fcmp_ordered("<", candidate, current)
         builder.store(builder.select(shorter, candidate, current), to, align=8)
@@ -190,30 +195,25 @@ def _weights_at(typing_context, squared, start, coefficient, floor, out):
     def codegen(context, builder, signature, arguments):
         vector = ir.VectorType(ir.DoubleType(), WEIGHT_WIDTH)
         integers = ir.VectorType(ir.IntType(64), WEIGHT_WIDTH)
+        # fmuladd: fused where the processor has a fused multiply-add, as contraction does
+        # in the scalar `_exp` (llvm.fma would be a slow library call where it has none).
         fma = cgutils.get_or_insert_function(
             builder.module, ir.FunctionType(vector, [vector] * 3),
-            f"llvm.fma.v{WEIGHT_WIDTH}f64")
+            f"llvm.fmuladd.v{WEIGHT_WIDTH}f64")
         floor_of = cgutils.get_or_insert_function(
             builder.module, ir.FunctionType(vector, [vector]), f"llvm.floor.v{WEIGHT_WIDTH}f64")
 
-        def at(array_type, array):
-            data = context.make_array(array_type)(context, builder, array).data
-            return builder.bitcast(builder.gep(data, [arguments[1]]), vector.as_pointer())
+        def at(k):
+            return _lanes_at(context, builder, signature.args[k], arguments[k], arguments[1],
+                             WEIGHT_WIDTH)
 
         def constant(value):
             return ir.Constant(vector, [value] * WEIGHT_WIDTH)
 
-        def splat(value):
-            one = builder.insert_element(ir.Constant(vector, ir.Undefined), value,
-                                         ir.Constant(ir.IntType(32), 0))
-            return builder.shuffle_vector(one, ir.Constant(vector, ir.Undefined),
-                                          ir.Constant(ir.VectorType(ir.IntType(32),
-                                                                    WEIGHT_WIDTH),
-                                                      [0] * WEIGHT_WIDTH))
-
-        squares = builder.load(at(signature.args[0], arguments[0]), align=8)
-        exponent = builder.fmul(builder.fneg(squares), splat(arguments[2]))
-        low = splat(arguments[3])
+        squares = builder.load(at(0), align=8)
+        exponent = builder.fmul(builder.fneg(squares), _splat(builder, arguments[2],
+                                                              WEIGHT_WIDTH))
+        low = _splat(builder, arguments[3], WEIGHT_WIDTH)
         kept = builder.fcmp_ordered(">", exponent, low)
         x = builder.select(kept, exponent, low)
         k = builder.call(floor_of, [builder.call(fma, [x, constant(_LOG2E), constant(0.5)])])
@@ -228,7 +228,7 @@ def _weights_at(typing_context, squared, start, coefficient, floor, out):
         scale = builder.bitcast(builder.shl(biased, ir.Constant(integers, [52] * WEIGHT_WIDTH)),
                                 vector)
         weights = builder.select(kept, builder.fmul(p, scale), constant(0.0))
-        builder.store(weights, at(signature.args[4], arguments[4]), align=8)
+        builder.store(weights, at(4), align=8)
         return context.get_dummy_value()
 
     return types.void(squared, types.intp, types.float64, types.float64, out), codegen
