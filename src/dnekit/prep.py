@@ -14,6 +14,7 @@ from scipy.sparse.linalg import splu
 from .errors import MeshError, ParameterError
 from .geometry import boundary_vertices, edges, face_areas, face_cross_products
 from .mesh import Mesh
+from .presets import check_choice
 
 DECIMATION_METHODS = ("quadric", "fast")
 SMOOTHING_METHODS = ("hc_laplacian", "laplacian", "laplacian_free_boundary", "cotangent_laplacian",
@@ -24,11 +25,6 @@ REMESH_METHODS = ("correspondence", "isotropic", "poisson")
 
 class PrepError(MeshError):
     """A MeshLab filter failed or gave an unusable result."""
-
-
-def _choice(name: str, value: str, valid: tuple[str, ...]) -> None:
-    if value not in valid:
-        raise ParameterError(f"unknown {name} {value!r}; choose one of {', '.join(valid)}")
 
 
 def _meshlab(mesh: Mesh):
@@ -68,7 +64,7 @@ def decimate(mesh: Mesh, n_faces: int, method: str = "quadric") -> Mesh:
     >>> decimate(Mesh(*icosphere(4)), 1000).n_faces
     1000
     """
-    _choice("decimation method", method, DECIMATION_METHODS)
+    check_choice("decimation method", method, DECIMATION_METHODS)
     if not 4 <= n_faces < mesh.n_faces:
         raise ParameterError(f"{mesh.name}: target of {n_faces} faces must be at least 4 and "
                              f"below the current {mesh.n_faces}")
@@ -113,7 +109,7 @@ def smooth(mesh: Mesh, method: str = "hc_laplacian", iterations: int = 3,
     evidence (README, "Avizo stand-in"); all of them are approximations of it.
     iterations : int
     """
-    _choice("smoothing method", method, SMOOTHING_METHODS)
+    check_choice("smoothing method", method, SMOOTHING_METHODS)
     if iterations < 0:
         raise ParameterError(f"iterations must not be negative, got {iterations}")
     if step is not None and not (np.isfinite(step) and step > 0):
@@ -240,7 +236,7 @@ def add_uniform_noise(mesh: Mesh, amplitude: float, seed: int, frame: str = "uni
     >>> bool(np.abs(noisy.vertices - grid(4)[0]).max() <= 0.01)
     True
     """
-    _choice("noise frame", frame, NOISE_FRAMES)
+    check_choice("noise frame", frame, NOISE_FRAMES)
     if not amplitude >= 0:
         raise ParameterError(f"noise amplitude must not be negative, got {amplitude}")
     noise = np.random.default_rng(seed).uniform(-amplitude, amplitude, mesh.vertices.shape)
@@ -276,7 +272,7 @@ def hausdorff_distance(first: Mesh, second: Mesh, method: str = "sampled") -> fl
     two agree where the largest distance is at a vertex, as at a cusp that a coarser mesh
     cuts off (tested).
     """
-    _choice("Hausdorff method", method, HAUSDORFF_METHODS)
+    check_choice("Hausdorff method", method, HAUSDORFF_METHODS)
     if method == "sampled":
         import igl
 
@@ -325,7 +321,7 @@ def remesh(mesh: Mesh, seed: int = 0, method: str = "isotropic", iterations: int
     """
     import pymeshlab
 
-    _choice("remeshing method", method, REMESH_METHODS)
+    check_choice("remeshing method", method, REMESH_METHODS)
     if method == "correspondence":
         from .correspondence import transfer
 
