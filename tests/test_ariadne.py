@@ -171,8 +171,10 @@ def test_worker_processes_give_the_same_result_in_the_numpy_engine():
     clean = clean_mesh(load_mesh(shared_mesh("Cercocebus_atys_89373.ply")))
     alone = ariadne(clean, (0.04, 0.1), "euclidean", engine="numpy")
     shared = ariadne(clean, (0.04, 0.1), "euclidean", workers=2, engine="numpy")
+    # The workers' partial sums are added in another order, and their BLAS runs on one
+    # thread: equal to rounding, as for another block size (2.3e-12 seen with NumPy 2.4).
     for a, b in zip(alone, shared, strict=True):
-        np.testing.assert_allclose(b.curvature, a.curvature, rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(b.curvature, a.curvature, rtol=1e-10, atol=1e-15)
 
 
 @pytest.mark.parametrize("distance", DISTANCES)
