@@ -4,8 +4,8 @@ import pytest
 
 from conftest import conformance_rows, shared_mesh
 from dnekit import Mesh, MeshError, ParameterError, load_mesh
-from dnekit.rfi import projected_area, rfi
-from dnekit.shapes import grid, icosphere
+from dnekit.rfi import alpha_hull_footprint, projected_area, rfi
+from dnekit.shapes import grid, hemisphere, icosphere, revolution
 
 
 def test_tooth_areas_match_molar():
@@ -66,3 +66,79 @@ def test_mesh_without_projected_area_is_an_error():
         rfi(wall)
     with pytest.raises(ParameterError, match="exact, raster"):
         rfi(Mesh(*grid(3)), projection="pixels")
+
+
+def turned(vertices, degrees):
+    turn = np.radians(degrees)
+    return vertices @ np.array([[np.cos(turn), -np.sin(turn), 0],
+                                [np.sin(turn), np.cos(turn), 0], [0, 0, 1]]).T
+
+
+def test_molar_alpha_hull_footprint_of_tooth():
+    # molaR 6.0's built vignette: RFI(Tooth, alpha = 0.08): RFI = 0.5909791,
+    # 3D area = 69.54166, 2D area = 21.32687.
+    tooth = load_mesh(shared_mesh("molar_Tooth.ply"), round_to_declared=True)
+    result = rfi(tooth, "alpha_hull", alpha=0.08)
+    assert round(result.rfi, 7) == 0.5909791
+    assert round(result.area_3d, 5) == 69.54166
+    assert round(result.area_2d, 5) == 21.32687
+    assert result.alpha_adjustment_needed is False
+    assert rfi(tooth).alpha_adjustment_needed is None
+    # molaR 6.0's default alpha is 0.075 (its sources; the vignette's prose says 0.06).
+    assert rfi(tooth, "alpha_hull").area_2d != result.area_2d
+
+
+def test_molar_stops_on_hills():
+    # REFERENCE_NOTES: molaR's RFI stops with "alpha adjustment required" on its own Hills.
+    hills = load_mesh(shared_mesh("molar_Hills.ply"), round_to_declared=True)
+    footprint = alpha_hull_footprint(hills.vertices)
+    assert footprint.stops
+    # Hills is a regular grid: molaR's duplicate test drops half its points, which is why.
+    assert footprint.n_dropped_distinct > 0.4 * hills.n_vertices
+    with pytest.warns(UserWarning, match="molaR's duplicate test left 13860 vertices"):
+        assert rfi(hills, "alpha_hull").alpha_adjustment_needed is True
+
+
+def test_alpha_hull_of_analytic_shapes():
+    # A flat disk: RFI 0; a hemisphere: ln(sqrt(2 pi) / sqrt(pi)) = ln(2) / 2; a cone of
+    # side angle a: ln(1 / cos a) / 2. Turned off the axes, so that no two vertices share
+    # an x or a y value (molaR's duplicate test would drop them).
+    disk = revolution(np.linspace(0, 1, 40), np.zeros(40), 256)
+    dome = hemisphere(48, 128)
+    cone = revolution(np.linspace(0, 1, 60), np.linspace(0.5, 0, 60), 256)
+    expected = (0.0, 0.5 * np.log(2), 0.5 * np.log(1 / np.cos(np.arctan(0.5))))
+    for (vertices, faces), value in zip((disk, dome, cone), expected, strict=True):
+        mesh = Mesh(turned(vertices, 7.3), faces)
+        for projection in ("exact", "alpha_hull"):
+            result = rfi(mesh, projection)
+            assert result.rfi == pytest.approx(value, abs=2e-3), projection
+            if projection == "alpha_hull":
+                assert not result.alpha_adjustment_needed
+
+
+def test_molar_duplicate_test_is_reproduced_and_reported():
+    # On an axis-symmetric mesh many vertices share an x with one vertex and a y with
+    # another; molaR drops them from the hull, and dnekit warns.
+    vertices, faces = hemisphere(16, 64)
+    with pytest.warns(UserWarning, match="molaR's duplicate test left"):
+        rfi(Mesh(vertices, faces), "alpha_hull")
+
+
+def test_molar_footprint_depends_on_position_the_exact_one_does_not():
+    tooth = load_mesh(shared_mesh("molar_Tooth.ply"), round_to_declared=True)
+    moved = Mesh(tooth.vertices + [100.0, -50.0, 20.0], tooth.faces)
+    # molaR's alpha is relative to its position-dependent centroid size (REFERENCE_NOTES).
+    assert rfi(moved, "alpha_hull").area_2d == pytest.approx(21.6463, rel=1e-4)
+    assert rfi(tooth, "alpha_hull").area_2d == pytest.approx(21.3232, rel=1e-4)
+    assert rfi(moved).area_2d == pytest.approx(rfi(tooth).area_2d, rel=1e-12)
+    spun = Mesh(turned(tooth.vertices, 30.0), tooth.faces)
+    assert rfi(spun).area_2d == pytest.approx(rfi(tooth).area_2d, rel=1e-9)
+    for scale in (1e-6, 1e6):
+        scaled = Mesh(tooth.vertices * scale, tooth.faces)
+        assert rfi(scaled, "alpha_hull").rfi == pytest.approx(rfi(tooth, "alpha_hull").rfi,
+                                                              rel=1e-9)
+
+
+def test_closed_surface_has_no_footprint():
+    with pytest.raises(MeshError, match="ball.ply: the mesh is a closed surface"):
+        rfi(Mesh(*icosphere(2), path="ball.ply"))

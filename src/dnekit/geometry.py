@@ -132,3 +132,41 @@ def connected_components(faces: np.ndarray, n_vertices: int) -> tuple[int, np.nd
         (np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n_vertices, n_vertices)
     )
     return sp.csgraph.connected_components(graph, directed=False)
+
+
+def molar_centroid_size(vertices: np.ndarray) -> float:
+    """The "centroid size" molaR 6.0's `cSize()` computes, which RFI's alpha hull and ARC
+    scale the mesh by.
+
+    molaR hands its function the 3 x n vertex matrix, whose columns are vertices, and
+    centres each column: every vertex on the mean of its own three coordinates, not every
+    axis on the mesh's mean. The result depends on where the mesh lies (a translation
+    changes it), unlike a true centroid size; molaR's RFI and ARC inherit that.
+
+    Examples
+    --------
+    >>> V = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]])
+    >>> round(molar_centroid_size(V), 6), round(molar_centroid_size(V + [0, 0, 3]), 6)
+    (1.154701, 3.91578)
+    """
+    centred = vertices - vertices.mean(axis=1, keepdims=True)
+    return float(np.sqrt((centred * centred).sum()))
+
+
+def unit_extent(vertices: np.ndarray) -> tuple[np.ndarray, float]:
+    """The vertices centred on their mean and divided by their largest coordinate, and that
+    divisor: a frame in which cross products neither overflow nor underflow, for the
+    measures that do not depend on scale (normals, angles, ratios of areas).
+
+    Examples
+    --------
+    >>> V = np.array([[0.0, 0, 0], [2e200, 0, 0], [0, 1e200, 0]])
+    >>> scaled, scale = unit_extent(V)
+    >>> float(np.abs(scaled).max()), f"{scale:.6g}"
+    (1.0, '1.33333e+200')
+    """
+    centred = vertices - vertices.mean(axis=0)
+    scale = float(np.abs(centred).max()) if centred.size else 0.0
+    if not (np.isfinite(scale) and scale > 0):
+        return centred, 1.0
+    return centred / scale, scale

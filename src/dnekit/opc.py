@@ -14,6 +14,12 @@ The two programs differ in details that change the count:
 - MorphoTester 1.1.1 bins into sectors centred on 0, 45, ... degrees, rotates the vertices
   step by step, treats faces whose normal has an x component of exactly 0 as flat (in no
   patch), and counts only faces that touch a face of their own bin.
+- doolkit 1.42 bins the compass bearing of the normal (clockwise from +Y, `orient()`) into
+  [0, 45), [45, 90), ... and turns the bins, not the mesh, by each rotation; a patch is a
+  group of at least `min.size` (3) edge-connected faces of one bin.
+
+molaR's `OPC()` can also count only the patches whose area exceeds a fraction of the
+surface's area (`minimum_area`, which then replaces `minimum_faces`).
 """
 
 from __future__ import annotations
@@ -27,11 +33,14 @@ from scipy.sparse.csgraph import connected_components
 from .errors import MeshError, ParameterError
 from .geometry import face_cross_products
 from .mesh import Mesh
+from .presets import check_choice
 
 OPC_PRESETS = {
     "molar": {"min_faces": 3},
     "morphotester": {"min_faces": 5},
+    "doolkit": {"min_faces": 3},
 }
+N_BINS = 8
 
 
 @dataclass(frozen=True)
@@ -42,17 +51,22 @@ class OPCRResult:
     runs: tuple[tuple[float, int], ...]
 
 
-def opc_bins(normals: np.ndarray, preset: str = "molar") -> np.ndarray:
+def opc_bins(normals: np.ndarray, preset: str = "molar", rotation: float = 0.0) -> np.ndarray:
     """Direction bin (0..7) of every face normal; -1 for a face in no bin (MorphoTester's
-    flat faces).
+    flat faces, doolkit's faces without a normal). `rotation` (degrees) turns doolkit's
+    bins; molaR and MorphoTester turn the mesh instead (`opcr`).
 
     Examples
     --------
     >>> normals = np.array([[1.0, 0.1, 0.5], [-1.0, -0.1, 0.5], [0.0, 1.0, 0.5]])
     >>> opc_bins(normals, "molar").tolist(), opc_bins(normals, "morphotester").tolist()
     ([4, 0, 5], [0, 4, -1])
+    >>> opc_bins(normals, "doolkit").tolist()
+    [1, 5, 0]
     """
     x, y = normals[:, 0], normals[:, 1]
+    if preset == "doolkit":
+        return _doolkit_bins(x, y, rotation)
     if preset == "molar":
         breaks = np.linspace(-np.pi, np.pi, 9)
         with np.errstate(invalid="ignore"):
@@ -65,6 +79,22 @@ def opc_bins(normals: np.ndarray, preset: str = "molar") -> np.ndarray:
     degrees = np.where(degrees < 0, degrees + 360, degrees)
     bins = (((degrees + 22.5) % 360) // 45).astype(np.int64)
     bins[x == 0] = -1
+    return bins
+
+
+def _doolkit_bins(x: np.ndarray, y: np.ndarray, rotation: float) -> np.ndarray:
+    """doolkit's bins: bin k holds bearings in [45 k + rotation, 45 (k + 1) + rotation),
+    the last one wrapping past 360 degrees."""
+    with np.errstate(invalid="ignore"):
+        bearing = np.degrees(np.mod(np.arctan2(x, y), 2 * np.pi))
+    width = 360 / N_BINS
+    bins = np.full(len(x), -1, dtype=np.int64)
+    for k in range(N_BINS):
+        low, high = k * width + rotation, (k + 1) * width + rotation
+        inside = (bearing >= low) & (bearing < high)
+        if high >= 360:
+            inside |= bearing < high - 360
+        bins[inside & (bins < 0)] = k
     return bins
 
 
@@ -109,6 +139,14 @@ def edge_adjacent_face_pairs(faces: np.ndarray) -> np.ndarray:
 def opc(bins: np.ndarray, pairs: np.ndarray, min_faces: int, preset: str = "molar") -> int:
     """Number of patches of at least `min_faces` faces, given each face's bin and the pairs
     of edge-adjacent faces."""
+    return int(patches_per_bin(bins, pairs, min_faces, preset).sum())
+
+
+def patches_per_bin(bins: np.ndarray, pairs: np.ndarray, min_faces: int, preset: str = "molar",
+                    face_areas: np.ndarray | None = None, min_area: float = 0.0) -> np.ndarray:
+    """Patches counted in each of the 8 bins: groups of edge-connected faces of one bin
+    with at least `min_faces` faces or, when `min_area` > 0 (molaR's `minimum_area`), with
+    an area above `min_area` times the total of `face_areas`."""
     same = (bins[pairs[:, 0]] == bins[pairs[:, 1]]) & (bins[pairs[:, 0]] >= 0)
     linked = pairs[same]
     n = len(bins)
@@ -120,7 +158,108 @@ def opc(bins: np.ndarray, pairs: np.ndarray, min_faces: int, preset: str = "mola
         member = np.zeros(n, dtype=bool)
         member[linked.reshape(-1)] = True
     sizes = np.bincount(labels[member], minlength=labels.max() + 1)
-    return int((sizes >= max(min_faces, 1)).sum())
+    if min_area > 0:
+        patch_areas = np.bincount(labels[member], weights=face_areas[member],
+                                  minlength=labels.max() + 1)
+        counted = patch_areas > min_area * face_areas.sum()
+    else:
+        counted = sizes >= max(min_faces, 1)
+    patch_bin = np.full(labels.max() + 1, -1)
+    patch_bin[labels[member]] = bins[member]
+    return np.bincount(patch_bin[counted & (patch_bin >= 0)], minlength=N_BINS)
+
+
+def _checked_cross_products(mesh: Mesh) -> np.ndarray:
+    """The face cross products, refusing a mesh on which no face has a direction."""
+    cross = face_cross_products(mesh.vertices, mesh.faces)
+    if not np.isfinite(cross).all() or not np.any(np.linalg.norm(cross, axis=1) > 0):
+        raise MeshError("no face has a usable normal (the coordinates are too small, too "
+                        "large or not finite for their cross products)", mesh.path)
+    if not np.any(cross[:, :2] != 0):
+        raise MeshError("every face lies flat in XY: OPC needs faces with a direction "
+                        "(occlusal plane in XY, crown up)", mesh.path)
+    return cross
+
+
+def _min_faces(preset: str, min_faces: int | None) -> int:
+    check_choice("preset", preset, OPC_PRESETS)
+    min_faces = OPC_PRESETS[preset]["min_faces"] if min_faces is None else min_faces
+    if min_faces < 1:
+        raise ParameterError(f"min_faces must be at least 1, got {min_faces}")
+    return min_faces
+
+
+def _turned_normals(cross: np.ndarray, degrees: float) -> np.ndarray:
+    """Unit face normals turned about Z by `degrees` (molaR's rotation of the normals)."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        normals = cross / np.linalg.norm(cross, axis=1, keepdims=True)
+    turn = np.radians(degrees)
+    x, y = normals[:, 0], normals[:, 1]
+    return np.column_stack([x * np.cos(turn) - y * np.sin(turn),
+                            x * np.sin(turn) + y * np.cos(turn), normals[:, 2]])
+
+
+def _morphotester_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    normals = face_cross_products(vertices, faces)
+    length = np.linalg.norm(normals, axis=1, keepdims=True)
+    return normals / np.where(length < np.spacing(1.0), 1.0, length)
+
+
+def _bins_at(preset: str, cross: np.ndarray, degrees: float) -> np.ndarray:
+    """Each face's bin with the mesh (molaR) or the bins (doolkit) turned by `degrees`."""
+    if preset == "doolkit":
+        # A face of zero area has a NaN normal in doolkit (no bin); a flat face has the
+        # bearing 0.
+        return opc_bins(_turned_normals(cross, 0.0), "doolkit", rotation=degrees)
+    return opc_bins(_turned_normals(cross, degrees), preset)
+
+
+@dataclass(frozen=True)
+class OPCResult:
+    """OPC at one orientation and the patches counted in each of the 8 bins."""
+
+    opc: int
+    per_bin: tuple[int, ...]
+
+
+def opc_count(mesh: Mesh, preset: str = "molar", rotation: float = 0.0,
+              min_faces: int | None = None, min_area: float = 0.0) -> OPCResult:
+    """OPC of a mesh at one orientation.
+
+    Parameters
+    ----------
+    mesh : Mesh, with its occlusal plane in XY
+    preset : "molar" (molaR 6.0 `OPC()`), "morphotester" or "doolkit" (doolkit 1.42 `opc()`)
+    rotation : degrees the mesh is turned about Z (molaR's and MorphoTester's) or the bins
+        are (doolkit's)
+    min_faces : smallest counted patch (molaR and doolkit 3, MorphoTester 5)
+    min_area : when above 0, count instead the patches whose area exceeds this fraction of
+        the surface's area (molaR's `minimum_area`)
+
+    Examples
+    --------
+    >>> from dnekit.shapes import icosphere
+    >>> V, F = icosphere(2)
+    >>> result = opc_count(Mesh(V, F))
+    >>> result.opc == sum(result.per_bin), len(result.per_bin)
+    (True, 8)
+    """
+    min_faces = _min_faces(preset, min_faces)
+    if not (np.isfinite(rotation) and np.isfinite(min_area) and 0 <= min_area < 1):
+        raise ParameterError(f"rotation must be finite and min_area a fraction in [0, 1), got "
+                             f"{rotation} and {min_area}")
+    cross = _checked_cross_products(mesh)
+    if preset == "morphotester":
+        turn = np.radians(rotation)
+        spin = np.array([[np.cos(turn), -np.sin(turn), 0], [np.sin(turn), np.cos(turn), 0],
+                         [0, 0, 1]])
+        vertices = (mesh.vertices - mesh.vertices.mean(axis=0)) @ spin.T
+        bins = opc_bins(_morphotester_normals(vertices, mesh.faces), preset)
+    else:
+        bins = _bins_at(preset, cross, rotation)
+    counts = patches_per_bin(bins, edge_adjacent_face_pairs(mesh.faces), min_faces, preset,
+                             0.5 * np.linalg.norm(cross, axis=1), min_area)
+    return OPCResult(opc=int(counts.sum()), per_bin=tuple(int(c) for c in counts))
 
 
 def opcr(
@@ -135,7 +274,7 @@ def opcr(
     Parameters
     ----------
     mesh : Mesh, with its occlusal plane in XY
-    preset : "molar" or "morphotester"
+    preset : "molar", "morphotester" or "doolkit" (which turns its bins, not the mesh)
     steps, step_degrees : the rotations 0, step, 2 step, ...
     min_faces : patches smaller than this are not counted (molaR 3, MorphoTester 5)
 
@@ -144,45 +283,28 @@ def opcr(
     MeshError
         When every face lies flat in XY (no face has a direction).
     """
-    if preset not in OPC_PRESETS:
-        raise ParameterError(f"unknown preset {preset!r}; choose one of {', '.join(OPC_PRESETS)}")
+    min_faces = _min_faces(preset, min_faces)
     if steps < 1:
         raise ParameterError(f"steps must be at least 1, got {steps}")
-    if not np.isfinite(step_degrees):
-        raise ParameterError(f"the rotation step must be a finite number of degrees, "
+    if not (np.isfinite(step_degrees) and 0 < step_degrees <= 360):
+        raise ParameterError(f"the rotation step must be a number of degrees in (0, 360], "
                              f"got {step_degrees}")
-    min_faces = OPC_PRESETS[preset]["min_faces"] if min_faces is None else min_faces
-    if min_faces < 1:
-        raise ParameterError(f"min_faces must be at least 1, got {min_faces}")
-    cross = face_cross_products(mesh.vertices, mesh.faces)
-    if not np.isfinite(cross).all() or not np.any(np.linalg.norm(cross, axis=1) > 0):
-        raise MeshError("no face has a usable normal (the coordinates are too small, too "
-                        "large or not finite for their cross products)", mesh.path)
-    if not np.any(cross[:, :2] != 0):
-        raise MeshError("every face lies flat in XY: OPC needs faces with a direction "
-                        "(occlusal plane in XY, crown up)", mesh.path)
+    cross = _checked_cross_products(mesh)
     pairs = edge_adjacent_face_pairs(mesh.faces)
     runs = []
     vertices = mesh.vertices - mesh.vertices.mean(axis=0)
     for step in range(steps):
         degrees = step * step_degrees
-        if preset == "molar":
-            with np.errstate(invalid="ignore", divide="ignore"):
-                normals = cross / np.linalg.norm(cross, axis=1, keepdims=True)
-            turn = np.radians(degrees)
-            x, y = normals[:, 0], normals[:, 1]
-            normals = np.column_stack([x * np.cos(turn) - y * np.sin(turn),
-                                       x * np.sin(turn) + y * np.cos(turn), normals[:, 2]])
-        else:
+        if preset == "morphotester":
             if step > 0:
                 # MorphoTester turns the vertices by one step at a time.
                 turn = np.radians(step_degrees)
                 rotation = np.array([[np.cos(turn), -np.sin(turn), 0],
                                      [np.sin(turn), np.cos(turn), 0], [0, 0, 1]])
                 vertices = vertices @ rotation.T
-            normals = face_cross_products(vertices, mesh.faces)
-            length = np.linalg.norm(normals, axis=1, keepdims=True)
-            normals = normals / np.where(length < np.spacing(1.0), 1.0, length)
-        runs.append((degrees, opc(opc_bins(normals, preset), pairs, min_faces, preset)))
+            bins = opc_bins(_morphotester_normals(vertices, mesh.faces), preset)
+        else:
+            bins = _bins_at(preset, cross, degrees)
+        runs.append((degrees, opc(bins, pairs, min_faces, preset)))
     mean = float(np.mean([count for _, count in runs]))
     return OPCRResult(opcr=round(mean, 2) if preset == "molar" else mean, runs=tuple(runs))

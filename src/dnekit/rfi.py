@@ -7,25 +7,32 @@ and MorphoTester expect; RFI is not invariant to rotation.
 from __future__ import annotations
 
 import math
+import warnings
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
 
 from .errors import MeshError, ParameterError
-from .geometry import face_cross_products
+from .geometry import boundary_edges, face_cross_products, molar_centroid_size
 from .mesh import Mesh
+from .presets import check_choice
 
 
 @dataclass(frozen=True)
 class RFIResult:
     """Boyer's (2008) relief index ln(sqrt(A3D) / sqrt(A2D)) and the plain ratio A3D / A2D
-    (MorphoTester's "RFI")."""
+    (MorphoTester's "RFI", Ungar and Williamson's 2000 relief index).
+
+    `alpha_adjustment_needed` is set for molaR's alpha-hull footprint only (None
+    otherwise): True where molaR 6.0 would stop with "alpha adjustment required" or warn
+    that the 2D area is possibly over-estimated (see `alpha_hull_footprint`)."""
 
     rfi: float
     ratio: float
     area_3d: float
     area_2d: float
+    alpha_adjustment_needed: bool | None = None
 
 
 def _projected_triangle_areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -122,28 +129,155 @@ def raster_projected_area(vertices: np.ndarray, faces: np.ndarray) -> float:
     return (len(pixels) - not_mesh) * bar_length**2 / red**2
 
 
-PROJECTIONS = ("exact", "raster")
+@dataclass(frozen=True)
+class AlphaFootprint:
+    """molaR's footprint: the area of the fan of triangles from the centroid to each arc of
+    the alpha hull, the arcs (vertex index pairs into the mesh; -1 for molaR's added
+    origin), and molaR's two complaints about it."""
+
+    area: float
+    arcs: np.ndarray
+    stops: bool
+    over_estimated: bool
+    n_dropped_distinct: int = 0
+
+    @property
+    def adjustment_needed(self) -> bool:
+        return self.stops or self.over_estimated
 
 
-def rfi(mesh: Mesh, projection: str = "exact", threads: int = 1) -> RFIResult:
+# molaR 6.0 RFI()'s default alpha, in its scaled frame (the vignette's prose says 0.06; the
+# vignette's own example uses 0.08).
+MOLAR_ALPHA = 0.075
+
+
+def _duplicated(values: np.ndarray) -> np.ndarray:
+    """R's duplicated(): True for a value seen earlier in the array."""
+    _, first = np.unique(values, return_index=True)
+    seen = np.ones(len(values), dtype=bool)
+    seen[first] = False
+    return seen
+
+
+def alpha_hull_footprint(vertices: np.ndarray, alpha: float = MOLAR_ALPHA) -> AlphaFootprint:
+    """The 2D footprint molaR 6.0's `RFI()` measures, from the mesh's vertices.
+
+    molaR centres the vertices, adds the origin as one more point, drops each point whose
+    x and whose y value both occur earlier (not necessarily in the same point), and traces
+    the alpha hull (R's alphahull) of the XY projection scaled so that molaR's centroid
+    size (`molar_centroid_size`) is 100. Each arc of the hull joins two points p, q on a
+    circle of radius alpha with no point inside it; these are the Delaunay edges for which
+    such an empty circle exists, found here from scipy's Delaunay triangulation. The area
+    is the sum of the unsigned areas of the triangles (origin, p, q) in the file's units,
+    which is the footprint's area when the footprint is star-shaped around the centroid.
+
+    molaR stops ("alpha adjustment required") when an arc's start repeats (a vertex on more
+    than two arcs here, or a point left alone) and warns of an over-estimate when a hull
+    point lies strictly inside another arc's triangle.
+    """
+    from scipy.spatial import Delaunay, cKDTree
+
+    size = molar_centroid_size(vertices)
+    centred = np.vstack([vertices - vertices.mean(axis=0), np.zeros(3)])
+    scaled = vertices / size * 100
+    scaled = np.vstack([scaled - scaled.mean(axis=0), np.zeros(3)])
+    index = np.r_[np.arange(len(vertices)), -1]
+    keep = ~(_duplicated(scaled[:, 0]) & _duplicated(scaled[:, 1]))
+    # molaR's test drops points whose XY position no earlier point shares (a symmetric
+    # mesh loses many); counted so that the caller can say so.
+    truly_repeated = np.zeros(len(scaled), dtype=bool)
+    _, first = np.unique(scaled[:, :2], axis=0, return_index=True)
+    truly_repeated[np.setdiff1d(np.arange(len(scaled)), first)] = True
+    n_dropped_distinct = int((~keep & ~truly_repeated).sum())
+    points, flat, index = scaled[keep, :2], centred[keep, :2], index[keep]
+
+    triangles = Delaunay(points).simplices
+    sides = np.sort(np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]],
+                                    triangles[:, [2, 0]]]), axis=1)
+    sides = np.unique(sides, axis=0)
+    p, q = points[sides[:, 0]], points[sides[:, 1]]
+    half_squared = ((q - p) ** 2).sum(axis=1) / 4
+    short = half_squared <= alpha * alpha
+    sides, p, q, half_squared = sides[short], p[short], q[short], half_squared[short]
+    middle = (p + q) / 2
+    across = np.column_stack([p[:, 1] - q[:, 1], q[:, 0] - p[:, 0]])
+    across /= np.linalg.norm(across, axis=1, keepdims=True)
+    offset = np.sqrt(np.maximum(alpha * alpha - half_squared, 0.0))[:, None] * across
+    tree = cKDTree(points)
+    arcs = []
+    for centres in (middle + offset, middle - offset):
+        distances, nearest = tree.query(centres, k=min(3, len(points)))
+        distances, nearest = np.atleast_2d(distances), np.atleast_2d(nearest)
+        other = (nearest != sides[:, [0]]) & (nearest != sides[:, [1]])
+        # A point on the circle itself (rounding) does not make it non-empty.
+        inside = other & (distances < alpha * (1 - 1e-12))
+        arcs.append(sides[~inside.any(axis=1)])
+    arcs = np.concatenate(arcs)
+
+    incidence = np.bincount(arcs.ravel(), minlength=len(points))
+    neighbours, _ = tree.query(points, k=2)
+    alone = neighbours[:, 1] > 2 * alpha
+    stops = len(arcs) == 0 or bool((incidence > 2).any() or alone.any())
+    fan = 0.5 * np.abs(flat[arcs[:, 0], 0] * flat[arcs[:, 1], 1]
+                       - flat[arcs[:, 0], 1] * flat[arcs[:, 1], 0])
+    return AlphaFootprint(area=float(fan.sum()), arcs=index[arcs], stops=stops,
+                          over_estimated=_point_inside_fan(points, arcs),
+                          n_dropped_distinct=n_dropped_distinct)
+
+
+def _point_inside_fan(points: np.ndarray, arcs: np.ndarray, chunk: int = 512) -> bool:
+    """Whether a hull point lies strictly inside a triangle (origin, p, q) of an arc:
+    molaR's barycentric test (its "possible 2D area over-estimated" warning)."""
+    hull_points = points[np.unique(arcs)]
+    origin = np.zeros(2)
+    for start in range(0, len(arcs), chunk):
+        b = points[arcs[start:start + chunk, 0]][:, None, :]
+        c = points[arcs[start:start + chunk, 1]][:, None, :]
+        x = hull_points[None, :, :]
+        denominator = (b[..., 1] - c[..., 1]) * (origin[0] - c[..., 0]) + (
+            c[..., 0] - b[..., 0]) * (origin[1] - c[..., 1])
+        with np.errstate(invalid="ignore", divide="ignore"):
+            first = ((b[..., 1] - c[..., 1]) * (x[..., 0] - c[..., 0])
+                     + (c[..., 0] - b[..., 0]) * (x[..., 1] - c[..., 1])) / denominator
+            second = ((c[..., 1] - origin[1]) * (x[..., 0] - c[..., 0])
+                      + (origin[0] - c[..., 0]) * (x[..., 1] - c[..., 1])) / denominator
+            if ((first > 0) & (second > 0) & (1 - first - second > 0)).any():
+                return True
+    return False
+
+
+PROJECTIONS = ("exact", "raster", "alpha_hull")
+
+
+def rfi(mesh: Mesh, projection: str = "exact", threads: int = 1,
+        alpha: float = MOLAR_ALPHA) -> RFIResult:
     """Relief index of a mesh with its occlusal plane in XY.
 
     Parameters
     ----------
     mesh : Mesh
-    projection : "exact" (area of the union of the projected triangles) or "raster"
-        (MorphoTester's pixel count, see `raster_projected_area`).
+    projection : "exact" (area of the union of the projected triangles), "raster"
+        (MorphoTester's pixel count, see `raster_projected_area`) or "alpha_hull" (molaR
+        6.0's footprint, see `alpha_hull_footprint`).
     threads : int
         Threads sharing the exact union (see `projected_area`).
+    alpha : float
+        The alpha of molaR's alpha hull (its scaled frame), for "alpha_hull".
 
     Raises
     ------
     MeshError
-        When the projection onto XY has no area (a mesh seen edge-on).
+        When the mesh is closed (a crown surface has a cervical margin, and the footprint
+        of a closed surface counts its underside) or its projection onto XY has no area (a
+        mesh seen edge-on).
     """
-    if projection not in PROJECTIONS:
-        raise ParameterError(
-            f"unknown projection {projection!r}; choose one of {', '.join(PROJECTIONS)}")
+    check_choice("projection", projection, PROJECTIONS)
+    if len(boundary_edges(mesh.faces)) == 0:
+        raise MeshError("the mesh is a closed surface: RFI compares an open crown surface "
+                        "with its occlusal footprint (remove the part below the cervix)",
+                        mesh.path)
+    if not (np.isfinite(alpha) and alpha > 0):
+        raise ParameterError(f"alpha must be a positive number, got {alpha}")
     # Areas are taken in a centred frame of unit extent and scaled back, so that meshes
     # in any unit (1e-100 .. 1e150) neither underflow nor overflow.
     extent = float(np.ptp(mesh.vertices, axis=0).max())
@@ -156,11 +290,27 @@ def rfi(mesh: Mesh, projection: str = "exact", threads: int = 1) -> RFIResult:
         raise MeshError("the projection onto the XY plane has no area: RFI needs the "
                         "occlusal plane in XY", mesh.path)
     area_3d *= extent * extent
+    adjustment = None
     if projection == "exact":
         # projected_area takes its own unit frame.
         area_2d = projected_area(mesh.vertices, mesh.faces, threads)
-    else:
+    elif projection == "raster":
         # MorphoTester's picture has margins and a scale bar in the file's own units.
         area_2d = raster_projected_area(mesh.vertices, mesh.faces)
+    else:
+        # molaR's scaled frame depends on where the mesh lies, not on its units: trace
+        # the hull of the mesh scaled (not moved) to coordinates of order one.
+        reach = float(np.abs(mesh.vertices).max())
+        footprint = alpha_hull_footprint(mesh.vertices / reach, alpha)
+        area_2d = footprint.area * reach * reach
+        if footprint.n_dropped_distinct:
+            warnings.warn(f"{mesh.name}: molaR's duplicate test left "
+                          f"{footprint.n_dropped_distinct} vertices out of the alpha hull "
+                          "although no other vertex lies at their XY position (their x "
+                          "and their y each occur in other vertices, as on a symmetric "
+                          "mesh); so does molaR, and the footprint may be wrong",
+                          stacklevel=2)
+        adjustment = footprint.adjustment_needed
     ratio = area_3d / area_2d
-    return RFIResult(rfi=0.5 * math.log(ratio), ratio=ratio, area_3d=area_3d, area_2d=area_2d)
+    return RFIResult(rfi=0.5 * math.log(ratio), ratio=ratio, area_3d=area_3d, area_2d=area_2d,
+                     alpha_adjustment_needed=adjustment)

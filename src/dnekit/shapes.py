@@ -57,3 +57,50 @@ def grid(n: int = 10, size: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
     c, d = index[1:, 1:].ravel(), index[1:, :-1].ravel()
     faces = np.concatenate([np.column_stack([a, b, c]), np.column_stack([a, c, d])])
     return vertices, faces
+
+
+def revolution(radii, heights, segments: int = 64) -> tuple[np.ndarray, np.ndarray]:
+    """An open surface of revolution about Z: rings of the given radii at the given heights
+    (the first radius 0 for an apex), `segments` vertices a ring, wound so that the normals
+    point away from the axis and up, the last ring its boundary.
+
+    Examples
+    --------
+    >>> V, F = revolution([0.0, 1.0], [1.0, 0.0], segments=4)     # a four-sided pyramid
+    >>> V.shape, F.shape
+    ((5, 3), (4, 3))
+    """
+    radii, heights = np.asarray(radii, float), np.asarray(heights, float)
+    angles = np.linspace(0.0, 2 * np.pi, segments, endpoint=False)
+    apex = radii[0] == 0
+    rings = range(1, len(radii)) if apex else range(len(radii))
+    vertices = [[0.0, 0.0, heights[0]]] if apex else []
+    start = {}
+    for ring in rings:
+        start[ring] = len(vertices)
+        vertices += [[radii[ring] * np.cos(a), radii[ring] * np.sin(a), heights[ring]]
+                     for a in angles]
+    faces = []
+    for ring in rings:
+        for j in range(segments):
+            a, b = start[ring] + j, start[ring] + (j + 1) % segments
+            if ring == 1 and apex:
+                faces.append([0, a, b])
+            elif ring > 0 and (ring - 1) in start:
+                c, d = start[ring - 1] + j, start[ring - 1] + (j + 1) % segments
+                faces += [[c, a, b], [c, b, d]]
+    return np.array(vertices), np.array(faces, dtype=np.int64)
+
+
+def hemisphere(rings: int = 32, segments: int = 128) -> tuple[np.ndarray, np.ndarray]:
+    """The upper unit hemisphere as a surface of revolution (apex on top, the equator its
+    boundary).
+
+    Examples
+    --------
+    >>> V, F = hemisphere(2, 8)
+    >>> bool(np.allclose(np.linalg.norm(V, axis=1), 1.0)), round(float(V[:, 2].min()), 12)
+    (True, 0.0)
+    """
+    polar = np.linspace(0.0, np.pi / 2, rings + 1)
+    return revolution(np.sin(polar), np.cos(polar), segments)

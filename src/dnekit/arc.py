@@ -1,0 +1,232 @@
+"""ARC, area-relative curvature (Guy et al. 2013), as molaR 6.0 and doolkit 1.42 compute it.
+
+Both programs take Rvcg's `vcgCurve()$meanitmax`: VCGlib's discrete mean curvature of
+each vertex (Meyer et al. 2003: the cotangent Laplacian over the mixed Voronoi area,
+signed by the vertex normal), then, for each face, the value of largest magnitude among its
+three vertices. Dividing by 2.4481 / sqrt(A), A the surface's area, makes it scale-free.
+They differ in what follows (`arc`).
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import MeshError, ParameterError
+from .geometry import (
+    boundary_edges,
+    boundary_vertices,
+    face_cross_products,
+    molar_centroid_size,
+    normalize_rows,
+    vertex_face_sums,
+)
+from .mesh import Mesh
+from .presets import check_choice
+
+ARC_PRESETS = ("molar", "doolkit")
+ARC_BOUNDARY = ("vertex", "leg", "none")
+# The mean curvature of a hemisphere of area A is 2.4481 / sqrt(A) by the programs'
+# constant (sqrt(2 pi) = 2.5066 exactly; both use 2.4481).
+HEMISPHERE_CURVATURE = 2.4481
+# VCGlib keeps a vertex's mixed area in single precision and zeroes the curvature of a
+# vertex whose area is not above float's epsilon.
+VCG_AREA_EPSILON = float(np.finfo(np.float32).eps)
+
+
+@dataclass(frozen=True)
+class ARCResult:
+    """Mean ARC over the faces, over those >= 0 and over those < 0 (NaN where there are
+    none), and each face's value after the program's boundary and outlier handling."""
+
+    arc: float
+    arc_positive: float
+    arc_negative: float
+    face_values: np.ndarray
+
+
+def _vcg_angle(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """VCGlib's Angle(a, b): acos of the clamped cosine, -1 when either vector is zero."""
+    product = np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cosine = np.clip((a * b).sum(axis=1) / product, -1.0, 1.0)
+    return np.where(product == 0, -1.0, np.arccos(cosine))
+
+
+def vcg_mean_curvature(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """VCGlib's `UpdateCurvature::MeanAndGaussian` mean curvature of every vertex.
+
+    Each face adds its cotangent-weighted edge vectors to its corners' Laplacian and a
+    share of its area to their mixed Voronoi areas (a third each way for acute faces, half
+    to the obtuse corner otherwise); a vertex's curvature is the length of its Laplacian
+    over its area, positive where the Laplacian points along the area-weighted vertex
+    normal. Computed in double precision from the coordinates given (VCGlib's own
+    arithmetic is single precision; with the coordinates rounded to single precision first,
+    as Rvcg does, the means agree with molaR's to the 7 digits it prints).
+
+    Examples
+    --------
+    >>> from dnekit.shapes import icosphere
+    >>> V, F = icosphere(4)
+    >>> H = vcg_mean_curvature(2.0 * V, F)     # a sphere of radius 2: H = 1/2
+    >>> bool(np.allclose(H, 0.5, rtol=1e-2))
+    True
+    """
+    return _vcg_curvature_and_area(vertices, faces)[0]
+
+
+def _vcg_curvature_and_area(vertices: np.ndarray, faces: np.ndarray
+                            ) -> tuple[np.ndarray, np.ndarray]:
+    """`vcg_mean_curvature` and each vertex's mixed Voronoi area."""
+    p0, p1, p2 = (vertices[faces[:, k]] for k in range(3))
+    e01, e12, e20 = p1 - p0, p2 - p1, p0 - p2
+    angle0 = np.abs(_vcg_angle(e01, p2 - p0))
+    angle1 = np.abs(_vcg_angle(p0 - p1, e12))
+    angle2 = np.pi - (angle0 + angle1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cot0, cot1, cot2 = 1 / np.tan(angle0), 1 / np.tan(angle1), 1 / np.tan(angle2)
+    s01, s12, s20 = ((e * e).sum(axis=1) for e in (e01, e12, e20))
+    double_area = np.linalg.norm(np.cross(e01, p2 - p0), axis=1)
+    acute = (angle0 < np.pi / 2) & (angle1 < np.pi / 2) & (angle2 < np.pi / 2)
+    obtuse = np.select([angle0 >= np.pi / 2, angle1 >= np.pi / 2], [0, 1], 2)
+    shares = np.where(acute[:, None], np.column_stack([
+        (s20 * cot1 + s01 * cot2) / 8, (s01 * cot2 + s12 * cot0) / 8,
+        (s12 * cot0 + s20 * cot1) / 8]), (double_area / 8)[:, None] * np.where(
+            np.arange(3) == obtuse[:, None], 2.0, 1.0))
+    n = len(vertices)
+    area = np.bincount(faces.ravel(), weights=shares.ravel(), minlength=n)
+
+    laplacian = np.stack([(e20 * cot1[:, None] - e01 * cot2[:, None]) / 4,
+                          (e01 * cot2[:, None] - e12 * cot0[:, None]) / 4,
+                          (e12 * cot0[:, None] - e20 * cot1[:, None]) / 4], axis=1)
+    # VCGlib skips a face with a zero angle at its first or second corner (it tests the
+    # second twice and never the third).
+    laplacian[(angle0 == 0) | (angle1 == 0)] = 0.0
+    # Each corner adds its own vector to its own vertex.
+    contribution = np.zeros((n, 3))
+    for axis in range(3):
+        contribution[:, axis] = np.bincount(faces.ravel(), weights=laplacian[:, :, axis].ravel(),
+                                            minlength=n)
+    normals = normalize_rows(vertex_face_sums(faces, face_cross_products(vertices, faces), n))
+    sign = np.where((contribution * normals).sum(axis=1) > 0, 1.0, -1.0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        curvature = sign * np.linalg.norm(contribution / area[:, None], axis=1)
+    curvature[area <= VCG_AREA_EPSILON] = 0.0
+    return curvature, area
+
+
+def face_max_magnitude(vertex_values: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """For every face, the value of its corners with the largest magnitude (the first
+    corner's on a tie), as Rvcg's `meanitmax` takes it.
+
+    Examples
+    --------
+    >>> face_max_magnitude(np.array([1.0, -3.0, 2.0]), np.array([[0, 1, 2], [0, 2, 0]]))
+    array([-3.,  2.])
+    """
+    corners = vertex_values[faces]
+    chosen = corners[:, 0].copy()
+    for k in (1, 2):
+        larger = np.abs(chosen) < np.abs(corners[:, k])
+        chosen[larger] = corners[larger, k]
+    return chosen
+
+
+def _boundary_faces(faces: np.ndarray, n_vertices: int, mode: str) -> np.ndarray:
+    """Faces with a vertex on the boundary ("vertex"), with a boundary edge ("leg"), or
+    none."""
+    if mode == "none":
+        return np.zeros(len(faces), dtype=bool)
+    if mode == "vertex":
+        return boundary_vertices(faces, n_vertices)[faces].any(axis=1)
+    border = {tuple(edge) for edge in boundary_edges(faces)}
+    sides = np.sort(np.stack([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]], axis=1),
+                    axis=2)
+    return np.array([any(tuple(side) in border for side in face) for face in sides])
+
+
+def _total_area(vertices: np.ndarray, faces: np.ndarray) -> float:
+    return 0.5 * float(np.linalg.norm(face_cross_products(vertices, faces), axis=1).sum())
+
+
+def arc(mesh: Mesh, preset: str = "molar", boundary: str = "vertex",
+        value_range: tuple[float, float] = (0.01, 0.99)) -> ARCResult:
+    """Area-relative curvature of a surface.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    preset : "molar" or "doolkit"
+        molaR 6.0 `ARC()`: the mesh scaled by molaR's centroid size (`molar_centroid_size`,
+        which depends on where the mesh lies) to 100, boundary faces (see `boundary`) and
+        faces outside the `value_range` quantiles set to 0, then the mean over all faces.
+        doolkit 1.42 `arc()`: the mesh as it is, faces with a vertex on the boundary set to
+        0, values beyond the quantiles clamped to them (or, for a range outside [0, 1], to
+        the range itself), then the mean.
+    boundary : "vertex", "leg" or "none"; molaR's BoundaryDiscard (doolkit: always vertex)
+    value_range : (low, high) quantiles (molaR's Range, doolkit's range)
+
+    Both programs reach VCGlib through Rvcg, which holds the coordinates in single
+    precision; so does this function, before computing in double precision.
+
+    Raises
+    ------
+    MeshError
+        When the surface has no area.
+    """
+    check_choice("preset", preset, ARC_PRESETS)
+    check_choice("boundary", boundary, ARC_BOUNDARY)
+    low, high = value_range
+    if not low <= high:
+        raise ParameterError(f"ARC range must be (low, high) with low <= high, got {value_range}")
+    if preset == "molar" and not (0 <= low and high <= 1):
+        raise ParameterError(f"molaR's ARC range lies within [0, 1], got {value_range}")
+    vertices = mesh.vertices
+    if preset == "molar":
+        size = molar_centroid_size(vertices)
+        if not (np.isfinite(size) and size > 0):
+            raise MeshError("the mesh has no extent: ARC cannot scale it", mesh.path)
+        vertices = vertices / size * 100
+    # Rvcg hands VCGlib the coordinates in single precision (after molaR's scaling).
+    with np.errstate(over="ignore"):
+        vertices = vertices.astype(np.float32).astype(np.float64)
+    area = _total_area(vertices, mesh.faces)
+    if not (np.isfinite(area) and area > 0):
+        raise MeshError("the surface has no area, or coordinates beyond single precision "
+                        "(which Rvcg, and so molaR and doolkit, use): ARC is undefined; "
+                        "rescale the mesh", mesh.path)
+    curvature, vertex_area = _vcg_curvature_and_area(vertices, mesh.faces)
+    used = np.zeros(mesh.n_vertices, dtype=bool)
+    used[mesh.faces.ravel()] = True
+    tiny = int((used & (vertex_area <= VCG_AREA_EPSILON)).sum())
+    if tiny:
+        program = "molaR, which scales it by its centroid size" if preset == "molar" else (
+            "doolkit, which takes it in the file's units")
+        warnings.warn(f"{mesh.name}: {tiny} of {mesh.n_vertices} vertices have a Voronoi area "
+                      f"below single precision's epsilon in the frame of {program}: their "
+                      "curvature counts as 0, as in that program, and ARC comes out too small "
+                      "(move the mesh near the origin, or give it larger units)", stacklevel=2)
+    values = face_max_magnitude(curvature, mesh.faces)
+    values[_boundary_faces(mesh.faces, mesh.n_vertices,
+                           boundary if preset == "molar" else "vertex")] = 0.0
+    if preset == "molar":
+        values = values / (HEMISPHERE_CURVATURE / np.sqrt(area))
+        lowest, highest = np.quantile(values, [low, high])
+        values[(values < lowest) | (values > highest)] = 0.0
+    else:
+        if low >= 0 and high <= 1:
+            highest = np.quantile(values, high)
+            values = np.minimum(values, highest)
+            values = np.maximum(values, np.quantile(values, low))
+        values = values / (HEMISPHERE_CURVATURE / np.sqrt(area))
+        if low < 0:
+            values = np.maximum(values, low)
+        if high > 1:
+            values = np.minimum(values, high)
+    positive, negative = values[values >= 0], values[values < 0]
+    return ARCResult(arc=float(values.mean()),
+                     arc_positive=float(positive.mean()) if len(positive) else float("nan"),
+                     arc_negative=float(negative.mean()) if len(negative) else float("nan"),
+                     face_values=values)
