@@ -159,7 +159,7 @@ def test_dne_of_an_unwelded_mesh_warns(tmp_path, capsys):
 @pytest.mark.parametrize("step", ["nan", "inf"])
 def test_opcr_with_a_non_finite_step_is_an_error_not_a_hang(tooth, capsys, step):
     assert main(["opcr", str(tooth), "--step-degrees", step]) == 1
-    one_error(capsys, "rotation step must be a finite number")
+    one_error(capsys, "rotation step must be a number of degrees in (0, 360]")
 
 
 def test_opcr_of_a_mesh_without_usable_normals_is_an_error_not_a_hang(tmp_path, capsys):

@@ -123,7 +123,8 @@ def test_dne_rfi_and_metrics_commands(tmp_path):
 
     assert main(["rfi", tooth, "--output", str(out)]) == 0
     (row,) = read_rows(out)
-    assert list(row) == ["file", "rfi", "rfi_ratio", "area_3d", "area_2d", "orient", "rotation"]
+    assert list(row) == ["file", "preset", "rfi", "rfi_ratio", "area_3d", "area_2d", "rfi_ungar",
+                         "gamma", "orient", "rotation"]
     assert round(float(row["area_3d"]), 5) == 69.54166
 
     assert main(["opcr", tooth, "--output", str(out)]) == 0
@@ -145,3 +146,55 @@ def test_unknown_preset_or_metric_is_rejected(tmp_path, capsys):
     assert "invalid choice: 'bunn'" in capsys.readouterr().err
     assert main(["metrics", str(mesh), "--metrics", "dne,curvature"]) == 1
     assert "unknown metrics curvature" in capsys.readouterr().err
+
+
+def test_metric_suite_commands_reproduce_molars_vignette(tmp_path):
+    # molaR 6.0's built vignette on Tooth: Slope 75.48422; ARC 1.593289 (2.841305,
+    # -2.699952); RFI(alpha = 0.08) 0.5909791; OPC 68 (10 9 7 7 9 6 11 9), 42 with
+    # minimum_faces = 20, 19 with minimum_area = 0.01.
+    tooth = str(shared_mesh("molar_Tooth.ply"))
+    out = tmp_path / "out.csv"
+
+    def row(*arguments):
+        assert main([*arguments, tooth, "--output", str(out)]) == 0
+        (only,) = read_rows(out)
+        return only
+
+    slope = row("slope")
+    assert list(slope) == ["file", "preset", "slope", "inverted", "orient", "rotation"]
+    assert (round(float(slope["slope"]), 5), slope["inverted"]) == (75.48422, "0")
+    arc = row("arc")
+    assert [round(float(arc[c]), 6) for c in ("arc", "arc_positive", "arc_negative")] == [
+        1.593289, 2.841305, -2.699952]
+    assert row("arc", "--preset", "doolkit")["preset"] == "doolkit"
+    rfi = row("rfi", "--preset", "molar", "--alpha", "0.08")
+    assert round(float(rfi["rfi"]), 7) == 0.5909791 and rfi["alpha_adjustment_needed"] == "0"
+    assert rfi["rfi_ungar"] == rfi["rfi_ratio"]
+    opc = row("opc")
+    assert (opc["opc"], opc["opc_bins"]) == ("68", "10 9 7 7 9 6 11 9")
+    assert row("opc", "--min-faces", "20")["opc"] == "42"
+    assert row("opc", "--min-area", "0.01")["opc"] == "19"
+    for command, column in (("angularity", "angularity"), ("inclination", "inclination"),
+                            ("relief-rate", "relief_rate"), ("shape-indices", "form_factor")):
+        assert float(row(command)[column]) > 0, command
+    elevation = row("elevation", "--profile")
+    assert {"elevation", "hypsometric_auc", "hypsometric_slope", "hypsometry_50"} <= set(elevation)
+
+
+def test_metrics_all_gives_every_registered_metric_in_one_row(tmp_path):
+    from dnekit.metrics import METRICS
+
+    tooth = str(shared_mesh("molar_Tooth.ply"))
+    out = tmp_path / "all.csv"
+    assert main(["metrics", tooth, "--metrics", "all", "-e", "0.08", "--distance", "euclidean",
+                 "--orient", "cervix", "--arc-preset", "doolkit", "--output", str(out)]) == 0
+    (row,) = read_rows(out)
+    for column in ("ariadne_0.08", "dne", "rfi", "opcr", "opc", "slope", "arc", "angularity",
+                   "inclination", "elevation", "relief_rate", "form_factor", "gamma"):
+        assert column in row, column
+    assert row["orient"] == "cervix"
+    # ARC does not depend on the orientation; molaR's preset was replaced by doolkit's.
+    alone = tmp_path / "arc.csv"
+    assert main(["arc", tooth, "--preset", "doolkit", "--output", str(alone)]) == 0
+    assert read_rows(alone)[0]["arc"] == row["arc"]
+    assert len(METRICS) >= 13

@@ -21,8 +21,8 @@ from pathlib import Path
 from . import __version__
 from .errors import DnekitError
 from .io import write_atomically
-
-METRICS = ("ariadne", "dne", "rfi", "opcr")
+from .metrics import METRICS, RFI_PRESETS, Metric
+from .metrics import number as _number
 
 
 class Terminated(BaseException):
@@ -109,8 +109,12 @@ def _parser() -> argparse.ArgumentParser:
 
     rfi = commands.add_parser(
         "rfi", parents=[common], help="relief index (occlusal plane in XY)",
-        description="Boyer's relief index ln(sqrt(A3D)/sqrt(A2D)) and the ratio A3D/A2D; "
-        "the mesh must have its occlusal plane in XY.")
+        description="Boyer's relief index ln(sqrt(A3D)/sqrt(A2D)), the ratio A3D/A2D (Ungar "
+        "and Williamson's RFI, MorphoTester's), and doolkit's occlusal relief gamma; the "
+        "mesh must have its occlusal plane in XY.")
+    rfi.add_argument("--preset", dest="rfi_preset", choices=tuple(RFI_PRESETS), default="exact",
+                     help="the footprint: exact union of the projected triangles (default), "
+                     "molaR 6.0's alpha hull, or MorphoTester's pixel count")
     _rfi_options(rfi)
     _orient_option(rfi)
     rfi.set_defaults(run=_run_rfi)
@@ -118,9 +122,10 @@ def _parser() -> argparse.ArgumentParser:
     opcr = commands.add_parser(
         "opcr", parents=[common], help="orientation patch count rotated (occlusal plane in XY)",
         description="OPC averaged over rotations about Z, as molaR or MorphoTester counts it.")
-    opcr.add_argument("--preset", dest="opc_preset", choices=("molar", "morphotester"),
-                      default=None, help="molaR's or MorphoTester's way of counting "
-                      "patches (default molar; --opc-preset is the same)")
+    opcr.add_argument("--preset", dest="opc_preset",
+                      choices=("molar", "morphotester", "doolkit"), default=None,
+                      help="molaR's, MorphoTester's or doolkit's way of counting patches "
+                      "(default molar; --opc-preset is the same)")
     _opcr_options(opcr)
     _orient_option(opcr)
     opcr.set_defaults(run=_run_opcr)
@@ -186,17 +191,43 @@ def _parser() -> argparse.ArgumentParser:
     molars.add_argument("--faces", type=int, default=60_000)
     molars.set_defaults(run=_run_synth, kind="molars")
 
+    for metric in METRICS.values():
+        if metric.command is not None:
+            _metric_command(commands, common, metric)
+
     metrics = commands.add_parser(
         "metrics", parents=[common], help="several metrics, one wide row per mesh")
     metrics.add_argument("--metrics", default="ariadne,dne,rfi,opcr",
-                         help=f"comma-separated, from {', '.join(METRICS)}")
+                         help="comma-separated, from " + ", ".join(METRICS) + ", or all "
+                         "(default ariadne,dne,rfi,opcr)")
     _ariadne_options(metrics)
     _dne_options(metrics)
+    metrics.add_argument("--rfi-preset", dest="rfi_preset", choices=tuple(RFI_PRESETS),
+                         default="exact", help="RFI's footprint (default exact)")
     _rfi_options(metrics)
     _opcr_options(metrics)
+    taken = {"opc_preset", "min_faces"}
+    for metric in METRICS.values():
+        for option in metric.options:
+            if option.dest not in taken:
+                metrics.add_argument(*(option.shared_flags or option.flags), dest=option.dest,
+                                     **option.keywords)
+                taken.add(option.dest)
     _orient_option(metrics)
     metrics.set_defaults(run=_run_metrics)
     return parser
+
+
+def _metric_command(commands, common, metric: Metric) -> None:
+    """The command of a registered metric: its options, --orient where it needs the crown
+    upright, one row per mesh."""
+    command = commands.add_parser(metric.command, parents=[common], help=metric.summary,
+                                  description=metric.summary + ", one row per mesh.")
+    for option in metric.options:
+        command.add_argument(*option.flags, dest=option.dest, **option.keywords)
+    if metric.needs_orientation:
+        _orient_option(command)
+    command.set_defaults(run=_run_metric, metric=metric.name)
 
 
 def _ariadne_options(parser):
@@ -232,15 +263,19 @@ def _orient_option(parser):
 
 
 def _rfi_options(parser):
-    from .rfi import PROJECTIONS
+    from .rfi import MOLAR_ALPHA, PROJECTIONS
 
-    parser.add_argument("--projection", choices=PROJECTIONS, default="exact",
-                        help="exact union of projected triangles, or MorphoTester's pixel "
-                        "count (default exact)")
+    parser.add_argument("--projection", choices=PROJECTIONS, default=None,
+                        help="the footprint, overriding the preset's: exact, raster "
+                        "(MorphoTester's pixels) or alpha_hull (molaR's)")
+    parser.add_argument("--alpha", type=float, default=MOLAR_ALPHA,
+                        help=f"alpha of molaR's alpha hull, in its scaled frame (default "
+                        f"{MOLAR_ALPHA}, molaR 6.0's)")
 
 
 def _opcr_options(parser):
-    parser.add_argument("--opc-preset", choices=("molar", "morphotester"), default=None,
+    parser.add_argument("--opc-preset", choices=("molar", "morphotester", "doolkit"),
+                        default=None,
                         help="how patches are counted (default: the --preset of DNE, molar)")
     parser.add_argument("--steps", type=int, default=8, help="rotations (default 8)")
     parser.add_argument("--step-degrees", type=float, default=5.625,
@@ -261,11 +296,6 @@ def _at_least_one(text: str) -> int:
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
     return value
-
-
-def _number(value) -> str:
-    """A number as plain decimal text, the shortest that reads back to the same float."""
-    return repr(float(value))
 
 
 def _check_arguments(args) -> None:
@@ -422,31 +452,16 @@ def _run_ariadne(args) -> int:
     return status
 
 
-def _dne_result(args, path):
-    from .dne import PRESET_ROUNDS_TO_DECLARED, dne, dne_options
+def _load(path, metric: Metric, args):
     from .io import load_mesh
 
-    options = dne_options(args.preset, boundary=args.boundary,
-                          outlier_percent=args.outliers, outlier_by=args.outlier_by,
-                          outlier_mode=args.outlier_mode)
-    mesh = load_mesh(path, round_to_declared=PRESET_ROUNDS_TO_DECLARED[args.preset])
-    return dne(mesh, options)
-
-
-def _dne_columns(result) -> dict:
-    return {
-        "dne": _number(result.dne), "dne_convex": _number(result.convex),
-        "dne_concave": _number(result.concave), "n_faces": result.n_faces,
-        "n_boundary_faces": result.n_boundary_faces,
-        "n_outlier_faces": result.n_outlier_faces,
-        "n_ill_conditioned_faces": result.n_ill_conditioned_faces,
-        "n_degenerate_faces": result.n_degenerate_faces,
-    }
+    return load_mesh(path, round_to_declared=metric.reads_rounded(args))
 
 
 def _run_dne(args) -> int:
+    metric = METRICS["dne"]
     return _run_table(args, lambda path: [
-        {"file": path, "preset": args.preset, **_dne_columns(_dne_result(args, path))}])
+        {"file": path, "preset": args.preset, **metric.columns(_load(path, metric, args), args)}])
 
 
 def _oriented(args, mesh):
@@ -459,65 +474,79 @@ def _oriented(args, mesh):
         return orientation.apply(mesh), {"orient": "cervix", "rotation": orientation.text()}
     if faces_down(mesh):
         warnings.warn(f"{mesh.name}: the crown faces -Z (its cervical margin lies above it); "
-                      "RFI and OPCR assume it faces +Z: use --orient cervix", stacklevel=2)
+                      "RFI, OPC and the other orientation-dependent metrics assume it faces "
+                      "+Z: use --orient cervix", stacklevel=2)
     return mesh, {"orient": "none", "rotation": ""}
 
 
-def _rfi_columns(args, path) -> dict:
-    from .io import load_mesh
-    from .rfi import rfi
+def _preset_column(metric: Metric, args) -> dict:
+    """The preset a metric's row was computed with, for metrics that have presets."""
+    for option in metric.options:
+        if option.dest.endswith("preset"):
+            return {"preset": getattr(args, option.dest) or "molar"}
+    return {}
 
-    mesh, orientation = _oriented(args, load_mesh(path))
-    result = rfi(mesh, args.projection, threads=_available_cores())
-    return {"rfi": _number(result.rfi), "rfi_ratio": _number(result.ratio),
-            "area_3d": _number(result.area_3d), "area_2d": _number(result.area_2d),
-            **orientation}
+
+def _metric_row(metric: Metric, args, path) -> dict:
+    mesh = _load(path, metric, args)
+    if not metric.needs_orientation:
+        return metric.columns(mesh, args)
+    upright, orientation = _oriented(args, mesh)
+    return {**metric.columns(upright, args), **orientation}
+
+
+def _run_metric(args) -> int:
+    metric = METRICS[args.metric]
+    return _run_table(args, lambda path: [
+        {"file": path, **_preset_column(metric, args), **_metric_row(metric, args, path)}])
 
 
 def _run_rfi(args) -> int:
-    return _run_table(args, lambda path: [{"file": path, **_rfi_columns(args, path)}])
-
-
-def _opcr_columns(args, path) -> dict:
-    from .dne import PRESET_ROUNDS_TO_DECLARED
-    from .io import load_mesh
-    from .opc import opcr
-
-    preset = args.opc_preset or getattr(args, "preset", None) or "molar"
-    mesh, orientation = _oriented(
-        args, load_mesh(path, round_to_declared=PRESET_ROUNDS_TO_DECLARED[preset]))
-    result = opcr(mesh, preset, args.steps, args.step_degrees, args.min_faces)
-    return {"opcr": _number(result.opcr),
-            "opc_runs": " ".join(str(count) for _, count in result.runs), **orientation}
+    metric = METRICS["rfi"]
+    args.jobs = _available_cores()
+    return _run_table(args, lambda path: [
+        {"file": path, "preset": args.rfi_preset, **_metric_row(metric, args, path)}])
 
 
 def _run_opcr(args) -> int:
-    return _run_table(args, lambda path: [{"file": path, **_opcr_columns(args, path)}])
+    metric = METRICS["opcr"]
+    return _run_table(args, lambda path: [{"file": path, **_metric_row(metric, args, path)}])
 
 
-def _run_metrics(args) -> int:
+def _chosen_metrics(text: str) -> list[str]:
     from .errors import ParameterError
 
-    chosen = [name.strip() for name in args.metrics.split(",") if name.strip()]
+    chosen = [name.strip() for name in text.split(",") if name.strip()]
+    if chosen == ["all"]:
+        return list(METRICS)
     unknown = sorted(set(chosen) - set(METRICS))
     if unknown or not chosen:
         raise ParameterError(f"unknown metrics {', '.join(unknown) or '(none given)'}; "
-                             f"choose from {', '.join(METRICS)}")
+                             f"choose from {', '.join(METRICS)}, or all")
+    return list(dict.fromkeys(chosen))
+
+
+def _run_metrics(args) -> int:
+    chosen = [METRICS[name] for name in _chosen_metrics(args.metrics)]
 
     def rows_for(path):
+        from .io import load_mesh
+
         row = {"file": path}
-        if "ariadne" in chosen:
-            for result in _ariadne_results(args, path):
-                label = _number(result.bandwidth)
-                row[f"ariadne_{label}"] = _number(result.total)
-                row[f"ariadne_convex_{label}"] = _number(result.convex)
-                row[f"ariadne_concave_{label}"] = _number(result.concave)
-        if "dne" in chosen:
-            row.update(_dne_columns(_dne_result(args, path)))
-        if "rfi" in chosen:
-            row.update(_rfi_columns(args, path))
-        if "opcr" in chosen:
-            row.update(_opcr_columns(args, path))
+        meshes, upright = {}, {}
+        for metric in chosen:
+            rounded = metric.reads_rounded(args)
+            if rounded not in meshes:
+                meshes[rounded] = load_mesh(path, round_to_declared=rounded)
+            mesh = meshes[rounded]
+            if metric.needs_orientation:
+                if rounded not in upright:
+                    upright[rounded] = _oriented(args, mesh)
+                mesh, orientation = upright[rounded]
+                row.update(metric.columns(mesh, args))
+                row.update(orientation)
+            else:
+                row.update(metric.columns(mesh, args))
         return [row]
 
     return _run_table(args, rows_for)
