@@ -150,10 +150,19 @@ def test_dne_of_an_unwelded_mesh_warns(tmp_path, capsys):
     corners = mesh.vertices[mesh.faces].reshape(-1, 3)
     path = tmp_path / "soup.off"
     write_off(path, corners, np.arange(len(corners)).reshape(-1, 3))
-    assert main(["dne", str(path), "--output", str(tmp_path / "d.csv")]) == 0
+    out = tmp_path / "d.csv"
+    assert main(["dne", str(path), "--preset", "morphotester", "--output", str(out)]) == 0
     err = capsys.readouterr().err
     assert "dnekit: warning: " in err and "soup.off: every face lies on the boundary" in err
     assert "unwelded" in err
+    # molaR's reader (Rvcg) merges vertices at one position: it sees the welded tooth.
+    assert main(["dne", str(path), "--preset", "molar", "--output", str(out)]) == 0
+    assert "unwelded" not in capsys.readouterr().err
+    welded = tmp_path / "welded.csv"
+    assert main(["dne", str(shared_mesh("signdne_low.ply")), "--output", str(welded)]) == 0
+    column = out.read_text().splitlines()[0].split(",").index("dne")
+    assert (out.read_text().splitlines()[1].split(",")[column]
+            == welded.read_text().splitlines()[1].split(",")[column])
 
 
 @pytest.mark.parametrize("step", ["nan", "inf"])

@@ -198,3 +198,16 @@ def test_metrics_all_gives_every_registered_metric_in_one_row(tmp_path):
     assert main(["arc", tooth, "--preset", "doolkit", "--output", str(alone)]) == 0
     assert read_rows(alone)[0]["arc"] == row["arc"]
     assert len(METRICS) >= 13
+
+
+def test_molars_presets_read_the_file_as_rvcg_does(tmp_path):
+    # Rvcg merges vertices at one position and drops the faces that then repeat a vertex,
+    # and duplicate faces (REFERENCE_NOTES: Cercocebus_atys_89373.ply, 9,900 -> 9,898 faces);
+    # MorphoTester keeps every face.
+    molar = str(shared_mesh("Cercocebus_atys_89373.ply"))
+    out = tmp_path / "dne.csv"
+    faces = {}
+    for preset in ("molar", "morphotester"):
+        assert main(["dne", molar, "--preset", preset, "--output", str(out)]) == 0
+        faces[preset] = int(read_rows(out)[0]["n_faces"])
+    assert faces == {"molar": 9898, "morphotester": 9900}

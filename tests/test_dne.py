@@ -7,12 +7,12 @@ from dnekit import Mesh, ParameterError, load_mesh
 from dnekit.dne import (
     BOUNDARY,
     DEGENERATE,
-    PRESET_ROUNDS_TO_DECLARED,
     dne,
     dne_options,
     dne_vertex_normals,
     face_energy,
 )
+from dnekit.rvcg import rvcg_read
 from dnekit.shapes import grid, icosphere
 
 
@@ -26,7 +26,11 @@ def assert_printed(value: float, printed: str):
 
 
 def load_for(preset, name):
-    return load_mesh(shared_mesh(name), round_to_declared=PRESET_ROUNDS_TO_DECLARED[preset])
+    """The mesh as each program reads it: molaR through Rvcg (single precision, cleaned),
+    MorphoTester at the precision of the text."""
+    if preset == "molar":
+        return rvcg_read(load_mesh(shared_mesh(name), round_to_declared=True))
+    return load_mesh(shared_mesh(name))
 
 
 MOLAR_QUANTITIES = {"Surface_DNE": "dne", "Convex_DNE": "convex", "Concave_DNE": "concave"}

@@ -5,12 +5,14 @@ import pandas as pd
 import pytest
 
 from dnekit import Mesh, ParameterError
-from dnekit.shapes import icosphere
+from dnekit.metrics import METRICS
+from dnekit.shapes import grid, icosphere
 from dnekit.study import (
     anova_and_tukey,
     beside_published,
     coefficients_of_variation,
     count_published,
+    measure,
     noise,
     replicate_seed,
     table1,
@@ -66,11 +68,39 @@ def test_anova_and_tukey_layout_follows_table_3():
 
 
 def test_noise_experiment_rows_are_seeded():
-    mesh = Mesh(*icosphere(2))
-    first = noise(mesh, "ball", 2, 3, 0.003, "unit_area", [0.1], "euclidean")
+    mesh = Mesh(*icosphere(2), path="ball.ply")
+    # A closed surface has no crown to turn upright: only the metrics that need no
+    # orientation are measured on it, and the others are named in a warning.
+    with pytest.warns(UserWarning, match="ball.ply: a closed surface .* rfi, opcr, opc"):
+        first = noise(mesh, "ball", 2, 3, 0.003, "unit_area", [0.1], "euclidean")
     again = noise(mesh, "ball", 2, 3, 0.003, "unit_area", [0.1], "euclidean")
     assert first == again
-    assert {r["metric"] for r in first} == {"ariadne", "dne"} and len(first) == 4
+    free = {name for name, metric in METRICS.items() if not metric.needs_orientation}
+    assert free == {"ariadne", "dne", "arc"}
+    assert {r["metric"] for r in first} == free and len(first) == 2 * len(free)
+
+
+def test_every_metric_of_the_registry_is_measured_on_an_open_crown():
+    vertices, faces = grid(12)
+    vertices[:, 2] = np.exp(-6 * ((vertices[:, 0] - 0.5) ** 2 + (vertices[:, 1] - 0.4) ** 2))
+    vertices[:, 2] += 0.05 * np.sin(9 * vertices[:, 0])
+    measured = measure(Mesh(vertices, faces), [0.06, 0.1], "euclidean")
+    labels = [label for label, _, _ in measured]
+    expected = [label for metric in METRICS.values() if metric.name != "ariadne"
+                for label in metric.labels()]
+    assert labels == ["ariadne", "ariadne", *expected]
+    assert all(np.isfinite(value) for _, _, value in measured)
+    # The orientation-dependent ones are measured on the crown turned by its margin.
+    turned = Mesh(vertices[:, [1, 0, 2]] * [1, 1, -1], faces)     # upside down, turned
+    again = dict((label, value) for label, _, value in measure(turned, [0.1], "euclidean"))
+    ours = dict((label, value) for label, _, value in measured)
+    for label in ("slope", "rfi", "inclination", "gamma"):
+        assert again[label] == pytest.approx(ours[label], rel=1e-6), label
+    # A metric undefined on a mesh is NaN, said, and the others are still measured.
+    gentle = Mesh(vertices * [1, 1, 0.1], faces, path="worn.ply")
+    with pytest.warns(UserWarning, match="gamma is undefined here, left out .*worn.ply"):
+        values = {label: value for label, _, value in measure(gentle, [0.1], "euclidean")}
+    assert np.isnan(values["gamma"]) and np.isfinite(values["slope"])
 
 
 def test_published_values_sit_beside_ours_and_missing_ones_stay_visible():

@@ -5,6 +5,7 @@ Key tables are compared with golden values stored in tests/golden/workflow_small
 """
 
 import json
+import math
 import shutil
 import subprocess
 import sys
@@ -66,7 +67,8 @@ def test_tables_are_written_and_byte_identical(studies):
                             "remeshing_transfers.csv", "sin_surface_affected_vertices.csv",
                             "claims.csv", "eps_profile.csv", "eps_selection.csv",
                             "eps_selection_chosen.csv", "diet_accuracy.csv",
-                            "diet_confusion.csv", "diet_inference.csv"])
+                            "diet_confusion.csv", "diet_inference.csv", "robustness.csv",
+                            "diet_accuracy_by_metric.csv"])
     for name in names:
         ours, again = ((study / "results" / name).read_bytes() for study in (first, second))
         if name == "claims.csv":
@@ -147,18 +149,57 @@ def test_summary_prints_published_values_beside_ours(studies):
 def test_metrics_have_one_row_per_variant_metric_and_bandwidth(studies):
     metrics = pd.read_csv(studies[0] / "results" / "metrics.csv")
     counts = metrics.groupby("experiment").size().to_dict()
-    # 7 specimens: 3 levels x (1 ariaDNE + DNE); re-meshing: itself and 18 transfers, x 2;
-    # noise: 2 replicates x 2; diet: 2 ariaDNE + DNE + RFI + OPCR; smoothing (one per genus):
-    # raw + 3 protocols, x 2 metrics; sin: 3 surfaces x 2 metrics x 2 constructions;
-    # smoothing series (one specimen): raw + 2 iteration counts, x 2 metrics.
-    assert counts == {"triangle_count": 7 * 3 * 2, "remeshing": (7 + 18) * 2 + 3 * 2 * 2,
-                      "noise": 7 * 2 * 2 + 3 * 2 * 2, "diet": 7 * 5, "smoothing": 7 * 4 * 2,
-                      "smoothing_series": 3 * 2, "eps_profile": 7 * 5}
+    from dnekit.metrics import METRICS
+
+    # Every variant of a tooth gets ariaDNE at each bandwidth and every other metric of the
+    # registry (DNE, RFI, OPCR, OPC, slope, ARC, ...: 12 values); the sin-surfaces ariaDNE
+    # and DNE only.
+    others = sum(len(m.labels()) for m in METRICS.values() if m.name != "ariadne")
+    assert others == 12
+    per_variant = 1 + others
+    # 7 specimens: 3 levels; re-meshing: itself and 18 transfers; noise: 2 replicates;
+    # diet: 2 ariaDNE bandwidths; smoothing (one per genus): raw + 3 protocols; sin: 3
+    # surfaces x 2 metrics x 2 constructions; smoothing series (one specimen): raw + 2.
+    assert counts == {"triangle_count": 7 * 3 * per_variant,
+                      "remeshing": (7 + 18) * per_variant + 3 * 2 * 2,
+                      "noise": 7 * 2 * per_variant + 3 * 2 * 2, "diet": 7 * (2 + others),
+                      "smoothing": 7 * 4 * per_variant, "smoothing_series": 3 * per_variant,
+                      "eps_profile": 7 * 5}
     series = pd.read_csv(studies[0] / "results" / "smoothing_series.csv")
-    assert series[series.iterations == 0].over_raw.tolist() == [1.0, 1.0]
+    assert series[series.iterations == 0].over_raw.tolist() == [1.0] * per_variant
     boundary = pd.read_csv(studies[0] / "results" / "boundary_energy.csv")
     assert set(boundary.metric) == {"ariadne", "dne"} and (boundary.relative_energy >= 0).all()
     assert set(metrics.source) == {"synthetic"}
+
+
+def test_every_metric_is_ranked_under_every_perturbation(studies):
+    from dnekit.metrics import METRICS
+
+    results = studies[0] / "results"
+    ranking = pd.read_csv(results / "robustness.csv")
+    labels = {label for metric in METRICS.values() if metric.name != "ariadne"
+              for label in metric.labels()} | {"ariadne_0.08"}
+    assert set(ranking.perturbation) == {"triangle_count", "remeshing", "noise", "smoothing",
+                                         "smoothing_series"}
+    table1 = pd.read_csv(results / "table1_robustness_cv.csv").set_index("metric")
+    for perturbation, group in ranking.groupby("perturbation"):
+        assert labels <= set(group.metric), perturbation
+        assert group["rank"].tolist() == list(range(1, len(group) + 1))
+        assert group.mean_cv.abs().is_monotonic_increasing
+        reference = group.set_index("metric").loc["ariadne_0.08"]
+        assert reference.over_ariadne == 1.0
+        if perturbation in ("triangle_count", "remeshing", "noise"):
+            # The ranking is Table 1's teeth column, sorted.
+            mine = group.set_index("metric").mean_cv
+            assert np.allclose(mine, table1.loc[mine.index, f"{perturbation}_teeth"])
+    # The paper's rows stay first in Table 1, the new metrics follow in the registry's order.
+    assert list(table1.index[:4]) == ["ariadne_0.08", "dne", "rfi", "opcr"]
+    summary = (results / "summary.md").read_text()
+    assert summary.index("## Robustness of every metric") < summary.index(
+        "## The paper's findings, checked")
+    by_metric = pd.read_csv(results / "diet_accuracy_by_metric.csv")
+    assert labels - {"ariadne_0.08"} <= set(by_metric.metric)
+    assert by_metric.accuracy.between(0, 1).all() and (by_metric.n == 7).all()
 
 
 def test_key_values_match_the_golden_values(studies):
@@ -171,10 +212,16 @@ def test_key_values_match_the_golden_values(studies):
     golden = json.loads(GOLDEN.read_text())
     assert observed["tukey_rows"] == golden["tukey_rows"] == ["Fo-Fr", "Fo-H", "Fo-I",
                                                               "Fr-H", "Fr-I", "H-I"]
+    # Every metric of the registry has a row; the golden file holds them all (a metric the
+    # sin-surfaces do not measure has NaN in their columns).
+    assert set(golden["table1"]["noise_teeth"]) == set(observed["table1"]["noise_teeth"])
     for column, values in golden["table1"].items():
         for metric, value in values.items():
-            assert observed["table1"][column][metric] == pytest.approx(value, rel=1e-6), \
-                (column, metric)
+            found = observed["table1"][column][metric]
+            if value is None or math.isnan(value):
+                assert math.isnan(found), (column, metric)
+            else:
+                assert found == pytest.approx(value, rel=1e-6), (column, metric)
 
 
 def test_figures_and_report(studies):
@@ -183,7 +230,7 @@ def test_figures_and_report(studies):
     assert figures == sorted(f"{name}.png" for name in (
         "cv_bars", "triangle_count", "remeshing", "noise", "smoothing_series", "boundary",
         "diet", "energy_render", "table1_paper", "table2_paper", "claims", "eps_profile",
-        "eps_selection"))
+        "eps_selection", "robustness"))
     for name in figures:
         assert (folder / "results" / "figures" / name).read_bytes()[:4] == b"\x89PNG"
     done = snakemake(folder, "--report", "results/report.html")

@@ -167,8 +167,20 @@ def boundary_faces(boundary: pd.DataFrame) -> dict:
                 f"{above} of {len(tested)} specimens ({detail})", above, len(tested))
 
 
+# The paper's diet claims are about its metrics (ariaDNE, DNE, RFI; OPCR as the study has
+# always tabulated it beside them): the metrics added since are ranked in robustness.csv
+# and tested by ANOVA and Tukey in the tables, but do not enter the paper's claims.
+CLAIMED_METRICS = ("dne", "rfi", "opcr")
+
+
+def _claimed(labels) -> list[str]:
+    return [label for label in labels if label.startswith("ariadne_")
+            or label in CLAIMED_METRICS]
+
+
 def anova_significant(anova: pd.DataFrame) -> dict:
     """One-way ANOVA on diet rejects equal means (p < 0.05) for every metric."""
+    anova = anova[anova.metric.isin(_claimed(anova.metric))]
     significant = int((anova.p < SIGNIFICANCE).sum())
     failing = anova.metric[anova.p >= SIGNIFICANCE].tolist()
     return _row("anova_all_metrics", "One-way ANOVA on diet gives p < 0.05 for every metric",
@@ -209,7 +221,7 @@ def no_metric_separates_fo_i(tukey: pd.DataFrame) -> dict:
     paper = "Fo-I p from 0.24 (RFI) to 0.90"
     if "Fo-I" not in tukey.index:
         return _row("fo_i_not_separated", claim, paper, "no Fo-I pair in this sample", 0, 0)
-    values = tukey.loc["Fo-I"].dropna()
+    values = tukey.loc["Fo-I", _claimed(tukey.columns)].dropna()
     kept = int((values >= SIGNIFICANCE).sum())
     separating = values.index[values < SIGNIFICANCE].tolist()
     return _row("fo_i_not_separated", claim, paper,

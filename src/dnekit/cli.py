@@ -453,9 +453,17 @@ def _run_ariadne(args) -> int:
 
 
 def _load(path, metric: Metric, args):
-    from .io import load_mesh
+    return _read(path, metric.reads_as_rvcg(args))
 
-    return load_mesh(path, round_to_declared=metric.reads_rounded(args))
+
+def _read(path, as_rvcg: bool):
+    """The mesh of a file, read as Rvcg reads it for molaR's and doolkit's presets."""
+    from .io import load_mesh
+    from .rvcg import rvcg_read
+
+    if as_rvcg:
+        return rvcg_read(load_mesh(path, round_to_declared=True))
+    return load_mesh(path)
 
 
 def _run_dne(args) -> int:
@@ -530,14 +538,12 @@ def _run_metrics(args) -> int:
     chosen = [METRICS[name] for name in _chosen_metrics(args.metrics)]
 
     def rows_for(path):
-        from .io import load_mesh
-
         row = {"file": path}
         meshes, upright = {}, {}
         for metric in chosen:
-            rounded = metric.reads_rounded(args)
+            rounded = metric.reads_as_rvcg(args)
             if rounded not in meshes:
-                meshes[rounded] = load_mesh(path, round_to_declared=rounded)
+                meshes[rounded] = _read(path, rounded)
             mesh = meshes[rounded]
             if metric.needs_orientation:
                 if rounded not in upright:

@@ -29,6 +29,8 @@ import pandas as pd
 
 UNKNOWN = "unknown"
 CRITERIA = ("aic", "bic", "loo_accuracy")
+# The metrics model (c) adds to the eps-profile: those the paper's comparison used.
+MODEL_C_METRICS = ("dne", "rfi", "opcr")
 
 
 def _lda():
@@ -142,8 +144,40 @@ def bandwidth_selection(profile: pd.DataFrame, seed: int, replicates: int = 100
     return criteria, summary
 
 
+def single_metric_accuracy(features: pd.DataFrame, columns: Sequence[str],
+                           groups: str | None = None) -> pd.DataFrame:
+    """For each metric alone, the cross-validated accuracy of an LDA of diet on it
+    (standardized inside each fold), against chance (the largest diet's share), on the
+    specimens of known diet: how well each metric of the registry separates the diets.
+
+    Examples
+    --------
+    >>> table = pd.DataFrame({"diet": ["a"] * 4 + ["b"] * 4,
+    ...                       "x": [1.0, 1.1, 0.9, 1.2, 3.0, 3.1, 2.9, 3.2]})
+    >>> single_metric_accuracy(table, ["x"]).accuracy.tolist()
+    [1.0]
+    """
+    known = features[features.diet != UNKNOWN].reset_index(drop=True)
+    diets = known.diet.to_numpy()
+    chance = pd.Series(diets).value_counts(normalize=True).max() if len(diets) else np.nan
+    rows = []
+    for column in columns:
+        if column not in known.columns:
+            continue
+        values = known[[column]].to_numpy(dtype=float)
+        usable = np.isfinite(values[:, 0])
+        predicted = cross_validated(_pipeline(_scaler(), _lda()), values[usable], diets[usable],
+                                    None if groups is None else known[groups].to_numpy()[usable])
+        rows.append({"metric": column, "n": int(usable.sum()),
+                     "validation": "leave-one-out" if groups is None
+                     else f"leave-one-{groups}-out",
+                     "accuracy": float((predicted == diets[usable]).mean()),
+                     "chance": float(chance)})
+    return pd.DataFrame(rows, columns=["metric", "n", "validation", "accuracy", "chance"])
+
+
 def diet_models(features: pd.DataFrame, profile_columns: Sequence[str],
-                chosen_column: str, other_columns: Sequence[str] = ("dne", "rfi", "opcr"),
+                chosen_column: str, other_columns: Sequence[str] = MODEL_C_METRICS,
                 components: int = 3, groups: str | None = None):
     """Evaluate the three LDA models and predict the diet of every unknown specimen.
 

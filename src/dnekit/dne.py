@@ -101,11 +101,6 @@ PRESETS = {
 }
 
 
-# How each program reads a file: molaR through Rvcg (VCGlib) rounds text coordinates to the
-# type the PLY header declares; MorphoTester reads them at the precision of the text.
-PRESET_ROUNDS_TO_DECLARED = {"molar": True, "morphotester": False}
-
-
 @dataclass(frozen=True)
 class DNEResult:
     """DNE of one mesh, with the per-face values behind it (faces as in the input)."""

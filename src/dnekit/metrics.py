@@ -14,6 +14,7 @@ attribute a metric reads and the caller did not set takes the metric's default.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from types import SimpleNamespace
@@ -58,8 +59,11 @@ class Metric:
     needs_orientation : measured on the crown turned occlusal side up (`--orient`)
     takes_bandwidth : has one value per ariaDNE bandwidth
     per_face : has a value per face (what `dnekit view` can colour by)
-    reads_rounded : (options) -> whether the mesh is read with coordinates rounded to the
-        type the file declares, as molaR (through Rvcg) reads it
+    reads_as_rvcg : (options) -> whether the mesh is read as molaR's and doolkit's reader
+        (Rvcg) reads it: coordinates in single precision, duplicate vertices merged,
+        degenerate and duplicate faces dropped (`dnekit.rvcg.rvcg_read`)
+    study_labels : the labels of the values `study` gives (the name by default; ariaDNE's
+        are ``ariadne_<bandwidth>``), in the order the study's tables list them
     """
 
     name: str
@@ -71,7 +75,11 @@ class Metric:
     needs_orientation: bool = False
     takes_bandwidth: bool = False
     per_face: bool = False
-    reads_rounded: Callable[[object], bool] = field(default=lambda options: False)
+    reads_as_rvcg: Callable[[object], bool] = field(default=lambda options: True)
+    study_labels: tuple[str, ...] = ()
+
+    def labels(self) -> tuple[str, ...]:
+        return self.study_labels or (self.name,)
 
 
 def option_value(options, metric: Metric, dest: str):
@@ -269,7 +277,7 @@ def _gamma(mesh):
     return gamma(mesh)
 
 
-def _molar_rounds(options) -> bool:
+def _is_molar_dne(options) -> bool:
     return (getattr(options, "preset", "molar") or "molar") == "molar"
 
 
@@ -292,23 +300,24 @@ def unregister(name: str) -> None:
 
 register(Metric(
     "ariadne", "ariaDNE (weighted-PCA Dirichlet energy of the normal)", _ariadne_columns,
-    _ariadne_study, takes_bandwidth=True, per_face=True))
+    _ariadne_study, takes_bandwidth=True, per_face=True,
+    reads_as_rvcg=lambda options: False))
 register(Metric(
     "dne", "DNE as molaR or MorphoTester compute it", _dne_columns, _dne_study,
-    per_face=True, reads_rounded=lambda options: _molar_rounds(options)))
+    per_face=True, reads_as_rvcg=_is_molar_dne))
 register(Metric(
     "rfi", "relief index (occlusal plane in XY)", _rfi_columns,
     _study_from(_rfi_columns, ("rfi",)), needs_orientation=True,
-    reads_rounded=lambda options: (getattr(options, "rfi_preset", "exact") or "exact")
+    reads_as_rvcg=lambda options: (getattr(options, "rfi_preset", "exact") or "exact")
     == "molar"))
 register(Metric(
     "opcr", "orientation patch count rotated (occlusal plane in XY)", _opcr_columns,
     _study_from(_opcr_columns, ("opcr",)), needs_orientation=True,
-    reads_rounded=lambda options: _opc_preset(options) == "molar"))
+    reads_as_rvcg=lambda options: _opc_preset(options) != "morphotester"))
 register(Metric(
     "opc", "orientation patch count at one orientation", _opc_columns,
     _study_from(_opc_columns, ("opc",)), command="opc", needs_orientation=True, per_face=True,
-    reads_rounded=lambda options: _opc_preset(options) == "molar",
+    reads_as_rvcg=lambda options: _opc_preset(options) != "morphotester",
     options=(
         Option("opc_preset", ("--preset",), {"choices": ("molar", "doolkit", "morphotester"),
                                              "default": None,
@@ -327,8 +336,7 @@ register(Metric(
 register(Metric(
     "slope", "mean face slope in degrees (occlusal plane in XY)", _slope_columns,
     _study_from(_slope_columns, ("slope",)), command="slope", needs_orientation=True,
-    per_face=True, reads_rounded=lambda options: getattr(options, "slope_preset",
-                                                         "molar") == "molar",
+    per_face=True,
     options=(Option("slope_preset", ("--preset",),
                     {"choices": ("molar", "doolkit"), "default": "molar",
                      "help": f"{PRESET_HELP}: molaR 6.0 (area-weighted, whole degrees, 0-180) "
@@ -336,7 +344,6 @@ register(Metric(
 register(Metric(
     "arc", "area-relative curvature (Guy et al. 2013)", _arc_columns,
     _study_from(_arc_columns, ("arc",)), command="arc", per_face=True,
-    reads_rounded=lambda options: getattr(options, "arc_preset", "molar") == "molar",
     options=(
         Option("arc_preset", ("--preset",),
                {"choices": ("molar", "doolkit"), "default": "molar",
@@ -384,10 +391,37 @@ register(Metric(
 register(Metric(
     "shape_indices", "doolkit's form factor, basin elongation and lemniscate ratio",
     _shape_index_columns, _study_from(_shape_index_columns, ("form_factor",)),
-    command="shape-indices", needs_orientation=True))
+    command="shape-indices", needs_orientation=True, study_labels=("form_factor",)))
 register(Metric(
     "gamma", "occlusal relief gamma (Guy et al. 2013, doolkit's)", *_single("gamma", _gamma),
     needs_orientation=True))
+
+
+def label_order(labels) -> list[str]:
+    """The study's metric labels in the order its tables list them: ariaDNE by bandwidth,
+    then the other metrics in the registry's order (DNE first, as in the paper's tables),
+    then any label the registry does not know, alphabetically.
+
+    Examples
+    --------
+    >>> label_order(["slope", "dne", "ariadne_0.1", "ariadne_0.08", "zz"])
+    ['ariadne_0.08', 'ariadne_0.1', 'dne', 'slope', 'zz']
+    """
+    labels = list(dict.fromkeys(labels))
+    known = [label for metric in METRICS.values() if metric.name != "ariadne"
+             for label in metric.labels()]
+
+    def key(label):
+        if label.startswith("ariadne_"):
+            try:
+                return (0, float(label.removeprefix("ariadne_")), "")
+            except ValueError:
+                return (0, float("inf"), label)
+        if label in known:
+            return (1, known.index(label), "")
+        return (2, 0, label)
+
+    return sorted(labels, key=key)
 
 
 def study_values(mesh: Mesh, oriented: Mesh | None, bandwidths, names=None,
@@ -395,7 +429,10 @@ def study_values(mesh: Mesh, oriented: Mesh | None, bandwidths, names=None,
     """(metric, bandwidth, value) of every registered metric (or those named) with the
     default presets: orientation-dependent ones on `oriented` (the crown turned occlusal
     side up; skipped when None), ariaDNE at each bandwidth. The label of a metric with
-    one value is its name."""
+    one value is its name. A metric other than ariaDNE that is undefined on the mesh (it
+    raises a DnekitError) gives NaN, with a warning."""
+    from .errors import DnekitError
+
     values = []
     for name in names or METRICS:
         metric = METRICS[name]
@@ -405,7 +442,14 @@ def study_values(mesh: Mesh, oriented: Mesh | None, bandwidths, names=None,
         if name == "ariadne":
             measured = _ariadne_study(target, bandwidths, distance, workers)
         else:
-            measured = metric.study(target, bandwidths)
+            try:
+                measured = metric.study(target, bandwidths)
+            except DnekitError as error:
+                # One metric undefined on one mesh (gamma of a crown without a steep face)
+                # leaves that value out, said, not the specimen's other metrics.
+                warnings.warn(f"{name} is undefined here, left out (NaN): {error}",
+                              stacklevel=2)
+                measured = {label: np.nan for label in metric.labels()}
         for label, value in measured.items():
             label, bandwidth = label if isinstance(label, tuple) else (label, np.nan)
             values.append((label, bandwidth, float(value)))

@@ -9,7 +9,14 @@ import pandas as pd
 
 from .study import labelled
 
-METRIC_COLOURS = {"ariadne": "#c0392b", "dne": "#7f8c8d"}
+METRIC_COLOURS = {"ariadne": "#c0392b", "dne": "#7f8c8d", "other": "#2e86c1"}
+
+
+def _metric_colour(label: str) -> str:
+    """ariaDNE red, DNE grey, the metrics the paper did not study blue."""
+    if label.startswith("ariadne"):
+        return METRIC_COLOURS["ariadne"]
+    return METRIC_COLOURS["dne" if label == "dne" else "other"]
 DIET_COLOURS = {"folivore": "#1b9e77", "frugivore": "#d95f02", "hard-object": "#7570b3",
                 "insectivore": "#e7298a"}
 
@@ -37,9 +44,7 @@ def cv_bars(table1: pd.DataFrame, path) -> None:
     figure, axes = plt.subplots(1, len(columns), figsize=(3 * len(columns), 3.2), sharey=False)
     for axis, column in zip(np.atleast_1d(axes), columns, strict=True):
         data = table1[["metric", column]].dropna()
-        axis.bar(data.metric, data[column], color=[METRIC_COLOURS["ariadne"]
-                                                   if m.startswith("ariadne")
-                                                   else METRIC_COLOURS["dne"] for m in data.metric])
+        axis.bar(data.metric, data[column], color=[_metric_colour(m) for m in data.metric])
         axis.set_title(column.replace("_", " "), fontsize=8)
         axis.tick_params(axis="x", labelrotation=60, labelsize=7)
         axis.set_ylabel("mean CV")
@@ -51,7 +56,8 @@ def _metric_legend(figure) -> None:
     from matplotlib.patches import Patch
 
     figure.legend(handles=[Patch(color=METRIC_COLOURS[m], label=label)
-                           for m, label in (("ariadne", "ariaDNE"), ("dne", "DNE"))],
+                           for m, label in (("ariadne", "ariaDNE"), ("dne", "DNE"),
+                                            ("other", "other metrics"))],
                   loc="upper right", fontsize=7, frameon=False)
 
 
@@ -275,4 +281,32 @@ def eps_selection(criteria: pd.DataFrame, chosen: pd.DataFrame, path) -> None:
         axis.legend(fontsize=7, frameon=False)
     axes[0].set_ylabel("criterion (standardized ariaDNE ~ diet)")
     axes[1].set_ylabel("accuracy")
+    _save(figure, path)
+
+
+def robustness_heatmap(wide: pd.DataFrame, path) -> None:
+    """Metric x perturbation: each metric's mean CV (log colour scale, with a colour bar;
+    the value in each cell), rows sorted by the mean rank, the most robust on top."""
+    from matplotlib.colors import LogNorm
+
+    plt = _pyplot()
+    wide = wide.sort_values("mean_rank", kind="mergesort")
+    columns = [c for c in wide.columns if c.endswith("_cv")]
+    values = wide[columns].to_numpy(dtype=float)
+    magnitude = np.abs(values)
+    positive = magnitude[np.isfinite(magnitude) & (magnitude > 0)]
+    figure, axis = plt.subplots(figsize=(1.3 * len(columns) + 3, 0.32 * len(wide) + 1.6))
+    norm = LogNorm(vmin=positive.min(), vmax=positive.max()) if len(positive) else None
+    image = axis.imshow(np.where(magnitude > 0, magnitude, np.nan), cmap="viridis", norm=norm,
+                        aspect="auto")
+    axis.set_xticks(range(len(columns)), [c.removesuffix("_cv").replace("_", " ")
+                                          for c in columns], rotation=30, ha="right", fontsize=8)
+    axis.set_yticks(range(len(wide)), wide.metric, fontsize=8)
+    for (row, column), value in np.ndenumerate(values):
+        if np.isfinite(value):
+            axis.text(column, row, f"{value:.2g}", ha="center", va="center", fontsize=6,
+                      color="white" if norm is None or norm(abs(value)) < 0.5 else "black")
+    colour_bar = figure.colorbar(image, ax=axis)
+    colour_bar.set_label("mean coefficient of variation (log scale)")
+    axis.set_title("Robustness of each metric to each perturbation (teeth)", fontsize=9)
     _save(figure, path)

@@ -19,10 +19,11 @@ from .ariadne import ariadne
 from .clean import clean_mesh
 from .dne import dne, dne_options
 from .errors import ParameterError
-from .geometry import boundary_vertices
+from .geometry import boundary_edges, boundary_vertices
 from .mesh import Mesh
+from .metrics import METRICS, label_order, study_values
 from .prep import add_uniform_noise, decimate, hausdorff_distance, remesh, smooth
-from .rfi import rfi
+from .presets import check_choice
 
 METRIC_COLUMNS = ("specimen_id", "experiment", "variant", "replicate", "metric", "bandwidth",
                   "value")
@@ -43,14 +44,35 @@ def replicate_seed(seed: int, specimen_id: str, replicate: int) -> int:
     return int.from_bytes(digest[:8], "little")
 
 
+ORIENTATIONS = ("cervix", "none")
+
+
+def upright(mesh: Mesh, orient: str) -> Mesh:
+    """The crown as the orientation-dependent metrics measure it: turned by its cervical
+    margin (``cervix``, `dnekit.orient`) or as it lies (``none``)."""
+    from .orient import cervix_orientation
+
+    check_choice("orient", orient, ORIENTATIONS)
+    return cervix_orientation(mesh).apply(mesh) if orient == "cervix" else mesh
+
+
 def measure(mesh: Mesh, bandwidths: Sequence[float], distance: str,
-            workers: int = 1) -> list[tuple[str, float, float]]:
-    """(metric, bandwidth, value) for ariaDNE at each bandwidth and DNE (molaR defaults);
-    DNE has no bandwidth (NaN)."""
-    values = [("ariadne", r.bandwidth, r.total)
-              for r in ariadne(mesh, bandwidths, distance, workers=workers)]
-    values.append(("dne", np.nan, dne(mesh, preset="molar").dne))
-    return values
+            workers: int = 1, orient: str = "cervix") -> list[tuple[str, float, float]]:
+    """(metric, bandwidth, value) of every metric of the registry (`dnekit.metrics`) with
+    its default preset: ariaDNE at each bandwidth, the others with no bandwidth (NaN), the
+    orientation-dependent ones on the crown turned `upright`.
+
+    A closed surface has no cervical margin to turn it by and no occlusal footprint: its
+    orientation-dependent metrics are left out, with a warning.
+    """
+    oriented = None
+    if len(boundary_edges(mesh.faces)):
+        oriented = upright(mesh, orient)
+    else:
+        left_out = [name for name, metric in METRICS.items() if metric.needs_orientation]
+        warnings.warn(f"{mesh.name}: a closed surface has no cervical margin or occlusal "
+                      f"footprint; {', '.join(left_out)} are left out", stacklevel=2)
+    return study_values(mesh, oriented, bandwidths, distance=distance, workers=workers)
 
 
 def variant_rows(specimen_id, experiment, variant, replicate, measured) -> list[dict]:
@@ -61,7 +83,8 @@ def variant_rows(specimen_id, experiment, variant, replicate, measured) -> list[
 
 
 def triangle_count(mesh: Mesh, specimen_id: str, levels: Sequence[int],
-                   bandwidths: Sequence[float], distance: str, workers: int = 1) -> list[dict]:
+                   bandwidths: Sequence[float], distance: str, workers: int = 1,
+                   orient: str = "cervix") -> list[dict]:
     """Decimate to each face count (from the full mesh each time) and measure.
 
     Levels above the mesh's own face count are left out with a warning (a decimation
@@ -81,19 +104,20 @@ def triangle_count(mesh: Mesh, specimen_id: str, levels: Sequence[int],
     for level in usable:
         variant = mesh if level == mesh.n_faces else decimate(mesh, level)
         rows += variant_rows(specimen_id, "triangle_count", f"{level}_faces", 0,
-                      measure(variant, bandwidths, distance, workers=workers))
+                      measure(variant, bandwidths, distance, workers=workers, orient=orient))
     return rows
 
 
 def remeshing(mesh: Mesh, specimen_id: str, replicates: int, seed: int, method: str,
-              bandwidths: Sequence[float], distance: str, workers: int = 1) -> list[dict]:
+              bandwidths: Sequence[float], distance: str, workers: int = 1,
+              orient: str = "cervix") -> list[dict]:
     """Measure `replicates` seeded re-meshings of the same surface (`isotropic` or
     `poisson`; see `correspondence_remeshing` for the paper's method)."""
     rows = []
     for replicate in range(replicates):
         variant = remesh(mesh, replicate_seed(seed, specimen_id, replicate), method)
         rows += variant_rows(specimen_id, "remeshing", method, replicate,
-                      measure(variant, bandwidths, distance, workers=workers))
+                      measure(variant, bandwidths, distance, workers=workers, orient=orient))
     return rows
 
 
@@ -104,7 +128,8 @@ TRANSFER_COLUMNS = ("specimen_id", "donor_id", "n_vertices", "n_faces", "angle_d
 
 def correspondence_remeshing(mesh: Mesh, specimen_id: str, donors: dict[str, Mesh],
                              bandwidths: Sequence[float], distance: str,
-                             workers: int = 1) -> tuple[list[dict], pd.DataFrame]:
+                             workers: int = 1, orient: str = "cervix"
+                             ) -> tuple[list[dict], pd.DataFrame]:
     """The paper's re-meshing: the specimen's own mesh (variant ``self``) and one mesh per
     donor, the donor's triangles carried onto this specimen's surface.
 
@@ -115,13 +140,14 @@ def correspondence_remeshing(mesh: Mesh, specimen_id: str, donors: dict[str, Mes
 
     target = crown_map(mesh, "target")      # its map and point location, once for all donors
     rows = variant_rows(specimen_id, "remeshing", "self", 0,
-                        measure(mesh, bandwidths, distance, workers=workers))
+                        measure(mesh, bandwidths, distance, workers=workers, orient=orient))
     diagonal = float(np.linalg.norm(np.ptp(mesh.vertices, axis=0)))
     transfers = []
     for replicate, donor_id in enumerate(sorted(donors), start=1):
         moved = transfer(donors[donor_id], target)
         rows += variant_rows(specimen_id, "remeshing", donor_id, replicate,
-                             measure(moved.mesh, bandwidths, distance, workers=workers))
+                             measure(moved.mesh, bandwidths, distance, workers=workers,
+                                     orient=orient))
         transfers.append({
             "specimen_id": specimen_id, "donor_id": donor_id,
             "n_vertices": moved.mesh.n_vertices, "n_faces": moved.mesh.n_faces,
@@ -134,14 +160,15 @@ def correspondence_remeshing(mesh: Mesh, specimen_id: str, donors: dict[str, Mes
 
 
 def noise(mesh: Mesh, specimen_id: str, replicates: int, seed: int, amplitude: float,
-          frame: str, bandwidths: Sequence[float], distance: str, workers: int = 1) -> list[dict]:
+          frame: str, bandwidths: Sequence[float], distance: str, workers: int = 1,
+          orient: str = "cervix") -> list[dict]:
     """Measure `replicates` copies with seeded uniform noise."""
     rows = []
     for replicate in range(replicates):
         variant = add_uniform_noise(mesh, amplitude, replicate_seed(seed, specimen_id, replicate),
                                     frame)
         rows += variant_rows(specimen_id, "noise", f"uniform_{amplitude:g}_{frame}", replicate,
-                      measure(variant, bandwidths, distance, workers=workers))
+                      measure(variant, bandwidths, distance, workers=workers, orient=orient))
     return rows
 
 
@@ -152,26 +179,28 @@ def smoothed(mesh: Mesh, protocol: dict) -> Mesh:
 
 
 def smoothing(mesh: Mesh, specimen_id: str, protocols: dict, bandwidth: float, distance: str,
-              workers: int = 1) -> list[dict]:
+              workers: int = 1, orient: str = "cervix") -> list[dict]:
     """The raw mesh and one smoothed copy per protocol {name: {method, iterations, ...}}."""
     rows = variant_rows(specimen_id, "smoothing", "raw", 0,
-                 measure(mesh, [bandwidth], distance, workers=workers))
+                 measure(mesh, [bandwidth], distance, workers=workers, orient=orient))
     for name, protocol in protocols.items():
         rows += variant_rows(specimen_id, "smoothing", name, 0,
-                      measure(smoothed(mesh, protocol), [bandwidth], distance, workers=workers))
+                      measure(smoothed(mesh, protocol), [bandwidth], distance,
+                              workers=workers, orient=orient))
     return rows
 
 
 def smoothing_series(mesh: Mesh, specimen_id: str, protocol: dict, iterations: Sequence[int],
-                     bandwidth: float, distance: str, workers: int = 1) -> list[dict]:
+                     bandwidth: float, distance: str, workers: int = 1,
+                     orient: str = "cervix") -> list[dict]:
     """The raw mesh and one copy smoothed for each iteration count (from the raw mesh), by
     a protocol {method, and optionally step and mu}."""
     rows = variant_rows(specimen_id, "smoothing_series", "0", 0,
-                        measure(mesh, [bandwidth], distance, workers=workers))
+                        measure(mesh, [bandwidth], distance, workers=workers, orient=orient))
     for count in iterations:
         rows += variant_rows(specimen_id, "smoothing_series", str(count), 0,
                              measure(smoothed(mesh, {**protocol, "iterations": count}),
-                                     [bandwidth], distance, workers=workers))
+                                     [bandwidth], distance, workers=workers, orient=orient))
     return rows
 
 
@@ -199,17 +228,11 @@ def boundary_energy(mesh: Mesh, specimen_id: str, bandwidth: float, distance: st
 
 def diet(mesh: Mesh, specimen_id: str, bandwidths: Sequence[float], distance: str,
          workers: int = 1, orient: str = "cervix") -> list[dict]:
-    """ariaDNE at every bandwidth, DNE, and RFI and OPCR (molaR's) of the prepared
-    specimen; RFI and OPCR on the crown turned by its cervical margin (`orient="cervix"`,
-    `dnekit.orient`) or as it lies (``none``)."""
-    from .opc import opcr
-    from .orient import cervix_orientation
-
-    values = measure(mesh, bandwidths, distance, workers=workers)
-    upright = cervix_orientation(mesh).apply(mesh) if orient == "cervix" else mesh
-    values += [("rfi", np.nan, rfi(upright, threads=workers).rfi),
-               ("opcr", np.nan, opcr(upright).opcr)]
-    return variant_rows(specimen_id, "diet", "prepared", 0, values)
+    """Every metric of the prepared specimen (`measure`): ariaDNE at every bandwidth, the
+    orientation-dependent metrics on the crown turned by its cervical margin
+    (`orient="cervix"`) or as it lies (``none``)."""
+    return variant_rows(specimen_id, "diet", "prepared", 0,
+                        measure(mesh, bandwidths, distance, workers=workers, orient=orient))
 
 
 def eps_profile(mesh: Mesh, specimen_id: str, bandwidths: Sequence[float], distance: str,
@@ -332,6 +355,7 @@ def table1(metrics: pd.DataFrame) -> pd.DataFrame:
             if len(cv):
                 columns[f"{experiment}_{label}"] = cv.groupby("metric").cv.mean()
     table = pd.DataFrame(columns)
+    table = table.loc[label_order(table.index)]
     table.index.name = "metric"
     return table
 
@@ -358,7 +382,63 @@ def table2(metrics: pd.DataFrame) -> pd.DataFrame:
         out.append({"specimen_id": specimen, "metric": label, "raw": raw,
                     **{f"{name}_over_raw": value / raw for name, value in values.items()},
                     "cov_smoothed": smoothed.std(ddof=1) / smoothed.mean()})
-    return pd.DataFrame(out)
+    table = pd.DataFrame(out)
+    if len(table):
+        order = {label: rank for rank, label in enumerate(label_order(table.metric))}
+        table = table.sort_values(["specimen_id", "metric"], key=lambda column: column.map(
+            order) if column.name == "metric" else column, kind="mergesort")
+    return table.reset_index(drop=True)
+
+
+# The perturbations every metric's robustness is ranked under, and ariaDNE's label that the
+# ratios are taken to (the paper's bandwidth).
+PERTURBATIONS = ("triangle_count", "remeshing", "noise", "smoothing", "smoothing_series")
+REFERENCE_LABEL = "ariadne_0.08"
+
+
+def robustness(table1: pd.DataFrame, table2: pd.DataFrame,
+               series: pd.DataFrame) -> pd.DataFrame:
+    """Every metric ranked by its mean coefficient of variation under each perturbation of
+    the teeth (most robust first): Table 1's triangle count, re-meshing and noise, Table
+    2's COV over the smoothing protocols, and the CV over the smoothing series' iteration
+    counts; with the ratio to ariaDNE's (`REFERENCE_LABEL`) under the same perturbation.
+
+    A CV compares a metric's spread with its mean, so a metric measured from an arbitrary
+    zero (inclination, elevation) or with a mean near 0 (ARC of a flat crown) is not
+    comparable with the others by it alone; ranks are by the CV's magnitude.
+    """
+    columns = {p: table1[f"{p}_teeth"] for p in PERTURBATIONS[:3]
+               if f"{p}_teeth" in table1.columns}
+    if len(table2):
+        columns["smoothing"] = table2.groupby("metric").cov_smoothed.mean()
+    if len(series):
+        spread = series.groupby("metric").value.agg(lambda v: v.std(ddof=1) / v.mean())
+        columns["smoothing_series"] = spread
+    rows = []
+    for perturbation, cv in columns.items():
+        cv = cv.dropna()
+        reference = cv.get(REFERENCE_LABEL, np.nan)
+        ranked = cv.abs().sort_values(kind="mergesort").index
+        for rank, label in enumerate(ranked, start=1):
+            rows.append({"perturbation": perturbation, "rank": rank, "metric": label,
+                         "mean_cv": float(cv[label]),
+                         "over_ariadne": float(cv[label] / reference)})
+    return pd.DataFrame(rows, columns=["perturbation", "rank", "metric", "mean_cv",
+                                       "over_ariadne"])
+
+
+def robustness_wide(ranking: pd.DataFrame) -> pd.DataFrame:
+    """The ranking as one row per metric (in the tables' order of metrics), each
+    perturbation's mean CV, rank and ratio to ariaDNE side by side, and the mean rank."""
+    wide = pd.DataFrame(index=pd.Index(label_order(ranking.metric), name="metric"))
+    for perturbation, group in ranking.groupby("perturbation", sort=False):
+        group = group.set_index("metric")
+        wide[f"{perturbation}_cv"] = group.mean_cv
+        wide[f"{perturbation}_rank"] = group["rank"]
+        wide[f"{perturbation}_over_ariadne"] = group.over_ariadne
+    ranks = wide[[c for c in wide.columns if c.endswith("_rank")]]
+    wide.insert(0, "mean_rank", ranks.mean(axis=1))
+    return wide.reset_index()
 
 
 def beside_published(ours: pd.DataFrame, published: dict) -> pd.DataFrame:

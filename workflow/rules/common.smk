@@ -105,7 +105,7 @@ REMESHING_PANEL = remeshing_panel()
 TABLE_NAMES = ("metrics", "table1_robustness_cv", "supplementary_cv_triangle_count",
                "supplementary_cv_remeshing", "supplementary_cv_noise", "table2_smoothing",
                "smoothing_series", "boundary_energy", "anova", "table3_tukey",
-               "remeshing_transfers", "sin_surface_affected_vertices", "claims")
+               "remeshing_transfers", "sin_surface_affected_vertices", "claims", "robustness")
 TABLES = [f"results/{name}.{ext}" for name in TABLE_NAMES for ext in ("csv", "md")]
 
 

@@ -7,6 +7,7 @@ rule triangle_count:
     params:
         settings=config["experiments"]["triangle_count"],
         distance=config["distance"],
+        orient=config.get("orient", "cervix"),
     log:
         "logs/triangle_count/{specimen}.log",
     benchmark:
@@ -30,6 +31,7 @@ rule remeshing:
     params:
         settings=config["experiments"]["remeshing"],
         distance=config["distance"],
+        orient=config.get("orient", "cervix"),
         seed=config["seed"],
         donor_ids=lambda wildcards: remeshing_donors(wildcards.specimen),
     log:
@@ -79,6 +81,7 @@ rule smoothing_series:
     params:
         settings=config["experiments"]["smoothing_series"],
         distance=config["distance"],
+        orient=config.get("orient", "cervix"),
     log:
         "logs/smoothing_series/{specimen}.log",
     threads: 1
@@ -97,6 +100,7 @@ rule boundary_energy:
     params:
         settings=config["experiments"]["boundary"],
         distance=config["distance"],
+        orient=config.get("orient", "cervix"),
     log:
         "logs/boundary/{specimen}.log",
     threads: 1
@@ -115,6 +119,7 @@ rule smoothing:
     params:
         settings=config["experiments"]["smoothing"],
         distance=config["distance"],
+        orient=config.get("orient", "cervix"),
     log:
         "logs/smoothing/{specimen}.log",
     benchmark:
@@ -157,6 +162,7 @@ rule diet_inference:
         criteria="results/eps_selection.csv",
         chosen="results/eps_selection_chosen.csv",
         accuracy="results/diet_accuracy.csv",
+        by_metric="results/diet_accuracy_by_metric.csv",
         confusion="results/diet_confusion.csv",
         predictions="results/diet_inference.csv",
         profile_figure=report("results/figures/eps_profile.png",

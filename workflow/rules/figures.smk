@@ -1,5 +1,5 @@
 FIGURES = ["cv_bars", "triangle_count", "remeshing", "noise", "smoothing_series", "boundary",
-           "diet", "energy_render", "table1_paper", "table2_paper", "claims"]
+           "diet", "energy_render", "table1_paper", "table2_paper", "claims", "robustness"]
 
 
 rule figures:
@@ -8,6 +8,7 @@ rule figures:
         table1="results/table1_robustness_cv.csv",
         table2="results/table2_smoothing.csv",
         claims="results/claims.csv",
+        robustness="results/robustness.csv",
         series="results/smoothing_series.csv",
         boundary="results/boundary_energy.csv",
         mesh=f"resources/prepared/{SERIES_SPECIMEN}.ply",

@@ -14,6 +14,7 @@ rule tables:
                         specimen=BOUNDARY_SPECIMENS),
         paper_values=PAPER_VALUES,
         diet_accuracy="results/diet_accuracy.csv",
+        diet_by_metric="results/diet_accuracy_by_metric.csv",
         diet_inference="results/diet_inference.csv",
         eps_chosen="results/eps_selection_chosen.csv",
     output:

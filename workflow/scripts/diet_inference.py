@@ -3,6 +3,7 @@
 import pandas as pd
 
 from dnekit import diet, plots
+from dnekit.metrics import label_order
 
 out = snakemake.output  # noqa: F821
 settings = snakemake.params.settings  # noqa: F821
@@ -29,13 +30,15 @@ wide = profile.pivot_table(index="specimen_id", columns="bandwidth", values="ari
 wide.columns = [columns[b] for b in wide.columns]
 others = read_all(snakemake.input.diet).pivot_table(  # noqa: F821
     index="specimen_id", columns="metric", values="value", aggfunc="first")
-features = specimens.set_index("specimen_id").join(wide).join(
-    others[[c for c in ("dne", "rfi", "opcr") if c in others.columns]]).reset_index()
+others = others[label_order([c for c in others.columns if not c.startswith("ariadne")])]
+features = specimens.set_index("specimen_id").join(wide).join(others).reset_index()
 selected = chosen.set_index("criterion").bandwidth[settings["choose_by"]]
 groups = None if settings["validation"] == "leave_one_out" else "genus"
 accuracy, confusion, predictions = diet.diet_models(
     features, list(columns.values()), columns[selected], components=settings["components"],
     groups=groups)
+by_metric = diet.single_metric_accuracy(features, [columns[selected], *others.columns], groups)
+by_metric.to_csv(out.by_metric, index=False, float_format="%.17g")
 accuracy.insert(1, "bandwidth", selected)
 accuracy.to_csv(out.accuracy, index=False, float_format="%.17g")
 confusion.to_csv(out.confusion, index=False)

@@ -26,6 +26,8 @@ table2 = study.table2_by_genus(pd.read_csv(inputs.table2),
                                pd.DataFrame(snakemake.params.specimens))  # noqa: F821
 plots.table2_beside_paper(table2, published["table2"], out.table2_paper)
 plots.claims_panel(pd.read_csv(inputs.claims), out.claims)
+plots.robustness_heatmap(study.robustness_wide(pd.read_csv(inputs.robustness)),
+                         out.robustness)
 
 clean = clean_mesh(load_mesh(inputs.mesh), warn_components=False)
 (result,) = ariadne(clean, 0.08, snakemake.params.distance)  # noqa: F821

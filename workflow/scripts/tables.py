@@ -60,6 +60,9 @@ table2 = study.table2(metrics)
 write("table2_smoothing", table2)
 series = study.smoothing_series_table(metrics)
 write("smoothing_series", series)
+ranking = study.robustness(table1.set_index("metric"), table2, series)
+write("robustness", ranking)
+ranked = study.robustness_wide(ranking).sort_values("mean_rank", kind="mergesort")
 boundary = read_all(snakemake.input.boundary)  # noqa: F821
 write("boundary_energy", boundary)
 diet_rows = study.labelled(metrics, "diet")
@@ -117,6 +120,14 @@ summary = [
     "Provenance: dnekit " + version("dnekit") + ", pymeshlab " + version("pymeshlab")
     + ", snakemake " + version("snakemake") + f", config hash {snakemake.params.config_hash}.",  # noqa: F821
     "",
+    "## Robustness of every metric to mesh preparation", "",
+    f"Each metric's mean coefficient of variation over the teeth under each perturbation, its "
+    f"rank there (1: the most robust) and its ratio to {study.REFERENCE_LABEL}'s; sorted by "
+    "the mean rank (results/robustness.csv has the ranking of each perturbation, the heat "
+    "map is results/figures/robustness.png). A CV compares spread with the mean, so metrics "
+    "measured from an arbitrary zero (inclination, elevation) are not comparable by it "
+    "alone.", "",
+    markdown(ranked),
     "## The paper's findings, checked", "",
     f"{(findings.holds == 'yes').sum()} of {len(findings)} claims hold, "
     f"{(findings.holds == 'no').sum()} do not, {(findings.holds == 'not applicable').sum()} "
@@ -160,6 +171,8 @@ summary = [
     "diets, and the diets' shares of the sample as priors); accuracy against chance (the "
     "largest diet's share):", "",
     markdown(pd.read_csv(snakemake.input.diet_accuracy)),  # noqa: F821
+    "Each metric alone (an LDA on that one feature, the same validation):", "",
+    markdown(pd.read_csv(snakemake.input.diet_by_metric)),  # noqa: F821
     "Specimens of unknown diet (results/diet_inference.csv; one row per model):", "",
     (markdown(predictions) if len(predictions := pd.read_csv(
         snakemake.input.diet_inference)) else "None in this study.\n"),  # noqa: F821

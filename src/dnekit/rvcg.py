@@ -1,0 +1,50 @@
+"""What molaR's mesh reader (Rvcg, on VCGlib) does to a file before any metric sees it.
+
+molaR's presets must start from the same mesh: coordinates rounded to single precision
+(`dnekit.io.load_mesh(..., round_to_declared=True)`, and Rvcg keeps even a double-precision
+file's coordinates in single precision), then Rvcg's cleaning on reading: vertices at the
+same position merged into the first of them, faces that then repeat a vertex dropped,
+faces with the same three vertices as an earlier one dropped, unreferenced vertices
+dropped, everything else in its order (../shared/REFERENCE_NOTES.md: the Cercocebus molar
+of MorphoTester's sample goes from 9,900 to 9,898 faces).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .mesh import Mesh
+
+
+def single_precision(vertices: np.ndarray) -> np.ndarray:
+    """Coordinates rounded to single precision, as VCGlib holds them (back in float64)."""
+    with np.errstate(over="ignore"):
+        return vertices.astype(np.float32).astype(np.float64)
+
+
+def rvcg_read(mesh: Mesh) -> Mesh:
+    """The mesh as Rvcg hands it to molaR (see the module's docstring).
+
+    Examples
+    --------
+    >>> V = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 0, 0], [5, 5, 5]])
+    >>> F = np.array([[0, 1, 2], [0, 3, 2], [1, 3, 2], [2, 1, 0]])
+    >>> cleaned = rvcg_read(Mesh(V, F))
+    >>> cleaned.faces.tolist(), len(cleaned.vertices)
+    ([[0, 1, 2]], 3)
+    """
+    vertices = single_precision(mesh.vertices)
+    # Merge every vertex into the first one at its position.
+    _, first, inverse = np.unique(vertices, axis=0, return_index=True, return_inverse=True)
+    survivor = first[inverse.reshape(-1)]
+    faces = survivor[mesh.faces]
+    distinct = ((faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2])
+                & (faces[:, 2] != faces[:, 0]))
+    faces = faces[distinct]
+    _, kept = np.unique(np.sort(faces, axis=1), axis=0, return_index=True)
+    faces = faces[np.sort(kept)]
+    used = np.zeros(len(vertices), dtype=bool)
+    used[faces.ravel()] = True
+    renumber = np.cumsum(used) - 1
+    normals = None if mesh.normals is None else mesh.normals[used]
+    return Mesh(vertices[used], renumber[faces], normals, mesh.path, mesh.n_triangulated)
