@@ -453,3 +453,43 @@ def test_every_valid_ply_layout_reads_the_same_mesh(tmp_path):
         np.testing.assert_array_equal(read.vertices,
                                       vertices.astype(PLY_TYPES[coordinate]).astype(float))
         np.testing.assert_array_equal(read.faces, faces)
+
+
+@pytest.mark.parametrize("command", [["rfi"], ["rfi", "--preset", "molar"], ["slope"],
+                                     ["opc"], ["shape-indices"], ["relief-rate"]])
+def test_metric_suite_bad_input_is_one_line_and_no_output(tmp_path, capsys, command):
+    from dnekit.shapes import grid, icosphere
+
+    out = tmp_path / "out.csv"
+    # A closed surface to a footprint metric: refused (RFI), or the orientation by its
+    # cervix refused; either way one line, no output.
+    ball = tmp_path / "ball.off"
+    write_off(ball, *icosphere(2))
+    code = main([*command, str(ball), "--orient", "cervix", "--output", str(out)])
+    assert code == 1 and not out.exists()
+    one_error(capsys, "ball.off: ", "closed surface")
+    if command[0] == "rfi":
+        # A mesh seen edge-on has no footprint.
+        vertices, faces = grid(4)
+        wall = tmp_path / "wall.off"
+        write_off(wall, vertices[:, [0, 2, 1]], faces)
+        assert main([*command, str(wall), "--output", str(out)]) == 1 and not out.exists()
+        one_error(capsys, "wall.off: the projection onto the XY plane has no area")
+
+
+def test_an_upside_down_crown_is_one_warning_and_flagged(tmp_path, capsys):
+    from dnekit.shapes import grid
+
+    vertices, faces = grid(8)
+    vertices[:, 2] = 0.4 * np.exp(-8 * ((vertices[:, 0] - 0.5) ** 2
+                                        + (vertices[:, 1] - 0.5) ** 2))
+    down = tmp_path / "down.off"
+    write_off(down, vertices * [1, -1, -1], faces)     # turned over: the crown faces -Z
+    out = tmp_path / "slope.csv"
+    assert main(["slope", str(down), "--output", str(out)]) == 0
+    lines = error_lines(capsys)
+    assert len(lines) == 1 and lines[0].startswith("dnekit: warning: ")
+    assert "down.off: the crown faces -Z" in lines[0] and "--orient cervix" in lines[0]
+    assert out.read_text().splitlines()[1].split(",")[3] == "1"        # inverted
+    assert main(["slope", str(down), "--orient", "cervix", "--output", str(out)]) == 0
+    assert out.read_text().splitlines()[1].split(",")[3] == "0"
