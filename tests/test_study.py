@@ -15,6 +15,8 @@ from dnekit.study import (
     measure,
     noise,
     replicate_seed,
+    robustness,
+    robustness_wide,
     table1,
     table2,
     table2_by_genus,
@@ -148,3 +150,28 @@ def test_triangle_count_leaves_out_levels_above_the_mesh_and_says_so():
     assert sorted({r["variant"] for r in rows}) == ["1280_faces", "640_faces"]
     with pytest.raises(ParameterError, match="ball has 1280 faces"):
         triangle_count(mesh, "ball", [5000, 640], [0.1], "euclidean")
+
+
+def test_robustness_ranks_every_metric_under_every_perturbation_by_hand():
+    table = pd.DataFrame({"triangle_count_teeth": [0.02, 0.3, 0.001],
+                          "noise_teeth": [0.01, 0.05, np.nan]},
+                         index=pd.Index(["ariadne_0.08", "dne", "slope"], name="metric"))
+    smoothing = pd.DataFrame({"specimen_id": ["a", "a", "b", "b"],
+                              "metric": ["ariadne_0.08", "dne"] * 2,
+                              "cov_smoothed": [0.01, 0.2, 0.03, 0.4]})
+    series = pd.DataFrame({"specimen_id": "a", "metric": ["dne"] * 3 + ["ariadne_0.08"] * 3,
+                           "value": [1.0, 2.0, 3.0, 10.0, 10.0, 10.0]})
+    ranking = robustness(table, smoothing, series)
+    triangle = ranking[ranking.perturbation == "triangle_count"]
+    assert triangle.metric.tolist() == ["slope", "ariadne_0.08", "dne"]
+    assert triangle.over_ariadne.tolist() == pytest.approx([0.05, 1.0, 15.0])
+    # A metric a perturbation lacks (slope's noise) is left out of that ranking only.
+    assert ranking[ranking.perturbation == "noise"].metric.tolist() == ["ariadne_0.08", "dne"]
+    smoothed = ranking[ranking.perturbation == "smoothing"].set_index("metric").mean_cv
+    assert smoothed["ariadne_0.08"] == pytest.approx(0.02) and smoothed["dne"] == pytest.approx(0.3)
+    spread = ranking[ranking.perturbation == "smoothing_series"].set_index("metric").mean_cv
+    assert spread["ariadne_0.08"] == 0 and spread["dne"] == pytest.approx(0.5)
+    wide = robustness_wide(ranking).set_index("metric")
+    assert list(wide.index) == ["ariadne_0.08", "dne", "slope"]
+    assert wide.loc["ariadne_0.08", "mean_rank"] == pytest.approx((2 + 1 + 1 + 1) / 4)
+    assert np.isnan(wide.loc["slope", "mean_rank"])     # not ranked under every perturbation

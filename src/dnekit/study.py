@@ -429,7 +429,9 @@ def robustness(table1: pd.DataFrame, table2: pd.DataFrame,
 
 def robustness_wide(ranking: pd.DataFrame) -> pd.DataFrame:
     """The ranking as one row per metric (in the tables' order of metrics), each
-    perturbation's mean CV, rank and ratio to ariaDNE side by side, and the mean rank."""
+    perturbation's mean CV, rank and ratio to ariaDNE side by side, and the mean rank (NaN
+    for a metric missing from some perturbation, such as an ariaDNE bandwidth only some
+    experiments compute: its ranks are not comparable)."""
     wide = pd.DataFrame(index=pd.Index(label_order(ranking.metric), name="metric"))
     for perturbation, group in ranking.groupby("perturbation", sort=False):
         group = group.set_index("metric")
@@ -437,7 +439,7 @@ def robustness_wide(ranking: pd.DataFrame) -> pd.DataFrame:
         wide[f"{perturbation}_rank"] = group["rank"]
         wide[f"{perturbation}_over_ariadne"] = group.over_ariadne
     ranks = wide[[c for c in wide.columns if c.endswith("_rank")]]
-    wide.insert(0, "mean_rank", ranks.mean(axis=1))
+    wide.insert(0, "mean_rank", ranks.mean(axis=1, skipna=False))
     return wide.reset_index()
 
 
