@@ -2,10 +2,17 @@
 import numpy as np
 import pytest
 
-from conftest import conformance_rows, shared_mesh
+from conftest import conformance_rows, shared_mesh, shared_mesh_names
 from dnekit import Mesh, MeshError, ParameterError, load_mesh
+from dnekit import rfi as rfi_module
 from dnekit.rfi import alpha_hull_footprint, projected_area, rfi
 from dnekit.shapes import grid, hemisphere, icosphere, revolution
+
+
+def turned(vertices, degrees):
+    turn = np.radians(degrees)
+    return vertices @ np.array([[np.cos(turn), -np.sin(turn), 0],
+                                [np.sin(turn), np.cos(turn), 0], [0, 0, 1]]).T
 
 
 def test_tooth_areas_match_molar():
@@ -19,14 +26,46 @@ def test_tooth_areas_match_molar():
 @pytest.mark.parametrize("threads", [2, 3])
 def test_union_in_pieces_gives_the_same_area(threads):
     tooth = load_mesh(shared_mesh("molar_Tooth.ply"))
-    whole = projected_area(tooth.vertices, tooth.faces)
-    assert projected_area(tooth.vertices, tooth.faces, threads=threads) == pytest.approx(
-        whole, rel=1e-12)
+    whole = projected_area(tooth.vertices, tooth.faces, method="triangles")
+    assert projected_area(tooth.vertices, tooth.faces, threads=threads,
+                          method="triangles") == pytest.approx(whole, rel=1e-12)
     # Overlaps across the cut between pieces count once: a sphere's halves both cover the
     # disc, and each piece (a slab in X) holds faces of both halves.
     vertices, faces = icosphere(4)
-    assert projected_area(vertices, faces, threads=threads) == pytest.approx(
-        projected_area(vertices, faces), rel=1e-12)
+    assert projected_area(vertices, faces, threads=threads, method="triangles") == \
+        pytest.approx(projected_area(vertices, faces, method="triangles"), rel=1e-12)
+
+
+@pytest.mark.parametrize("name", shared_mesh_names() or ["molar_Tooth.ply"])
+def test_outline_gives_the_union_of_the_triangles_on_every_shared_mesh(name):
+    mesh = load_mesh(shared_mesh(name))
+    for turned_by in (0.0, 90.0):          # also seen from the side: folds everywhere
+        vertices = turned(mesh.vertices, 33.0)
+        if turned_by:
+            vertices = vertices[:, [0, 2, 1]]
+        assert projected_area(vertices, mesh.faces) == pytest.approx(
+            projected_area(vertices, mesh.faces, method="triangles"), rel=1e-9)
+
+
+def test_outline_of_folded_and_layered_surfaces():
+    # A sheet folded over itself (an overhang): the fold is an outline edge, and the part
+    # under the overhang counts once.
+    vertices, faces = grid(20)
+    x = vertices[:, 0]
+    vertices[:, 0] = np.where(x < 0.6, x, 1.2 - x)          # folded back at x = 0.6
+    vertices[:, 2] = np.where(x < 0.6, 0.0, 0.1 * (x - 0.6))
+    sheet = Mesh(vertices, faces)
+    assert projected_area(vertices, faces) == pytest.approx(0.6, rel=1e-12)
+    signed = rfi_module._signed_projected_areas(vertices, faces)
+    fold = rfi_module.outline_edges(faces, signed)
+    assert np.isclose(vertices[fold, 0], 0.6).all(axis=1).sum() == 20   # the fold line
+    assert rfi(sheet).area_2d == pytest.approx(0.6, rel=1e-12)
+    # Two layers (a sphere, and it again above): the disc, once.
+    vertices, faces = icosphere(3)
+    double = np.vstack([vertices, vertices + [0.2, 0, 3]])
+    both = np.vstack([faces, faces + len(vertices)])
+    assert projected_area(double, both) == pytest.approx(
+        projected_area(double, both, method="triangles"), rel=1e-12)
 
 
 MORPHOTESTER = conformance_rows("morphotester_expected_morphoresults.txt")
@@ -66,12 +105,6 @@ def test_mesh_without_projected_area_is_an_error():
         rfi(wall)
     with pytest.raises(ParameterError, match="exact, raster"):
         rfi(Mesh(*grid(3)), projection="pixels")
-
-
-def turned(vertices, degrees):
-    turn = np.radians(degrees)
-    return vertices @ np.array([[np.cos(turn), -np.sin(turn), 0],
-                                [np.sin(turn), np.cos(turn), 0], [0, 0, 1]]).T
 
 
 def test_molar_alpha_hull_footprint_of_tooth():

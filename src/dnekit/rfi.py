@@ -35,10 +35,16 @@ class RFIResult:
     alpha_adjustment_needed: bool | None = None
 
 
-def _projected_triangle_areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+def _signed_projected_areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Each face's area in the XY projection, positive where it is wound counter-clockwise
+    there (facing +Z)."""
     a, b, c = (vertices[faces[:, k], :2] for k in range(3))
-    return 0.5 * np.abs((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1])
-                        - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+    return 0.5 * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1])
+                  - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+
+
+def _projected_triangle_areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    return np.abs(_signed_projected_areas(vertices, faces))
 
 
 # With several threads the union is taken in pieces (GEOS releases the GIL), two per
@@ -46,29 +52,101 @@ def _projected_triangle_areas(vertices: np.ndarray, faces: np.ndarray) -> np.nda
 MIN_PIECE_FACES = 1000
 
 
-def projected_area(vertices: np.ndarray, faces: np.ndarray, threads: int = 1) -> float:
+def projected_area(vertices: np.ndarray, faces: np.ndarray, threads: int = 1,
+                   method: str = "outline") -> float:
     """Exact area of the union of the triangles projected onto the XY plane.
 
-    With `threads` > 1 the triangles are cut into pieces of consecutive faces in X order,
-    the pieces are united in parallel threads, then their outlines are.
+    Parameters
+    ----------
+    vertices, faces : the mesh
+    threads : threads sharing the union of the triangles (method "triangles")
+    method : "outline" (default) or "triangles"
+        "triangles" unites every projected triangle (GEOS), in pieces of consecutive faces
+        in X order when `threads` > 1. "outline" gives the same area from far less: the
+        union's boundary lies on the projections of the edges where the projection folds
+        or ends (`outline_edges`), so the plane is cut along those edges only and the cells
+        that a triangle covers are added up; it falls back to "triangles" should GEOS fail
+        on the cut.
 
     Examples
     --------
     >>> from dnekit.shapes import grid
     >>> V, F = grid(4, size=2.0)
     >>> V[:, 2] = V[:, 0] ** 2          # a curved sheet still covers a 2 x 2 square
-    >>> round(projected_area(V, F), 12)
-    4.0
+    >>> round(projected_area(V, F), 12), round(projected_area(V, F, method="triangles"), 12)
+    (4.0, 4.0)
     """
+    check_choice("method", method, ("outline", "triangles"))
+    signed = _signed_projected_areas(vertices, faces)
     # Triangles seen edge-on cover no area and only slow the union down.
-    corners = vertices[faces][_projected_triangle_areas(vertices, faces) > 0][:, :, :2]
+    corners = vertices[faces][signed != 0][:, :, :2]
     if len(corners) == 0:
         return 0.0
-    # GEOS works best (and at all, near 1e150) on coordinates of order one: unite in a
+    # GEOS works best (and at all, near 1e150) on coordinates of order one: work in a
     # centred frame of unit extent and scale the area back.
     centre = corners.reshape(-1, 2).mean(axis=0)
     extent = float(np.ptp(corners.reshape(-1, 2), axis=0).max())
-    return _union_area((corners - centre) / extent, threads) * extent * extent
+    corners = (corners - centre) / extent
+    if method == "outline":
+        import shapely
+
+        try:
+            area = _outline_area(corners, outline_edges(faces, signed), vertices, centre,
+                                 extent, faces)
+            return area * extent * extent
+        except shapely.errors.GEOSException:
+            pass
+    return _union_area(corners, threads) * extent * extent
+
+
+def outline_edges(faces: np.ndarray, signed_areas: np.ndarray) -> np.ndarray:
+    """The edges on which the boundary of the projected surface can lie, as (k, 2) vertex
+    pairs: edges with one face of non-zero projected area (the mesh's boundary, or beside
+    a face seen edge-on), with faces projected both ways round (a fold: the silhouette of
+    an overhang), or with more than two faces.
+
+    Across any other edge the two faces lie on either side of it in the projection, so it
+    is interior to the projected surface.
+
+    Examples
+    --------
+    >>> from dnekit.shapes import grid
+    >>> V, F = grid(2)
+    >>> len(outline_edges(F, _signed_projected_areas(V, F)))   # the square's 8 sides
+    8
+    """
+    usable = signed_areas != 0
+    sides = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
+    owner = np.tile(np.arange(len(faces)), 3)
+    sides, owner = np.sort(sides[usable[owner]], axis=1), owner[usable[owner]]
+    order = np.lexsort((sides[:, 1], sides[:, 0]))
+    sides, owner = sides[order], owner[order]
+    starts = np.r_[True, (np.diff(sides, axis=0) != 0).any(axis=1)]
+    edge = np.cumsum(starts) - 1
+    faces_per_edge = np.bincount(edge)
+    facing_up = np.bincount(edge, weights=(signed_areas[owner] > 0).astype(float))
+    folded = (facing_up > 0) & (facing_up < faces_per_edge)
+    outline = (faces_per_edge == 1) | (faces_per_edge > 2) | folded
+    return sides[np.flatnonzero(starts)[outline]]
+
+
+def _outline_area(corners, edges, vertices, centre, extent, faces) -> float:
+    """Area of the cells of the plane cut along the outline edges that some triangle covers
+    (in the unit frame of `corners`)."""
+    import shapely
+
+    points = (vertices[:, :2] - centre) / extent
+    cut = shapely.unary_union(shapely.linestrings(points[edges]))
+    cells = shapely.get_parts(shapely.polygonize(shapely.get_parts(cut)))
+    if len(cells) == 0:
+        return 0.0
+    triangles = shapely.STRtree(shapely.polygons(corners))
+    # A point inside a cell lies in the surface's projection exactly when the whole cell
+    # does: the union's boundary is made of outline edges only.
+    hits = triangles.query(shapely.point_on_surface(cells), predicate="intersects")
+    covered = np.zeros(len(cells), dtype=bool)
+    covered[hits[0]] = True
+    return float(shapely.area(cells[covered]).sum())
 
 
 def _union_area(corners: np.ndarray, threads: int) -> float:
