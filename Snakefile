@@ -23,6 +23,7 @@ include: "workflow/rules/figures.smk"
 localrules:
     all,
     plotly_js,
+    specimen_table,
     tables,
     figures,
 

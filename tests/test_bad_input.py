@@ -493,3 +493,114 @@ def test_an_upside_down_crown_is_one_warning_and_flagged(tmp_path, capsys):
     assert out.read_text().splitlines()[1].split(",")[3] == "1"        # inverted
     assert main(["slope", str(down), "--orient", "cervix", "--output", str(out)]) == 0
     assert out.read_text().splitlines()[1].split(",")[3] == "0"
+
+
+def test_outputs_that_are_devices_fifos_or_links_are_written_to_not_replaced(tooth, tmp_path,
+                                                                             capsys):
+    import stat
+    import threading
+
+    # A character device: written to, still a device (as root this was once a CSV).
+    assert main(["dne", str(tooth), "--output", "/dev/null"]) == 0
+    assert stat.S_ISCHR(os.stat("/dev/null").st_mode)
+    # A symbolic link: its target is replaced, the link kept.
+    target = tmp_path / "target.csv"
+    target.write_text("old\n")
+    link = tmp_path / "link.csv"
+    link.symlink_to(target)
+    assert main(["dne", str(tooth), "--output", str(link)]) == 0
+    assert link.is_symlink() and target.read_text().startswith("file,preset,dne")
+    # A FIFO: what a reader at the other end receives.
+    fifo = tmp_path / "pipe.csv"
+    os.mkfifo(fifo)
+    received = []
+    reader = threading.Thread(target=lambda: received.append(fifo.read_text()))
+    reader.start()
+    assert main(["dne", str(tooth), "--output", str(fifo)]) == 0
+    reader.join(timeout=30)
+    assert stat.S_ISFIFO(os.stat(fifo).st_mode) and received[0].startswith("file,preset,dne")
+    # "-" is standard output, not a file named "-".
+    capsys.readouterr()
+    assert main(["dne", str(tooth), "--output", "-"]) == 0
+    assert capsys.readouterr().out.startswith("file,preset,dne")
+    assert not Path("-").exists()
+    # A legal name of 250 characters: the temporary name beside it stays legal too.
+    long_name = tmp_path / ("t" * 246 + ".csv")
+    assert main(["dne", str(tooth), "--output", str(long_name)]) == 0
+    assert long_name.read_text().startswith("file,preset,dne")
+    assert [p.name for p in tmp_path.iterdir() if p.name.endswith(".tmp")] == []
+
+
+def test_a_socket_is_never_replaced(tooth, tmp_path, capsys):
+    import socket
+    import stat
+
+    path = tmp_path / "s.csv"
+    server = socket.socket(socket.AF_UNIX)
+    try:
+        server.bind(str(path))
+        assert main(["dne", str(tooth), "--output", str(path)]) == 1
+        one_error(capsys, "s.csv: is a socket, not a regular file")
+        assert stat.S_ISSOCK(os.stat(path).st_mode)
+    finally:
+        server.close()
+
+
+def test_every_planned_per_vertex_table_is_distinct_and_checked_before_work(tmp_path, capsys):
+    source = shared_mesh("signdne_low.ply").read_bytes()
+    meshes = [tmp_path / "a" / "tooth.ply", tmp_path / "b" / "tooth.ply",
+              tmp_path / "c" / "a__tooth.ply"]
+    for mesh in meshes:
+        mesh.parent.mkdir(exist_ok=True)
+        mesh.write_bytes(source)
+    per_vertex = tmp_path / "pv"
+    assert main(["ariadne", *map(str, meshes), "--distance", "euclidean", "--output",
+                 str(tmp_path / "all.csv"), "--per-vertex", str(per_vertex)]) == 0
+    assert len(list(per_vertex.iterdir())) == 3
+    # The main table named as one of the per-vertex tables: refused before any work.
+    (per_vertex / "low.ply.ariadne.csv").unlink(missing_ok=True)
+    low = tmp_path / "low.ply"
+    low.write_bytes(source)
+    clash = per_vertex / "low.ply.ariadne.csv"
+    assert main(["ariadne", str(low), "--distance", "euclidean", "--output", str(clash),
+                 "--per-vertex", str(per_vertex)]) == 1
+    one_error(capsys, "--output is also the per-vertex table of")
+    assert not clash.exists()
+
+
+def test_digit_separators_are_not_numbers_and_a_repeated_element_is_refused(tooth, tmp_path,
+                                                                            capsys):
+    with pytest.raises(SystemExit):
+        main(["ariadne", str(tooth), "--bandwidth", "1_0"])
+    assert "--bandwidth/-e: not a number: '1_0'" in capsys.readouterr().err
+    twice = tmp_path / "twice.ply"
+    twice.write_text("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                     "property float y\nproperty float z\nelement vertex 3\nproperty float x\n"
+                     "property float y\nproperty float z\nelement face 1\n"
+                     "property list uchar int vertex_indices\nend_header\n"
+                     "0 0 0\n1 0 0\n0 1 0\n5 5 5\n6 5 5\n5 6 5\n3 0 1 2\n")
+    assert main(["dne", str(twice), "--output", str(tmp_path / "d.csv")]) == 1
+    one_error(capsys, "twice.ply: PLY header declares the element 'vertex' twice")
+    assert not (tmp_path / "d.csv").exists()
+
+
+def test_a_failed_per_vertex_table_leaves_no_main_table(tmp_path, capsys):
+    low = tmp_path / "low.ply"
+    low.write_bytes(shared_mesh("signdne_low.ply").read_bytes())
+    per_vertex = tmp_path / "pv"
+    (per_vertex / "low.ply.ariadne.csv").mkdir(parents=True)    # in the way of its table
+    out = tmp_path / "out.csv"
+    assert main(["ariadne", str(low), "--distance", "euclidean", "--output", str(out),
+                 "--per-vertex", str(per_vertex)]) == 1
+    one_error(capsys, "low.ply.ariadne.csv: is a directory")
+    assert not out.exists()
+    assert [p.name for p in tmp_path.rglob("*.tmp")] == []
+
+
+def test_a_file_name_that_is_not_utf8_is_kept_as_its_bytes(tmp_path):
+    name = os.fsdecode(b"bad\xff.ply")
+    mesh = tmp_path / name
+    mesh.write_bytes(shared_mesh("signdne_low.ply").read_bytes())
+    out = tmp_path / "out.csv"
+    assert main(["dne", str(mesh), "--output", str(out)]) == 0
+    assert b"bad\xff.ply," in out.read_bytes()

@@ -294,8 +294,8 @@ def test_adding_a_specimen_runs_only_its_jobs_and_the_aggregates(studies, tmp_pa
     # other specimen's re-meshing reruns.
     assert job_counts(done.stdout + done.stderr) == {
         "all": 1, "diet": 1, "diet_inference": 1, "eps_profile": 1, "figures": 1, "noise": 1,
-        "prepare": 1, "remeshing": 1, "smoothing": 1, "tables": 1, "triangle_count": 1,
-        "view": 1}
+        "prepare": 1, "remeshing": 1, "smoothing": 1, "specimen_table": 1, "tables": 1,
+        "triangle_count": 1, "view": 1}
 
 
 def test_bad_sample_sheet_is_reported_row_by_row(tmp_path):

@@ -20,9 +20,10 @@ from pathlib import Path
 
 from . import __version__
 from .errors import DnekitError
-from .io import write_atomically
+from .io import write_all_atomically, write_atomically
 from .metrics import METRICS, RFI_PRESETS, Metric
 from .metrics import number as _number
+from .presets import real
 
 
 class Terminated(BaseException):
@@ -139,7 +140,7 @@ def _parser() -> argparse.ArgumentParser:
     view.add_argument("--output", "-o", type=Path, required=True, help="HTML page to write")
     view.add_argument("--metric", choices=("ariadne", "dne"), default="ariadne",
                       help="the colouring shown first (default ariadne)")
-    view.add_argument("--bandwidth", "-e", type=float, default=0.08, metavar="E",
+    view.add_argument("--bandwidth", "-e", type=real, default=0.08, metavar="E",
                       help="ariaDNE bandwidth (default 0.08)")
     view.add_argument("--distance", choices=("geodesic", "euclidean"), default="geodesic")
     view.add_argument("--js", choices=("inline", "shared"), default="inline",
@@ -163,11 +164,11 @@ def _parser() -> argparse.ArgumentParser:
     smooth.add_argument("--method", default="hc_laplacian",
                         choices=("hc_laplacian", "laplacian", "taubin", "implicit_fairing"))
     smooth.add_argument("--iterations", type=int, default=3)
-    smooth.add_argument("--step", type=float, help="lambda (laplacian 0.6, taubin 0.5) or "
+    smooth.add_argument("--step", type=real, help="lambda (laplacian 0.6, taubin 0.5) or "
                         "implicit fairing step (0.1)")
     smooth.set_defaults(run=_run_prep, operation="smooth")
     noise = operations.add_parser("noise", parents=[io_arguments], help="uniform noise")
-    noise.add_argument("--amplitude", type=float, required=True)
+    noise.add_argument("--amplitude", type=real, required=True)
     noise.add_argument("--seed", type=_seed, required=True)
     noise.add_argument("--frame", choices=("unit_area", "raw"), default="unit_area")
     noise.set_defaults(run=_run_prep, operation="noise")
@@ -231,12 +232,12 @@ def _metric_command(commands, common, metric: Metric) -> None:
 
 
 def _ariadne_options(parser):
-    parser.add_argument("--bandwidth", "-e", nargs="+", type=float, default=[0.08],
+    parser.add_argument("--bandwidth", "-e", nargs="+", type=real, default=[0.08],
                         metavar="E", help="ariaDNE bandwidths epsilon (default 0.08)")
     parser.add_argument("--distance", choices=("geodesic", "euclidean"), default="geodesic")
-    parser.add_argument("--cut-thresh", type=float, default=0.0,
+    parser.add_argument("--cut-thresh", type=real, default=0.0,
                         help="weights not above this are ignored (default 0)")
-    parser.add_argument("--tolerance", type=float, default=None,
+    parser.add_argument("--tolerance", type=real, default=None,
                         help="weights below this are dropped (default 1e-16; 0 = none)")
     parser.add_argument("--jobs", "-j", type=_at_least_one, default=_available_cores(),
                         help="threads sharing the pair work (default: all cores)")
@@ -249,7 +250,7 @@ def _dne_options(parser):
                         help="molaR 6.0 DNE() defaults or MorphoTester 1.1.1 (default molar)")
     parser.add_argument("--boundary", choices=BOUNDARY_MODES,
                         help="boundary faces to exclude (default: the preset's)")
-    parser.add_argument("--outliers", type=float, metavar="PERCENT",
+    parser.add_argument("--outliers", type=real, metavar="PERCENT",
                         help="percent of highest energies dropped (default 0.1)")
     parser.add_argument("--outlier-by", choices=OUTLIER_BY)
     parser.add_argument("--outlier-mode", choices=OUTLIER_MODES)
@@ -268,7 +269,7 @@ def _rfi_options(parser):
     parser.add_argument("--projection", choices=PROJECTIONS, default=None,
                         help="the footprint, overriding the preset's: exact, raster "
                         "(MorphoTester's pixels) or alpha_hull (molaR's)")
-    parser.add_argument("--alpha", type=float, default=MOLAR_ALPHA,
+    parser.add_argument("--alpha", type=real, default=MOLAR_ALPHA,
                         help=f"alpha of molaR's alpha hull, in its scaled frame (default "
                         f"{MOLAR_ALPHA}, molaR 6.0's)")
 
@@ -278,7 +279,7 @@ def _opcr_options(parser):
                         default=None,
                         help="how patches are counted (default: the --preset of DNE, molar)")
     parser.add_argument("--steps", type=int, default=8, help="rotations (default 8)")
-    parser.add_argument("--step-degrees", type=float, default=5.625,
+    parser.add_argument("--step-degrees", type=real, default=5.625,
                         help="degrees per rotation (default 5.625)")
     parser.add_argument("--min-faces", type=int, default=None,
                         help="smallest counted patch (default: molaR 3, MorphoTester 5)")
@@ -312,7 +313,7 @@ def _check_arguments(args) -> None:
     outputs = [] if getattr(args, "kind", None) == "molars" else [
         (label, getattr(args, "output", None))]
     for option, target in outputs:
-        if target is None:
+        if target is None or (label == "--output" and str(target) == "-"):
             continue
         target = Path(target)
         for source in inputs:
@@ -326,6 +327,18 @@ def _check_arguments(args) -> None:
         if per_vertex.exists() and not per_vertex.is_dir():
             raise ParameterError(f"{per_vertex}: --per-vertex must be a directory")
         _check_writable_parent(per_vertex / "x", "--per-vertex")
+        output = getattr(args, "output", None)
+        for mesh, name in per_vertex_names(args.meshes).items():
+            planned = per_vertex / name
+            if output is not None and str(output) != "-" and (
+                    os.path.abspath(planned) == os.path.abspath(output)
+                    or _same_file(planned, Path(output))):
+                raise ParameterError(f"{output}: --output is also the per-vertex table of "
+                                     f"{mesh} in --per-vertex {per_vertex}")
+            for source in inputs:
+                if _same_file(source, planned):
+                    raise ParameterError(f"{planned}: the per-vertex table of {mesh} would "
+                                         f"overwrite the input {source}")
     bandwidths = getattr(args, "bandwidth", None) or []
     bandwidths = bandwidths if isinstance(bandwidths, list) else [bandwidths]
     for bandwidth in bandwidths:
@@ -368,18 +381,35 @@ def per_vertex_names(paths) -> dict[str, str]:
     >>> per_vertex_names(["a/tooth.ply", "b/tooth.ply", "a/tooth.obj"])["b/tooth.ply"]
     'b__tooth.ply.ariadne.csv'
     """
-    resolved = {path: Path(os.path.abspath(path)).parts for path in paths}
-    names = {}
+    # Without the root ("/"), which no file name may hold.
+    resolved = {path: Path(os.path.abspath(path)).parts[1:] for path in paths}
+
+    def name_at(path, depth):
+        return "__".join(resolved[path][-depth:])
+
+    depths = {}
     for path, parts in resolved.items():
         depth = 1
-        while True:
-            name = "__".join(parts[-depth:])
-            clashes = [other for other, o in resolved.items()
-                       if other != path and "__".join(o[-depth:]) == name]
-            if not clashes or depth == len(parts):
-                break
+        while depth < len(parts) and any(other != path and name_at(other, depth)
+                                         == name_at(path, depth) for other in resolved):
             depth += 1
-        names[path] = name + ".ariadne.csv"
+        depths[path] = depth
+    # Folders joined by "__" can still meet another mesh's name (a/tooth.ply and
+    # c/a__tooth.ply): whoever shares a name takes one more folder, until none does.
+    while True:
+        holders = {}
+        for path, depth in depths.items():
+            holders.setdefault(name_at(path, depth), []).append(path)
+        shared = [group for group in holders.values() if len(group) > 1]
+        growing = [p for group in shared for p in group if depths[p] < len(resolved[p])]
+        if not growing:
+            break
+        for path in growing:
+            depths[path] += 1
+    names = {path: name_at(path, depth) + ".ariadne.csv" for path, depth in depths.items()}
+    for group in shared:                 # the same file named twice: number them
+        for number, path in enumerate(group[1:], start=2):
+            names[path] = f"{number}__{names[path]}"
     return names
 
 
@@ -393,8 +423,9 @@ def _one_line_warning(message, category, filename, lineno, file=None, line=None)
     print(f"dnekit: warning: {message}", file=sys.stderr)
 
 
-def _run_table(args, rows_for) -> int:
-    """Call rows_for(path) for every mesh, then write all rows at once."""
+def _run_table(args, rows_for, more_outputs=None) -> int:
+    """Call rows_for(path) for every mesh, then write all rows at once, together with the
+    (path, bytes) that more_outputs() gives, all or none."""
     from tqdm import tqdm
 
     rows, failed = [], False
@@ -411,7 +442,12 @@ def _run_table(args, rows_for) -> int:
             progress.clear()
             print(f"dnekit: error: {error}", file=sys.stderr)
     if rows:
-        write_csv(args.output, rows)
+        extra = more_outputs() if more_outputs is not None else []
+        if args.output is None or str(args.output) == "-":
+            write_all_atomically(extra)
+            write_csv(None, rows)
+        else:
+            write_all_atomically([(Path(args.output), csv_bytes(rows)), *extra])
     return 1 if failed or not rows else 0
 
 
@@ -445,11 +481,12 @@ def _run_ariadne(args) -> int:
             "n_components": report.n_components,
         } for result in results]
 
-    status = _run_table(args, rows_for)
-    names = per_vertex_names(args.meshes)
-    for path, results in per_vertex.items():
-        write_csv(args.per_vertex / names[path], _vertex_rows(results))
-    return status
+    def tables():
+        names = per_vertex_names(args.meshes)
+        return [(args.per_vertex / names[path], csv_bytes(_vertex_rows(results)))
+                for path, results in per_vertex.items()]
+
+    return _run_table(args, rows_for, tables if args.per_vertex is not None else None)
 
 
 def _load(path, metric: Metric, args):
@@ -625,16 +662,29 @@ def _vertex_rows(results) -> list[dict]:
     return rows
 
 
-def write_csv(path: Path | None, rows: list[dict]) -> None:
-    """Write rows as CSV to `path` atomically, or to standard output when path is None."""
+def csv_bytes(rows: list[dict]) -> bytes:
+    """Rows as CSV text, UTF-8; a file name that is not valid UTF-8 (bytes a file system
+    allows) keeps its bytes (surrogate escapes) instead of stopping the write."""
     buffer = io.StringIO()
     writer = csv.DictWriter(buffer, fieldnames=list(rows[0]), lineterminator="\n")
     writer.writeheader()
     writer.writerows(rows)
-    if path is None:
-        sys.stdout.write(buffer.getvalue())
+    return buffer.getvalue().encode("utf-8", errors="surrogateescape")
+
+
+def write_csv(path: Path | None, rows: list[dict]) -> None:
+    """Write rows as CSV to `path` atomically, or to standard output when path is None or
+    "-"."""
+    payload = csv_bytes(rows)
+    if path is None or str(path) == "-":
+        if hasattr(sys.stdout, "buffer"):
+            sys.stdout.flush()
+            sys.stdout.buffer.write(payload)
+            sys.stdout.flush()
+        else:                           # a text stream put in its place (tests, notebooks)
+            sys.stdout.write(payload.decode("utf-8", errors="replace"))
         return
-    write_atomically(Path(path), buffer.getvalue().encode())
+    write_atomically(Path(path), payload)
 
 
 def run() -> None:

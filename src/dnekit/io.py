@@ -12,8 +12,10 @@ many there were.
 
 from __future__ import annotations
 
+import errno
 import os
 import re
+import stat
 import tempfile
 from pathlib import Path
 
@@ -118,24 +120,74 @@ def save_ply(path, mesh: Mesh) -> None:
 
 
 def write_atomically(path: Path, payload: bytes) -> None:
-    """Write `payload` to a temporary file beside `path`, then rename it: all or nothing.
-    An error names `path`, not the temporary file."""
-    temporary = None
+    """Write `payload` to `path`, all or nothing: to a temporary file beside it, then
+    renamed over it. An error names `path`, not the temporary file.
+
+    A symbolic link is written through (its target replaced, the link kept). A character
+    device or a FIFO (``/dev/stdout``, ``/dev/null``, a pipe a reader waits on) is written
+    to directly, which is what a user naming one means; nothing else that is not a regular
+    file is ever replaced.
+    """
+    write_all_atomically([(Path(path), payload)])
+
+
+def write_all_atomically(outputs: list[tuple[Path, bytes]]) -> None:
+    """Write several files, all or none (as far as the file system allows): every
+    temporary file is written before the first is renamed into place, so a full disk or a
+    refused path leaves none of them (see `write_atomically` for links and devices)."""
+    staged, temporaries = [], []
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.",
-                                             suffix=".tmp")
-        # mkstemp makes the file private (0600); a result file gets the usual permissions.
-        os.fchmod(handle, 0o666 & ~_umask())
-        with os.fdopen(handle, "wb") as stream:
-            stream.write(payload)
-        os.replace(temporary, path)
-    except OSError as error:
-        _remove(temporary)
-        raise OSError(error.errno, error.strerror, str(path)) from None
-    except BaseException:
-        _remove(temporary)
-        raise
+        for path, payload in outputs:
+            path = Path(path)
+            target = Path(os.path.realpath(path)) if path.is_symlink() else path
+            try:
+                kind = _file_kind(target)
+                if kind in ("character device", "FIFO"):
+                    staged.append((path, target, None, payload))
+                    continue
+                if kind is not None:
+                    raise OSError(errno.EEXIST,
+                                  f"is a {kind}, not a regular file: not replaced")
+                target.parent.mkdir(parents=True, exist_ok=True)
+                # The temporary name stays within the 255-byte limit for any file name.
+                handle, temporary = tempfile.mkstemp(dir=target.parent, suffix=".tmp",
+                                                     prefix=f".{target.name[:160]}.")
+                temporaries.append(temporary)
+                # mkstemp makes the file private (0600); results get the usual permissions.
+                os.fchmod(handle, 0o666 & ~_umask())
+                with os.fdopen(handle, "wb") as stream:
+                    stream.write(payload)
+                staged.append((path, target, temporary, payload))
+            except OSError as error:
+                raise OSError(error.errno, error.strerror, str(path)) from None
+        for path, target, temporary, payload in staged:
+            try:
+                if temporary is None:
+                    with open(target, "wb") as stream:
+                        stream.write(payload)
+                else:
+                    os.replace(temporary, target)
+                    temporaries.remove(temporary)
+            except OSError as error:
+                raise OSError(error.errno, error.strerror, str(path)) from None
+    finally:
+        for temporary in temporaries:
+            _remove(temporary)
+
+
+def _file_kind(path: Path) -> str | None:
+    """None for a regular file or nothing at all, else what is there ("directory",
+    "character device", "FIFO", ...)."""
+    try:
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        return None
+    for test, kind in ((stat.S_ISREG, None), (stat.S_ISDIR, "directory"),
+                       (stat.S_ISCHR, "character device"), (stat.S_ISFIFO, "FIFO"),
+                       (stat.S_ISBLK, "block device"), (stat.S_ISSOCK, "socket")):
+        if test(mode):
+            return kind
+    return "special file"
 
 
 def _remove(temporary) -> None:
@@ -218,6 +270,8 @@ def _parse_ply_header(data: bytes):
         if words[0] == "format":
             file_format = words[1]
         elif words[0] == "element":
+            if words[1] in ("vertex", "face") and any(e["name"] == words[1] for e in elements):
+                raise MeshReadError(f"PLY header declares the element {words[1]!r} twice")
             elements.append({"name": words[1], "count": int(words[2]), "properties": []})
         elif words[0] == "property":
             if not elements:

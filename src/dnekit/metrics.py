@@ -22,6 +22,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from .mesh import Mesh
+from .presets import real
 
 
 def number(value) -> str:
@@ -80,16 +81,6 @@ class Metric:
 
     def labels(self) -> tuple[str, ...]:
         return self.study_labels or (self.name,)
-
-
-def option_value(options, metric: Metric, dest: str):
-    """The value of one of `metric`'s options, or its default when `options` lacks it."""
-    if hasattr(options, dest):
-        return getattr(options, dest)
-    for option in metric.options:
-        if option.dest == dest:
-            return option.keywords.get("default")
-    raise KeyError(f"metric {metric.name} has no option {dest}")
 
 
 def defaults(metric: Metric) -> SimpleNamespace:
@@ -323,12 +314,12 @@ register(Metric(
                                              "default": None,
                                              "help": f"{PRESET_HELP} (default molar)"},
                ("--opc-preset",)),
-        Option("rotation", ("--rotation",), {"type": float, "default": 0.0,
+        Option("rotation", ("--rotation",), {"type": real, "default": 0.0,
                                              "help": "degrees about Z (default 0)"}),
         Option("min_faces", ("--min-faces",), {"type": int, "default": None,
                                                "help": "smallest counted patch (default: "
                                                "molaR and doolkit 3, MorphoTester 5)"}),
-        Option("min_area", ("--min-area",), {"type": float, "default": 0.0,
+        Option("min_area", ("--min-area",), {"type": real, "default": 0.0,
                                              "help": "count the patches above this fraction "
                                              "of the surface area instead (molaR's "
                                              "minimum_area; default 0: off)"}),
@@ -354,7 +345,7 @@ register(Metric(
                 "help": "molaR's BoundaryDiscard (doolkit: always vertex)"},
                ("--arc-boundary",)),
         Option("arc_range", ("--range",),
-               {"type": float, "nargs": 2, "default": (0.01, 0.99), "metavar": ("LOW", "HIGH"),
+               {"type": real, "nargs": 2, "default": (0.01, 0.99), "metavar": ("LOW", "HIGH"),
                 "help": "outlier quantiles (default 0.01 0.99)"}, ("--arc-range",)),
     )))
 register(Metric(
@@ -380,7 +371,7 @@ register(Metric(
     command="relief-rate", needs_orientation=True,
     options=(
         Option("relief_quantile", ("--quantile",),
-               {"type": float, "default": 0.5,
+               {"type": real, "default": 0.5,
                 "help": "where the crown is cut, as a quantile of face elevation (default "
                 "0.5, doolkit's median)"}, ("--relief-quantile",)),
         Option("relief_part", ("--part",),

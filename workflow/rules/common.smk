@@ -4,9 +4,8 @@ from pathlib import Path
 
 import pandas as pd
 import yaml
+from dnekit.sheet import read_sample_sheet
 from dnekit.synthetic import GENERA
-
-DIETS = ("folivore", "frugivore", "hard-object", "insectivore")
 
 
 def synthetic_specimens():
@@ -18,33 +17,10 @@ def synthetic_specimens():
 
 
 def real_specimens():
-    sheet = config["specimens"]["sheet"]
-    table = pd.read_csv(sheet, sep="\t", dtype=str, keep_default_na=False)
-    problems = []
-    for column in ("specimen_id", "path", "genus", "diet"):
-        if column not in table.columns:
-            problems.append(f"{sheet}: missing column {column}")
-    if problems:
-        raise ValueError("\n".join(problems))
-    for number, row in enumerate(table.itertuples(index=False), start=2):
-        where = f"{sheet}, line {number} ({row.specimen_id or 'no id'})"
-        if not row.specimen_id:
-            problems.append(f"{where}: empty specimen_id")
-        elif (table.specimen_id == row.specimen_id).sum() > 1:
-            problems.append(f"{where}: duplicate specimen_id {row.specimen_id}")
-        if not Path(row.path).is_file():
-            problems.append(f"{where}: no such file {row.path}")
-        if row.diet not in (*DIETS, "", "unknown"):
-            problems.append(f"{where}: unknown diet {row.diet!r} (one of {', '.join(DIETS)}; "
-                            "empty or 'unknown' for a specimen to classify)")
-    if problems:
-        raise ValueError("invalid sample sheet:\n" + "\n".join(problems))
-    # An optional column: absent or empty means a real specimen.
-    source = table["source"] if "source" in table.columns else pd.Series("", index=table.index)
-    table["source"] = source.replace("", "real")
-    # A specimen of unknown diet (a fossil) gets every metric and experiment, is left out of
-    # the ANOVA, Tukey and model fitting, and is classified.
-    table["diet"] = table["diet"].replace("", "unknown")
+    # Every problem of the sheet at once, line by line (dnekit.sheet). A specimen of
+    # unknown diet (a fossil) gets every metric and experiment, is left out of the ANOVA,
+    # Tukey and model fitting, and is classified.
+    table = read_sample_sheet(config["specimens"]["sheet"])
     return table[["specimen_id", "path", "genus", "diet", "source"]]
 
 
@@ -67,6 +43,16 @@ def specimen_table():
 
 
 SPECIMENS = specimen_table()
+SPECIMEN_TABLE = "results/specimens.tsv"
+
+
+def specimen_tsv():
+    return SPECIMENS[["specimen_id", "path", "genus", "diet", "source"]].to_csv(
+        sep="\t", index=False)
+
+
+def specimen_digest():
+    return hashlib.sha256(specimen_tsv().encode()).hexdigest()[:16]
 # One specimen per genus (the first listed) for the smoothing experiment.
 SMOOTHED = SPECIMENS.groupby("genus", sort=True).specimen_id.first().tolist()
 EXPERIMENTS = ("triangle_count", "remeshing", "noise", "diet", "eps_profile")

@@ -157,6 +157,7 @@ rule diet_inference:
         profiles=expand("results/experiments/eps_profile/{specimen}.csv",
                         specimen=SPECIMENS.specimen_id),
         diet=expand("results/experiments/diet/{specimen}.csv", specimen=SPECIMENS.specimen_id),
+        specimens=SPECIMEN_TABLE,
     output:
         profile="results/eps_profile.csv",
         criteria="results/eps_selection.csv",
@@ -170,7 +171,6 @@ rule diet_inference:
         selection_figure=report("results/figures/eps_selection.png",
                                 caption="../report/eps_selection.rst", category="Diet"),
     params:
-        specimens=SPECIMENS.to_dict("records"),
         settings=config["diet_inference"],
         seed=config["seed"],
     log:

@@ -13,12 +13,12 @@ rule figures:
         boundary="results/boundary_energy.csv",
         mesh=f"resources/prepared/{SERIES_SPECIMEN}.ply",
         paper_values=PAPER_VALUES,
+        specimens=SPECIMEN_TABLE,
     output:
         **{name: report(f"results/figures/{name}.png", caption=f"../report/{name}.rst",
                         category="Figures") for name in FIGURES},
     params:
         distance=config["distance"],
-        specimens=SPECIMENS.to_dict("records"),
     log:
         "logs/figures.log",
     threads: 1

@@ -1,3 +1,22 @@
+# The specimens as one table that the study-wide rules read: their text travels as a file,
+# never as rule parameters (which Snakemake's report shows as they are).
+rule specimen_table:
+    output:
+        SPECIMEN_TABLE,
+    params:
+        digest=specimen_digest(),
+    log:
+        "logs/specimen_table.log",
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    run:
+        from dnekit.io import write_atomically
+
+        write_atomically(Path(output[0]), specimen_tsv().encode())
+
+
 rule tables:
     input:
         experiments=expand("results/experiments/{experiment}/{specimen}.csv",
@@ -17,11 +36,11 @@ rule tables:
         diet_by_metric="results/diet_accuracy_by_metric.csv",
         diet_inference="results/diet_inference.csv",
         eps_chosen="results/eps_selection_chosen.csv",
+        specimens=SPECIMEN_TABLE,
     output:
         TABLES,
         summary="results/summary.md",
     params:
-        specimens=SPECIMENS.to_dict("records"),
         config=config,
         config_hash=config_hash(),
     log:

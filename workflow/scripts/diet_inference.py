@@ -4,10 +4,11 @@ import pandas as pd
 
 from dnekit import diet, plots
 from dnekit.metrics import label_order
+from dnekit.sheet import read_specimen_table
 
 out = snakemake.output  # noqa: F821
 settings = snakemake.params.settings  # noqa: F821
-specimens = pd.DataFrame(snakemake.params.specimens)[["specimen_id", "genus", "diet"]]  # noqa: F821
+specimens = read_specimen_table(snakemake.input.specimens)[["specimen_id", "genus", "diet"]]  # noqa: F821
 
 
 def read_all(paths) -> pd.DataFrame:

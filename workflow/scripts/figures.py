@@ -7,6 +7,7 @@ from dnekit import ariadne, clean_mesh, load_mesh, plots, study
 from dnekit.dne import dne as dne_of
 from dnekit.dne import dne_options
 from dnekit.mesh import Mesh
+from dnekit.sheet import read_specimen_table
 
 out = snakemake.output  # noqa: F821
 inputs = snakemake.input  # noqa: F821
@@ -23,7 +24,7 @@ with open(inputs.paper_values) as stream:
 plots.table1_beside_paper(pd.read_csv(inputs.table1).set_index("metric"), published["table1"],
                           out.table1_paper)
 table2 = study.table2_by_genus(pd.read_csv(inputs.table2),
-                               pd.DataFrame(snakemake.params.specimens))  # noqa: F821
+                               read_specimen_table(snakemake.input.specimens))  # noqa: F821
 plots.table2_beside_paper(table2, published["table2"], out.table2_paper)
 plots.claims_panel(pd.read_csv(inputs.claims), out.claims)
 plots.robustness_heatmap(study.robustness_wide(pd.read_csv(inputs.robustness)),

@@ -8,9 +8,10 @@ import pandas as pd
 import yaml
 
 from dnekit import claims, study
+from dnekit.sheet import read_specimen_table
 
 out = {Path(p).name: Path(p) for p in snakemake.output}  # noqa: F821
-specimens = pd.DataFrame(snakemake.params.specimens)  # noqa: F821
+specimens = read_specimen_table(snakemake.input.specimens)  # noqa: F821
 inputs = [*snakemake.input.experiments, *snakemake.input.smoothing,  # noqa: F821
           *snakemake.input.sin, snakemake.input.series]  # noqa: F821
 metrics = pd.concat([pd.read_csv(path) for path in inputs], ignore_index=True)

@@ -1,0 +1,63 @@
+"""The sample sheet: every problem at once, line by line, before any job runs."""
+
+import pytest
+
+from dnekit.sheet import SampleSheetError, read_sample_sheet
+
+HEADER = "specimen_id\tpath\tgenus\tdiet\tsource\tnotes\n"
+
+
+def sheet(tmp_path, body, header=HEADER, encoding="utf-8"):
+    (tmp_path / "m.ply").write_text("ply")
+    path = tmp_path / "s.tsv"
+    path.write_bytes((header + body).replace("MESH", str(tmp_path / "m.ply")).encode(encoding))
+    return path
+
+
+def problems(path):
+    with pytest.raises(SampleSheetError) as caught:
+        read_sample_sheet(path)
+    return str(caught.value)
+
+
+def test_a_good_sheet_and_its_defaults(tmp_path):
+    table = read_sample_sheet(sheet(tmp_path, "t1\tMESH\tAteles\t\t\t\r\n\n"
+                                              "t2\tMESH\tAlouatta\tfolivore\tmuseum\tcast\n"))
+    assert table.specimen_id.tolist() == ["t1", "t2"]          # a CRLF line and a blank one
+    assert table.diet.tolist() == ["unknown", "folivore"]
+    assert table.source.tolist() == ["real", "museum"] and table.notes.tolist() == ["", "cast"]
+    # Only a header: no specimens, no error.
+    assert len(read_sample_sheet(sheet(tmp_path, ""))) == 0
+
+
+def test_every_problem_is_reported_with_its_line(tmp_path):
+    found = problems(sheet(tmp_path,
+                           ".\tMESH\tAteles\tfrugivore\t\t\n"
+                           "..\tMESH\tAteles\tfrugivore\t\t\n"
+                           "Tooth\tMESH\tAteles\tfrugivore\t\t\n"
+                           "tooth\tMESH\tAteles\tfrugivore\t\t\n"
+                           "x\tMESH\t</script><img src=x onerror=alert(1)>\tfolivore\t\t\n"
+                           "y\tMESH\tAlou|atta\tfolivore\t\t\n"
+                           "z\tMESH\t$\\frac$\tfolivore\t\t\n"
+                           "w\tMESH\tAteles\tfolivore\t\t" + "n" * 201 + "\n"
+                           "v\tMESH\tAteles\tfolivore\t\t\textra\n"
+                           "u\tnowhere.ply\tAteles\tseeds\t\t\n"))
+    assert found.startswith(str(tmp_path / "s.tsv") + ": invalid sample sheet:")
+    for expected in ("line 2 (.): specimen_id '.' is not a safe file name",
+                     "line 3 (..): specimen_id '..' is not a safe file name",
+                     "line 5 (tooth): duplicate specimen_id tooth (as Tooth, but for case)",
+                     "line 6 (x): genus '</script><img src=x onerror=alert(1)>' holds",
+                     "line 7 (y): genus 'Alou|atta' holds", "line 8 (z): genus '$\\\\frac$'",
+                     "line 9 (w): notes is longer than 200 characters",
+                     "line 10: 7 fields where the header has 6",
+                     "line 11 (u): no such file nowhere.ply", "line 11 (u): unknown diet 'seeds'"):
+        assert expected in found, expected
+
+
+def test_sheets_that_cannot_be_read_are_one_clear_error(tmp_path):
+    assert "missing column diet" in problems(sheet(tmp_path, "", "specimen_id\tpath\tgenus\n"))
+    latin = sheet(tmp_path, "t\tMESH\tAtel\xe8s\tfolivore\t\t\n", encoding="latin-1")
+    assert "is not UTF-8 (byte 0xe8 at offset" in problems(latin)
+    assert "not a regular file" in problems("/dev/zero")
+    assert "not a regular file" in problems(tmp_path)
+    assert "no such sample sheet" in problems(tmp_path / "none.tsv")
