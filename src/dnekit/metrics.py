@@ -53,8 +53,10 @@ class Metric:
     name : its name in ``dnekit metrics --metrics`` and in the study's tables
     summary : one line for the command's help
     columns : (mesh, options) -> the CSV columns of the mesh's row
-    study : (mesh, bandwidths) -> {label: value}, the values the robustness study takes
-        (default presets; bandwidths only for metrics that take one)
+    study : (mesh, bandwidths, distance=..., workers=...) -> {label: value}, the values
+        the robustness study takes (default presets; the bandwidths and ariaDNE's distance
+        only for metrics that take them); a label is the metric's name, or (name,
+        bandwidth) for a metric with one value per bandwidth
     command : the name of its own ``dnekit`` command, or None
     options : its `Option`s
     needs_orientation : measured on the crown turned occlusal side up (`--orient`)
@@ -108,7 +110,7 @@ def _ariadne_columns(mesh, options):
     return row
 
 
-def _ariadne_study(mesh, bandwidths, distance="geodesic", workers=1):
+def _ariadne_study(mesh, bandwidths, distance="geodesic", workers=1, **_):
     from .ariadne import ariadne
 
     return {("ariadne", r.bandwidth): r.total
@@ -139,7 +141,7 @@ def _dne_columns(mesh, options):
     }
 
 
-def _dne_study(mesh, bandwidths):
+def _dne_study(mesh, bandwidths, **_):
     from .dne import dne
 
     return {"dne": dne(mesh, preset="molar").dne}
@@ -239,12 +241,12 @@ def _shape_index_columns(mesh, options):
 def _single(column: str, compute: Callable[[Mesh], float]):
     """A metric with one value: its CSV columns and its study values."""
     return (lambda mesh, options: {column: number(compute(mesh))},
-            lambda mesh, bandwidths: {column: compute(mesh)})
+            lambda mesh, bandwidths, **_: {column: compute(mesh)})
 
 
 def _study_from(columns, picked: tuple[str, ...], options=None):
     """Study values: columns of the default options, as floats."""
-    def study(mesh, bandwidths):
+    def study(mesh, bandwidths, **_):
         row = columns(mesh, options or SimpleNamespace())
         return {name: float(row[name]) for name in picked}
     return study
@@ -420,8 +422,8 @@ def study_values(mesh: Mesh, oriented: Mesh | None, bandwidths, names=None,
     """(metric, bandwidth, value) of every registered metric (or those named) with the
     default presets: orientation-dependent ones on `oriented` (the crown turned occlusal
     side up; skipped when None), ariaDNE at each bandwidth. The label of a metric with
-    one value is its name. A metric other than ariaDNE that is undefined on the mesh (it
-    raises a DnekitError) gives NaN, with a warning."""
+    one value is its name. A metric with no bandwidth that is undefined on the mesh (it
+    raises a DnekitError) gives NaN, with a warning; ariaDNE's errors are the mesh's."""
     from .errors import DnekitError
 
     values = []
@@ -430,17 +432,15 @@ def study_values(mesh: Mesh, oriented: Mesh | None, bandwidths, names=None,
         if metric.needs_orientation and oriented is None:
             continue
         target = oriented if metric.needs_orientation else mesh
-        if name == "ariadne":
-            measured = _ariadne_study(target, bandwidths, distance, workers)
-        else:
-            try:
-                measured = metric.study(target, bandwidths)
-            except DnekitError as error:
-                # One metric undefined on one mesh (gamma of a crown without a steep face)
-                # leaves that value out, said, not the specimen's other metrics.
-                warnings.warn(f"{name} is undefined here, left out (NaN): {error}",
-                              stacklevel=2)
-                measured = {label: np.nan for label in metric.labels()}
+        try:
+            measured = metric.study(target, bandwidths, distance=distance, workers=workers)
+        except DnekitError as error:
+            if metric.takes_bandwidth:
+                raise
+            # One metric undefined on one mesh (gamma of a crown without a steep face)
+            # leaves that value out, said, not the specimen's other metrics.
+            warnings.warn(f"{name} is undefined here, left out (NaN): {error}", stacklevel=2)
+            measured = {label: np.nan for label in metric.labels()}
         for label, value in measured.items():
             label, bandwidth = label if isinstance(label, tuple) else (label, np.nan)
             values.append((label, bandwidth, float(value)))

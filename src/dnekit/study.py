@@ -420,9 +420,10 @@ def robustness(table1: pd.DataFrame, table2: pd.DataFrame,
         reference = cv.get(REFERENCE_LABEL, np.nan)
         ranked = cv.abs().sort_values(kind="mergesort").index
         for rank, label in enumerate(ranked, start=1):
+            with np.errstate(divide="ignore", invalid="ignore"):
+                ratio = np.float64(cv[label]) / reference
             rows.append({"perturbation": perturbation, "rank": rank, "metric": label,
-                         "mean_cv": float(cv[label]),
-                         "over_ariadne": float(cv[label] / reference)})
+                         "mean_cv": float(cv[label]), "over_ariadne": float(ratio)})
     return pd.DataFrame(rows, columns=["perturbation", "rank", "metric", "mean_cv",
                                        "over_ariadne"])
 
