@@ -18,6 +18,7 @@ import time
 from pathlib import Path
 from types import SimpleNamespace
 
+from bench_ariadne import best_of
 from dnekit import load_mesh
 from dnekit.metrics import METRICS, defaults
 from dnekit.orient import cervix_orientation
@@ -25,14 +26,10 @@ from dnekit.orient import cervix_orientation
 MESHES = Path(__file__).resolve().parents[2] / "shared" / "data" / "meshes"
 
 
-def best_of(function, repeats=5) -> float:
+def warm_best_of(function, repeats=5) -> float:
+    """Best of `repeats` runs after one warm-up run."""
     function()
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return min(times)
+    return best_of(function, repeats)
 
 
 def main() -> None:
@@ -40,13 +37,13 @@ def main() -> None:
     mesh = load_mesh(path)
     print(f"{path.name}: {mesh.n_faces} faces")
     upright = cervix_orientation(mesh).apply(mesh)
-    print(f"{'cervix orientation':>24}: {best_of(lambda: cervix_orientation(mesh)):.4f} s")
+    print(f"{'cervix orientation':>24}: {warm_best_of(lambda: cervix_orientation(mesh)):.4f} s")
     total = 0.0
     for name, metric in METRICS.items():
         options = SimpleNamespace(**vars(defaults(metric)), bandwidth=[0.08],
                                   distance="geodesic", jobs=1)
         target = upright if metric.needs_orientation else mesh
-        seconds = best_of(lambda m=metric, t=target, o=options: m.columns(t, o))
+        seconds = warm_best_of(lambda m=metric, t=target, o=options: m.columns(t, o))
         total += seconds
         print(f"{name:>24}: {seconds:.4f} s")
     print(f"{'all, in process':>24}: {total:.4f} s")
