@@ -16,8 +16,7 @@ import numpy as np
 
 from .errors import MeshError, ParameterError
 from .geometry import (
-    boundary_edges,
-    boundary_vertices,
+    boundary_faces,
     face_cross_products,
     molar_centroid_size,
     normalize_rows,
@@ -134,19 +133,6 @@ def face_max_magnitude(vertex_values: np.ndarray, faces: np.ndarray) -> np.ndarr
     return chosen
 
 
-def _boundary_faces(faces: np.ndarray, n_vertices: int, mode: str) -> np.ndarray:
-    """Faces with a vertex on the boundary ("vertex"), with a boundary edge ("leg"), or
-    none."""
-    if mode == "none":
-        return np.zeros(len(faces), dtype=bool)
-    if mode == "vertex":
-        return boundary_vertices(faces, n_vertices)[faces].any(axis=1)
-    border = {tuple(edge) for edge in boundary_edges(faces)}
-    sides = np.sort(np.stack([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]], axis=1),
-                    axis=2)
-    return np.array([any(tuple(side) in border for side in face) for face in sides])
-
-
 def _total_area(vertices: np.ndarray, faces: np.ndarray) -> float:
     return 0.5 * float(np.linalg.norm(face_cross_products(vertices, faces), axis=1).sum())
 
@@ -209,7 +195,7 @@ def arc(mesh: Mesh, preset: str = "molar", boundary: str = "vertex",
                       "curvature counts as 0, as in that program, and ARC comes out too small "
                       "(move the mesh near the origin, or give it larger units)", stacklevel=2)
     values = face_max_magnitude(curvature, mesh.faces)
-    values[_boundary_faces(mesh.faces, mesh.n_vertices,
+    values[boundary_faces(mesh.faces, mesh.n_vertices,
                            boundary if preset == "molar" else "vertex")] = 0.0
     if preset == "molar":
         values = values / (HEMISPHERE_CURVATURE / np.sqrt(area))

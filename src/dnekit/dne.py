@@ -17,8 +17,7 @@ import numpy as np
 
 from .errors import ParameterError
 from .geometry import (
-    boundary_edges,
-    boundary_vertices,
+    boundary_faces,
     face_cross_products,
     normalize_rows,
     vertex_face_counts,
@@ -245,7 +244,7 @@ def dne(mesh: Mesh, options: DNEOptions | None = None, preset: str = "molar") ->
     excluded[degenerate] = DEGENERATE
     ill = ~degenerate & _ill_conditioned(g11, g12, g22, options)
     excluded[ill] = ILL_CONDITIONED
-    boundary = _boundary_faces(faces, len(vertices), options.boundary)
+    boundary = boundary_faces(faces, len(vertices), options.boundary)
     excluded[boundary & (excluded == KEPT)] = BOUNDARY
     if len(faces) > 1 and boundary.all():
         warnings.warn(f"{mesh.name}: every face lies on the boundary, so DNE is 0; the mesh "
@@ -289,25 +288,6 @@ def _ill_conditioned(g11, g12, g22, options: DNEOptions) -> np.ndarray:
             spread = np.sqrt(((g11 - g22) / 2) ** 2 + g12 * g12)
             condition = (half_trace + spread) / (half_trace - spread)
     return ~(condition <= options.condition_limit)
-
-
-def _boundary_faces(faces: np.ndarray, n_vertices: int, mode: str) -> np.ndarray:
-    if mode == "none":
-        return np.zeros(len(faces), dtype=bool)
-    if mode == "vertex":
-        return boundary_vertices(faces, n_vertices)[faces].any(axis=1)
-    keys = boundary_edges(faces)
-    on_boundary = np.zeros(len(faces), dtype=bool)
-    if len(keys):
-        for a, b in ((0, 1), (1, 2), (2, 0)):
-            on_boundary |= _rows_in(np.sort(faces[:, [a, b]], axis=1), keys)
-    return on_boundary
-
-
-def _rows_in(rows: np.ndarray, table: np.ndarray) -> np.ndarray:
-    """Whether each (a, b) row of `rows` is a row of `table`."""
-    width = int(max(rows.max(), table.max())) + 1
-    return np.isin(rows[:, 0] * width + rows[:, 1], table[:, 0] * width + table[:, 1])
 
 
 def _mark_outliers(kept_energy, area, excluded, convex_face, options: DNEOptions) -> None:

@@ -125,6 +125,31 @@ def boundary_vertices(faces: np.ndarray, n_vertices: int) -> np.ndarray:
     return mask
 
 
+def boundary_faces(faces: np.ndarray, n_vertices: int, mode: str) -> np.ndarray:
+    """Boolean mask of the faces on the boundary: with a vertex on it (``vertex``, molaR's
+    default), with an edge on it (``leg``), or none (``none``).
+
+    Examples
+    --------
+    >>> F = np.array([[0, 1, 2], [1, 3, 2], [2, 3, 4]])
+    >>> boundary_faces(F, 5, "leg").tolist(), boundary_faces(F, 5, "none").tolist()
+    ([True, True, True], [False, False, False])
+    """
+    if mode == "none":
+        return np.zeros(len(faces), dtype=bool)
+    if mode == "vertex":
+        return boundary_vertices(faces, n_vertices)[faces].any(axis=1)
+    keys = boundary_edges(faces)
+    on_boundary = np.zeros(len(faces), dtype=bool)
+    if len(keys):
+        width = int(max(faces.max(), keys.max())) + 1
+        table = keys[:, 0] * width + keys[:, 1]
+        for a, b in ((0, 1), (1, 2), (2, 0)):
+            side = np.sort(faces[:, [a, b]], axis=1)
+            on_boundary |= np.isin(side[:, 0] * width + side[:, 1], table)
+    return on_boundary
+
+
 def connected_components(faces: np.ndarray, n_vertices: int) -> tuple[int, np.ndarray]:
     """Number of edge-connected components and the component label of each vertex."""
     pairs = edges(faces)

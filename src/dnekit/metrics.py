@@ -61,7 +61,8 @@ class Metric:
     options : its `Option`s
     needs_orientation : measured on the crown turned occlusal side up (`--orient`)
     takes_bandwidth : has one value per ariaDNE bandwidth
-    per_face : has a value per face (what `dnekit view` can colour by)
+    per_face : has a value per face (for maps of the mesh; `dnekit view` shows ariaDNE
+        and DNE only so far)
     reads_as_rvcg : (options) -> whether the mesh is read as molaR's and doolkit's reader
         (Rvcg) reads it: coordinates in single precision, duplicate vertices merged,
         degenerate and duplicate faces dropped (`dnekit.rvcg.rvcg_read`)
