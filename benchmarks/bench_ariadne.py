@@ -30,7 +30,7 @@ import numpy as np
 import dnekit
 from dnekit.shapes import grid
 
-MESHES = Path(__file__).resolve().parents[2] / "shared" / "data" / "meshes"
+MESHES = Path(__file__).resolve().parents[1] / "tests" / "data" / "meshes"
 BANDWIDTHS = ["0.02", "0.04", "0.06", "0.08", "0.10", "0.12"]
 
 

@@ -23,7 +23,7 @@ from dnekit import load_mesh
 from dnekit.metrics import METRICS, defaults
 from dnekit.orient import cervix_orientation
 
-MESHES = Path(__file__).resolve().parents[2] / "shared" / "data" / "meshes"
+MESHES = Path(__file__).resolve().parents[1] / "tests" / "data" / "meshes"
 
 
 def warm_best_of(function, repeats=5) -> float:

@@ -22,7 +22,7 @@ from dnekit.dne import dne, dne_vertex_normals
 from dnekit.opc import opc, opc_bins, opcr
 from dnekit.rfi import rfi
 
-MESHES = Path(__file__).resolve().parents[2] / "shared" / "data" / "meshes"
+MESHES = Path(__file__).resolve().parents[1] / "tests" / "data" / "meshes"
 
 
 def best_of(function, repeats=5):

@@ -18,7 +18,7 @@ from dnekit.correspondence import crown_map, transfer
 from dnekit.prep import add_uniform_noise, decimate, hausdorff_distance, remesh, smooth
 from dnekit.shapes import grid
 
-MESHES = Path(__file__).resolve().parents[2] / "shared" / "data" / "meshes"
+MESHES = Path(__file__).resolve().parents[1] / "tests" / "data" / "meshes"
 
 
 def timed(label, function):

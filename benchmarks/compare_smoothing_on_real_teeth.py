@@ -5,7 +5,7 @@ smoothing protocols do to real teeth.
 
 Avizo is proprietary, so its module cannot be run here. The paper reports what 20..200
 iterations of it (lambda 0.6) did to an Ateles molar and what 100 iterations did to one molar
-of each of 7 genera (Table 2). This script smooths every real tooth of ../shared/data/meshes
+of each of 7 genera (Table 2). This script smooths every real tooth of tests/data/meshes
 with each candidate operator for 20, 40, ..., 200 iterations and prints, per candidate, the
 median over the teeth of ariaDNE (eps 0.08) and DNE (molaR defaults) divided by the raw
 value, then a score: the distance of the 100-iteration medians from the paper's Table 2
@@ -25,7 +25,7 @@ from dnekit import Mesh, ariadne, clean_mesh, load_mesh
 from dnekit.dne import dne
 from dnekit.prep import smooth
 
-MESHES = Path(__file__).resolve().parents[2] / "shared" / "data" / "meshes"
+MESHES = Path(__file__).resolve().parents[1] / "tests" / "data" / "meshes"
 TEETH = ("Cercocebus_atys_89373.ply", "Cercopithecus_mitis_452554.ply",
          "Colobus_guereza_1938-9-9-4.ply", "Theropithecus_gelada_1963-58.ply",
          "callicebus_ariadne.ply", "molar_Tooth.ply", "signdne_normal.ply")

@@ -25,7 +25,7 @@ from dnekit.ariadne import truncation_radius
 from dnekit.distances import spatial_order
 from dnekit.geometry import edge_graph
 
-MESH = Path(__file__).resolve().parents[2] / "shared" / "data" / "meshes" / "signdne_high.ply"
+MESH = Path(__file__).resolve().parents[1] / "tests" / "data" / "meshes" / "signdne_high.ply"
 
 
 # Not cached: numba's cache of a function is keyed on its own file only, so a cached copy

@@ -6,7 +6,7 @@
 #   and Evolution 10(4), 541-552. doi:10.1111/2041-210X.13148
 #
 # Every number printed in the article's Tables 1-3, as printed (trailing zeros dropped by
-# YAML), from ../shared/data/paper/shan2019_tables.tsv (tests/test_paper_values.py checks
+# YAML), from tests/data/paper/shan2019_tables.tsv (tests/test_paper_values.py checks
 # each cell against it). Row and column names are those of our tables
 # (results/table1_robustness_cv.csv, table2_smoothing.csv, table3_tukey.csv); the schema is
 # workflow/schemas/paper_values.schema.yaml. A cell of ours that the paper does not print

@@ -1,33 +1,40 @@
-"""Shared fixtures: the real test meshes of ../shared/data (skipped cleanly when absent)."""
+"""Shared fixtures: the real test meshes and published values of tests/data (SOURCES.md there).
+
+They are part of the repository, so a missing one is an error, never a skipped test."""
 
 import csv
 from pathlib import Path
 
 import pytest
 
-SHARED_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
-MESH_DIR = SHARED_DATA / "meshes"
+TEST_DATA = Path(__file__).resolve().parent / "data"
+MESH_DIR = TEST_DATA / "meshes"
 
 
-def shared_mesh(name: str) -> Path:
-    """Path of a mesh of ../shared/data/meshes; skips the test when it is not there."""
-    path = MESH_DIR / name
+def _existing(path: Path) -> Path:
     if not path.is_file():
-        pytest.skip(f"shared test mesh {name} not available ({MESH_DIR})")
+        raise FileNotFoundError(f"test data {path} is missing: it belongs to the repository "
+                                "(tests/data/SOURCES.md)")
     return path
 
 
-def shared_mesh_names() -> list[str]:
-    """Every mesh of ../shared/data/meshes, or none when the folder is absent."""
-    return sorted(p.name for p in MESH_DIR.glob("*.ply")) if MESH_DIR.is_dir() else []
+def data_mesh(name: str) -> Path:
+    """Path of a mesh of tests/data/meshes."""
+    return _existing(MESH_DIR / name)
+
+
+def data_mesh_names() -> list[str]:
+    """Every mesh of tests/data/meshes."""
+    names = sorted(p.name for p in MESH_DIR.glob("*.ply"))
+    if not names:
+        raise FileNotFoundError(f"no test meshes in {MESH_DIR} (tests/data/SOURCES.md)")
+    return names
 
 
 def conformance_rows(name: str) -> list[dict]:
-    """Rows of a tab-separated table of ../shared/data/conformance (lines starting with # are
-    comments), or none when absent."""
-    path = SHARED_DATA / "conformance" / name
-    if not path.is_file():
-        return []
+    """Rows of a tab-separated table of tests/data/conformance (lines starting with # are
+    comments)."""
+    path = _existing(TEST_DATA / "conformance" / name)
     with open(path, newline="") as stream:
         lines = [line for line in stream if not line.startswith("#")]
     return list(csv.DictReader(lines, delimiter="\t"))

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from conftest import shared_mesh
+from conftest import data_mesh
 from dnekit import Mesh, MeshError, ParameterError, load_mesh
 from dnekit.arc import (
     HEMISPHERE_CURVATURE,
@@ -15,7 +15,7 @@ from dnekit.shapes import grid, hemisphere, icosphere
 
 
 def tooth():
-    return load_mesh(shared_mesh("molar_Tooth.ply"), round_to_declared=True)
+    return load_mesh(data_mesh("molar_Tooth.ply"), round_to_declared=True)
 
 
 def test_molar_arc_of_tooth():

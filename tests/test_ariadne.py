@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from ariadne_oracle import oracle_ariadne
-from conftest import shared_mesh, shared_mesh_names
+from conftest import data_mesh, data_mesh_names
 from dnekit import DEFAULT_BANDWIDTHS, Mesh, ParameterError, ariadne, clean_mesh, load_mesh
 from dnekit.ariadne import DEFAULT_TOLERANCE
 from dnekit.geometry import boundary_vertices, edge_graph
@@ -71,11 +71,11 @@ def test_engine_matches_oracle_on_synthetic_meshes(distance):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("distance", DISTANCES)
-@pytest.mark.parametrize("name", shared_mesh_names() or ["(shared meshes absent)"])
-def test_engine_matches_oracle_on_shared_meshes(name, distance):
+@pytest.mark.parametrize("name", data_mesh_names())
+def test_engine_matches_oracle_on_data_meshes(name, distance):
     # The literal oracle is quadratic (a dense n x n distance matrix): meshes above 2,000
     # vertices are checked at 1,000 of them, each over the whole mesh.
-    clean = clean_mesh(load_mesh(shared_mesh(name)))
+    clean = clean_mesh(load_mesh(data_mesh(name)))
     assert_matches_oracle(clean, distance, sample=1000 if clean.n_vertices > 2000 else None)
 
 
@@ -85,14 +85,14 @@ def test_engine_matches_oracle_on_shared_meshes(name, distance):
 )
 def test_matlab_reference_value_on_its_demo_molar(distance, matlab_value):
     # Values printed by the original MATLAB ariaDNE for its demo mesh data.ply at 0.08.
-    mesh = load_mesh(shared_mesh("callicebus_ariadne.ply"))
+    mesh = load_mesh(data_mesh("callicebus_ariadne.ply"))
     (result,) = ariadne(mesh, 0.08, distance)
     assert result.total == pytest.approx(matlab_value, rel=1e-9)
 
 
 @pytest.mark.parametrize("distance", DISTANCES)
 def test_rotation_translation_and_scale_do_not_change_ariadne(distance):
-    mesh = load_mesh(shared_mesh("signdne_low.ply"))
+    mesh = load_mesh(data_mesh("signdne_low.ply"))
     rotation, _ = np.linalg.qr(np.random.default_rng(3).normal(size=(3, 3)))
     if np.linalg.det(rotation) < 0:
         rotation[:, 0] *= -1
@@ -116,7 +116,7 @@ def test_sphere_is_convex_and_its_inside_out_copy_concave():
 
 
 def test_signed_parts_add_up_on_a_real_molar():
-    (result,) = ariadne(load_mesh(shared_mesh("molar_Tooth.ply")), 0.08)
+    (result,) = ariadne(load_mesh(data_mesh("molar_Tooth.ply")), 0.08)
     assert result.convex + result.concave == pytest.approx(result.total, rel=1e-14)
     assert result.convex > result.concave > 0
 
@@ -143,7 +143,7 @@ def test_geodesic_neighbourhoods_stay_in_their_component():
 
 
 def test_many_bandwidths_in_one_call_equal_separate_calls():
-    mesh = load_mesh(shared_mesh("signdne_low.ply"))
+    mesh = load_mesh(data_mesh("signdne_low.ply"))
     together = ariadne(mesh, DEFAULT_BANDWIDTHS, "geodesic")
     for result in together:
         (alone,) = ariadne(mesh, result.bandwidth, "geodesic")
@@ -151,7 +151,7 @@ def test_many_bandwidths_in_one_call_equal_separate_calls():
 
 
 def test_truncation_keeps_results_within_1e9_of_untruncated():
-    clean = clean_mesh(load_mesh(shared_mesh("signdne_low.ply")))
+    clean = clean_mesh(load_mesh(data_mesh("signdne_low.ply")))
     for distance in DISTANCES:
         exact = ariadne(clean, distance=distance, tolerance=0)
         default = ariadne(clean, distance=distance)
@@ -168,7 +168,7 @@ def test_block_size_does_not_change_the_numpy_engine():
 
 
 def test_worker_processes_give_the_same_result_in_the_numpy_engine():
-    clean = clean_mesh(load_mesh(shared_mesh("Cercocebus_atys_89373.ply")))
+    clean = clean_mesh(load_mesh(data_mesh("Cercocebus_atys_89373.ply")))
     alone = ariadne(clean, (0.04, 0.1), "euclidean", engine="numpy")
     shared = ariadne(clean, (0.04, 0.1), "euclidean", workers=2, engine="numpy")
     # The workers' partial sums are added in another order, and their BLAS runs on one
@@ -180,7 +180,7 @@ def test_worker_processes_give_the_same_result_in_the_numpy_engine():
 @pytest.mark.parametrize("distance", DISTANCES)
 def test_compiled_engine_gives_the_same_bits_with_any_number_of_threads(distance):
     # Each vertex's sums are made by one thread, in one order, whatever the sharing.
-    clean = clean_mesh(load_mesh(shared_mesh("signdne_normal.ply")))
+    clean = clean_mesh(load_mesh(data_mesh("signdne_normal.ply")))
     alone = ariadne(clean, (0.02, 0.12), distance, workers=1)
     for workers in (2, 3):
         for a, b in zip(alone, ariadne(clean, (0.02, 0.12), distance, workers=workers),
@@ -209,20 +209,20 @@ def assert_engines_agree(clean, distance, bandwidths=DEFAULT_BANDWIDTHS, **optio
 
 @pytest.mark.slow
 @pytest.mark.parametrize("distance", DISTANCES)
-@pytest.mark.parametrize("name", shared_mesh_names() or ["(shared meshes absent)"])
-def test_compiled_engine_matches_numpy_engine_on_shared_meshes(name, distance):
-    assert_engines_agree(clean_mesh(load_mesh(shared_mesh(name))), distance)
+@pytest.mark.parametrize("name", data_mesh_names())
+def test_compiled_engine_matches_numpy_engine_on_data_meshes(name, distance):
+    assert_engines_agree(clean_mesh(load_mesh(data_mesh(name))), distance)
 
 
 @pytest.mark.parametrize("distance", DISTANCES)
 def test_compiled_engine_matches_numpy_engine_without_truncation(distance):
     # tolerance 0: every pair, and the geodesic kernel's heap instead of its buckets.
-    clean = clean_mesh(load_mesh(shared_mesh("signdne_low.ply")))
+    clean = clean_mesh(load_mesh(data_mesh("signdne_low.ply")))
     assert_engines_agree(clean, distance, tolerance=0)
 
 
 def test_heap_and_bucket_dijkstra_give_the_same_result(monkeypatch):
-    clean = clean_mesh(load_mesh(shared_mesh("signdne_low.ply")))
+    clean = clean_mesh(load_mesh(data_mesh("signdne_low.ply")))
     buckets = ariadne(clean, DEFAULT_BANDWIDTHS, "geodesic")
     ariadne_module = importlib.import_module("dnekit.ariadne")
     lengths = edge_graph(clean.vertices, clean.faces).data
@@ -236,7 +236,7 @@ def test_heap_and_bucket_dijkstra_give_the_same_result(monkeypatch):
 
 
 def test_numpy_engine_stands_in_where_numba_is_missing(monkeypatch):
-    clean = clean_mesh(load_mesh(shared_mesh("signdne_low.ply")))
+    clean = clean_mesh(load_mesh(data_mesh("signdne_low.ply")))
     (reference,) = ariadne(clean, 0.08, "geodesic", engine="numpy")
     # A None entry in sys.modules makes `import dnekit.kernels` raise ImportError.
     monkeypatch.setitem(sys.modules, "dnekit.kernels", None)

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import shared_mesh
+from conftest import data_mesh
 from dnekit import load_mesh
 from dnekit.cli import main, per_vertex_names
 from dnekit.errors import MeshReadError
@@ -46,7 +46,7 @@ def one_error(capsys, *fragments) -> str:
 @pytest.fixture
 def tooth(tmp_path):
     path = tmp_path / "tooth.ply"
-    path.write_bytes(shared_mesh("signdne_low.ply").read_bytes())
+    path.write_bytes(data_mesh("signdne_low.ply").read_bytes())
     return path
 
 
@@ -67,7 +67,7 @@ def test_output_naming_an_input_is_refused_before_any_work(tooth, tmp_path, caps
 
 
 def test_per_vertex_files_never_collide(tmp_path):
-    mesh = shared_mesh("signdne_low.ply").read_bytes()
+    mesh = data_mesh("signdne_low.ply").read_bytes()
     paths = []
     for folder, name in (("a", "tooth.ply"), ("b", "tooth.ply"), ("a", "tooth.off")):
         (tmp_path / folder).mkdir(exist_ok=True)
@@ -75,7 +75,7 @@ def test_per_vertex_files_never_collide(tmp_path):
         if name.endswith(".ply"):
             target.write_bytes(mesh)
         else:
-            m = load_mesh(shared_mesh("signdne_low.ply"))
+            m = load_mesh(data_mesh("signdne_low.ply"))
             write_off(target, m.vertices, m.faces)
         paths.append(str(target))
     out = tmp_path / "pv"
@@ -125,7 +125,7 @@ def test_smoothing_that_would_write_nan_or_huge_coordinates_fails(tooth, tmp_pat
 def test_cotangent_smoothing_of_a_mesh_with_flat_faces_is_a_clear_error(tmp_path, capsys):
     # A real scan with two faces of zero area: their cotangents are undefined, and the
     # sparse solver used to fail with "Factor is exactly singular" and a traceback.
-    raw = shared_mesh("Cercocebus_atys_89373.ply")
+    raw = data_mesh("Cercocebus_atys_89373.ply")
     out = tmp_path / "out.ply"
     assert main(["prep", "smooth", str(raw), str(out), "--method", "implicit_fairing"]) == 1
     one_error(capsys, "Cercocebus_atys_89373.ply: implicit fairing needs every face to have "
@@ -146,7 +146,7 @@ def test_ply_body_longer_than_its_header_or_a_float_index_is_an_error(tmp_path):
 
 
 def test_dne_of_an_unwelded_mesh_warns(tmp_path, capsys):
-    mesh = load_mesh(shared_mesh("signdne_low.ply"))
+    mesh = load_mesh(data_mesh("signdne_low.ply"))
     corners = mesh.vertices[mesh.faces].reshape(-1, 3)
     path = tmp_path / "soup.off"
     write_off(path, corners, np.arange(len(corners)).reshape(-1, 3))
@@ -159,7 +159,7 @@ def test_dne_of_an_unwelded_mesh_warns(tmp_path, capsys):
     assert main(["dne", str(path), "--preset", "molar", "--output", str(out)]) == 0
     assert "unwelded" not in capsys.readouterr().err
     welded = tmp_path / "welded.csv"
-    assert main(["dne", str(shared_mesh("signdne_low.ply")), "--output", str(welded)]) == 0
+    assert main(["dne", str(data_mesh("signdne_low.ply")), "--output", str(welded)]) == 0
     column = out.read_text().splitlines()[0].split(",").index("dne")
     assert (out.read_text().splitlines()[1].split(",")[column]
             == welded.read_text().splitlines()[1].split(",")[column])
@@ -173,14 +173,14 @@ def test_opcr_with_a_non_finite_step_is_an_error_not_a_hang(tooth, capsys, step)
 
 def test_opcr_of_a_mesh_without_usable_normals_is_an_error_not_a_hang(tmp_path, capsys):
     path = tmp_path / "tiny.off"
-    mesh = load_mesh(shared_mesh("signdne_low.ply"))
+    mesh = load_mesh(data_mesh("signdne_low.ply"))
     write_off(path, mesh.vertices * 1e-150, mesh.faces)
     assert main(["opcr", str(path)]) == 1
     one_error(capsys, "tiny.off", "no face has a usable normal")
 
 
 def test_rfi_far_from_the_origin_and_huge(tmp_path):
-    mesh = load_mesh(shared_mesh("signdne_low.ply"))
+    mesh = load_mesh(data_mesh("signdne_low.ply"))
     from dnekit import Mesh
     from dnekit.rfi import rfi
 
@@ -325,8 +325,8 @@ def test_a_stopped_threaded_run_exits_promptly_with_one_line(tmp_path, signal_nu
     from dnekit import ariadne, load_mesh
 
     # Compiled (and cached) before: a compilation under way cannot be interrupted.
-    ariadne(load_mesh(shared_mesh("signdne_low.ply")), 0.12, "geodesic", workers=2)
-    big = shared_mesh("signdne_high.ply")
+    ariadne(load_mesh(data_mesh("signdne_low.ply")), 0.12, "geodesic", workers=2)
+    big = data_mesh("signdne_high.ply")
     out = tmp_path / "out.csv"
     # 30 bandwidths reaching most of the tooth: about 8 s of work on two threads.
     bandwidths = [f"{0.12 + 0.02 * k:.2f}" for k in range(30)]
@@ -354,7 +354,7 @@ def test_a_stopped_pooled_run_of_the_numpy_engine_leaves_no_workers():
     import psutil
 
     code = ("import dnekit\n"
-            f"m = dnekit.load_mesh({str(shared_mesh('signdne_high.ply'))!r})\n"
+            f"m = dnekit.load_mesh({str(data_mesh('signdne_high.ply'))!r})\n"
             "dnekit.ariadne(m, 0.12, 'euclidean', workers=2, engine='numpy')\n")
     process = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.PIPE, text=True)
     parent = psutil.Process(process.pid)
@@ -441,7 +441,7 @@ def random_ply(rng, vertices, faces) -> bytes:
 
 def test_every_valid_ply_layout_reads_the_same_mesh(tmp_path):
     rng = np.random.default_rng(11)
-    mesh = load_mesh(shared_mesh("signdne_low.ply"))
+    mesh = load_mesh(data_mesh("signdne_low.ply"))
     vertices = mesh.vertices[:60]
     faces = mesh.faces[(mesh.faces < 60).all(axis=1)]
     for trial in range(60):
@@ -547,7 +547,7 @@ def test_a_socket_is_never_replaced(tooth, tmp_path, capsys):
 
 
 def test_every_planned_per_vertex_table_is_distinct_and_checked_before_work(tmp_path, capsys):
-    source = shared_mesh("signdne_low.ply").read_bytes()
+    source = data_mesh("signdne_low.ply").read_bytes()
     meshes = [tmp_path / "a" / "tooth.ply", tmp_path / "b" / "tooth.ply",
               tmp_path / "c" / "a__tooth.ply"]
     for mesh in meshes:
@@ -586,7 +586,7 @@ def test_digit_separators_are_not_numbers_and_a_repeated_element_is_refused(toot
 
 def test_a_failed_per_vertex_table_leaves_no_main_table(tmp_path, capsys):
     low = tmp_path / "low.ply"
-    low.write_bytes(shared_mesh("signdne_low.ply").read_bytes())
+    low.write_bytes(data_mesh("signdne_low.ply").read_bytes())
     per_vertex = tmp_path / "pv"
     (per_vertex / "low.ply.ariadne.csv").mkdir(parents=True)    # in the way of its table
     out = tmp_path / "out.csv"
@@ -600,7 +600,7 @@ def test_a_failed_per_vertex_table_leaves_no_main_table(tmp_path, capsys):
 def test_a_file_name_that_is_not_utf8_is_kept_as_its_bytes(tmp_path):
     name = os.fsdecode(b"bad\xff.ply")
     mesh = tmp_path / name
-    mesh.write_bytes(shared_mesh("signdne_low.ply").read_bytes())
+    mesh.write_bytes(data_mesh("signdne_low.ply").read_bytes())
     out = tmp_path / "out.csv"
     assert main(["dne", str(mesh), "--output", str(out)]) == 0
     assert b"bad\xff.ply," in out.read_bytes()

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from conftest import shared_mesh
+from conftest import data_mesh
 from dnekit import EmptyMeshError, Mesh, clean_mesh, load_mesh
 from dnekit.geometry import face_areas
 from dnekit.shapes import grid
@@ -49,7 +49,7 @@ def test_result_is_centred_with_unit_area():
 
 def test_morphotester_molar_zero_area_faces():
     # This MorphoTester sample has faces that repeat a vertex.
-    clean = clean_mesh(load_mesh(shared_mesh("Cercocebus_atys_89373.ply")))
+    clean = clean_mesh(load_mesh(data_mesh("Cercocebus_atys_89373.ply")))
     assert clean.report.n_zero_area_faces == 2
     assert clean.n_faces == 9900 - 2 - clean.report.n_isolated_faces
 

@@ -5,7 +5,7 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import shared_mesh
+from conftest import data_mesh
 from dnekit.cli import main
 
 OFF_TRIANGLE = "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"
@@ -17,7 +17,7 @@ def read_rows(path):
 
 
 def test_ariadne_command_writes_one_row_per_mesh_and_bandwidth(tmp_path):
-    mesh = shared_mesh("callicebus_ariadne.ply")
+    mesh = data_mesh("callicebus_ariadne.ply")
     out = tmp_path / "out.csv"
     code = main(["ariadne", str(mesh), "--bandwidth", "0.06", "0.08", "--distance",
                  "euclidean", "--output", str(out), "--per-vertex", str(tmp_path / "pv")])
@@ -37,7 +37,7 @@ def test_ariadne_command_writes_one_row_per_mesh_and_bandwidth(tmp_path):
 
 
 def test_bad_file_stops_with_one_line_and_no_output(tmp_path, capsys):
-    good = shared_mesh("signdne_low.ply")
+    good = data_mesh("signdne_low.ply")
     bad = tmp_path / "broken.ply"
     bad.write_text("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nend_header\n1\n")
     out = tmp_path / "out.csv"
@@ -50,7 +50,7 @@ def test_bad_file_stops_with_one_line_and_no_output(tmp_path, capsys):
 
 
 def test_keep_going_keeps_the_good_files(tmp_path, capsys):
-    good = shared_mesh("signdne_low.ply")
+    good = data_mesh("signdne_low.ply")
     point_cloud = tmp_path / "cloud.off"
     point_cloud.write_text("OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n")
     out = tmp_path / "out.csv"
@@ -70,7 +70,7 @@ def test_bad_bandwidth_exits_nonzero(tmp_path, argument, capsys):
 
 
 def test_console_script_runs_and_prints_csv(tmp_path):
-    mesh = shared_mesh("signdne_low.ply")
+    mesh = data_mesh("signdne_low.ply")
     done = subprocess.run([sys.executable, "-m", "dnekit.cli", "ariadne", str(mesh),
                            "--distance", "euclidean"], capture_output=True, text=True, check=True)
     header, row = done.stdout.strip().splitlines()
@@ -110,7 +110,7 @@ def test_command_exits_with_its_status_and_all_its_output(tmp_path):
 
 
 def test_dne_rfi_and_metrics_commands(tmp_path):
-    tooth = str(shared_mesh("molar_Tooth.ply"))
+    tooth = str(data_mesh("molar_Tooth.ply"))
     out = tmp_path / "dne.csv"
     assert main(["dne", tooth, "--preset", "molar", "--output", str(out)]) == 0
     (row,) = read_rows(out)
@@ -152,7 +152,7 @@ def test_metric_suite_commands_reproduce_molars_vignette(tmp_path):
     # molaR 6.0's built vignette on Tooth: Slope 75.48422; ARC 1.593289 (2.841305,
     # -2.699952); RFI(alpha = 0.08) 0.5909791; OPC 68 (10 9 7 7 9 6 11 9), 42 with
     # minimum_faces = 20, 19 with minimum_area = 0.01.
-    tooth = str(shared_mesh("molar_Tooth.ply"))
+    tooth = str(data_mesh("molar_Tooth.ply"))
     out = tmp_path / "out.csv"
 
     def row(*arguments):
@@ -184,7 +184,7 @@ def test_metric_suite_commands_reproduce_molars_vignette(tmp_path):
 def test_metrics_all_gives_every_registered_metric_in_one_row(tmp_path):
     from dnekit.metrics import METRICS
 
-    tooth = str(shared_mesh("molar_Tooth.ply"))
+    tooth = str(data_mesh("molar_Tooth.ply"))
     out = tmp_path / "all.csv"
     assert main(["metrics", tooth, "--metrics", "all", "-e", "0.08", "--distance", "euclidean",
                  "--orient", "cervix", "--arc-preset", "doolkit", "--output", str(out)]) == 0
@@ -204,7 +204,7 @@ def test_molars_presets_read_the_file_as_rvcg_does(tmp_path):
     # Rvcg merges vertices at one position and drops the faces that then repeat a vertex,
     # and duplicate faces (REFERENCE_NOTES: Cercocebus_atys_89373.ply, 9,900 -> 9,898 faces);
     # MorphoTester keeps every face.
-    molar = str(shared_mesh("Cercocebus_atys_89373.ply"))
+    molar = str(data_mesh("Cercocebus_atys_89373.ply"))
     out = tmp_path / "dne.csv"
     faces = {}
     for preset in ("molar", "morphotester"):

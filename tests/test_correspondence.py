@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from conftest import shared_mesh
+from conftest import data_mesh
 from dnekit import Mesh, clean_mesh, load_mesh
 from dnekit.correspondence import crown_map, disk_map, transfer
 from dnekit.errors import MeshError
@@ -14,7 +14,7 @@ from dnekit.synthetic import DEFAULT_ROUGHNESS, GENERA, synthetic_molar
 
 
 def prepared(name):
-    clean = clean_mesh(load_mesh(shared_mesh(name)), warn_components=False)
+    clean = clean_mesh(load_mesh(data_mesh(name)), warn_components=False)
     return Mesh(clean.vertices / clean.scale + clean.center, clean.faces, path=name)
 
 

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from conftest import conformance_rows, shared_mesh
+from conftest import conformance_rows, data_mesh
 from dnekit import Mesh, ParameterError, load_mesh
 from dnekit.dne import (
     BOUNDARY,
@@ -29,8 +29,8 @@ def load_for(preset, name):
     """The mesh as each program reads it: molaR through Rvcg (single precision, cleaned),
     MorphoTester at the precision of the text."""
     if preset == "molar":
-        return rvcg_read(load_mesh(shared_mesh(name), round_to_declared=True))
-    return load_mesh(shared_mesh(name))
+        return rvcg_read(load_mesh(data_mesh(name), round_to_declared=True))
+    return load_mesh(data_mesh(name))
 
 
 MOLAR_QUANTITIES = {"Surface_DNE": "dne", "Convex_DNE": "convex", "Concave_DNE": "concave"}
@@ -49,10 +49,8 @@ def test_molar_preset_gives_molars_published_values(row):
 MORPHOTESTER = conformance_rows("morphotester_expected_morphoresults.txt")
 
 
-@pytest.mark.parametrize("row", MORPHOTESTER or [None], ids=lambda r: r and r["Filename"])
+@pytest.mark.parametrize("row", MORPHOTESTER, ids=lambda r: r["Filename"])
 def test_morphotester_preset_gives_morphotesters_expected_dne(row):
-    if row is None:
-        pytest.skip("MorphoTester expected results not available")
     mesh = load_for("morphotester", row["Filename"])
     assert mesh.n_faces == int(row["Mesh Face Number"])
     assert_printed(dne(mesh, preset="morphotester").dne, row["DNE"])
@@ -60,14 +58,14 @@ def test_morphotester_preset_gives_morphotesters_expected_dne(row):
 
 def test_morphotester_outliers_by_energy_times_area():
     # MorphoTester's own unit test expects 247.938 for this molar with outlier type
-    # "energy x area" (shared/data/conformance/README.md).
+    # "energy x area" (tests/data/SOURCES.md).
     mesh = load_for("morphotester", "Theropithecus_gelada_1963-58.ply")
     result = dne(mesh, dne_options("morphotester", outlier_by="energy_area"))
     assert round(result.dne, 3) == 247.938
 
 
 def test_face_energies_match_a_literal_per_face_loop():
-    mesh = load_mesh(shared_mesh("Cercocebus_atys_89373.ply"))
+    mesh = load_mesh(data_mesh("Cercocebus_atys_89373.ply"))
     normals = dne_vertex_normals(mesh.vertices, mesh.faces, "sum")
     energy, area, *_ = face_energy(mesh.vertices, mesh.faces, normals)
     # MorphoTester's unit test value for face 1 of this molar family is checked through
@@ -86,7 +84,7 @@ def test_face_energies_match_a_literal_per_face_loop():
 
 def test_theropithecus_face_matches_morphotesters_unit_test_value():
     # MorphoTester's test_DNE: face 1 has e = 6.276453180651151, area 0.024020901165739069.
-    mesh = load_mesh(shared_mesh("Theropithecus_gelada_1963-58.ply"))
+    mesh = load_mesh(data_mesh("Theropithecus_gelada_1963-58.ply"))
     energy, area, *_ = face_energy(mesh.vertices, mesh.faces,
                                    dne_vertex_normals(mesh.vertices, mesh.faces, "sum"))
     assert energy[1] == pytest.approx(6.276453180651151, rel=1e-13)

@@ -3,7 +3,7 @@ import struct
 import numpy as np
 import pytest
 
-from conftest import shared_mesh
+from conftest import data_mesh
 from dnekit import (
     InvalidCoordinatesError,
     Mesh,
@@ -52,7 +52,7 @@ def test_ascii_ply_can_round_to_declared_type_like_meshlab(tmp_path):
 
 
 def test_real_morphotester_molar_keeps_text_digits():
-    path = shared_mesh("Colobus_guereza_1938-9-9-4.ply")
+    path = data_mesh("Colobus_guereza_1938-9-9-4.ply")
     mesh = load_mesh(path)
     assert mesh.vertices[0].tolist() == [4.79815, 5.80263, 18.7427]
     assert (mesh.n_vertices, mesh.n_faces) == (5109, 9992)
@@ -61,19 +61,19 @@ def test_real_morphotester_molar_keeps_text_digits():
 
 
 def test_stored_vertex_normals_are_read():
-    mesh = load_mesh(shared_mesh("molar_Tooth.ply"))
+    mesh = load_mesh(data_mesh("molar_Tooth.ply"))
     assert mesh.normals.shape == (5054, 3)
     np.testing.assert_allclose(np.linalg.norm(mesh.normals, axis=1), 1, atol=1e-6)
 
 
 def test_binary_ply_with_extra_face_properties():
-    mesh = load_mesh(shared_mesh("signdne_high.ply"))
+    mesh = load_mesh(data_mesh("signdne_high.ply"))
     assert (mesh.n_vertices, mesh.n_faces) == (10080, 20000)
     assert mesh.faces.max() < mesh.n_vertices
 
 
 def test_binary_roundtrip_is_exact(tmp_path):
-    original = load_mesh(shared_mesh("molar_Tooth.ply"))
+    original = load_mesh(data_mesh("molar_Tooth.ply"))
     save_ply(tmp_path / "copy.ply", original)
     copy = load_mesh(tmp_path / "copy.ply")
     np.testing.assert_array_equal(copy.vertices, original.vertices)
@@ -151,7 +151,7 @@ def test_truncated_ascii_ply(tmp_path):
 
 
 def test_truncated_binary_ply(tmp_path):
-    data = shared_mesh("callicebus_ariadne.ply").read_bytes()
+    data = data_mesh("callicebus_ariadne.ply").read_bytes()
     (tmp_path / "cut.ply").write_bytes(data[: len(data) // 2])
     with pytest.raises(MeshReadError, match="cut.ply: file is truncated"):
         load_mesh(tmp_path / "cut.ply")

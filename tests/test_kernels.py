@@ -12,14 +12,12 @@ import numpy as np
 import pytest
 from scipy.sparse.csgraph import dijkstra
 
-from conftest import shared_mesh
-from dnekit import DEFAULT_BANDWIDTHS, clean_mesh, load_mesh
+from conftest import data_mesh
+from dnekit import DEFAULT_BANDWIDTHS, clean_mesh, kernels, load_mesh
 from dnekit.ariadne import bucket_width, truncation_radius
 from dnekit.distances import spatial_order
 from dnekit.geometry import edge_graph
 from dnekit.shapes import grid
-
-kernels = pytest.importorskip("dnekit.kernels")
 
 
 def bumpy(n=30, seed=0):
@@ -133,7 +131,7 @@ def test_patch_moments_agree_with_the_dijkstras_on_a_bumpy_surface(heap):
 
 @pytest.mark.parametrize("name", ["signdne_low.ply", "signdne_normal.ply"])
 def test_patch_moments_agree_with_the_dijkstras_on_real_teeth(name):
-    clean = clean_mesh(load_mesh(shared_mesh(name)))
+    clean = clean_mesh(load_mesh(data_mesh(name)))
     _, arguments = kernel_inputs(clean.vertices, clean.faces, DEFAULT_BANDWIDTHS)
     one = assert_sums_agree(arguments)
     # Each patch is made whole by one thread: the same bits with any number of them.

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from conftest import conformance_rows, shared_mesh
+from conftest import conformance_rows, data_mesh
 from dnekit import Mesh, MeshError, ParameterError, load_mesh
 from dnekit.opc import edge_adjacent_face_pairs, opc, opc_bins, opc_count, opcr
 from dnekit.shapes import grid, icosphere
@@ -10,7 +10,7 @@ from dnekit.shapes import grid, icosphere
 
 def test_molar_values_for_tooth():
     # molaR vignette: OPC(Tooth) = 68, OPCr(Tooth) = 68.75, OPCr(Tooth, 5, 9, 2) = 79.4.
-    tooth = load_mesh(shared_mesh("molar_Tooth.ply"), round_to_declared=True)
+    tooth = load_mesh(data_mesh("molar_Tooth.ply"), round_to_declared=True)
     result = opcr(tooth, "molar")
     assert result.runs[0] == (0.0, 68)
     assert result.opcr == 68.75
@@ -23,11 +23,9 @@ def test_molar_values_for_tooth():
 MORPHOTESTER = conformance_rows("morphotester_expected_morphoresults.txt")
 
 
-@pytest.mark.parametrize("row", MORPHOTESTER or [None], ids=lambda r: r and r["Filename"])
+@pytest.mark.parametrize("row", MORPHOTESTER, ids=lambda r: r["Filename"])
 def test_morphotester_opcr(row):
-    if row is None:
-        pytest.skip("MorphoTester expected results not available")
-    result = opcr(load_mesh(shared_mesh(row["Filename"])), "morphotester")
+    result = opcr(load_mesh(data_mesh(row["Filename"])), "morphotester")
     assert result.opcr == float(row["OPCR"])
 
 
@@ -73,7 +71,7 @@ def test_flat_mesh_and_bad_options_are_errors():
 def test_molar_opc_at_one_orientation_with_its_bins_and_limits():
     # molaR 6.0's built vignette: OPC(Tooth) = 68, patches per bin 10 9 7 7 9 6 11 9;
     # OPC(Tooth, minimum_faces = 20) = 42; OPC(Tooth, minimum_area = 0.01) = 19.
-    tooth = load_mesh(shared_mesh("molar_Tooth.ply"), round_to_declared=True)
+    tooth = load_mesh(data_mesh("molar_Tooth.ply"), round_to_declared=True)
     result = opc_count(tooth, "molar")
     assert result.opc == 68 and result.per_bin == (10, 9, 7, 7, 9, 6, 11, 9)
     assert opc_count(tooth, "molar", min_faces=20).opc == 42
@@ -96,7 +94,7 @@ def test_doolkit_bins_are_compass_bearings_turned_by_the_rotation():
 
 
 def test_doolkit_opc_of_tooth_and_invariance_to_translation():
-    tooth = load_mesh(shared_mesh("molar_Tooth.ply"), round_to_declared=True)
+    tooth = load_mesh(data_mesh("molar_Tooth.ply"), round_to_declared=True)
     result = opc_count(tooth, "doolkit")
     # doolkit's bins start where molaR's do (multiples of 45 degrees): the same patches.
     assert result.opc == 68 and sorted(result.per_bin) == sorted((10, 9, 7, 7, 9, 6, 11, 9))

@@ -5,7 +5,7 @@ import csv
 import numpy as np
 import pytest
 
-from conftest import shared_mesh
+from conftest import data_mesh
 from dnekit import Mesh, load_mesh
 from dnekit.cli import main
 from dnekit.errors import MeshError
@@ -28,7 +28,7 @@ def random_rotation(rng):
 
 @pytest.mark.parametrize("name", MOLARS)
 def test_oriented_rfi_and_opcr_do_not_depend_on_the_input_pose(name):
-    mesh = load_mesh(shared_mesh(name))
+    mesh = load_mesh(data_mesh(name))
     oriented = cervix_orientation(mesh).apply(mesh)
     expected_rfi, expected_opcr = rfi(oriented).rfi, opcr(oriented).opcr
     rng = np.random.default_rng(5)
@@ -43,7 +43,7 @@ def test_oriented_rfi_and_opcr_do_not_depend_on_the_input_pose(name):
 
 
 def test_an_upside_down_crown_is_flagged_and_turned_up(tmp_path, capsys):
-    tooth = load_mesh(shared_mesh("molar_Tooth.ply"))
+    tooth = load_mesh(data_mesh("molar_Tooth.ply"))
     assert not faces_down(tooth)
     flipped = tmp_path / "flipped.off"
     vertices = tooth.vertices * [1, -1, -1]           # turned 180 degrees about X

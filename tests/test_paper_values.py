@@ -1,14 +1,13 @@
 """config/paper_values.yaml holds every number of the paper's Tables 1-3, as transcribed in
-../shared/data/paper/shan2019_tables.tsv."""
+tests/data/paper/shan2019_tables.tsv."""
 
 import csv
 from decimal import Decimal
 from pathlib import Path
 
-import pytest
 import yaml
 
-from conftest import SHARED_DATA
+from conftest import TEST_DATA
 
 ROOT = Path(__file__).resolve().parents[1]
 TABLE2_COLUMNS = {"avizo_100_iterations": "avizo_standin_over_raw",
@@ -25,9 +24,7 @@ def our_name(name: str) -> str:
 
 
 def test_every_printed_cell_is_in_the_config_with_its_printed_value():
-    tables = SHARED_DATA / "paper" / "shan2019_tables.tsv"
-    if not tables.is_file():
-        pytest.skip(f"{tables} not available")
+    tables = TEST_DATA / "paper" / "shan2019_tables.tsv"
     published = yaml.safe_load((ROOT / "config" / "paper_values.yaml").read_text())
     with open(tables, newline="") as stream:
         rows = list(csv.DictReader(stream, delimiter="\t"))

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from conftest import conformance_rows, shared_mesh
+from conftest import conformance_rows, data_mesh
 from dnekit import Mesh, ParameterError, load_mesh
 from dnekit.cli import main
 from dnekit.geometry import boundary_edges, edges
@@ -25,7 +25,7 @@ def edge_face_counts(faces):
 
 @pytest.fixture(scope="module")
 def tooth():
-    return load_mesh(shared_mesh("molar_Tooth.ply"))
+    return load_mesh(data_mesh("molar_Tooth.ply"))
 
 
 @pytest.mark.parametrize("target", [8000, 4000, 2000])
@@ -39,7 +39,7 @@ def test_quadric_decimation_hits_the_count_and_keeps_the_surface_open(tooth, tar
 
 
 def test_quadric_decimation_is_exact_where_parity_allows():
-    high = load_mesh(shared_mesh("signdne_high.ply"))
+    high = load_mesh(data_mesh("signdne_high.ply"))
     for target in (16000, 12000, 2000):
         assert decimate(high, target).n_faces == target
 
@@ -149,8 +149,6 @@ def test_implicit_fairing_of_a_raised_hexagon_centre():
 
 def test_implicit_fairing_reproduces_morphotesters_own_unit_test():
     rows = conformance_rows("morphotester_implicit_fairing.tsv")
-    if not rows:
-        pytest.skip("../shared/data/conformance/morphotester_implicit_fairing.tsv not available")
 
     def table(kind):
         return np.array([[float(r["a"]), float(r["b"]), float(r["c"])] for r in rows
@@ -200,7 +198,7 @@ def test_a_failing_filter_names_filter_mesh_and_message():
 
 
 def test_prep_command_writes_binary_ply_and_never_overwrites(tmp_path):
-    source = str(shared_mesh("signdne_low.ply"))
+    source = str(data_mesh("signdne_low.ply"))
     out = tmp_path / "small.ply"
     assert main(["prep", "decimate", source, str(out), "--faces", "1000"]) == 0
     assert out.read_bytes().startswith(b"ply\nformat binary_little_endian")

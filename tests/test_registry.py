@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from conftest import shared_mesh
+from conftest import data_mesh
 from dnekit import Mesh
 from dnekit.cli import main
 from dnekit.metrics import METRICS, Metric, label_order, register, unregister
@@ -47,7 +47,7 @@ def test_a_registered_metric_is_everywhere(crown_height, tmp_path):
     assert "crown_height" in set(ranking.metric)
     # And on the command line.
     out = tmp_path / "all.csv"
-    assert main(["metrics", str(shared_mesh("signdne_low.ply")), "--metrics",
+    assert main(["metrics", str(data_mesh("signdne_low.ply")), "--metrics",
                  "crown_height,slope", "--output", str(out)]) == 0
     with open(out, newline="") as stream:
         (row,) = list(csv.DictReader(stream))

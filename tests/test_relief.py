@@ -5,7 +5,7 @@ are tested on surfaces whose values are known in closed form."""
 import numpy as np
 import pytest
 
-from conftest import shared_mesh
+from conftest import data_mesh
 from dnekit import Mesh, MeshError, ParameterError, load_mesh
 from dnekit.relief import (
     elevation,
@@ -90,7 +90,7 @@ def test_shape_indices_of_a_rectangle():
     assert indices.elongation == pytest.approx(2 * np.sqrt(12) / (2 * np.sqrt(np.pi)))
     assert indices.lemniscate == pytest.approx(np.pi * 4 / (4 * 12))
     # doolkit rounds the length to 2 decimals in the file's units (hypso()).
-    tooth = load_mesh(shared_mesh("molar_Tooth.ply"))
+    tooth = load_mesh(data_mesh("molar_Tooth.ply"))
     assert shape_indices(tooth).length == round(float(np.ptp(tooth.vertices[:, 1])), 2)
     tiny = Mesh(tooth.vertices * 1e-3, tooth.faces, path="tiny.ply")
     with pytest.raises(MeshError, match="tiny.ply: the crown's length along Y \\(0.0"):
@@ -98,7 +98,7 @@ def test_shape_indices_of_a_rectangle():
 
 
 def test_invariances_and_bad_input():
-    tooth = load_mesh(shared_mesh("molar_Tooth.ply"))
+    tooth = load_mesh(data_mesh("molar_Tooth.ply"))
     turn = np.radians(25)
     spin = np.array([[np.cos(turn), -np.sin(turn), 0], [np.sin(turn), np.cos(turn), 0],
                      [0, 0, 1]])

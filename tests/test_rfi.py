@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from conftest import conformance_rows, shared_mesh, shared_mesh_names
+from conftest import conformance_rows, data_mesh, data_mesh_names
 from dnekit import Mesh, MeshError, ParameterError, load_mesh
 from dnekit import rfi as rfi_module
 from dnekit.rfi import alpha_hull_footprint, projected_area, rfi
@@ -17,7 +17,7 @@ def turned(vertices, degrees):
 
 def test_tooth_areas_match_molar():
     # molaR vignette: RFI(Tooth) three-D area 69.54166; molaR's alpha-hull footprint 21.32687.
-    result = rfi(load_mesh(shared_mesh("molar_Tooth.ply")))
+    result = rfi(load_mesh(data_mesh("molar_Tooth.ply")))
     assert round(result.area_3d, 5) == 69.54166
     assert result.area_2d == pytest.approx(21.32687, rel=0.02)
     assert result.rfi == pytest.approx(0.5 * np.log(result.area_3d / result.area_2d))
@@ -25,7 +25,7 @@ def test_tooth_areas_match_molar():
 
 @pytest.mark.parametrize("threads", [2, 3])
 def test_union_in_pieces_gives_the_same_area(threads):
-    tooth = load_mesh(shared_mesh("molar_Tooth.ply"))
+    tooth = load_mesh(data_mesh("molar_Tooth.ply"))
     whole = projected_area(tooth.vertices, tooth.faces, method="triangles")
     assert projected_area(tooth.vertices, tooth.faces, threads=threads,
                           method="triangles") == pytest.approx(whole, rel=1e-12)
@@ -36,9 +36,9 @@ def test_union_in_pieces_gives_the_same_area(threads):
         pytest.approx(projected_area(vertices, faces, method="triangles"), rel=1e-12)
 
 
-@pytest.mark.parametrize("name", shared_mesh_names() or ["molar_Tooth.ply"])
-def test_outline_gives_the_union_of_the_triangles_on_every_shared_mesh(name):
-    mesh = load_mesh(shared_mesh(name))
+@pytest.mark.parametrize("name", data_mesh_names())
+def test_outline_gives_the_union_of_the_triangles_on_every_data_mesh(name):
+    mesh = load_mesh(data_mesh(name))
     for turned_by in (0.0, 90.0):          # also seen from the side: folds everywhere
         vertices = turned(mesh.vertices, 33.0)
         if turned_by:
@@ -71,11 +71,9 @@ def test_outline_of_folded_and_layered_surfaces():
 MORPHOTESTER = conformance_rows("morphotester_expected_morphoresults.txt")
 
 
-@pytest.mark.parametrize("row", MORPHOTESTER or [None], ids=lambda r: r and r["Filename"])
+@pytest.mark.parametrize("row", MORPHOTESTER, ids=lambda r: r["Filename"])
 def test_morphotester_areas_and_ratio(row):
-    if row is None:
-        pytest.skip("MorphoTester expected results not available")
-    mesh = load_mesh(shared_mesh(row["Filename"]))
+    mesh = load_mesh(data_mesh(row["Filename"]))
     raster = rfi(mesh, projection="raster")
     assert round(raster.area_3d, 3) == float(row["Surface Area"])
     assert raster.area_2d == pytest.approx(float(row["Outline Area"]), rel=0.01)
@@ -110,7 +108,7 @@ def test_mesh_without_projected_area_is_an_error():
 def test_molar_alpha_hull_footprint_of_tooth():
     # molaR 6.0's built vignette: RFI(Tooth, alpha = 0.08): RFI = 0.5909791,
     # 3D area = 69.54166, 2D area = 21.32687.
-    tooth = load_mesh(shared_mesh("molar_Tooth.ply"), round_to_declared=True)
+    tooth = load_mesh(data_mesh("molar_Tooth.ply"), round_to_declared=True)
     result = rfi(tooth, "alpha_hull", alpha=0.08)
     assert round(result.rfi, 7) == 0.5909791
     assert round(result.area_3d, 5) == 69.54166
@@ -123,7 +121,7 @@ def test_molar_alpha_hull_footprint_of_tooth():
 
 def test_molar_stops_on_hills():
     # REFERENCE_NOTES: molaR's RFI stops with "alpha adjustment required" on its own Hills.
-    hills = load_mesh(shared_mesh("molar_Hills.ply"), round_to_declared=True)
+    hills = load_mesh(data_mesh("molar_Hills.ply"), round_to_declared=True)
     footprint = alpha_hull_footprint(hills.vertices)
     assert footprint.stops
     # Hills is a regular grid: molaR's duplicate test drops half its points, which is why.
@@ -158,7 +156,7 @@ def test_molar_duplicate_test_is_reproduced_and_reported():
 
 
 def test_molar_footprint_depends_on_position_the_exact_one_does_not():
-    tooth = load_mesh(shared_mesh("molar_Tooth.ply"), round_to_declared=True)
+    tooth = load_mesh(data_mesh("molar_Tooth.ply"), round_to_declared=True)
     moved = Mesh(tooth.vertices + [100.0, -50.0, 20.0], tooth.faces)
     # molaR's alpha is relative to its position-dependent centroid size (REFERENCE_NOTES).
     assert rfi(moved, "alpha_hull").area_2d == pytest.approx(21.6463, rel=1e-4)

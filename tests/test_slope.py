@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from conftest import shared_mesh
+from conftest import data_mesh
 from dnekit import Mesh, MeshError, ParameterError, load_mesh
 from dnekit.shapes import grid, hemisphere, revolution
 from dnekit.slope import angularity, face_inclinations, inclination, slope
@@ -18,7 +18,7 @@ def turned_about_z(vertices, degrees):
 
 def test_molar_slope_of_tooth():
     # molaR 6.0's built vignette (inst/doc/molaR_vignette.html): Slope(Tooth) = 75.48422.
-    tooth = load_mesh(shared_mesh("molar_Tooth.ply"), round_to_declared=True)
+    tooth = load_mesh(data_mesh("molar_Tooth.ply"), round_to_declared=True)
     result = slope(tooth, "molar")
     assert round(result.slope, 5) == 75.48422
     assert not result.inverted
@@ -66,7 +66,7 @@ def test_cone_slope_is_its_side_angle():
 
 
 def test_invariances():
-    tooth = load_mesh(shared_mesh("molar_Tooth.ply"))
+    tooth = load_mesh(data_mesh("molar_Tooth.ply"))
     reference = {name: function(tooth) for name, function in FUNCTIONS.items()}
     moved = Mesh(tooth.vertices + [3.0, -7.0, 11.0], tooth.faces)
     turned = Mesh(turned_about_z(tooth.vertices, 33.0), tooth.faces)
@@ -93,7 +93,7 @@ def test_angularity_of_a_plane_is_zero_and_of_a_crown_positive():
     vertices, faces = grid(5)
     vertices[:, 2] = 0.4 * vertices[:, 1]
     assert angularity(Mesh(vertices, faces)) == pytest.approx(0.0, abs=1e-9)
-    assert angularity(load_mesh(shared_mesh("molar_Tooth.ply"))) > 10
+    assert angularity(load_mesh(data_mesh("molar_Tooth.ply"))) > 10
 
 
 def test_bad_input_is_one_clear_error():

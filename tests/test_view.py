@@ -10,7 +10,7 @@ from html.parser import HTMLParser
 import numpy as np
 import pytest
 
-from conftest import shared_mesh
+from conftest import data_mesh
 from dnekit import clean_mesh, load_mesh
 from dnekit.cli import main
 
@@ -53,7 +53,7 @@ def plotted_traces(page: str) -> list[dict]:
 @pytest.fixture(scope="module")
 def page(tmp_path_factory):
     folder = tmp_path_factory.mktemp("view")
-    mesh = shared_mesh("molar_Tooth.ply")
+    mesh = data_mesh("molar_Tooth.ply")
     assert main(["view", str(mesh), "--output", str(folder / "tooth.html"), "--js", "shared",
                  "--distance", "euclidean"]) == 0
     assert main(["ariadne", str(mesh), "--distance", "euclidean", "--output",
@@ -68,7 +68,7 @@ def test_page_holds_the_mesh_and_the_per_vertex_values(page):
     assert parser.sources == ["plotly.min.js"] and (page / "plotly.min.js").is_file()
     traces = plotted_traces(html)
     assert [t["name"] for t in traces] == ["ariaDNE", "DNE", "convex / concave"]
-    clean = clean_mesh(load_mesh(shared_mesh("molar_Tooth.ply")), warn_components=False)
+    clean = clean_mesh(load_mesh(data_mesh("molar_Tooth.ply")), warn_components=False)
     with open(page / "molar_Tooth.ply.ariadne.csv", newline="") as stream:
         rows = list(csv.DictReader(stream))
     for trace in traces:
@@ -90,7 +90,7 @@ def test_page_holds_the_mesh_and_the_per_vertex_values(page):
 
 def test_shared_page_stays_small_and_inline_page_is_self_contained(page, tmp_path):
     assert (page / "tooth.html").stat().st_size < 3_000_000
-    mesh = shared_mesh("signdne_low.ply")
+    mesh = data_mesh("signdne_low.ply")
     assert main(["view", str(mesh), "-o", str(tmp_path / "alone.html"), "--metric", "dne"]) == 0
     html = (tmp_path / "alone.html").read_text()
     parser = Scripts()
@@ -104,6 +104,6 @@ def test_shared_page_stays_small_and_inline_page_is_self_contained(page, tmp_pat
 
 
 def test_view_refuses_a_page_that_is_not_html(tmp_path, capsys):
-    mesh = shared_mesh("signdne_low.ply")
+    mesh = data_mesh("signdne_low.ply")
     assert main(["view", str(mesh), "-o", str(tmp_path / "a.png")]) == 1
     assert "name it .html" in capsys.readouterr().err

@@ -363,7 +363,7 @@ def test_a_bad_specimen_fails_alone_with_keep_going(tmp_path, kind):
         assert "broken.ply: " in message and problem in message, message
 
 
-REAL_SPECIMENS = {  # file of ../shared/data/meshes: (genus, diet)
+REAL_SPECIMENS = {  # file of tests/data/meshes: (genus, diet)
     "Colobus_guereza_1938-9-9-4.ply": ("Colobus", "folivore"),
     "Theropithecus_gelada_1963-58.ply": ("Theropithecus", "folivore"),
     "Cercocebus_atys_89373.ply": ("Cercocebus", "hard-object"),
@@ -375,9 +375,9 @@ REAL_SPECIMENS = {  # file of ../shared/data/meshes: (genus, diet)
 
 @pytest.mark.xdist_group("workflow_own_studies")
 def test_real_specimens_from_the_sample_sheet_run_end_to_end(tmp_path):
-    from conftest import shared_mesh
+    from conftest import data_mesh
 
-    rows = [f"{name.split('.')[0]}\t{shared_mesh(name)}\t{genus}\t{diet}"
+    rows = [f"{name.split('.')[0]}\t{data_mesh(name)}\t{genus}\t{diet}"
             for name, (genus, diet) in REAL_SPECIMENS.items()]
     copy_workflow(tmp_path)
     (tmp_path / "config" / "specimens.tsv").write_text(
