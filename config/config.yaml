@@ -16,6 +16,7 @@ prepare:
   analysis_faces: 10000   # every specimen is cleaned and decimated to this many faces
 
 distance: geodesic
+plugins: []               # modules registering metrics or experiments of one's own (docs)
 orient: cervix            # RFI and OPCR on the crown turned by its cervical margin (or none)
 bandwidths: [0.02, 0.04, 0.06, 0.08, 0.10, 0.12]
 
@@ -39,7 +40,7 @@ experiments:
     bandwidth: 0.08
     protocols:
       # Avizo's "Smooth Surface" is proprietary: its stand-in was chosen on real teeth
-      # (README, "Avizo stand-in"); an approximation.
+      # (docs/paper.md, "Avizo stand-in"); an approximation.
       avizo_standin: {method: taubin, iterations: 100, step: 0.6, mu: -0.605}
       hc_laplacian: {method: hc_laplacian, iterations: 3}
       implicit_fairing: {method: implicit_fairing, iterations: 3}   # as MorphoTester
@@ -62,7 +63,7 @@ experiments:
   eps_profile:              # ariaDNE of every specimen over a grid of bandwidths, one pass
     bandwidths: [0.02, 0.03, 0.04, 0.05, 0.06, 0.07, 0.08, 0.09, 0.10, 0.11, 0.12, 0.13, 0.14, 0.15, 0.16, 0.17, 0.18, 0.19, 0.20]
 
-# Beyond the paper: model selection over eps and diet inference (README, "Diet inference").
+# Beyond the paper: model selection over eps and diet inference (docs/diet.md).
 diet_inference:
   components: 3             # principal components of the eps-profile kept (models b, c)
   bootstrap: 100            # bootstrap samples over specimens for the choice of eps

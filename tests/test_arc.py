@@ -78,7 +78,7 @@ def test_invariances_and_molars_dependence_on_position():
         for preset, value in reference.items():
             # Equal but for the single-precision rounding of the moved coordinates.
             assert arc(variant, preset).arc == pytest.approx(value, rel=1e-6), preset
-    # molaR scales the mesh by its position-dependent centroid size (REFERENCE_NOTES): moved
+    # molaR scales the mesh by its position-dependent centroid size: moved
     # far from the origin, the crown shrinks below VCGlib's single-precision area limit and
     # every curvature becomes 0, as in molaR; dnekit says so. doolkit's ARC is unaffected.
     far = Mesh(mesh.vertices + [1000.0, 0, 0], mesh.faces, path="far.ply")

@@ -202,7 +202,7 @@ def test_metrics_all_gives_every_registered_metric_in_one_row(tmp_path):
 
 def test_molars_presets_read_the_file_as_rvcg_does(tmp_path):
     # Rvcg merges vertices at one position and drops the faces that then repeat a vertex,
-    # and duplicate faces (REFERENCE_NOTES: Cercocebus_atys_89373.ply, 9,900 -> 9,898 faces);
+    # and duplicate faces (Cercocebus_atys_89373.ply: 9,900 -> 9,898 faces, as molaR reads it);
     # MorphoTester keeps every face.
     molar = str(data_mesh("Cercocebus_atys_89373.ply"))
     out = tmp_path / "dne.csv"

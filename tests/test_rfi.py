@@ -120,7 +120,7 @@ def test_molar_alpha_hull_footprint_of_tooth():
 
 
 def test_molar_stops_on_hills():
-    # REFERENCE_NOTES: molaR's RFI stops with "alpha adjustment required" on its own Hills.
+    # molaR's RFI stops with "alpha adjustment required" on its own Hills.
     hills = load_mesh(data_mesh("molar_Hills.ply"), round_to_declared=True)
     footprint = alpha_hull_footprint(hills.vertices)
     assert footprint.stops
@@ -158,7 +158,7 @@ def test_molar_duplicate_test_is_reproduced_and_reported():
 def test_molar_footprint_depends_on_position_the_exact_one_does_not():
     tooth = load_mesh(data_mesh("molar_Tooth.ply"), round_to_declared=True)
     moved = Mesh(tooth.vertices + [100.0, -50.0, 20.0], tooth.faces)
-    # molaR's alpha is relative to its position-dependent centroid size (REFERENCE_NOTES).
+    # molaR's alpha is relative to its position-dependent centroid size.
     assert rfi(moved, "alpha_hull").area_2d == pytest.approx(21.6463, rel=1e-4)
     assert rfi(tooth, "alpha_hull").area_2d == pytest.approx(21.3232, rel=1e-4)
     assert rfi(moved).area_2d == pytest.approx(rfi(tooth).area_2d, rel=1e-12)

@@ -5,22 +5,19 @@ import pandas as pd
 import pytest
 
 from dnekit import Mesh, ParameterError
+from dnekit.experiments import measure, noise, replicate_seed, triangle_count
 from dnekit.metrics import METRICS
 from dnekit.shapes import grid, icosphere
-from dnekit.study import (
+from dnekit.tables import (
     anova_and_tukey,
     beside_published,
     coefficients_of_variation,
     count_published,
-    measure,
-    noise,
-    replicate_seed,
     robustness,
     robustness_wide,
     table1,
     table2,
     table2_by_genus,
-    triangle_count,
     unmatched_published,
 )
 

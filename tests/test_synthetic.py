@@ -103,7 +103,7 @@ def test_synth_commands(tmp_path):
 
 
 def test_trimmed_sin_surfaces_have_no_sliver_tilted_vertex():
-    from dnekit.study import SLIVER_CURVATURE, replicate_seed
+    from dnekit.experiments import SLIVER_CURVATURE, replicate_seed
 
     # The study's own seeds: 2 of these 20 literal surfaces have a vertex that a hull
     # sliver tilts; no trimmed one does.

@@ -6,6 +6,7 @@ Key tables are compared with golden values stored in tests/golden/workflow_small
 
 import json
 import math
+import os
 import shutil
 import subprocess
 import sys
@@ -14,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+import yaml
 
 # One worker runs this module and the cluster test, so the study is built once.
 pytestmark = pytest.mark.xdist_group("workflow")
@@ -32,9 +34,11 @@ def copy_workflow(folder: Path) -> None:
     shutil.copy(ROOT / "tests" / "workflow_small.yaml", folder / "config" / "config.yaml")
 
 
-def snakemake(folder: Path, *arguments: str) -> subprocess.CompletedProcess:
+def snakemake(folder: Path, *arguments: str, env: dict | None = None
+              ) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "snakemake", *arguments], cwd=folder,
-                          capture_output=True, text=True)
+                          capture_output=True, text=True,
+                          env=None if env is None else {**os.environ, **env})
 
 
 @pytest.fixture(scope="module")
@@ -383,9 +387,31 @@ def test_real_specimens_from_the_sample_sheet_run_end_to_end(tmp_path):
     (tmp_path / "config" / "specimens.tsv").write_text(
         "specimen_id\tpath\tgenus\tdiet\n" + "\n".join(rows) + "\n")
     config = tmp_path / "config" / "config.yaml"
-    config.write_text(config.read_text().replace("use: synthetic", "use: real"))
-    done = snakemake(tmp_path, "--cores", "2")
+    # With a plugin of one's own (tests/plugins): a metric and an experiment registered on
+    # import reach every table, with no other change to the workflow.
+    settings = yaml.safe_load(config.read_text())
+    settings["specimens"]["use"] = "real"
+    settings["plugins"] = ["dnekit_example_plugin"]
+    settings["experiments"]["scaling"] = {"factors": [1.0, 3.0], "bandwidths": [0.08]}
+    config.write_text(yaml.safe_dump(settings))
+    done = snakemake(tmp_path, "--cores", "2",
+                     env={"PYTHONPATH": str(ROOT / "tests" / "plugins")})
     assert done.returncode == 0, done.stderr[-3000:]
+    results = tmp_path / "results"
+    table1 = pd.read_csv(results / "table1_robustness_cv.csv").set_index("metric")
+    assert "scaling_teeth" in table1.columns and "crown_height" in table1.index
+    # Height scales with size, the dimensionless metrics do not (to the decimation's noise).
+    assert table1.loc["crown_height", "scaling_teeth"] == pytest.approx(
+        np.std([1, 3], ddof=1) / 2, rel=1e-6)
+    assert table1.loc["dne", "scaling_teeth"] < 1e-6
+    scaling_cv = pd.read_csv(results / "supplementary_cv_scaling.csv")
+    assert scaling_cv.specimen_id.nunique() == 6
+    ranking = pd.read_csv(results / "robustness.csv")
+    assert "scaling" in set(ranking.perturbation)
+    # Every job wrote its log: the prepare and experiment scripts say what they did.
+    log = (tmp_path / "logs" / "scaling" / "molar_Tooth.log").read_text()
+    assert "specimen molar_Tooth, scaling: started" in log and "rows" in log
+    assert "faces read" in (tmp_path / "logs" / "prepare" / "molar_Tooth.log").read_text()
     metrics = pd.read_csv(tmp_path / "results" / "metrics.csv")
     teeth = metrics[~metrics.specimen_id.str.startswith("synthetic_sin_surface")]
     assert set(teeth.source) == {"real"} and teeth.specimen_id.nunique() == 6

@@ -12,7 +12,7 @@ from .errors import (
     ParameterError,
     UnsupportedFormatError,
 )
-from .io import load_mesh, save_ply
+from .formats import load_mesh, save_ply
 from .mesh import Mesh
 
 __version__ = "0.1.0"

@@ -154,6 +154,8 @@ def arc(mesh: Mesh, preset: str = "molar", boundary: str = "vertex",
     boundary : "vertex", "leg" or "none"; molaR's BoundaryDiscard (doolkit: always vertex)
     value_range : (low, high) quantiles (molaR's Range, doolkit's range)
 
+    Notes
+    -----
     Both programs reach VCGlib through Rvcg, which holds the coordinates in single
     precision; so does this function, before computing in double precision.
 

@@ -13,13 +13,21 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from .experiments import EXPERIMENTS
+from .tables import TEETH, split_table1_column, table1_column
+
 CLAIM_COLUMNS = ("claim_id", "claim", "paper", "ours", "holds", "n_holding", "n_tested")
 TABLE1_BANDWIDTHS = ("ariadne_0.04", "ariadne_0.06", "ariadne_0.08", "ariadne_0.1")
 SEPARATED_PAIRS = ("Fo-Fr", "Fo-H", "Fr-H")
 SIGNIFICANCE = 0.05
 SMOOTHING_RANGE = (0.85, 1.10)
-EXPERIMENT_NAMES = {"triangle_count": "triangle count", "remeshing": "re-meshing",
-                    "noise": "noise"}
+# The perturbations the paper's claims are about (a registered experiment of one's own is
+# in the tables and the ranking, but the paper claims nothing of it).
+PAPER_PERTURBATIONS = ("triangle_count", "remeshing", "noise")
+
+
+def experiment_name(experiment: str) -> str:
+    return EXPERIMENTS[experiment].label if experiment in EXPERIMENTS else experiment
 
 
 def _row(claim_id, claim, paper, ours, n_holding, n_tested, all_needed=True) -> dict:
@@ -54,7 +62,7 @@ def per_tooth_cv(cv: pd.DataFrame, experiment: str, label: str) -> dict:
 
     `cv` is a supplementary CV table (specimen_id, metric, cv) of the teeth.
     """
-    name = EXPERIMENT_NAMES.get(experiment, experiment)
+    name = experiment_name(experiment)
     tested = _paired(cv, "cv", label, "dne")
     below = int((tested[label] < tested["dne"]).sum())
     failing = tested.index[tested[label] >= tested["dne"]].tolist()
@@ -69,14 +77,14 @@ def per_tooth_cv(cv: pd.DataFrame, experiment: str, label: str) -> dict:
 
 
 def mean_cv(table1: pd.DataFrame, experiment: str, label: str,
-            published: dict | None = None, column_suffix: str = "teeth") -> dict:
+            published: dict | None = None, column_suffix: str = TEETH) -> dict:
     """Table 1: the mean CV of ariaDNE at `label` is below DNE's under `experiment`.
 
     `table1` is indexed by metric with columns like ``remeshing_teeth``.
     """
-    column = f"{experiment}_{column_suffix}"
-    name = EXPERIMENT_NAMES.get(experiment, experiment)
-    subject = "teeth" if column_suffix == "teeth" else column_suffix.replace("_", " ")
+    column = table1_column(experiment, column_suffix)
+    name = experiment_name(experiment)
+    subject = TEETH if column_suffix == TEETH else column_suffix.replace("_", " ")
     claim = f"Mean CV of {label} is below DNE's under {name} ({subject}, Table 1)"
     paper_aria = _published(published, "table1", label, column)
     paper_dne = _published(published, "table1", "dne", column)
@@ -239,7 +247,7 @@ def all_claims(cv_tables: dict[str, pd.DataFrame], table1: pd.DataFrame, table2:
     `cv_tables` maps experiment -> supplementary CV table of the teeth.
     """
     rows = []
-    for experiment in ("triangle_count", "remeshing", "noise"):
+    for experiment in PAPER_PERTURBATIONS:
         cv = cv_tables.get(experiment, pd.DataFrame(columns=["specimen_id", "metric", "cv"]))
         for label in TABLE1_BANDWIDTHS:
             rows.append(per_tooth_cv(cv, experiment, label))
@@ -249,9 +257,10 @@ def all_claims(cv_tables: dict[str, pd.DataFrame], table1: pd.DataFrame, table2:
     rows += [smoothing_ratios(table2), smoothing_cov(table2), smoothing_series_range(series),
              boundary_faces(boundary), anova_significant(anova), tukey_separation(tukey, published),
              no_metric_separates_fo_i(tukey)]
-    for suffix in sorted({c.split("_", 1)[1] for c in table1.columns if "sin_surface" in c}):
+    groups = sorted({split_table1_column(c)[1] for c in table1.columns} - {TEETH})
+    for suffix in groups:
         for experiment in ("remeshing", "noise"):
-            if f"{experiment}_{suffix}" in table1.columns:
+            if table1_column(experiment, suffix) in table1.columns:
                 rows.append(mean_cv(table1, experiment, "ariadne_0.08", published, suffix))
     table = pd.DataFrame(rows, columns=CLAIM_COLUMNS)
     order = table.holds.map({"no": 0, "yes": 1, "not applicable": 2})

@@ -20,10 +20,10 @@ from pathlib import Path
 
 from . import __version__
 from .errors import DnekitError
-from .io import write_all_atomically, write_atomically
 from .metrics import METRICS, RFI_PRESETS, Metric
 from .metrics import number as _number
 from .presets import real
+from .writing import write_all_atomically, write_atomically
 
 
 class Terminated(BaseException):
@@ -453,7 +453,7 @@ def _run_table(args, rows_for, more_outputs=None) -> int:
 
 def _ariadne_results(args, path):
     from .ariadne import DEFAULT_TOLERANCE, ariadne
-    from .io import load_mesh
+    from .formats import load_mesh
 
     tolerance = DEFAULT_TOLERANCE if args.tolerance is None else args.tolerance
     return ariadne(load_mesh(path), args.bandwidth, args.distance, cut_thresh=args.cut_thresh,
@@ -495,7 +495,7 @@ def _load(path, metric: Metric, args):
 
 def _read(path, as_rvcg: bool):
     """The mesh of a file, read as Rvcg reads it for molaR's and doolkit's presets."""
-    from .io import load_mesh
+    from .formats import load_mesh
     from .rvcg import rvcg_read
 
     if as_rvcg:
@@ -598,7 +598,7 @@ def _run_metrics(args) -> int:
 def _run_prep(args) -> int:
     from . import prep
     from .errors import ParameterError
-    from .io import load_mesh, save_ply
+    from .formats import load_mesh, save_ply
 
     if args.output.suffix.lower() != ".ply":
         raise ParameterError(f"{args.output}: prep writes binary PLY; name the output .ply")
@@ -619,7 +619,7 @@ def _run_prep(args) -> int:
 
 def _run_view(args) -> int:
     from .errors import ParameterError
-    from .io import load_mesh
+    from .formats import load_mesh
     from .view import energy_figure, write_page
 
     if args.output.suffix.lower() not in (".html", ".htm"):
@@ -636,7 +636,7 @@ def _count(n: int, one: str, many: str) -> str:
 
 
 def _run_synth(args) -> int:
-    from .io import save_ply
+    from .formats import save_ply
     from .synthetic import sin_surface, synthetic_sample
 
     if args.kind == "sin":

@@ -7,7 +7,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .study import labelled
+from .experiments import EXPERIMENTS, cv_experiments
+from .tables import TEETH, labelled, split_table1_column, table1_column
 
 METRIC_COLOURS = {"ariadne": "#c0392b", "dne": "#7f8c8d", "other": "#2e86c1"}
 
@@ -172,7 +173,7 @@ def energy_render(vertices, faces, ariadne_face, dne_face, path) -> None:
 def table1_beside_paper(table1: pd.DataFrame, published: dict, path) -> None:
     """Table 1's teeth columns as grouped bars, ours beside the paper's, log scale."""
     plt = _pyplot()
-    columns = [c for c in ("triangle_count_teeth", "remeshing_teeth", "noise_teeth")
+    columns = [c for c in (table1_column(e, TEETH) for e in cv_experiments())
                if c in table1.columns]
     figure, axes = plt.subplots(1, len(columns), figsize=(3.6 * len(columns), 3.4),
                                 sharey=True)
@@ -186,7 +187,7 @@ def table1_beside_paper(table1: pd.DataFrame, published: dict, path) -> None:
         axis.bar(position + 0.2, paper, 0.4, color="#fdae61", label="paper")
         axis.set_xticks(position, labels, rotation=60, fontsize=7)
         axis.set_yscale("log")
-        axis.set_title(column.replace("_teeth", "").replace("_", " "), fontsize=8)
+        axis.set_title(EXPERIMENTS[split_table1_column(column)[0]].label, fontsize=8)
     np.atleast_1d(axes)[0].set_ylabel("mean CV (log scale)")
     np.atleast_1d(axes)[-1].legend(fontsize=7, frameon=False)
     _save(figure, path)

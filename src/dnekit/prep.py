@@ -104,9 +104,8 @@ def smooth(mesh: Mesh, method: str = "hc_laplacian", iterations: int = 3,
         (I - step L) x' = x (step 0.1 by default, one sparse LU factorization).
         ``implicit_fairing_normalized``: dnekit's earlier variant: the cotangent Laplacian
         normalized by its row sums, rebuilt each iteration, boundary held fixed.
-
-    Which of these stands in for Avizo's proprietary "Smooth Surface" module is decided on
-    evidence (README, "Avizo stand-in"); all of them are approximations of it.
+        Which of these stands in for Avizo's proprietary "Smooth Surface" module is decided
+        on evidence (docs/paper.md, "Avizo stand-in"); all of them are approximations of it.
     iterations : int
     """
     check_choice("smoothing method", method, SMOOTHING_METHODS)

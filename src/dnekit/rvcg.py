@@ -1,11 +1,11 @@
 """What molaR's mesh reader (Rvcg, on VCGlib) does to a file before any metric sees it.
 
 molaR's presets must start from the same mesh: coordinates rounded to single precision
-(`dnekit.io.load_mesh(..., round_to_declared=True)`, and Rvcg keeps even a double-precision
+(`dnekit.formats.load_mesh(..., round_to_declared=True)`, and Rvcg keeps even a double-precision
 file's coordinates in single precision), then Rvcg's cleaning on reading: vertices at the
 same position merged into the first of them, faces that then repeat a vertex dropped,
 faces with the same three vertices as an earlier one dropped, unreferenced vertices
-dropped, everything else in its order (../shared/REFERENCE_NOTES.md: the Cercocebus molar
+dropped, everything else in its order (tests/data: the Cercocebus molar
 of MorphoTester's sample goes from 9,900 to 9,898 faces).
 """
 

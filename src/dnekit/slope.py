@@ -81,6 +81,8 @@ def slope(mesh: Mesh, preset: str = "molar") -> SlopeResult:
     preset : "molar" (molaR 6.0: round(acos(n_z)) weighted by face area) or "doolkit"
         (doolkit 1.42: the plain mean of each face's angle with the horizontal plane)
 
+    Notes
+    -----
     Faces of zero area have no direction; they weigh nothing in molaR's mean and are left
     out of doolkit's.
 

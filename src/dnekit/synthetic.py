@@ -17,9 +17,10 @@ import numpy as np
 from scipy.spatial import Delaunay
 
 from .errors import ParameterError
+from .formats import save_ply
 from .geometry import vertex_normals
-from .io import save_ply, write_atomically
 from .mesh import Mesh
+from .writing import write_atomically
 
 # The four main cusps on the unit disc of the footprint, and a fifth (distal) one.
 CUSP_POSITIONS = ((0.42, 0.42), (0.42, -0.42), (-0.42, 0.42), (-0.42, -0.42), (-0.62, 0.0))
@@ -40,7 +41,7 @@ def sin_surface(n_points: int = 2000, seed: int = 0, construction: str = "litera
 
     ``literal`` is the paper's construction: `n_points` uniform points of the unit square
     and their Delaunay triangulation. Its convex hull is lined with long slivers that stand
-    almost vertical once lifted onto the surface (README, "Delaunay sin-surfaces").
+    almost vertical once lifted onto the surface (docs/paper.md, "Delaunay sin-surfaces").
     ``trimmed`` avoids them: the same `n_points` in the square plus points of the same
     density in a margin of `SIN_MARGIN` around it, triangulated together, and only the
     triangles with all three corners in the square kept; so every triangle is an interior
@@ -193,7 +194,7 @@ class Roughness:
                                  f"{self.correlation_length}")
 
 
-# Default roughness of the synthetic sample (README, "Synthetic specimens": chosen so that
+# Default roughness of the synthetic sample (docs/methods.md, "Synthetic specimens": chosen so that
 # HC Laplacian and implicit fairing lower DNE as they do on real teeth).
 DEFAULT_ROUGHNESS = Roughness(amplitude=0.011, correlation_length=0.12)
 # Random Fourier modes of the roughness field: enough for a field indistinguishable from

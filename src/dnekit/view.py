@@ -18,8 +18,8 @@ from .ariadne import ariadne
 from .clean import clean_mesh
 from .dne import dne
 from .errors import ParameterError
-from .io import write_atomically
 from .mesh import Mesh
+from .writing import write_atomically
 
 JS_MODES = ("inline", "shared")
 METRICS = ("ariadne", "dne")

@@ -4,16 +4,30 @@ from pathlib import Path
 
 import pandas as pd
 import yaml
+from dnekit.experiments import EXPERIMENTS
+from dnekit.jobs import load_plugins
 from dnekit.sheet import read_sample_sheet
 from dnekit.synthetic import GENERA
+
+# Modules that register metrics or experiments of one's own (config.yaml, plugins).
+load_plugins(config.get("plugins", []))
 
 
 def synthetic_specimens():
     individuals = config["specimens"]["synthetic"]["individuals"]
     return pd.DataFrame(
-        [{"specimen_id": f"{genus}_{n:02d}", "path": f"resources/synthetic/{genus}_{n:02d}.ply",
-          "genus": genus, "diet": diet, "source": "synthetic"}
-         for genus, (diet, _) in GENERA.items() for n in range(1, individuals + 1)])
+        [
+            {
+                "specimen_id": f"{genus}_{n:02d}",
+                "path": f"resources/synthetic/{genus}_{n:02d}.ply",
+                "genus": genus,
+                "diet": diet,
+                "source": "synthetic",
+            }
+            for genus, (diet, _) in GENERA.items()
+            for n in range(1, individuals + 1)
+        ]
+    )
 
 
 def real_specimens():
@@ -48,16 +62,62 @@ SPECIMEN_TABLE = "results/specimens.tsv"
 
 def specimen_tsv():
     return SPECIMENS[["specimen_id", "path", "genus", "diet", "source"]].to_csv(
-        sep="\t", index=False)
+        sep="\t", index=False
+    )
 
 
 def specimen_digest():
     return hashlib.sha256(specimen_tsv().encode()).hexdigest()[:16]
-# One specimen per genus (the first listed) for the smoothing experiment.
-SMOOTHED = SPECIMENS.groupby("genus", sort=True).specimen_id.first().tolist()
-EXPERIMENTS = ("triangle_count", "remeshing", "noise", "diet", "eps_profile")
-SERIES_SPECIMEN = SPECIMENS.specimen_id.iloc[0]
-BOUNDARY_SPECIMENS = SPECIMENS.specimen_id.iloc[: config["experiments"]["boundary"]["specimens"]].tolist()
+
+
+def experiment_settings(name):
+    """config["experiments"][...] of a registered experiment ({} where it has none)."""
+    return config["experiments"].get(EXPERIMENTS[name].settings_key, {})
+
+
+def experiment_specimens(name):
+    """The specimens a registered experiment runs on (every one, one per genus, ...)."""
+    return EXPERIMENTS[name].specimens(SPECIMENS, experiment_settings(name))
+
+
+def experiment_path(name, output="rows"):
+    """Where a registered experiment's job writes an output: its rows under
+    results/experiments/NAME, any further table under results/experiments/NAME_OUTPUT."""
+    folder = name if output == "rows" else f"{name}_{output}"
+    return f"results/experiments/{folder}/{{specimen}}.csv"
+
+
+def every_experiment_output():
+    """{NAME or NAME_OUTPUT: the files of every specimen it runs on}: what rule tables reads."""
+    return {
+        name if output == "rows" else f"{name}_{output}": expand(
+            experiment_path(name, output), specimen=experiment_specimens(name)
+        )
+        for name, experiment in EXPERIMENTS.items()
+        for output in experiment.outputs
+    }
+
+
+def experiment_input(name):
+    experiment = EXPERIMENTS[name]
+    mesh = raw_mesh if experiment.reads == "raw" else "resources/prepared/{specimen}.ply"
+    if not experiment.uses_donors:
+        return {"mesh": mesh, "donors": []}
+    return {
+        "mesh": mesh,
+        "donors": lambda wildcards: expand(
+            "resources/prepared/{donor}.ply", donor=remeshing_donors(wildcards.specimen)
+        ),
+    }
+
+
+def experiment_donor_ids(name):
+    if not EXPERIMENTS[name].uses_donors:
+        return lambda wildcards: []
+    return lambda wildcards: remeshing_donors(wildcards.specimen)
+
+
+SERIES_SPECIMEN = experiment_specimens("smoothing_series")[0]
 
 SIN_CONSTRUCTIONS = config["experiments"]["sin_surface"]["constructions"]
 
@@ -68,11 +128,13 @@ def remeshing_panel():
     (so that adding a specimen to the sheet leaves every other specimen's jobs alone)."""
     settings = config["experiments"]["remeshing"]
     panel = settings.get("panel") or (
-        SPECIMENS.drop_duplicates("genus").specimen_id.tolist()[: settings["panel_size"]])
+        SPECIMENS.drop_duplicates("genus").specimen_id.tolist()[: settings["panel_size"]]
+    )
     unknown = [donor for donor in panel if donor not in SPECIMENS.index]
     if unknown:
-        raise ValueError(f"experiments.remeshing.panel: no specimen {', '.join(unknown)} "
-                         "in this study")
+        raise ValueError(
+            f"experiments.remeshing.panel: no specimen {', '.join(unknown)} " "in this study"
+        )
     return panel
 
 
@@ -88,10 +150,20 @@ def remeshing_donors(specimen):
 
 REMESHING_PANEL = remeshing_panel()
 
-TABLE_NAMES = ("metrics", "table1_robustness_cv", "supplementary_cv_triangle_count",
-               "supplementary_cv_remeshing", "supplementary_cv_noise", "table2_smoothing",
-               "smoothing_series", "boundary_energy", "anova", "table3_tukey",
-               "remeshing_transfers", "sin_surface_affected_vertices", "claims", "robustness")
+TABLE_NAMES = (
+    "metrics",
+    "table1_robustness_cv",
+    *(f"supplementary_cv_{name}" for name, e in EXPERIMENTS.items() if e.cv),
+    "table2_smoothing",
+    "smoothing_series",
+    "boundary_energy",
+    "anova",
+    "table3_tukey",
+    "remeshing_transfers",
+    "sin_surface_affected_vertices",
+    "claims",
+    "robustness",
+)
 TABLES = [f"results/{name}.{ext}" for name in TABLE_NAMES for ext in ("csv", "md")]
 
 
@@ -105,4 +177,6 @@ def raw_mesh(wildcards):
 
 
 def config_hash():
-    return hashlib.sha256(repr(sorted(config.items())).encode()).hexdigest()[:16]
+    from dnekit.summary import config_hash as digest
+
+    return digest(config)

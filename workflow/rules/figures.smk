@@ -1,5 +1,17 @@
-FIGURES = ["cv_bars", "triangle_count", "remeshing", "noise", "smoothing_series", "boundary",
-           "diet", "energy_render", "table1_paper", "table2_paper", "claims", "robustness"]
+FIGURES = [
+    "cv_bars",
+    "triangle_count",
+    "remeshing",
+    "noise",
+    "smoothing_series",
+    "boundary",
+    "diet",
+    "energy_render",
+    "table1_paper",
+    "table2_paper",
+    "claims",
+    "robustness",
+]
 
 
 rule figures:
@@ -15,16 +27,20 @@ rule figures:
         paper_values=PAPER_VALUES,
         specimens=SPECIMEN_TABLE,
     output:
-        **{name: report(f"results/figures/{name}.png", caption=f"../report/{name}.rst",
-                        category="Figures") for name in FIGURES},
-    params:
-        distance=config["distance"],
+        **{
+            name: report(
+                f"results/figures/{name}.png", caption=f"../report/{name}.rst", category="Figures"
+            )
+            for name in FIGURES
+        },
     log:
         "logs/figures.log",
     threads: 1
     resources:
         mem_mb=2000,
         runtime=10,
+    params:
+        distance=config["distance"],
     script:
         "../scripts/figures.py"
 
@@ -41,8 +57,7 @@ rule plotly_js:
         runtime=5,
     run:
         from plotly.offline import get_plotlyjs
-
-        from dnekit.io import write_atomically
+        from dnekit.writing import write_atomically
 
         write_atomically(Path(output[0]), get_plotlyjs().encode())
 
@@ -53,9 +68,6 @@ rule view:
         library="results/views/plotly.min.js",
     output:
         "results/views/{specimen}.html",
-    params:
-        distance=config["distance"],
-        bandwidth=config["experiments"]["smoothing"]["bandwidth"],
     log:
         "logs/views/{specimen}.log",
     benchmark:
@@ -64,5 +76,8 @@ rule view:
     resources:
         mem_mb=1000,
         runtime=10,
+    params:
+        distance=config["distance"],
+        bandwidth=config["experiments"]["smoothing"]["bandwidth"],
     script:
         "../scripts/view.py"

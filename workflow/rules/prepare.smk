@@ -3,8 +3,6 @@ rule prepare:
         raw_mesh,
     output:
         "resources/prepared/{specimen}.ply",
-    params:
-        analysis_faces=config["prepare"]["analysis_faces"],
     log:
         "logs/prepare/{specimen}.log",
     benchmark:
@@ -13,5 +11,7 @@ rule prepare:
     resources:
         mem_mb=2000,
         runtime=10,
+    params:
+        analysis_faces=config["prepare"]["analysis_faces"],
     script:
         "../scripts/prepare.py"

@@ -4,6 +4,11 @@ type: object
 required: [seed, specimens, prepare, distance, bandwidths, experiments, diet_inference]
 properties:
   orient: {type: string, enum: [none, cervix], default: cervix}
+  plugins:
+    type: array
+    description: Python modules imported first, which register metrics or experiments of one's own
+    items: {type: string}
+    default: []
   diet_inference:
     type: object
     required: [components, bootstrap, choose_by, validation]

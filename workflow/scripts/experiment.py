@@ -1,64 +1,25 @@
-"""Run one experiment on one specimen and write its rows (rules triangle_count, remeshing,
-noise, smoothing, smoothing_series, boundary_energy, diet, eps_profile)."""
+"""Run one registered experiment on one specimen and write its tables (one rule per
+experiment of `dnekit.experiments.EXPERIMENTS`; an unknown rule is an error)."""
 
 from pathlib import Path
 
-import pandas as pd
+from dnekit import load_mesh
+from dnekit.experiments import Context, lookup
+from dnekit.jobs import workflow_job
+from dnekit.writing import write_csv
 
-from dnekit import load_mesh, study
-from dnekit.errors import DnekitError
-from dnekit.io import write_atomically
-
-rule = snakemake.rule  # noqa: F821
-specimen = snakemake.wildcards.specimen  # noqa: F821
-settings = snakemake.params.settings  # noqa: F821
-distance = snakemake.params.distance  # noqa: F821
-orient = snakemake.params.orient  # noqa: F821
-transfers = None
-try:
-    mesh = load_mesh(snakemake.input[0])  # noqa: F821
-    if rule == "triangle_count":
-        rows = study.triangle_count(mesh, specimen, settings["levels"], settings["bandwidths"],
-                                    distance, orient=orient)
-    elif rule == "remeshing" and settings["method"] == "correspondence":
-        donors = {donor: load_mesh(path) for donor, path in
-                  zip(snakemake.params.donor_ids, snakemake.input.donors, strict=True)}  # noqa: F821
-        rows, transfers = study.correspondence_remeshing(mesh, specimen, donors,
-                                                         settings["bandwidths"], distance,
-                                                         orient=orient)
-    elif rule == "remeshing":
-        rows = study.remeshing(mesh, specimen, settings["replicates"], snakemake.params.seed,  # noqa: F821
-                               settings["method"], settings["bandwidths"], distance,
-                               orient=orient)
-        transfers = pd.DataFrame(columns=study.TRANSFER_COLUMNS)
-    elif rule == "noise":
-        rows = study.noise(mesh, specimen, settings["replicates"], snakemake.params.seed,  # noqa: F821
-                           settings["amplitude"], settings["frame"], settings["bandwidths"],
-                           distance, orient=orient)
-    elif rule == "smoothing_series":
-        rows = study.smoothing_series(mesh, specimen, settings, settings["iterations"],
-                                      settings["bandwidth"], distance, orient=orient)
-    elif rule == "boundary_energy":
-        table = study.boundary_energy(mesh, specimen, settings["bandwidth"], distance)
-    elif rule == "smoothing":
-        rows = study.smoothing(mesh, specimen, settings["protocols"], settings["bandwidth"],
-                               distance, orient=orient)
-    elif rule == "eps_profile":
-        rows = study.eps_profile(mesh, specimen, settings["bandwidths"], distance)
-    else:
-        rows = study.diet(mesh, specimen, snakemake.params.bandwidths, distance,  # noqa: F821
-                          orient=orient)
-except DnekitError as error:
-    raise SystemExit(f"specimen {specimen}, {rule}: {error}") from None
-if rule != "boundary_energy":
-    table = pd.DataFrame(rows, columns=study.METRIC_COLUMNS)
-
-
-def write(frame: pd.DataFrame, path: str) -> None:
-    # Whole or absent: a job killed while writing (scancel, out of memory) leaves no table.
-    write_atomically(Path(path), frame.to_csv(index=False, float_format="%.17g").encode())
-
-
-write(table, snakemake.output[0])  # noqa: F821
-if transfers is not None:
-    write(transfers, snakemake.output.transfers)  # noqa: F821
+specimen = snakemake.wildcards.specimen
+with workflow_job(snakemake, f"specimen {specimen}, {snakemake.rule}") as log:
+    experiment = lookup(snakemake.rule)
+    mesh = load_mesh(snakemake.input.mesh)
+    donors = {donor: load_mesh(path) for donor, path in
+              zip(snakemake.params.donor_ids, snakemake.input.donors, strict=True)}
+    context = Context(distance=snakemake.params.distance, orient=snakemake.params.orient,
+                      seed=snakemake.params.seed,
+                      bandwidths=tuple(snakemake.params.bandwidths), donors=donors)
+    tables = experiment.run(mesh, specimen, snakemake.params.settings, context)
+    # Each table whole or absent: a job killed while writing (scancel, out of memory)
+    # leaves none.
+    for name in experiment.outputs:
+        write_csv(Path(getattr(snakemake.output, name)), tables[name])
+        log.info("%s: %d rows", getattr(snakemake.output, name), len(tables[name]))

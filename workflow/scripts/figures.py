@@ -3,35 +3,37 @@
 import pandas as pd
 import yaml
 
-from dnekit import ariadne, clean_mesh, load_mesh, plots, study
+from dnekit import ariadne, clean_mesh, load_mesh, plots, tables
 from dnekit.dne import dne as dne_of
 from dnekit.dne import dne_options
+from dnekit.jobs import workflow_job
 from dnekit.mesh import Mesh
 from dnekit.sheet import read_specimen_table
 
-out = snakemake.output  # noqa: F821
-inputs = snakemake.input  # noqa: F821
-metrics = pd.read_csv(inputs.metrics)
-plots.cv_bars(pd.read_csv(inputs.table1), out.cv_bars)
-plots.triangle_count_curves(metrics, out.triangle_count)
-plots.replicate_boxes(metrics, "remeshing", out.remeshing)
-plots.replicate_boxes(metrics, "noise", out.noise)
-plots.smoothing_series_plot(pd.read_csv(inputs.series), out.smoothing_series)
-plots.boundary_histograms(pd.read_csv(inputs.boundary), out.boundary)
-plots.diet_boxes(metrics, out.diet)
-with open(inputs.paper_values) as stream:
-    published = yaml.safe_load(stream)
-plots.table1_beside_paper(pd.read_csv(inputs.table1).set_index("metric"), published["table1"],
-                          out.table1_paper)
-table2 = study.table2_by_genus(pd.read_csv(inputs.table2),
-                               read_specimen_table(snakemake.input.specimens))  # noqa: F821
-plots.table2_beside_paper(table2, published["table2"], out.table2_paper)
-plots.claims_panel(pd.read_csv(inputs.claims), out.claims)
-plots.robustness_heatmap(study.robustness_wide(pd.read_csv(inputs.robustness)),
-                         out.robustness)
+with workflow_job(snakemake, "figures"):
+    out = snakemake.output
+    inputs = snakemake.input
+    metrics = pd.read_csv(inputs.metrics)
+    plots.cv_bars(pd.read_csv(inputs.table1), out.cv_bars)
+    plots.triangle_count_curves(metrics, out.triangle_count)
+    plots.replicate_boxes(metrics, "remeshing", out.remeshing)
+    plots.replicate_boxes(metrics, "noise", out.noise)
+    plots.smoothing_series_plot(pd.read_csv(inputs.series), out.smoothing_series)
+    plots.boundary_histograms(pd.read_csv(inputs.boundary), out.boundary)
+    plots.diet_boxes(metrics, out.diet)
+    with open(inputs.paper_values) as stream:
+        published = yaml.safe_load(stream)
+    plots.table1_beside_paper(pd.read_csv(inputs.table1).set_index("metric"), published["table1"],
+                              out.table1_paper)
+    table2 = tables.table2_by_genus(pd.read_csv(inputs.table2),
+                                   read_specimen_table(snakemake.input.specimens))
+    plots.table2_beside_paper(table2, published["table2"], out.table2_paper)
+    plots.claims_panel(pd.read_csv(inputs.claims), out.claims)
+    plots.robustness_heatmap(tables.robustness_wide(pd.read_csv(inputs.robustness)),
+                             out.robustness)
 
-clean = clean_mesh(load_mesh(inputs.mesh), warn_components=False)
-(result,) = ariadne(clean, 0.08, snakemake.params.distance)  # noqa: F821
-energy = dne_of(Mesh(clean.vertices, clean.faces), dne_options("molar", boundary="none"))
-plots.energy_render(clean.vertices, clean.faces, result.local_energy[clean.faces].mean(axis=1),
-                    energy.energy * energy.area, out.energy_render)
+    clean = clean_mesh(load_mesh(inputs.mesh), warn_components=False)
+    (result,) = ariadne(clean, 0.08, snakemake.params.distance)
+    energy = dne_of(Mesh(clean.vertices, clean.faces), dne_options("molar", boundary="none"))
+    plots.energy_render(clean.vertices, clean.faces, result.local_energy[clean.faces].mean(axis=1),
+                        energy.energy * energy.area, out.energy_render)

@@ -1,17 +1,16 @@
 """Clean a specimen and bring it to the analysis resolution (rule prepare)."""
 
 from dnekit import Mesh, clean_mesh, load_mesh, save_ply
-from dnekit.errors import DnekitError
+from dnekit.jobs import workflow_job
 from dnekit.prep import decimate
 
-specimen = snakemake.wildcards.specimen  # noqa: F821
-try:
-    mesh = load_mesh(snakemake.input[0])  # noqa: F821
+with workflow_job(snakemake, f"specimen {snakemake.wildcards.specimen}") as log:
+    mesh = load_mesh(snakemake.input[0])
     clean = clean_mesh(mesh, warn_components=False)
     # Back to the file's units: the experiments scale to unit area themselves.
     cleaned = Mesh(clean.vertices / clean.scale + clean.center, clean.faces, path=mesh.path)
-    target = snakemake.params.analysis_faces  # noqa: F821
+    target = snakemake.params.analysis_faces
     prepared = decimate(cleaned, target) if cleaned.n_faces > target else cleaned
-except DnekitError as error:
-    raise SystemExit(f"specimen {specimen}: {error}") from None
-save_ply(snakemake.output[0], prepared)  # noqa: F821
+    log.info("%s: %d faces read, %d after cleaning, %d prepared", mesh.path, mesh.n_faces,
+             cleaned.n_faces, prepared.n_faces)
+    save_ply(snakemake.output[0], prepared)

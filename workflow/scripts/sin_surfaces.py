@@ -1,15 +1,16 @@
 """The sin-surface experiments of one construction: re-triangulated surfaces and noisy
 copies of one surface (rule sin_surfaces)."""
 
-import pandas as pd
+from dnekit.experiments import rows_table, sin_surfaces
+from dnekit.jobs import workflow_job
+from dnekit.writing import write_csv
 
-from dnekit import study
-
-settings = snakemake.params.settings  # noqa: F821
-rows, affected = study.sin_surfaces(
-    snakemake.wildcards.construction, settings["points"], settings["surfaces"],  # noqa: F821
-    settings["noisy_copies"], settings["amplitude"], snakemake.params.seed,  # noqa: F821
-    settings["bandwidths"], snakemake.params.distance)  # noqa: F821
-pd.DataFrame(rows, columns=study.METRIC_COLUMNS).to_csv(
-    snakemake.output.metrics, index=False, float_format="%.17g")  # noqa: F821
-affected.to_csv(snakemake.output.affected, index=False, float_format="%.17g")  # noqa: F821
+construction = snakemake.wildcards.construction
+with workflow_job(snakemake, f"sin-surfaces, {construction}"):
+    settings = snakemake.params.settings
+    rows, affected = sin_surfaces(
+        construction, settings["points"], settings["surfaces"], settings["noisy_copies"],
+        settings["amplitude"], snakemake.params.seed, settings["bandwidths"],
+        snakemake.params.distance)
+    write_csv(snakemake.output.metrics, rows_table(rows))
+    write_csv(snakemake.output.affected, affected)

@@ -1,5 +1,5 @@
 # The paper's study on a SLURM cluster (pip install snakemake-executor-plugin-slurm; the
-# README's section "On a SLURM cluster"):
+# docs/clusters.md):
 #   snakemake --workflow-profile workflow/profiles/slurm --default-resources slurm_account=<account>
 # Tested on a real one-node Slurm 22.05 cluster by tests/cluster/test_slurm.py.
 executor: slurm
@@ -15,7 +15,7 @@ default-resources:
   mem_mb: 2000
   runtime: 30
 # Per job of the paper profile (70 specimens of 10,000 faces, geodesic), measured on one
-# specimen (README, "On a SLURM cluster"): triangle count 48 s, re-meshing 5.6 s a donor
+# specimen (docs/clusters.md): triangle count 48 s, re-meshing 5.6 s a donor
 # (69 donors: about 6.6 min), noise 4.6 s a copy (100: about 7.7 min), smoothing 14 s,
 # eps-profile 10 s, diet 7 s; at most 214 MB a job. Limits are at least 4x the time.
 set-resources:

@@ -1,16 +1,24 @@
-"""The experiments of the ariaDNE robustness study, and the tables built from them.
+"""The experiments of the ariaDNE robustness study, and their registry.
 
 Each experiment takes one specimen's mesh and returns long-format rows (one per mesh
 variant, metric and bandwidth): the workflow runs one job per specimen and experiment and
 concatenates the rows into results/metrics.csv. Every random draw is seeded from the
 configuration's seed, the specimen id and the replicate number (`replicate_seed`).
+
+`EXPERIMENTS` lists them for the workflow (one rule each), the tables and the figures: an
+experiment registered there (`register`, with `run` of the shared signature
+``run(mesh, specimen_id, settings, context) -> {output name: table}``) gets its rule, its
+rows in results/metrics.csv and, if it is a coefficient-of-variation perturbation
+(``cv=True``), its column of Table 1, its supplementary CV table and its place in the
+robustness ranking, with no other change.
 """
 
 from __future__ import annotations
 
 import hashlib
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
@@ -21,14 +29,12 @@ from .dne import dne, dne_options
 from .errors import ParameterError
 from .geometry import boundary_edges, boundary_vertices
 from .mesh import Mesh
-from .metrics import METRICS, label_order, study_values
+from .metrics import METRICS, study_values
 from .prep import add_uniform_noise, decimate, hausdorff_distance, remesh, smooth
 from .presets import check_choice
 
 METRIC_COLUMNS = ("specimen_id", "experiment", "variant", "replicate", "metric", "bandwidth",
                   "value")
-DIET_ABBREVIATIONS = {"folivore": "Fo", "frugivore": "Fr", "hard-object": "H",
-                      "insectivore": "I"}
 
 
 def replicate_seed(seed: int, specimen_id: str, replicate: int) -> int:
@@ -287,203 +293,169 @@ def sin_surfaces(construction: str, points: int, surfaces: int, noisy_copies: in
     return rows, pd.DataFrame(affected, columns=AFFECTED_COLUMNS)
 
 
-def metric_label(metric: str, bandwidth: float) -> str:
-    """'dne', 'rfi', or 'ariadne_0.08' for ariaDNE at a bandwidth."""
-    return metric if np.isnan(bandwidth) else f"{metric}_{bandwidth:g}"
+# --- The registry --------------------------------------------------------------------------
 
 
-def labelled(metrics: pd.DataFrame, experiment: str) -> pd.DataFrame:
-    """The rows of one experiment, with a metric_label column."""
-    rows = metrics[metrics.experiment == experiment].copy()
-    rows["metric_label"] = [metric_label(m, b) for m, b in zip(rows.metric, rows.bandwidth,
-                                                                strict=True)]
-    return rows
+@dataclass(frozen=True)
+class Context:
+    """What every experiment job is given besides its mesh and its own settings: the study's
+    distance, orientation, seed and bandwidths (config.yaml's top level), the threads it may
+    use, and the donor meshes of an experiment with ``uses_donors``."""
+
+    distance: str = "geodesic"
+    orient: str = "cervix"
+    seed: int = 0
+    bandwidths: tuple[float, ...] = (0.08,)
+    workers: int = 1
+    donors: dict[str, Mesh] = field(default_factory=dict)
 
 
-def coefficients_of_variation(metrics: pd.DataFrame, experiment: str) -> pd.DataFrame:
-    """Per specimen and metric: CV = sd / mean over the experiment's variants (sample sd),
-    and the largest percent change from the first variant."""
-    out = []
-    rows = labelled(metrics, experiment)
-    for (specimen, label), group in rows.groupby(["specimen_id", "metric_label"], sort=True):
-        values = group.value.to_numpy()
-        out.append({"specimen_id": specimen, "metric": label, "n": len(values),
-                    "mean": values.mean(), "cv": values.std(ddof=1) / values.mean(),
-                    "max_percent_change": 100 * np.abs(values / values[0] - 1).max()})
-    return pd.DataFrame(out)
+def every_specimen(specimens: pd.DataFrame, settings: dict) -> list[str]:
+    return specimens.specimen_id.tolist()
 
 
-def anova_and_tukey(values: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """One-way ANOVA of each metric on diet, and Tukey HSD p-values for the diet pairs laid
-    out as the paper's Table 3 (rows Fo-Fr, Fo-H, Fo-I, Fr-H, Fr-I, H-I; one column per
-    metric). `values` has columns diet, metric_label, value."""
-    import statsmodels.formula.api as smf
-    from statsmodels.stats.anova import anova_lm
-    from statsmodels.stats.multicomp import pairwise_tukeyhsd
-
-    anova_rows, tukey = [], {}
-    for label, group in values.groupby("metric_label", sort=True):
-        table = anova_lm(smf.ols("value ~ C(diet)", data=group).fit())
-        anova_rows.append({"metric": label, "F": table["F"].iloc[0],
-                           "p": table["PR(>F)"].iloc[0], "df_between": table["df"].iloc[0],
-                           "df_within": table["df"].iloc[1]})
-        result = pairwise_tukeyhsd(group.value.to_numpy(), group.diet.to_numpy())
-        names = result.groupsunique
-        pairs = [(names[i], names[j]) for i in range(len(names)) for j in range(i + 1, len(names))]
-        tukey[label] = {f"{DIET_ABBREVIATIONS.get(a, a)}-{DIET_ABBREVIATIONS.get(b, b)}": p
-                        for (a, b), p in zip(pairs, result.pvalues, strict=True)}
-    tukey_table = pd.DataFrame(tukey)
-    tukey_table.index.name = "diet_pair"
-    return pd.DataFrame(anova_rows), tukey_table.sort_index()
+def first_of_each_genus(specimens: pd.DataFrame, settings: dict) -> list[str]:
+    """One specimen per genus, the first listed (the paper's Table 2: one molar per genus)."""
+    return specimens.groupby("genus", sort=True).specimen_id.first().tolist()
 
 
-SIN_PREFIX = "synthetic_sin_surface"
+def first_specimen(specimens: pd.DataFrame, settings: dict) -> list[str]:
+    return specimens.specimen_id.iloc[:1].tolist()
 
 
-def table1(metrics: pd.DataFrame) -> pd.DataFrame:
-    """Mean coefficient of variation by metric and perturbation (the paper's Table 1):
-    teeth for triangle count, re-meshing and noise, and each sin-surface construction
-    apart (``sin_surface`` for the paper's literal one, ``sin_surface_trimmed``...)."""
-    columns = {}
-    is_sin = metrics.specimen_id.str.startswith(SIN_PREFIX)
-    groups = [("teeth", metrics[~is_sin])] + [
-        (specimen.removeprefix("synthetic_"), metrics[metrics.specimen_id == specimen])
-        for specimen in sorted(metrics.specimen_id[is_sin].unique())]
-    for experiment in ("triangle_count", "remeshing", "noise"):
-        for label, subset in groups:
-            cv = coefficients_of_variation(subset, experiment)
-            if len(cv):
-                columns[f"{experiment}_{label}"] = cv.groupby("metric").cv.mean()
-    table = pd.DataFrame(columns)
-    table = table.loc[label_order(table.index)]
-    table.index.name = "metric"
-    return table
+def first_specimens(specimens: pd.DataFrame, settings: dict) -> list[str]:
+    """The first ``settings["specimens"]`` specimens of the sheet."""
+    return specimens.specimen_id.iloc[: settings["specimens"]].tolist()
 
 
-def smoothing_series_table(metrics: pd.DataFrame) -> pd.DataFrame:
-    """Value and value / raw for each smoothing iteration count."""
-    rows = labelled(metrics, "smoothing_series")
-    rows["iterations"] = rows.variant.astype(int)
-    raw = rows[rows.iterations == 0].set_index("metric_label").value
-    rows["over_raw"] = rows.value / raw.loc[rows.metric_label].to_numpy()
-    return rows[["specimen_id", "metric_label", "iterations", "value", "over_raw"]].sort_values(
-        ["metric_label", "iterations"], kind="mergesort").rename(columns={"metric_label": "metric"})
+Run = Callable[[Mesh, str, dict, Context], dict[str, pd.DataFrame]]
 
 
-def table2(metrics: pd.DataFrame) -> pd.DataFrame:
-    """Each smoothed value divided by the raw value, and the COV over the smoothed surfaces
-    (the paper's Table 2), per specimen and metric."""
-    rows = labelled(metrics, "smoothing")
-    out = []
-    for (specimen, label), group in rows.groupby(["specimen_id", "metric_label"], sort=True):
-        values = dict(zip(group.variant, group.value, strict=True))
-        raw = values.pop("raw")
-        smoothed = np.array(list(values.values()))
-        out.append({"specimen_id": specimen, "metric": label, "raw": raw,
-                    **{f"{name}_over_raw": value / raw for name, value in values.items()},
-                    "cov_smoothed": smoothed.std(ddof=1) / smoothed.mean()})
-    table = pd.DataFrame(out)
-    if len(table):
-        order = {label: rank for rank, label in enumerate(label_order(table.metric))}
-        table = table.sort_values(["specimen_id", "metric"], key=lambda column: column.map(
-            order) if column.name == "metric" else column, kind="mergesort")
-    return table.reset_index(drop=True)
+@dataclass(frozen=True)
+class Experiment:
+    """One experiment of the study, as the workflow, the tables and the figures see it.
 
-
-# The perturbations every metric's robustness is ranked under, and ariaDNE's label that the
-# ratios are taken to (the paper's bandwidth).
-PERTURBATIONS = ("triangle_count", "remeshing", "noise", "smoothing", "smoothing_series")
-REFERENCE_LABEL = "ariadne_0.08"
-
-
-def robustness(table1: pd.DataFrame, table2: pd.DataFrame,
-               series: pd.DataFrame) -> pd.DataFrame:
-    """Every metric ranked by its mean coefficient of variation under each perturbation of
-    the teeth (most robust first): Table 1's triangle count, re-meshing and noise, Table
-    2's COV over the smoothing protocols, and the CV over the smoothing series' iteration
-    counts; with the ratio to ariaDNE's (`REFERENCE_LABEL`) under the same perturbation.
-
-    A CV compares a metric's spread with its mean, so a metric measured from an arbitrary
-    zero (inclination, elevation) or with a mean near 0 (ARC of a flat crown) is not
-    comparable with the others by it alone; ranks are by the CV's magnitude.
+    `run(mesh, specimen_id, settings, context)` returns one table per name of `outputs`;
+    its first output ("rows") holds `METRIC_COLUMNS` rows when `metric_rows` (they go into
+    results/metrics.csv). `settings` is ``config["experiments"][config_key]``.
     """
-    columns = {p: table1[f"{p}_teeth"] for p in PERTURBATIONS[:3]
-               if f"{p}_teeth" in table1.columns}
-    if len(table2):
-        columns["smoothing"] = table2.groupby("metric").cov_smoothed.mean()
-    if len(series):
-        spread = series.groupby("metric").value.agg(lambda v: v.std(ddof=1) / v.mean())
-        columns["smoothing_series"] = spread
-    rows = []
-    for perturbation, cv in columns.items():
-        cv = cv.dropna()
-        reference = cv.get(REFERENCE_LABEL, np.nan)
-        ranked = cv.abs().sort_values(kind="mergesort").index
-        for rank, label in enumerate(ranked, start=1):
-            with np.errstate(divide="ignore", invalid="ignore"):
-                ratio = np.float64(cv[label]) / reference
-            rows.append({"perturbation": perturbation, "rank": rank, "metric": label,
-                         "mean_cv": float(cv[label]), "over_ariadne": float(ratio)})
-    return pd.DataFrame(rows, columns=["perturbation", "rank", "metric", "mean_cv",
-                                       "over_ariadne"])
+
+    name: str
+    run: Run
+    label: str                          # how tables, figures and the report name it
+    config_key: str | None = None       # its settings in config.yaml (None: `name`)
+    cv: bool = False                    # a perturbation compared by coefficient of variation
+    reads: str = "prepared"             # "prepared" (cleaned, decimated) or "raw" mesh
+    outputs: tuple[str, ...] = ("rows",)
+    metric_rows: bool = True
+    specimens: Callable[[pd.DataFrame, dict], list[str]] = every_specimen
+    uses_donors: bool = False           # given other specimens' prepared meshes (re-meshing)
+    runtime_minutes: int = 60           # a cluster job's time limit
+
+    @property
+    def settings_key(self) -> str:
+        return self.config_key or self.name
 
 
-def robustness_wide(ranking: pd.DataFrame) -> pd.DataFrame:
-    """The ranking as one row per metric (in the tables' order of metrics), each
-    perturbation's mean CV, rank and ratio to ariaDNE side by side, and the mean rank (NaN
-    for a metric missing from some perturbation, such as an ariaDNE bandwidth only some
-    experiments compute: its ranks are not comparable)."""
-    wide = pd.DataFrame(index=pd.Index(label_order(ranking.metric), name="metric"))
-    for perturbation, group in ranking.groupby("perturbation", sort=False):
-        group = group.set_index("metric")
-        wide[f"{perturbation}_cv"] = group.mean_cv
-        wide[f"{perturbation}_rank"] = group["rank"]
-        wide[f"{perturbation}_over_ariadne"] = group.over_ariadne
-    ranks = wide[[c for c in wide.columns if c.endswith("_rank")]]
-    wide.insert(0, "mean_rank", ranks.mean(axis=1, skipna=False))
-    return wide.reset_index()
+EXPERIMENTS: dict[str, Experiment] = {}
 
 
-def beside_published(ours: pd.DataFrame, published: dict) -> pd.DataFrame:
-    """Our table with the published value beside each cell.
-
-    `ours` is indexed by row name; `published` maps row name -> column name -> value, with
-    None where the paper gives no value or it has not been transcribed. Each of our columns
-    c becomes the pair c, c_paper (NaN where nothing is published); rows and columns the
-    paper does not have are kept, so nothing of ours is hidden.
-    """
-    out = pd.DataFrame(index=ours.index)
-    for column in ours.columns:
-        out[column] = ours[column]
-        out[f"{column}_paper"] = [
-            np.nan if (value := published.get(row, {}).get(column)) is None else float(value)
-            for row in ours.index]
-    return out
+def register(experiment: Experiment) -> Experiment:
+    """Add an experiment to the registry (a plugin or a test can register one of its own)."""
+    if experiment.name in EXPERIMENTS:
+        raise ValueError(f"experiment {experiment.name} is registered twice")
+    if experiment.reads not in ("prepared", "raw"):
+        raise ValueError(f"experiment {experiment.name}: reads must be prepared or raw")
+    if not experiment.outputs or experiment.outputs[0] != "rows":
+        raise ValueError(f"experiment {experiment.name}: its first output must be 'rows'")
+    EXPERIMENTS[experiment.name] = experiment
+    return experiment
 
 
-def table2_by_genus(table: pd.DataFrame, specimens: pd.DataFrame) -> pd.DataFrame:
-    """Table 2 indexed 'Genus metric' (as the paper's Table 2 lists one specimen per genus).
-
-    A synthetic genus stands beside the real genus it mirrors: 'synthetic_alouatta' is
-    compared with the paper's Alouatta.
-    """
-    genus = specimens.set_index("specimen_id").genus
-    names = [genus.get(s, s).removeprefix("synthetic_").capitalize() for s in table.specimen_id]
-    out = table.drop(columns=["specimen_id", "metric"])
-    out.index = pd.Index([f"{name} {metric}" for name, metric in
-                          zip(names, table.metric, strict=True)], name="genus_metric")
-    return out
+def unregister(name: str) -> None:
+    EXPERIMENTS.pop(name)
 
 
-def unmatched_published(ours: pd.DataFrame, published: dict) -> list[str]:
-    """'row / column' of each published number with no cell of ours to stand beside (a
-    misspelt name, or a row or column this configuration does not compute)."""
-    return [f"{row} / {column}" for row, columns in published.items()
-            for column, value in columns.items()
-            if value is not None and (row not in ours.index or column not in ours.columns)]
+def lookup(name: str) -> Experiment:
+    """The registered experiment `name`; an unknown name is an error, never a default."""
+    try:
+        return EXPERIMENTS[name]
+    except KeyError:
+        raise ParameterError(f"no experiment {name!r} is registered (known: "
+                             f"{', '.join(EXPERIMENTS)})") from None
 
 
-def count_published(published: dict) -> tuple[int, int]:
-    """(cells with a number, all cells) of a nested mapping of published values."""
-    leaves = [value for row in published.values() for value in row.values()]
-    return sum(value is not None for value in leaves), len(leaves)
+def cv_experiments() -> list[str]:
+    """The coefficient-of-variation perturbations, in the registry's order (Table 1's)."""
+    return [name for name, experiment in EXPERIMENTS.items() if experiment.cv]
+
+
+def rows_table(rows: list[dict]) -> pd.DataFrame:
+    return pd.DataFrame(rows, columns=METRIC_COLUMNS)
+
+
+def _triangle_count(mesh, specimen_id, settings, context):
+    return {"rows": rows_table(triangle_count(
+        mesh, specimen_id, settings["levels"], settings["bandwidths"], context.distance,
+        context.workers, context.orient))}
+
+
+def _remeshing(mesh, specimen_id, settings, context):
+    if settings["method"] == "correspondence":
+        rows, transfers = correspondence_remeshing(
+            mesh, specimen_id, context.donors, settings["bandwidths"], context.distance,
+            context.workers, context.orient)
+    else:
+        rows = remeshing(mesh, specimen_id, settings["replicates"], context.seed,
+                         settings["method"], settings["bandwidths"], context.distance,
+                         context.workers, context.orient)
+        transfers = pd.DataFrame(columns=TRANSFER_COLUMNS)
+    return {"rows": rows_table(rows), "transfers": transfers}
+
+
+def _noise(mesh, specimen_id, settings, context):
+    return {"rows": rows_table(noise(
+        mesh, specimen_id, settings["replicates"], context.seed, settings["amplitude"],
+        settings["frame"], settings["bandwidths"], context.distance, context.workers,
+        context.orient))}
+
+
+def _smoothing(mesh, specimen_id, settings, context):
+    return {"rows": rows_table(smoothing(
+        mesh, specimen_id, settings["protocols"], settings["bandwidth"], context.distance,
+        context.workers, context.orient))}
+
+
+def _smoothing_series(mesh, specimen_id, settings, context):
+    return {"rows": rows_table(smoothing_series(
+        mesh, specimen_id, settings, settings["iterations"], settings["bandwidth"],
+        context.distance, context.workers, context.orient))}
+
+
+def _boundary_energy(mesh, specimen_id, settings, context):
+    return {"rows": boundary_energy(mesh, specimen_id, settings["bandwidth"], context.distance,
+                                    context.workers)}
+
+
+def _diet(mesh, specimen_id, settings, context):
+    return {"rows": rows_table(diet(mesh, specimen_id, context.bandwidths, context.distance,
+                                    context.workers, context.orient))}
+
+
+def _eps_profile(mesh, specimen_id, settings, context):
+    return {"rows": rows_table(eps_profile(mesh, specimen_id, settings["bandwidths"],
+                                           context.distance, context.workers))}
+
+
+register(Experiment("triangle_count", _triangle_count, "triangle count", cv=True, reads="raw"))
+register(Experiment("remeshing", _remeshing, "re-meshing", cv=True,
+                    outputs=("rows", "transfers"), uses_donors=True, runtime_minutes=240))
+register(Experiment("noise", _noise, "noise", cv=True, runtime_minutes=120))
+register(Experiment("smoothing", _smoothing, "smoothing", specimens=first_of_each_genus))
+register(Experiment("smoothing_series", _smoothing_series, "smoothing series",
+                    specimens=first_specimen))
+register(Experiment("boundary_energy", _boundary_energy, "boundary faces",
+                    config_key="boundary", metric_rows=False, specimens=first_specimens,
+                    runtime_minutes=30))
+register(Experiment("diet", _diet, "diet", runtime_minutes=120))
+register(Experiment("eps_profile", _eps_profile, "bandwidth profile", runtime_minutes=120))
