@@ -63,12 +63,14 @@ def peak_memory_run(code: str, environment: dict | None = None) -> tuple[float, 
     """(seconds, peak resident MB) of a fresh Python process running `code`, from its start
     (imports included)."""
     probe = (
-        "import resource, time, json\n" + code +
-        "\nprint(json.dumps(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024))"
+        "import resource, time, json\n"
+        + code
+        + "\nprint(json.dumps(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024))"
     )
     start = time.perf_counter()
-    done = subprocess.run([sys.executable, "-c", probe], check=True, capture_output=True,
-                          text=True, env=environment)
+    done = subprocess.run(
+        [sys.executable, "-c", probe], check=True, capture_output=True, text=True, env=environment
+    )
     seconds = time.perf_counter() - start
     return seconds, json.loads(done.stdout.strip().splitlines()[-1])
 
@@ -83,8 +85,7 @@ def signdne_six_runs(path: Path, distance: str) -> tuple[float, list[float]]:
         "print(json.dumps(totals))"
     )
     start = time.perf_counter()
-    done = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
-                          text=True)
+    done = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
     return time.perf_counter() - start, json.loads(done.stdout.strip().splitlines()[-1])
 
 
@@ -92,8 +93,10 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--quick", action="store_true")
     args = parser.parse_args()
-    print(f"machine: {platform.processor() or platform.machine()}, "
-          f"{len(os.sched_getaffinity(0))} cores, Python {platform.python_version()}")
+    print(
+        f"machine: {platform.processor() or platform.machine()}, "
+        f"{len(os.sched_getaffinity(0))} cores, Python {platform.python_version()}"
+    )
 
     high = MESHES / "signdne_high.ply"
     low = MESHES / "signdne_low.ply"
@@ -101,18 +104,24 @@ def main() -> None:
     ours = {}
     for distance in ("geodesic", "euclidean"):
         with tempfile.TemporaryDirectory() as empty_cache:
-            first = wall([*dnekit_command, "--distance", distance],
-                         {**os.environ, "NUMBA_CACHE_DIR": empty_cache})
+            first = wall(
+                [*dnekit_command, "--distance", distance],
+                {**os.environ, "NUMBA_CACHE_DIR": empty_cache},
+            )
         ours[distance] = min(wall([*dnekit_command, "--distance", distance]) for _ in range(2))
-        print(f"signdne_high (20,000 faces), 6 bandwidths, {distance}, whole process, 2 threads: "
-              f"{ours[distance]:.2f} s warm, {first:.2f} s first run (compiling the kernels)")
+        print(
+            f"signdne_high (20,000 faces), 6 bandwidths, {distance}, whole process, 2 threads: "
+            f"{ours[distance]:.2f} s warm, {first:.2f} s first run (compiling the kernels)"
+        )
 
     mesh = dnekit.load_mesh(low)
     bandwidths = [float(b) for b in BANDWIDTHS]
     for distance in ("geodesic", "euclidean"):
         seconds = best_of(lambda d=distance: dnekit.ariadne(mesh, bandwidths, d))
-        print(f"signdne_low ({mesh.n_faces:,} faces), 6 bandwidths, {distance}, in process: "
-              f"{seconds:.3f} s (target <= 0.3 s)")
+        print(
+            f"signdne_low ({mesh.n_faces:,} faces), 6 bandwidths, {distance}, in process: "
+            f"{seconds:.3f} s (target <= 0.3 s)"
+        )
     startup = min(wall([sys.executable, "-m", "dnekit.cli", "--version"]) for _ in range(3))
     print(f"start-up of the command (imports): {startup:.2f} s (target <= 1.5 s)")
 
@@ -126,8 +135,10 @@ def main() -> None:
             f"import dnekit\nm = dnekit.load_mesh({str(big)!r})\n"
             f"dnekit.ariadne(m, 0.08, {distance!r}, workers=2)"
         )
-        print(f"{n_faces:,}-face surface, eps 0.08, {distance}, 2 threads, whole process: "
-              f"{seconds:.1f} s, peak memory {megabytes:.0f} MB{target}")
+        print(
+            f"{n_faces:,}-face surface, eps 0.08, {distance}, 2 threads, whole process: "
+            f"{seconds:.1f} s, peak memory {megabytes:.0f} MB{target}"
+        )
 
     subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "signDNE"], check=True)
     clean = dnekit.clean_mesh(dnekit.load_mesh(high))
@@ -135,10 +146,12 @@ def main() -> None:
         seconds, theirs = signdne_six_runs(high, label)
         values = [r.total for r in dnekit.ariadne(clean, bandwidths, distance, workers=2)]
         agreement = max(abs(a - b) / abs(b) for a, b in zip(values, theirs, strict=True))
-        print(f"signDNE, {high.name}, six single-bandwidth runs, {distance}, whole process: "
-              f"{seconds:.1f} s; dnekit {ours[distance]:.2f} s: {seconds / ours[distance]:.0f}x "
-              f"(target >= {target}x; largest relative difference of the totals "
-              f"{agreement:.1e})")
+        print(
+            f"signDNE, {high.name}, six single-bandwidth runs, {distance}, whole process: "
+            f"{seconds:.1f} s; dnekit {ours[distance]:.2f} s: {seconds / ours[distance]:.0f}x "
+            f"(target >= {target}x; largest relative difference of the totals "
+            f"{agreement:.1e})"
+        )
 
 
 if __name__ == "__main__":

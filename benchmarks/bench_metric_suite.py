@@ -40,16 +40,28 @@ def main() -> None:
     print(f"{'cervix orientation':>24}: {warm_best_of(lambda: cervix_orientation(mesh)):.4f} s")
     total = 0.0
     for name, metric in METRICS.items():
-        options = SimpleNamespace(**vars(defaults(metric)), bandwidth=[0.08],
-                                  distance="geodesic", jobs=1)
+        options = SimpleNamespace(
+            **vars(defaults(metric)), bandwidth=[0.08], distance="geodesic", jobs=1
+        )
         target = upright if metric.needs_orientation else mesh
         seconds = warm_best_of(lambda m=metric, t=target, o=options: m.columns(t, o))
         total += seconds
         print(f"{name:>24}: {seconds:.4f} s")
     print(f"{'all, in process':>24}: {total:.4f} s")
 
-    command = [shutil.which("dnekit") or "dnekit", "metrics", str(path), "--metrics", "all",
-               "--orient", "cervix", "--jobs", "1", "--output", "/tmp/bench_metric_suite.csv"]
+    command = [
+        shutil.which("dnekit") or "dnekit",
+        "metrics",
+        str(path),
+        "--metrics",
+        "all",
+        "--orient",
+        "cervix",
+        "--jobs",
+        "1",
+        "--output",
+        "/tmp/bench_metric_suite.csv",
+    ]
     if shutil.which("taskset"):
         command = ["taskset", "-c", "0", *command]
     runs = []
@@ -57,8 +69,10 @@ def main() -> None:
         start = time.perf_counter()
         subprocess.run(command, check=True, stderr=subprocess.DEVNULL)
         runs.append(time.perf_counter() - start)
-    print(f"{'dnekit metrics --metrics all, one core':>24}: first {runs[0]:.2f} s, "
-          f"then best of 3 {min(runs[1:]):.2f} s (target <= 3 s)")
+    print(
+        f"{'dnekit metrics --metrics all, one core':>24}: first {runs[0]:.2f} s, "
+        f"then best of 3 {min(runs[1:]):.2f} s (target <= 3 s)"
+    )
 
 
 if __name__ == "__main__":

@@ -49,8 +49,10 @@ def literal_energy_sum(mesh) -> float:
 
 def literal_opc(mesh, min_faces=3) -> int:
     """OPC at rotation 0 with molaR's bins, growing each patch face by face."""
-    cross = np.cross(mesh.vertices[mesh.faces[:, 1]] - mesh.vertices[mesh.faces[:, 0]],
-                     mesh.vertices[mesh.faces[:, 2]] - mesh.vertices[mesh.faces[:, 0]])
+    cross = np.cross(
+        mesh.vertices[mesh.faces[:, 1]] - mesh.vertices[mesh.faces[:, 0]],
+        mesh.vertices[mesh.faces[:, 2]] - mesh.vertices[mesh.faces[:, 0]],
+    )
     bins = opc_bins(cross / np.linalg.norm(cross, axis=1, keepdims=True), "molar")
     by_edge = {}
     for index, (a, b, c) in enumerate(mesh.faces.tolist()):
@@ -83,33 +85,46 @@ def main() -> None:
 
     seconds, result = best_of(lambda: dne(tooth, preset="molar"))
     print(f"DNE (molar preset): {seconds * 1000:.1f} ms (target <= 50 ms), DNE {result.dne:.4f}")
-    no_exclusions = dnekit.dne.dne_options("morphotester", boundary="none", condition="none",
-                                           outlier_percent=0)
+    no_exclusions = dnekit.dne.dne_options(
+        "morphotester", boundary="none", condition="none", outlier_percent=0
+    )
     fast, value = best_of(lambda: dne(tooth, no_exclusions).dne)
     slow, literal = best_of(lambda: literal_energy_sum(tooth), repeats=1)
-    print(f"  vectorized energy sum {fast * 1000:.1f} ms vs literal per-face loop "
-          f"{slow * 1000:.0f} ms ({slow / fast:.0f}x); values {value:.10f} / {literal:.10f}")
+    print(
+        f"  vectorized energy sum {fast * 1000:.1f} ms vs literal per-face loop "
+        f"{slow * 1000:.0f} ms ({slow / fast:.0f}x); values {value:.10f} / {literal:.10f}"
+    )
 
     seconds, result = best_of(lambda: opcr(tooth, "molar"))
-    print(f"OPCR, 8 rotations (molar preset): {seconds * 1000:.1f} ms (target <= 300 ms), "
-          f"OPCR {result.opcr}")
+    print(
+        f"OPCR, 8 rotations (molar preset): {seconds * 1000:.1f} ms (target <= 300 ms), "
+        f"OPCR {result.opcr}"
+    )
     pairs = dnekit.opc.edge_adjacent_face_pairs(tooth.faces)
-    cross = np.cross(tooth.vertices[tooth.faces[:, 1]] - tooth.vertices[tooth.faces[:, 0]],
-                     tooth.vertices[tooth.faces[:, 2]] - tooth.vertices[tooth.faces[:, 0]])
+    cross = np.cross(
+        tooth.vertices[tooth.faces[:, 1]] - tooth.vertices[tooth.faces[:, 0]],
+        tooth.vertices[tooth.faces[:, 2]] - tooth.vertices[tooth.faces[:, 0]],
+    )
     bins = opc_bins(cross / np.linalg.norm(cross, axis=1, keepdims=True), "molar")
     fast, value = best_of(lambda: opc(bins, pairs, 3))
     slow, literal = best_of(lambda: literal_opc(tooth), repeats=1)
-    print(f"  one OPC {fast * 1000:.1f} ms vs literal breadth-first loop {slow * 1000:.0f} ms "
-          f"({slow / fast:.0f}x); counts {value} / {literal}")
+    print(
+        f"  one OPC {fast * 1000:.1f} ms vs literal breadth-first loop {slow * 1000:.0f} ms "
+        f"({slow / fast:.0f}x); counts {value} / {literal}"
+    )
 
     one, result = best_of(lambda: rfi(tooth))
     two, _ = best_of(lambda: rfi(tooth, threads=2))
-    print(f"RFI (exact footprint): {one * 1000:.0f} ms in one thread, {two * 1000:.0f} ms in "
-          f"two (target <= 300 ms), RFI {result.rfi:.5f}")
+    print(
+        f"RFI (exact footprint): {one * 1000:.0f} ms in one thread, {two * 1000:.0f} ms in "
+        f"two (target <= 300 ms), RFI {result.rfi:.5f}"
+    )
     corners = tooth.vertices[tooth.faces][:, :, :2]
     single, area = best_of(lambda: shapely.union_all(shapely.polygons(corners)).area)
-    print(f"  one union of every triangle: {single * 1000:.0f} ms; areas {result.area_2d!r} / "
-          f"{area!r}")
+    print(
+        f"  one union of every triangle: {single * 1000:.0f} ms; areas {result.area_2d!r} / "
+        f"{area!r}"
+    )
 
 
 if __name__ == "__main__":

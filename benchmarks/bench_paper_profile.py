@@ -31,8 +31,16 @@ from pathlib import Path
 import pandas as pd
 
 ROOT = Path(__file__).resolve().parents[1]
-PER_SPECIMEN_JOBS = ("prepare", "triangle_count", "remeshing", "noise", "smoothing", "diet",
-                     "eps_profile", "view")
+PER_SPECIMEN_JOBS = (
+    "prepare",
+    "triangle_count",
+    "remeshing",
+    "noise",
+    "smoothing",
+    "diet",
+    "eps_profile",
+    "view",
+)
 SPECIMENS = 70
 CORES = 2
 
@@ -41,8 +49,10 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--keep", type=Path, help="run in this folder and keep it")
     args = parser.parse_args()
-    print(f"machine: {platform.machine()}, {len(os.sched_getaffinity(0))} cores, "
-          f"Python {platform.python_version()}")
+    print(
+        f"machine: {platform.machine()}, {len(os.sched_getaffinity(0))} cores, "
+        f"Python {platform.python_version()}"
+    )
     folder = args.keep or Path(tempfile.mkdtemp(prefix="dnekit_paper_profile_"))
     folder.mkdir(parents=True, exist_ok=True)
     for part in ("Snakefile", "workflow", "config"):
@@ -57,15 +67,30 @@ def main() -> None:
 
     genera = list(GENERA)[:2]
     specimens = [f"{genus}_01" for genus in genera]
-    targets = [f"results/experiments/{job}/{specimen}.csv" for specimen in specimens
-               for job in ("triangle_count", "remeshing", "noise", "smoothing", "diet",
-                           "eps_profile")]
+    targets = [
+        f"results/experiments/{job}/{specimen}.csv"
+        for specimen in specimens
+        for job in ("triangle_count", "remeshing", "noise", "smoothing", "diet", "eps_profile")
+    ]
     targets += [f"results/views/{specimen}.html" for specimen in specimens]
     start = time.perf_counter()
     with open(folder / "snakemake.log", "w") as log:
-        subprocess.run([sys.executable, "-m", "snakemake", *targets, "--workflow-profile",
-                        "workflow/profiles/paper", "--cores", str(CORES)], cwd=folder,
-                       check=True, stdout=log, stderr=subprocess.STDOUT)
+        subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "snakemake",
+                *targets,
+                "--workflow-profile",
+                "workflow/profiles/paper",
+                "--cores",
+                str(CORES),
+            ],
+            cwd=folder,
+            check=True,
+            stdout=log,
+            stderr=subprocess.STDOUT,
+        )
     wall = time.perf_counter() - start
     print(f"the run: {wall / 60:.1f} min wall on {CORES} cores")
 
@@ -75,8 +100,9 @@ def main() -> None:
             table = folder / "results" / "benchmarks" / job / f"{specimen}.tsv"
             seconds[job, specimen] = float(pd.read_csv(table, sep="\t")["s"].iloc[0])
     prepared = sorted((folder / "results" / "benchmarks" / "prepare").glob("*.tsv"))
-    prepare_mean = sum(float(pd.read_csv(p, sep="\t")["s"].iloc[0])
-                       for p in prepared) / len(prepared)
+    prepare_mean = sum(float(pd.read_csv(p, sep="\t")["s"].iloc[0]) for p in prepared) / len(
+        prepared
+    )
     print(f"prepare: {len(prepared)} specimens, mean {prepare_mean:.1f} s")
     print("job" + "".join(f" | {s}" for s in specimens))
     for job in PER_SPECIMEN_JOBS:
@@ -85,8 +111,10 @@ def main() -> None:
     per_specimen = sum(totals) / len(totals)
     print("total" + "".join(f" | {t:.0f} s" for t in totals))
     hours = SPECIMENS * per_specimen / CORES / 3600
-    print(f"per specimen {per_specimen / 60:.1f} core-minutes; {SPECIMENS} specimens on "
-          f"{CORES} cores: {hours:.2f} h (target <= 1.5 h)")
+    print(
+        f"per specimen {per_specimen / 60:.1f} core-minutes; {SPECIMENS} specimens on "
+        f"{CORES} cores: {hours:.2f} h (target <= 1.5 h)"
+    )
     if args.keep is None:
         shutil.rmtree(folder, ignore_errors=True)
 

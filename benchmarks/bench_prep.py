@@ -44,32 +44,49 @@ def main() -> None:
     timed("fast-simplification to 2,000 faces", lambda: decimate(big, 2000, "fast"))
     tooth = dnekit.load_mesh(MESHES / "signdne_high.ply")
     print(f"signdne_high: {tooth.n_faces:,} faces")
-    for method in ("hc_laplacian", "laplacian", "taubin", "implicit_fairing",
-                   "implicit_fairing_normalized"):
+    for method in (
+        "hc_laplacian",
+        "laplacian",
+        "taubin",
+        "implicit_fairing",
+        "implicit_fairing_normalized",
+    ):
         timed(f"smooth {method}, 3 iterations", lambda m=method: smooth(tooth, m, 3))
-    timed("Avizo stand-in (Taubin 0.6 / -0.605), 100 iterations",
-          lambda: smooth(tooth, "taubin", 100, 0.6, -0.605))
+    timed(
+        "Avizo stand-in (Taubin 0.6 / -0.605), 100 iterations",
+        lambda: smooth(tooth, "taubin", 100, 0.6, -0.605),
+    )
     timed("uniform noise", lambda: add_uniform_noise(tooth, 0.003, seed=1))
     timed("isotropic remeshing", lambda: remesh(tooth, seed=1))
-    target, donor = (prepared(MESHES / name) for name in ("callicebus_ariadne.ply",
-                                                          "Colobus_guereza_1938-9-9-4.ply"))
+    target, donor = (
+        prepared(MESHES / name)
+        for name in ("callicebus_ariadne.ply", "Colobus_guereza_1938-9-9-4.ply")
+    )
     print(f"correspondence: {donor.n_faces:,}-face donor onto a {target.n_faces:,}-face target")
-    moved = timed("correspondence re-meshing (both disk maps, alignment, transfer)",
-                  lambda: remesh(target, method="correspondence", donor=donor))
+    moved = timed(
+        "correspondence re-meshing (both disk maps, alignment, transfer)",
+        lambda: remesh(target, method="correspondence", donor=donor),
+    )
     # In the workflow a specimen's map is made once for all its donors: the parts apart.
     start = time.perf_counter()
     target_map = crown_map(target)
-    print(f"one crown map (stretch-minimizing disk map, locator, grid): "
-          f"{time.perf_counter() - start:.2f} s")
+    print(
+        f"one crown map (stretch-minimizing disk map, locator, grid): "
+        f"{time.perf_counter() - start:.2f} s"
+    )
     donor_map = crown_map(donor, "donor")
-    timed("transfer between prepared crown maps (alignment, placement)",
-          lambda: transfer(donor_map, target_map).mesh)
+    timed(
+        "transfer between prepared crown maps (alignment, placement)",
+        lambda: transfer(donor_map, target_map).mesh,
+    )
     diagonal = np.linalg.norm(np.ptp(target.vertices, axis=0))
     for method in ("sampled", "meshlab"):
         start = time.perf_counter()
         distance = hausdorff_distance(target, moved, method)
-        print(f"symmetric Hausdorff distance ({method}): {time.perf_counter() - start:.2f} s "
-              f"-> {distance / diagonal:.4f} of the diagonal")
+        print(
+            f"symmetric Hausdorff distance ({method}): {time.perf_counter() - start:.2f} s "
+            f"-> {distance / diagonal:.4f} of the diagonal"
+        )
 
 
 if __name__ == "__main__":

@@ -32,8 +32,13 @@ from test_workflow import copy_workflow  # noqa: E402
 
 def run(folder: Path, environment: dict, *arguments: str) -> float:
     start = time.perf_counter()
-    done = subprocess.run([sys.executable, "-m", "snakemake", *arguments], cwd=folder,
-                          env=environment, capture_output=True, text=True)
+    done = subprocess.run(
+        [sys.executable, "-m", "snakemake", *arguments],
+        cwd=folder,
+        env=environment,
+        capture_output=True,
+        text=True,
+    )
     if done.returncode != 0:
         raise SystemExit(f"snakemake failed in {folder}:\n{done.stderr[-3000:]}")
     return time.perf_counter() - start
@@ -51,8 +56,9 @@ def seconds(elapsed: str) -> int:
 def job_times(cluster) -> dict[str, int]:
     """Every job (array tasks as `<job>_<task>`) the controller knows: its elapsed time."""
     out = cluster.command("squeue", "--noheader", "--states=all", "--format=%i|%M")
-    return {jobid: seconds(elapsed) for jobid, elapsed in
-            (line.split("|") for line in out.splitlines())}
+    return {
+        jobid: seconds(elapsed) for jobid, elapsed in (line.split("|") for line in out.splitlines())
+    }
 
 
 def own_times(folder: Path) -> list[float]:
@@ -73,22 +79,31 @@ def main() -> None:
         print(f"local, --cores 2: {local_wall:.0f} s")
         with one_node_cluster() as cluster:
             print(f"cluster: node {cluster.node}, {os.cpu_count()} CPUs")
-            for label, extra in (("one sbatch job per Snakemake job",
-                                  ["--slurm-array-jobs", "none"]),
-                                 ("the profile's job arrays", [])):
+            for label, extra in (
+                ("one sbatch job per Snakemake job", ["--slurm-array-jobs", "none"]),
+                ("the profile's job arrays", []),
+            ):
                 folder = scratch / ("arrays" if not extra else "single")
                 folder.mkdir()
                 copy_workflow(folder)
                 before = set(job_times(cluster))
-                wall = run(folder, cluster.environment, "--workflow-profile", PROFILE,
-                           *CLUSTER_ARGUMENTS, *extra)
+                wall = run(
+                    folder,
+                    cluster.environment,
+                    "--workflow-profile",
+                    PROFILE,
+                    *CLUSTER_ARGUMENTS,
+                    *extra,
+                )
                 identical = tables(folder) == tables(local)
                 in_slurm = [t for jobid, t in job_times(cluster).items() if jobid not in before]
                 own = own_times(folder)
-                print(f"{label}: {wall:.0f} s wall, {len(in_slurm)} SLURM jobs "
-                      f"(mean {sum(in_slurm) / len(in_slurm):.1f} s each from start to end; "
-                      f"the {len(own)} benchmarked rules' own run time mean "
-                      f"{sum(own) / len(own):.1f} s); tables identical to local: {identical}")
+                print(
+                    f"{label}: {wall:.0f} s wall, {len(in_slurm)} SLURM jobs "
+                    f"(mean {sum(in_slurm) / len(in_slurm):.1f} s each from start to end; "
+                    f"the {len(own)} benchmarked rules' own run time mean "
+                    f"{sum(own) / len(own):.1f} s); tables identical to local: {identical}"
+                )
                 if not identical:
                     raise SystemExit("tables differ from the local run")
 

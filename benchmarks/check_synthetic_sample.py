@@ -38,6 +38,8 @@ from dnekit.synthetic import synthetic_sample
 LEVELS = (20_000, 16_000, 12_000, 8_000, 4_000, 2_000)
 ANALYSIS_FACES = 10_000
 PROTOCOLS = ("hc_laplacian", "implicit_fairing")
+
+
 def smoothing_ratios(mesh) -> list[float]:
     """DNE after 3 iterations of each protocol over DNE raw."""
     raw = dne(mesh, preset="molar").dne
@@ -62,8 +64,10 @@ def main() -> int:
     folder = Path(tempfile.mkdtemp(prefix="dnekit_synthetic_"))
     start = time.perf_counter()
     sheet = synthetic_sample(folder, seed=args.seed)
-    print(f"generated 70 synthetic molars in {time.perf_counter() - start:.1f} s "
-          f"(target <= 60 s) under {folder}")
+    print(
+        f"generated 70 synthetic molars in {time.perf_counter() - start:.1f} s "
+        f"(target <= 60 s) under {folder}"
+    )
 
     specimens = pd.read_csv(sheet, sep="\t")
     rows = []
@@ -72,29 +76,45 @@ def main() -> int:
     for specimen in specimens.itertuples():
         mesh = dnekit.load_mesh(folder / specimen.path)
         hc, fairing = smoothing_ratios(decimate(mesh, ANALYSIS_FACES))
-        smoothed.append({"specimen_id": specimen.specimen_id, "diet": specimen.diet,
-                         "hc_laplacian": hc, "implicit_fairing": fairing})
+        smoothed.append(
+            {
+                "specimen_id": specimen.specimen_id,
+                "diet": specimen.diet,
+                "hc_laplacian": hc,
+                "implicit_fairing": fairing,
+            }
+        )
         for level in LEVELS:
             mesh = decimate(mesh, level)
             (aria,) = dnekit.ariadne(mesh, 0.08, args.distance, workers=2)
-            rows.append({"specimen_id": specimen.specimen_id, "diet": specimen.diet,
-                         "faces": level, "ariadne": aria.total,
-                         "dne": dne(mesh, preset="molar").dne})
+            rows.append(
+                {
+                    "specimen_id": specimen.specimen_id,
+                    "diet": specimen.diet,
+                    "faces": level,
+                    "ariadne": aria.total,
+                    "dne": dne(mesh, preset="molar").dne,
+                }
+            )
     print(f"decimated and measured in {time.perf_counter() - start:.0f} s")
     values = pd.DataFrame(rows)
 
     at_20k = values[values.faces == 20_000]
     table = anova_lm(smf.ols("ariadne ~ C(diet)", data=at_20k).fit())
     p_value = table["PR(>F)"].iloc[0]
-    print(f"one-way ANOVA of ariaDNE (eps 0.08, {args.distance}) on diet: "
-          f"F = {table['F'].iloc[0]:.1f}, p = {p_value:.2e}")
+    print(
+        f"one-way ANOVA of ariaDNE (eps 0.08, {args.distance}) on diet: "
+        f"F = {table['F'].iloc[0]:.1f}, p = {p_value:.2e}"
+    )
 
     spread = values.groupby("specimen_id")[["ariadne", "dne"]].agg(lambda x: x.std() / x.mean())
-    dne_larger = (spread.dne > spread.ariadne)
-    print(f"CV across {len(LEVELS)} decimation levels: ariaDNE mean {spread.ariadne.mean():.4f} "
-          f"(max {spread.ariadne.max():.4f}), DNE mean {spread.dne.mean():.4f} "
-          f"(min {spread.dne.min():.4f}); DNE varies more on {int(dne_larger.sum())} of "
-          f"{len(spread)} molars")
+    dne_larger = spread.dne > spread.ariadne
+    print(
+        f"CV across {len(LEVELS)} decimation levels: ariaDNE mean {spread.ariadne.mean():.4f} "
+        f"(max {spread.ariadne.max():.4f}), DNE mean {spread.dne.mean():.4f} "
+        f"(min {spread.dne.min():.4f}); DNE varies more on {int(dne_larger.sum())} of "
+        f"{len(spread)} molars"
+    )
     if not dne_larger.all():
         print("molars where ariaDNE varies more:")
         print(spread[~dne_larger].to_string(float_format=lambda v: f"{v:.4f}"))
@@ -107,15 +127,18 @@ def main() -> int:
     print(f"DNE after 3 iterations over raw, {ANALYSIS_FACES} faces, range over each genus:")
     for protocol_index, protocol in enumerate(PROTOCOLS):
         by_genus = smoothed.groupby("genus")[protocol].agg(["min", "max"])
-        cells = ", ".join(f"{genus[10:]} {row['min']:.2f}-{row['max']:.2f}"
-                          for genus, row in by_genus.iterrows())
+        cells = ", ".join(
+            f"{genus[10:]} {row['min']:.2f}-{row['max']:.2f}" for genus, row in by_genus.iterrows()
+        )
         line = f"  {protocol}: {cells}"
         if real is not None:
             low, high = real[protocol_index]
             out = int(((smoothed[protocol] < low) | (smoothed[protocol] > high)).sum())
             outside += out
-            line += (f"; real teeth {low:.2f}-{high:.2f}: {len(smoothed) - out} of "
-                     f"{len(smoothed)} molars inside")
+            line += (
+                f"; real teeth {low:.2f}-{high:.2f}: {len(smoothed) - out} of "
+                f"{len(smoothed)} molars inside"
+            )
         print(line)
     failed = not p_value < 1e-3 or not dne_larger.all() or outside > 0
     print("checks:", "FAILED" if failed else "passed")

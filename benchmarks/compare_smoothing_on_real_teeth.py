@@ -26,9 +26,15 @@ from dnekit.dne import dne
 from dnekit.prep import smooth
 
 MESHES = Path(__file__).resolve().parents[1] / "tests" / "data" / "meshes"
-TEETH = ("Cercocebus_atys_89373.ply", "Cercopithecus_mitis_452554.ply",
-         "Colobus_guereza_1938-9-9-4.ply", "Theropithecus_gelada_1963-58.ply",
-         "callicebus_ariadne.ply", "molar_Tooth.ply", "signdne_normal.ply")
+TEETH = (
+    "Cercocebus_atys_89373.ply",
+    "Cercopithecus_mitis_452554.ply",
+    "Colobus_guereza_1938-9-9-4.ply",
+    "Theropithecus_gelada_1963-58.ply",
+    "callicebus_ariadne.ply",
+    "molar_Tooth.ply",
+    "signdne_normal.ply",
+)
 # name: (method, step lambda, mu); Avizo's default lambda is 0.6.
 CANDIDATES = {
     "uniform Laplacian, boundary fixed": ("laplacian", 0.6, None),
@@ -57,8 +63,9 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--distance", default="euclidean", choices=("euclidean", "geodesic"))
     parser.add_argument("--only", help="run only the candidates whose name contains this")
-    parser.add_argument("--no-protocols", action="store_true",
-                        help="leave out the HC Laplacian and fairing ranges")
+    parser.add_argument(
+        "--no-protocols", action="store_true", help="leave out the HC Laplacian and fairing ranges"
+    )
     args = parser.parse_args()
     teeth = [prepared(name) for name in TEETH if (MESHES / name).is_file()]
     if not teeth:
@@ -70,10 +77,17 @@ def main() -> None:
     only = [name for name in CANDIDATES if args.only is None or args.only in name]
     for label in only:
         method, step, mu = CANDIDATES[label]
-        ratios = np.array([[values(smooth(tooth, method, count, step, mu=mu or -0.53),
-                                   args.distance) / raw[t] for count in ITERATIONS]
-                           for t, tooth in enumerate(teeth)])
-        median = np.median(ratios, axis=0)          # (iterations, metric)
+        ratios = np.array(
+            [
+                [
+                    values(smooth(tooth, method, count, step, mu=mu or -0.53), args.distance)
+                    / raw[t]
+                    for count in ITERATIONS
+                ]
+                for t, tooth in enumerate(teeth)
+            ]
+        )
+        median = np.median(ratios, axis=0)  # (iterations, metric)
         at_100 = median[ITERATIONS.index(100)]
         score = abs(at_100[0] - PAPER_AT_100["ariadne"]) + abs(at_100[1] - PAPER_AT_100["dne"])
         for column, metric in enumerate(("ariadne", "dne")):
@@ -81,10 +95,16 @@ def main() -> None:
             print(f"| {label} | {metric} | {cells} | {score:.2f} |")
     print()
     for method in () if args.no_protocols else ("hc_laplacian", "implicit_fairing"):
-        ratio = np.array([values(smooth(tooth, method, 3), args.distance) / raw[t]
-                          for t, tooth in enumerate(teeth)])
-        print(f"{method} x3: DNE / raw {ratio[:, 1].min():.3f} .. {ratio[:, 1].max():.3f}, "
-              f"ariaDNE / raw {ratio[:, 0].min():.3f} .. {ratio[:, 0].max():.3f}")
+        ratio = np.array(
+            [
+                values(smooth(tooth, method, 3), args.distance) / raw[t]
+                for t, tooth in enumerate(teeth)
+            ]
+        )
+        print(
+            f"{method} x3: DNE / raw {ratio[:, 1].min():.3f} .. {ratio[:, 1].max():.3f}, "
+            f"ariaDNE / raw {ratio[:, 0].min():.3f} .. {ratio[:, 0].max():.3f}"
+        )
 
 
 if __name__ == "__main__":

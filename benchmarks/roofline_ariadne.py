@@ -34,17 +34,40 @@ MESH = Path(__file__).resolve().parents[1] / "tests" / "data" / "meshes" / "sign
 def _all_balls(indptr, indices, lengths, radius, width, radii, n):
     """Every vertex's Dijkstra ball; returns settled vertices, relaxations, pair terms."""
     n_buckets = int(radius / width) + 2
-    (distance, entry_key, entry_vertex, entry_next, head, bucket_end, better_vertex,
-     better_key, settled, settled_distance) = kernels.dijkstra_scratch(n, indptr, indices,
-                                                                       n_buckets)
+    (
+        distance,
+        entry_key,
+        entry_vertex,
+        entry_next,
+        head,
+        bucket_end,
+        better_vertex,
+        better_key,
+        settled,
+        settled_distance,
+    ) = kernels.dijkstra_scratch(n, indptr, indices, n_buckets)
     n_settled = 0
     n_relaxed = 0
     n_terms = 0
     for source in range(n):
-        count = kernels._ball_by_buckets(source, indptr, indices, lengths, radius, width,
-                                         distance, head, entry_next, entry_vertex, entry_key,
-                                         better_vertex, better_key, settled, settled_distance,
-                                         bucket_end)
+        count = kernels._ball_by_buckets(
+            source,
+            indptr,
+            indices,
+            lengths,
+            radius,
+            width,
+            distance,
+            head,
+            entry_next,
+            entry_vertex,
+            entry_key,
+            better_vertex,
+            better_key,
+            settled,
+            settled_distance,
+            bucket_end,
+        )
         n_settled += count
         for t in range(count):
             v = settled[t]
@@ -65,10 +88,11 @@ def _all_patches(vertices, indptr, indices, lengths, radius, width, n_bandwidths
     n_pairs = 0
     for first in range(0, n, kernels.LANES):
         count = min(kernels.LANES, n - first)
-        n_window, _ = kernels._patch_distances(first, count, vertices, indptr, indices,
-                                               lengths, radius, width, scratch, patch)
+        n_window, _ = kernels._patch_distances(
+            first, count, vertices, indptr, indices, lengths, radius, width, scratch, patch
+        )
         if n_window < 0:
-            continue   # left to the Dijkstras (none on signdne_high)
+            continue  # left to the Dijkstras (none on signdne_high)
         n_entries += n_window * count
         for i in range(n_window):
             base = window[i] * kernels.LANES
@@ -91,14 +115,14 @@ def main() -> None:
     width = graph.data.min() * (1 - 1e-9)
     _all_balls(indptr, indices, graph.data, radii.max(), width, radii, 50)
     start = time.perf_counter()
-    settled, relaxed, terms = _all_balls(indptr, indices, graph.data, radii.max(), width,
-                                         radii, n)
+    settled, relaxed, terms = _all_balls(indptr, indices, graph.data, radii.max(), width, radii, n)
     dijkstra = time.perf_counter() - start
 
     _all_patches(vertices, indptr, indices, graph.data, radii.max(), width, len(radii))
     start = time.perf_counter()
-    entries, pairs = _all_patches(vertices, indptr, indices, graph.data, radii.max(), width,
-                                  len(radii))
+    entries, pairs = _all_patches(
+        vertices, indptr, indices, graph.data, radii.max(), width, len(radii)
+    )
     lanes = time.perf_counter() - start
 
     length = settled // n
@@ -139,22 +163,32 @@ def main() -> None:
 
     pair_work = terms * (weight_ns + moment_ns) * 1e-9
     print(f"signdne_high: {n:,} vertices, six bandwidths 0.02-0.12, geodesic")
-    print(f"Dijkstra: {settled:.3e} settled vertices (ordered pairs within 6.07 x 0.12), "
-          f"{relaxed:.3e} edge relaxations; {dijkstra:.2f} s on one thread = "
-          f"{dijkstra / settled * 1e9:.1f} ns a settled vertex, "
-          f"{dijkstra / relaxed * 1e9:.1f} ns a relaxation")
-    print(f"weights and moments: {terms:.3e} pair-bandwidth terms x ({weight_ns:.2f} + "
-          f"{moment_ns:.2f}) ns = {pair_work:.2f} s on one thread")
-    print(f"lane patches ({kernels.LANES} sources each): {entries:.3e} window entries for "
-          f"{pairs:.3e} pairs within the radius (the Dijkstras' settled vertices: "
-          f"{settled:.3e}); {lanes:.2f} s on one thread = {lanes / pairs * 1e9:.1f} ns a pair, "
-          f"{dijkstra / lanes:.1f}x faster than the Dijkstras")
-    print(f"sum of the parts, Dijkstras {dijkstra + pair_work:.2f} s, lane patches "
-          f"{lanes + pair_work:.2f} s; the engine in process, lane patches: "
-          f"{whole[True, 1]:.2f} s on one thread, {whole[True, 2]:.2f} s on two; source by "
-          f"source: {whole[False, 1]:.2f} s on one thread, {whole[False, 2]:.2f} s on two")
-    print(f"Euclidean, the engine in process: {whole['euclidean', 1]:.2f} s on one thread, "
-          f"{whole['euclidean', 2]:.2f} s on two")
+    print(
+        f"Dijkstra: {settled:.3e} settled vertices (ordered pairs within 6.07 x 0.12), "
+        f"{relaxed:.3e} edge relaxations; {dijkstra:.2f} s on one thread = "
+        f"{dijkstra / settled * 1e9:.1f} ns a settled vertex, "
+        f"{dijkstra / relaxed * 1e9:.1f} ns a relaxation"
+    )
+    print(
+        f"weights and moments: {terms:.3e} pair-bandwidth terms x ({weight_ns:.2f} + "
+        f"{moment_ns:.2f}) ns = {pair_work:.2f} s on one thread"
+    )
+    print(
+        f"lane patches ({kernels.LANES} sources each): {entries:.3e} window entries for "
+        f"{pairs:.3e} pairs within the radius (the Dijkstras' settled vertices: "
+        f"{settled:.3e}); {lanes:.2f} s on one thread = {lanes / pairs * 1e9:.1f} ns a pair, "
+        f"{dijkstra / lanes:.1f}x faster than the Dijkstras"
+    )
+    print(
+        f"sum of the parts, Dijkstras {dijkstra + pair_work:.2f} s, lane patches "
+        f"{lanes + pair_work:.2f} s; the engine in process, lane patches: "
+        f"{whole[True, 1]:.2f} s on one thread, {whole[True, 2]:.2f} s on two; source by "
+        f"source: {whole[False, 1]:.2f} s on one thread, {whole[False, 2]:.2f} s on two"
+    )
+    print(
+        f"Euclidean, the engine in process: {whole['euclidean', 1]:.2f} s on one thread, "
+        f"{whole['euclidean', 2]:.2f} s on two"
+    )
 
 
 if __name__ == "__main__":

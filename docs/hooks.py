@@ -10,13 +10,14 @@ MARKER = "<!-- dnekit-help -->"
 def _helps() -> str:
     from dnekit.cli import _parser as build_parser
 
-    os.environ["COLUMNS"] = "100"            # argparse wraps to the terminal's width
+    os.environ["COLUMNS"] = "100"  # argparse wraps to the terminal's width
     parser = build_parser()
     blocks = [("dnekit", parser.format_help())]
     for action in parser._actions:
         if isinstance(action, argparse._SubParsersAction):
-            blocks += [(f"dnekit {name}", sub.format_help())
-                       for name, sub in action.choices.items()]
+            blocks += [
+                (f"dnekit {name}", sub.format_help()) for name, sub in action.choices.items()
+            ]
     return "\n".join(f"### `{name}`\n\n```text\n{text.rstrip()}\n```\n" for name, text in blocks)
 
 

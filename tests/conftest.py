@@ -13,8 +13,9 @@ MESH_DIR = TEST_DATA / "meshes"
 
 def _existing(path: Path) -> Path:
     if not path.is_file():
-        raise FileNotFoundError(f"test data {path} is missing: it belongs to the repository "
-                                "(tests/data/SOURCES.md)")
+        raise FileNotFoundError(
+            f"test data {path} is missing: it belongs to the repository (tests/data/SOURCES.md)"
+        )
     return path
 
 
@@ -55,4 +56,3 @@ def small_study(tmp_path_factory):
     done = snakemake(folder, "--cores", "2")
     assert done.returncode == 0, done.stderr[-3000:]
     return folder
-

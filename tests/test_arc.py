@@ -70,11 +70,12 @@ def test_invariances_and_molars_dependence_on_position():
     mesh = tooth()
     reference = {preset: arc(mesh, preset).arc for preset in ("molar", "doolkit")}
     turn = np.radians(40)
-    spin = np.array([[np.cos(turn), -np.sin(turn), 0], [np.sin(turn), np.cos(turn), 0],
-                     [0, 0, 1]])
-    for variant in (Mesh(mesh.vertices @ spin.T, mesh.faces),
-                    Mesh(mesh.vertices * 7.0, mesh.faces),
-                    Mesh(mesh.vertices + [2.0, -1.0, 3.0], mesh.faces)):
+    spin = np.array([[np.cos(turn), -np.sin(turn), 0], [np.sin(turn), np.cos(turn), 0], [0, 0, 1]])
+    for variant in (
+        Mesh(mesh.vertices @ spin.T, mesh.faces),
+        Mesh(mesh.vertices * 7.0, mesh.faces),
+        Mesh(mesh.vertices + [2.0, -1.0, 3.0], mesh.faces),
+    ):
         for preset, value in reference.items():
             # Equal but for the single-precision rounding of the moved coordinates.
             assert arc(variant, preset).arc == pytest.approx(value, rel=1e-6), preset
@@ -93,8 +94,7 @@ def test_invariances_and_molars_dependence_on_position():
 
 def test_boundary_modes_and_bad_input():
     mesh = tooth()
-    vertex, leg, none = (arc(mesh, "molar", boundary).arc for boundary in ("vertex", "leg",
-                                                                               "none"))
+    vertex, leg, none = (arc(mesh, "molar", boundary).arc for boundary in ("vertex", "leg", "none"))
     assert len({vertex, leg, none}) == 3
     with pytest.raises(ParameterError, match="unknown boundary 'edge'"):
         arc(mesh, boundary="edge")

@@ -14,8 +14,14 @@ from dnekit.shapes import grid, icosphere
 DISTANCES = ("geodesic", "euclidean")
 
 
-def assert_matches_oracle(clean, distance, bandwidths=DEFAULT_BANDWIDTHS, sample=None,
-                          tolerance=DEFAULT_TOLERANCE, total_rel=1e-13):
+def assert_matches_oracle(
+    clean,
+    distance,
+    bandwidths=DEFAULT_BANDWIDTHS,
+    sample=None,
+    tolerance=DEFAULT_TOLERANCE,
+    total_rel=1e-13,
+):
     """Totals within 1e-13 relative; per vertex, curvature within 1e-13 absolute.
 
     Curvature is a ratio in [0, 1/3], resolved by both programs to ~1e-15 absolute; on
@@ -31,8 +37,9 @@ def assert_matches_oracle(clean, distance, bandwidths=DEFAULT_BANDWIDTHS, sample
         boundary = boundary_vertices(clean.faces, n)
         boundary = rng.permutation(boundary)[: sample // 3]
         inner = np.setdiff1d(np.arange(n), boundary)
-        at = np.sort(np.concatenate([boundary, rng.choice(inner, sample - len(boundary),
-                                                          replace=False)]))
+        at = np.sort(
+            np.concatenate([boundary, rng.choice(inner, sample - len(boundary), replace=False)])
+        )
     expected = oracle_ariadne(clean.vertices, clean.faces, bandwidths, distance, at=at)
     results = ariadne(clean, bandwidths, distance, tolerance=tolerance)
     checked = slice(None) if at is None else at
@@ -42,11 +49,13 @@ def assert_matches_oracle(clean, distance, bandwidths=DEFAULT_BANDWIDTHS, sample
         else:
             # The local energies (curvature x the oracle's vertex area) are checked below.
             assert result.total == pytest.approx(result.local_energy.sum(), rel=1e-13)
-        np.testing.assert_allclose(result.curvature[checked], curvature[checked], rtol=0,
-                                   atol=1e-13)
+        np.testing.assert_allclose(
+            result.curvature[checked], curvature[checked], rtol=0, atol=1e-13
+        )
         # Vertex areas: Heron's formula in the oracle, cross products in the engine.
-        np.testing.assert_allclose(result.local_energy[checked], local[checked], rtol=1e-12,
-                                   atol=1e-13 / n)
+        np.testing.assert_allclose(
+            result.local_energy[checked], local[checked], rtol=1e-12, atol=1e-13 / n
+        )
 
 
 def bumpy_surface(seed=0, n=14):
@@ -65,8 +74,9 @@ def test_engine_matches_oracle_on_synthetic_meshes(distance):
     # default drops move totals by up to 5e-11 (the truncation test bounds that effect).
     # The nearly flat bumpy surface has a small total: 1e-12 relative is 4e-16 per vertex.
     for vertices, faces in (bumpy_surface(), icosphere(2)):
-        assert_matches_oracle(clean_mesh(Mesh(vertices, faces)), distance, tolerance=0,
-                              total_rel=1e-12)
+        assert_matches_oracle(
+            clean_mesh(Mesh(vertices, faces)), distance, tolerance=0, total_rel=1e-12
+        )
 
 
 @pytest.mark.slow
@@ -97,8 +107,9 @@ def test_rotation_translation_and_scale_do_not_change_ariadne(distance):
     if np.linalg.det(rotation) < 0:
         rotation[:, 0] *= -1
     moved = Mesh(37.0 * mesh.vertices @ rotation.T + [120.0, -40.0, 7.5], mesh.faces)
-    for before, after in zip(ariadne(mesh, distance=distance),
-                             ariadne(moved, distance=distance), strict=True):
+    for before, after in zip(
+        ariadne(mesh, distance=distance), ariadne(moved, distance=distance), strict=True
+    ):
         assert after.total == pytest.approx(before.total, rel=1e-9)
         assert after.convex == pytest.approx(before.convex, rel=1e-9)
 
@@ -183,8 +194,9 @@ def test_compiled_engine_gives_the_same_bits_with_any_number_of_threads(distance
     clean = clean_mesh(load_mesh(data_mesh("signdne_normal.ply")))
     alone = ariadne(clean, (0.02, 0.12), distance, workers=1)
     for workers in (2, 3):
-        for a, b in zip(alone, ariadne(clean, (0.02, 0.12), distance, workers=workers),
-                        strict=True):
+        for a, b in zip(
+            alone, ariadne(clean, (0.02, 0.12), distance, workers=workers), strict=True
+        ):
             assert b.total == a.total
             np.testing.assert_array_equal(b.curvature, a.curvature)
             np.testing.assert_array_equal(b.normals, a.normals)
@@ -248,8 +260,13 @@ def test_numpy_engine_stands_in_where_numba_is_missing(monkeypatch):
 def test_compiled_exp_is_within_an_ulp_of_numpy():
     from dnekit.kernels import _weights
 
-    exponents = np.concatenate([-np.geomspace(1e-300, 707.9, 200_000),
-                                np.random.default_rng(5).uniform(-707.9, 0, 200_000), [0.0]])
+    exponents = np.concatenate(
+        [
+            -np.geomspace(1e-300, 707.9, 200_000),
+            np.random.default_rng(5).uniform(-707.9, 0, 200_000),
+            [0.0],
+        ]
+    )
     out = np.empty_like(exponents)
     _weights(-exponents, len(exponents), 1.0, -np.inf, out)
     expected = np.exp(exponents)
@@ -268,8 +285,9 @@ def test_vector_weights_are_the_bits_of_the_scalar_exp():
     # Whole vectors of WEIGHT_WIDTH go through the vector instructions, a shorter tail
     # through the scalar `_exp`: one element at a time is the scalar path for every element.
     rng = np.random.default_rng(11)
-    squared = np.concatenate([[0.0, 1.5, 1.5000001, 708.0, 800.0, np.inf, 1e-300, 36.8],
-                              rng.uniform(0, 40, 994)])
+    squared = np.concatenate(
+        [[0.0, 1.5, 1.5000001, 708.0, 800.0, np.inf, 1e-300, 36.8], rng.uniform(0, 40, 994)]
+    )
     assert len(squared) % WEIGHT_WIDTH == 2
     for coefficient, log_threshold in ((1.0, -np.inf), (1.0, -1.5), (25.0, np.log(1e-16))):
         together = np.empty_like(squared)
@@ -287,15 +305,18 @@ def test_cut_thresh_leaves_out_small_weights():
     (plain,) = ariadne(clean, 0.1, "euclidean")
     (result,) = ariadne(clean, 0.1, "euclidean", cut_thresh=0.05)
     ((expected_total, curvature, _),) = oracle_ariadne(
-        clean.vertices, clean.faces, [0.1], "euclidean", cut_thresh=0.05)
+        clean.vertices, clean.faces, [0.1], "euclidean", cut_thresh=0.05
+    )
     assert result.total == pytest.approx(expected_total, rel=1e-9)
     assert abs(result.total / plain.total - 1) > 1e-3
 
 
 def test_bandwidth_below_mesh_resolution_is_an_error():
     mesh = Mesh(*bumpy_surface(2), path="coarse.ply")
-    with pytest.raises(ParameterError, match="coarse.ply: at bandwidth 0.08, .* vertices have "
-                       "fewer than 3 neighbours"):
+    with pytest.raises(
+        ParameterError,
+        match="coarse.ply: at bandwidth 0.08, .* vertices have fewer than 3 neighbours",
+    ):
         ariadne(mesh, 0.08, "euclidean", cut_thresh=0.5)
 
 

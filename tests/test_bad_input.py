@@ -18,16 +18,20 @@ from dnekit import load_mesh
 from dnekit.cli import main, per_vertex_names
 from dnekit.errors import MeshReadError
 
-PLY_TRIANGLE = ("ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\n"
-                "property double y\nproperty double z\nelement face 1\n"
-                "property list uchar int vertex_indices\nend_header\n"
-                "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n")
+PLY_TRIANGLE = (
+    "ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\n"
+    "property double y\nproperty double z\nelement face 1\n"
+    "property list uchar int vertex_indices\nend_header\n"
+    "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"
+)
 
 
 def write_off(path, vertices, faces):
-    path.write_text(f"OFF\n{len(vertices)} {len(faces)} 0\n"
-                    + "".join(" ".join(repr(float(c)) for c in v) + "\n" for v in vertices)
-                    + "".join(f"3 {a} {b} {c}\n" for a, b, c in faces))
+    path.write_text(
+        f"OFF\n{len(vertices)} {len(faces)} 0\n"
+        + "".join(" ".join(repr(float(c)) for c in v) + "\n" for v in vertices)
+        + "".join(f"3 {a} {b} {c}\n" for a, b, c in faces)
+    )
 
 
 def error_lines(capsys) -> list[str]:
@@ -50,8 +54,16 @@ def tooth(tmp_path):
     return path
 
 
-@pytest.mark.parametrize("command", [["ariadne", "--distance", "euclidean"], ["dne"], ["rfi"],
-                                     ["opcr"], ["metrics", "--metrics", "dne"]])
+@pytest.mark.parametrize(
+    "command",
+    [
+        ["ariadne", "--distance", "euclidean"],
+        ["dne"],
+        ["rfi"],
+        ["opcr"],
+        ["metrics", "--metrics", "dne"],
+    ],
+)
 def test_output_naming_an_input_is_refused_before_any_work(tooth, tmp_path, capsys, command):
     before = tooth.read_bytes()
     os.link(tooth, tmp_path / "hard.ply")
@@ -62,8 +74,12 @@ def test_output_naming_an_input_is_refused_before_any_work(tooth, tmp_path, caps
         assert main([command[0], str(tooth), *command[1:], "--output", str(output)]) == 1
         one_error(capsys, "would overwrite the input")
     assert tooth.read_bytes() == before
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["hard.ply", "soft.ply", "sub",
-                                                          "tooth.ply"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "hard.ply",
+        "soft.ply",
+        "sub",
+        "tooth.ply",
+    ]
 
 
 def test_per_vertex_files_never_collide(tmp_path):
@@ -79,18 +95,51 @@ def test_per_vertex_files_never_collide(tmp_path):
             write_off(target, m.vertices, m.faces)
         paths.append(str(target))
     out = tmp_path / "pv"
-    assert main(["ariadne", *paths, "--distance", "euclidean", "--per-vertex", str(out),
-                 "--output", str(tmp_path / "a.csv")]) == 0
+    assert (
+        main(
+            [
+                "ariadne",
+                *paths,
+                "--distance",
+                "euclidean",
+                "--per-vertex",
+                str(out),
+                "--output",
+                str(tmp_path / "a.csv"),
+            ]
+        )
+        == 0
+    )
     assert sorted(p.name for p in out.iterdir()) == [
-        "a__tooth.ply.ariadne.csv", "b__tooth.ply.ariadne.csv", "tooth.off.ariadne.csv"]
+        "a__tooth.ply.ariadne.csv",
+        "b__tooth.ply.ariadne.csv",
+        "tooth.off.ariadne.csv",
+    ]
     assert set(per_vertex_names(paths).values()) == {p.name for p in out.iterdir()}
 
 
 def test_numbers_are_plain_decimals_and_bandwidth_columns_distinct(tooth, tmp_path):
     out = tmp_path / "m.csv"
-    assert main(["metrics", str(tooth), "--metrics", "ariadne,rfi", "--projection", "raster",
-                 "--distance", "euclidean", "-e", "0.08", "0.080000001",
-                 "--output", str(out)]) == 0
+    assert (
+        main(
+            [
+                "metrics",
+                str(tooth),
+                "--metrics",
+                "ariadne,rfi",
+                "--projection",
+                "raster",
+                "--distance",
+                "euclidean",
+                "-e",
+                "0.08",
+                "0.080000001",
+                "--output",
+                str(out),
+            ]
+        )
+        == 0
+    )
     text = out.read_text()
     assert "np." not in text and "float64" not in text
     header, row = text.strip().splitlines()
@@ -110,12 +159,16 @@ def test_a_bandwidth_given_twice_is_an_error(tooth, capsys, tmp_path):
     assert not (tmp_path / "x.csv").exists()
 
 
-@pytest.mark.parametrize(("arguments", "message"), [
-    (["--method", "laplacian", "--step", "nan"], "step must be a positive number"),
-    (["--method", "laplacian", "--step", "5", "--iterations", "50"], "diverged"),
-])
-def test_smoothing_that_would_write_nan_or_huge_coordinates_fails(tooth, tmp_path, capsys,
-                                                                    arguments, message):
+@pytest.mark.parametrize(
+    ("arguments", "message"),
+    [
+        (["--method", "laplacian", "--step", "nan"], "step must be a positive number"),
+        (["--method", "laplacian", "--step", "5", "--iterations", "50"], "diverged"),
+    ],
+)
+def test_smoothing_that_would_write_nan_or_huge_coordinates_fails(
+    tooth, tmp_path, capsys, arguments, message
+):
     out = tmp_path / "out.ply"
     assert main(["prep", "smooth", str(tooth), str(out), *arguments]) == 1
     one_error(capsys, message)
@@ -128,16 +181,20 @@ def test_cotangent_smoothing_of_a_mesh_with_flat_faces_is_a_clear_error(tmp_path
     raw = data_mesh("Cercocebus_atys_89373.ply")
     out = tmp_path / "out.ply"
     assert main(["prep", "smooth", str(raw), str(out), "--method", "implicit_fairing"]) == 1
-    one_error(capsys, "Cercocebus_atys_89373.ply: implicit fairing needs every face to have "
-                      "an area (its cotangent weights); 2 faces have none")
+    one_error(
+        capsys,
+        "Cercocebus_atys_89373.ply: implicit fairing needs every face to have "
+        "an area (its cotangent weights); 2 faces have none",
+    )
     assert not out.exists()
 
 
 def test_ply_body_longer_than_its_header_or_a_float_index_is_an_error(tmp_path):
     extra = tmp_path / "extra.ply"
     extra.write_text(PLY_TRIANGLE + "3 0 2 1\n")
-    with pytest.raises(MeshReadError, match="extra.ply: the file holds 4 values more than its "
-                       "header declares"):
+    with pytest.raises(
+        MeshReadError, match="extra.ply: the file holds 4 values more than its header declares"
+    ):
         load_mesh(extra)
     fractional = tmp_path / "fraction.ply"
     fractional.write_text(PLY_TRIANGLE.replace("3 0 1 2\n", "3 0.5 1 2\n"))
@@ -161,8 +218,10 @@ def test_dne_of_an_unwelded_mesh_warns(tmp_path, capsys):
     welded = tmp_path / "welded.csv"
     assert main(["dne", str(data_mesh("signdne_low.ply")), "--output", str(welded)]) == 0
     column = out.read_text().splitlines()[0].split(",").index("dne")
-    assert (out.read_text().splitlines()[1].split(",")[column]
-            == welded.read_text().splitlines()[1].split(",")[column])
+    assert (
+        out.read_text().splitlines()[1].split(",")[column]
+        == welded.read_text().splitlines()[1].split(",")[column]
+    )
 
 
 @pytest.mark.parametrize("step", ["nan", "inf"])
@@ -191,8 +250,7 @@ def test_rfi_far_from_the_origin_and_huge(tmp_path):
 
 
 @pytest.mark.parametrize("output_kind", ["directory", "under_a_file", "unwritable"])
-def test_unusable_outputs_are_one_line_and_nothing_is_written(tooth, tmp_path, capsys,
-                                                             output_kind):
+def test_unusable_outputs_are_one_line_and_nothing_is_written(tooth, tmp_path, capsys, output_kind):
     if output_kind == "directory":
         output = tmp_path / "folder"
         output.mkdir()
@@ -216,17 +274,21 @@ def test_unusable_outputs_are_one_line_and_nothing_is_written(tooth, tmp_path, c
 def test_per_vertex_naming_a_file_fails_before_any_output(tooth, tmp_path, capsys):
     (tmp_path / "taken").write_text("x")
     out = tmp_path / "out.csv"
-    assert main(["ariadne", str(tooth), "--output", str(out), "--per-vertex",
-                 str(tmp_path / "taken")]) == 1
+    assert (
+        main(["ariadne", str(tooth), "--output", str(out), "--per-vertex", str(tmp_path / "taken")])
+        == 1
+    )
     one_error(capsys, "--per-vertex must be a directory")
     assert not out.exists()
 
 
-@pytest.mark.parametrize("command", [["prep", "noise", "IN", "OUT", "--amplitude", "0.001"],
-                                     ["synth", "sin", "OUT"]])
+@pytest.mark.parametrize(
+    "command", [["prep", "noise", "IN", "OUT", "--amplitude", "0.001"], ["synth", "sin", "OUT"]]
+)
 def test_a_negative_seed_is_a_usage_error(tooth, tmp_path, capsys, command):
-    words = [str(tooth) if w == "IN" else str(tmp_path / "o.ply") if w == "OUT" else w
-             for w in command]
+    words = [
+        str(tooth) if w == "IN" else str(tmp_path / "o.ply") if w == "OUT" else w for w in command
+    ]
     with pytest.raises(SystemExit) as stop:
         main([*words, "--seed", "-3"])
     assert stop.value.code == 2
@@ -240,25 +302,31 @@ def test_tiny_bandwidth_is_a_clear_error(tooth, capsys):
 
 def test_synthetic_sample_that_cannot_be_made_writes_nothing(tmp_path, capsys):
     out = tmp_path / "sample"
-    assert main(["synth", "molars", str(out), "--seed", "1", "--individuals", "1",
-                 "--faces", "2000"]) == 1
+    assert (
+        main(["synth", "molars", str(out), "--seed", "1", "--individuals", "1", "--faces", "2000"])
+        == 1
+    )
     one_error(capsys, "synthetic molar synthetic_", "cannot resolve")
     assert not out.exists() or not any(out.iterdir())
 
 
-@pytest.mark.parametrize("variant", ["float_list_first", "utf8_comment", "latin1_comment",
-                                     "bom", "spaces_after_end_header"])
+@pytest.mark.parametrize(
+    "variant",
+    ["float_list_first", "utf8_comment", "latin1_comment", "bom", "spaces_after_end_header"],
+)
 def test_valid_ply_layouts_that_meshlab_writes_are_read(tmp_path, variant):
     text = PLY_TRIANGLE.encode()
     if variant == "float_list_first":
-        text = text.replace(b"element face 1\n",
-                            b"element face 1\nproperty list uchar float texcoord\n")
+        text = text.replace(
+            b"element face 1\n", b"element face 1\nproperty list uchar float texcoord\n"
+        )
         text = text.replace(b"3 0 1 2\n", b"6 0.1 0.2 0.3 0.4 0.5 0.6 3 0 1 2\n")
     elif variant == "utf8_comment":
         text = text.replace(b"format ascii 1.0\n", "format ascii 1.0\ncomment Zähne µm\n".encode())
     elif variant == "latin1_comment":
-        text = text.replace(b"format ascii 1.0\n",
-                            "format ascii 1.0\ncomment Zähne\n".encode("latin-1"))
+        text = text.replace(
+            b"format ascii 1.0\n", "format ascii 1.0\ncomment Zähne\n".encode("latin-1")
+        )
     elif variant == "bom":
         text = b"\xef\xbb\xbf" + text
     else:
@@ -284,16 +352,15 @@ def test_messages_name_the_file(tmp_path):
     with pytest.raises(MeshReadError, match="beyond.obj: line 4: index 4 but only 3"):
         load_mesh(beyond)
     stl = tmp_path / "bad.stl"
-    stl.write_bytes(b"solid binary header".ljust(80, b"\0") + np.uint32(2).tobytes()
-                    + b"\0" * 50)
-    with pytest.raises(MeshReadError, match="bad.stl: binary STL of 134 bytes, but its header "
-                       "declares 2 triangles"):
+    stl.write_bytes(b"solid binary header".ljust(80, b"\0") + np.uint32(2).tobytes() + b"\0" * 50)
+    with pytest.raises(
+        MeshReadError, match="bad.stl: binary STL of 134 bytes, but its header declares 2 triangles"
+    ):
         load_mesh(stl)
 
 
 def test_prep_refuses_an_output_that_is_not_ply(tooth, tmp_path, capsys):
-    assert main(["prep", "decimate", str(tooth), str(tmp_path / "out.stl"), "--faces",
-                 "1000"]) == 1
+    assert main(["prep", "decimate", str(tooth), str(tmp_path / "out.stl"), "--faces", "1000"]) == 1
     one_error(capsys, "prep writes binary PLY")
     assert not (tmp_path / "out.stl").exists()
 
@@ -308,18 +375,24 @@ def test_outputs_follow_the_umask(tooth, tmp_path):
 
 
 def test_preset_works_for_opcr_too(tooth, tmp_path):
-    assert main(["opcr", str(tooth), "--preset", "morphotester", "-o",
-                 str(tmp_path / "a.csv")]) == 0
-    assert main(["opcr", str(tooth), "--opc-preset", "morphotester", "-o",
-                 str(tmp_path / "b.csv")]) == 0
+    assert (
+        main(["opcr", str(tooth), "--preset", "morphotester", "-o", str(tmp_path / "a.csv")]) == 0
+    )
+    assert (
+        main(["opcr", str(tooth), "--opc-preset", "morphotester", "-o", str(tmp_path / "b.csv")])
+        == 0
+    )
     assert (tmp_path / "a.csv").read_text() == (tmp_path / "b.csv").read_text()
 
 
-@pytest.mark.parametrize(("signal_number", "status", "line"), [
-    (signal.SIGINT, 130, "dnekit: interrupted; nothing was written"),
-    (signal.SIGTERM, 143, "dnekit: terminated; nothing was written")])
-def test_a_stopped_threaded_run_exits_promptly_with_one_line(tmp_path, signal_number, status,
-                                                            line):
+@pytest.mark.parametrize(
+    ("signal_number", "status", "line"),
+    [
+        (signal.SIGINT, 130, "dnekit: interrupted; nothing was written"),
+        (signal.SIGTERM, 143, "dnekit: terminated; nothing was written"),
+    ],
+)
+def test_a_stopped_threaded_run_exits_promptly_with_one_line(tmp_path, signal_number, status, line):
     import psutil
 
     from dnekit import ariadne, load_mesh
@@ -330,10 +403,25 @@ def test_a_stopped_threaded_run_exits_promptly_with_one_line(tmp_path, signal_nu
     out = tmp_path / "out.csv"
     # 30 bandwidths reaching most of the tooth: about 8 s of work on two threads.
     bandwidths = [f"{0.12 + 0.02 * k:.2f}" for k in range(30)]
-    process = subprocess.Popen([sys.executable, "-m", "dnekit.cli", "ariadne", str(big),
-                                "--jobs", "2", "-e", *bandwidths, "--distance", "geodesic",
-                                "--output", str(out)],
-                               stderr=subprocess.PIPE, text=True)
+    process = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "dnekit.cli",
+            "ariadne",
+            str(big),
+            "--jobs",
+            "2",
+            "-e",
+            *bandwidths,
+            "--distance",
+            "geodesic",
+            "--output",
+            str(out),
+        ],
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     parent = psutil.Process(process.pid)
     # Past the imports and into the kernels.
     deadline = time.monotonic() + 60
@@ -353,9 +441,11 @@ def test_a_stopped_threaded_run_exits_promptly_with_one_line(tmp_path, signal_nu
 def test_a_stopped_pooled_run_of_the_numpy_engine_leaves_no_workers():
     import psutil
 
-    code = ("import dnekit\n"
-            f"m = dnekit.load_mesh({str(data_mesh('signdne_high.ply'))!r})\n"
-            "dnekit.ariadne(m, 0.12, 'euclidean', workers=2, engine='numpy')\n")
+    code = (
+        "import dnekit\n"
+        f"m = dnekit.load_mesh({str(data_mesh('signdne_high.ply'))!r})\n"
+        "dnekit.ariadne(m, 0.12, 'euclidean', workers=2, engine='numpy')\n"
+    )
     process = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.PIPE, text=True)
     parent = psutil.Process(process.pid)
     deadline = time.monotonic() + 60
@@ -370,8 +460,16 @@ def test_a_stopped_pooled_run_of_the_numpy_engine_leaves_no_workers():
     assert not alive
 
 
-PLY_TYPES = {"char": "i1", "uchar": "u1", "short": "i2", "ushort": "u2", "int": "i4",
-             "uint": "u4", "float": "f4", "double": "f8"}
+PLY_TYPES = {
+    "char": "i1",
+    "uchar": "u1",
+    "short": "i2",
+    "ushort": "u2",
+    "int": "i4",
+    "uint": "u4",
+    "float": "f4",
+    "double": "f8",
+}
 
 
 def random_ply(rng, vertices, faces) -> bytes:
@@ -391,20 +489,28 @@ def random_ply(rng, vertices, faces) -> bytes:
         face_props.append(("flags", "scalar", rng.choice(["uchar", "int"]), None))
     face_props = [face_props[i] for i in rng.permutation(len(face_props))]
     comment = rng.choice(["plain", "Zähne µm"]).encode(rng.choice(["utf-8", "latin-1"]))
-    header = [b"ply", f"format {file_format} 1.0".encode(), b"comment " + comment,
-              f"element vertex {len(vertices)}".encode()]
+    header = [
+        b"ply",
+        f"format {file_format} 1.0".encode(),
+        b"comment " + comment,
+        f"element vertex {len(vertices)}".encode(),
+    ]
     header += [f"property {kind} {name}".encode() for name, kind in vertex_props]
     header.append(f"element face {len(faces)}".encode())
     for name, shape, first, second in face_props:
-        header.append(f"property list {first} {second} {name}".encode() if shape == "list"
-                      else f"property {first} {name}".encode())
+        header.append(
+            f"property list {first} {second} {name}".encode()
+            if shape == "list"
+            else f"property {first} {name}".encode()
+        )
     header.append(b"end_header")
     values = {axis: vertices[:, k] for k, axis in enumerate("xyz")}
     order = {"ascii": None, "binary_little_endian": "<", "binary_big_endian": ">"}[file_format]
     rows = []
     for i in range(len(vertices)):
-        rows.append([(values[name][i] if name in values else 7, kind)
-                     for name, kind in vertex_props])
+        rows.append(
+            [(values[name][i] if name in values else 7, kind) for name, kind in vertex_props]
+        )
     face_rows = []
     for face in faces:
         row = []
@@ -417,10 +523,14 @@ def random_ply(rng, vertices, faces) -> bytes:
                 row.append(([1], (first, first)))
         face_rows.append(row)
     if order is None:
+
         def text(value, kind):
-            return repr(float(np.array(value, PLY_TYPES[kind]))) if kind in ("float",
-                                                                             "double") \
+            return (
+                repr(float(np.array(value, PLY_TYPES[kind])))
+                if kind in ("float", "double")
                 else str(int(value))
+            )
+
         body = "".join(" ".join(text(v, k) for v, k in row) + "\n" for row in rows)
         for row in face_rows:
             words = []
@@ -450,13 +560,16 @@ def test_every_valid_ply_layout_reads_the_same_mesh(tmp_path):
         path.write_bytes(data)
         read = load_mesh(path)
         coordinate = "float" if b"property float x" in data else "double"
-        np.testing.assert_array_equal(read.vertices,
-                                      vertices.astype(PLY_TYPES[coordinate]).astype(float))
+        np.testing.assert_array_equal(
+            read.vertices, vertices.astype(PLY_TYPES[coordinate]).astype(float)
+        )
         np.testing.assert_array_equal(read.faces, faces)
 
 
-@pytest.mark.parametrize("command", [["rfi"], ["rfi", "--preset", "molar"], ["slope"],
-                                     ["opc"], ["shape-indices"], ["relief-rate"]])
+@pytest.mark.parametrize(
+    "command",
+    [["rfi"], ["rfi", "--preset", "molar"], ["slope"], ["opc"], ["shape-indices"], ["relief-rate"]],
+)
 def test_metric_suite_bad_input_is_one_line_and_no_output(tmp_path, capsys, command):
     from dnekit.shapes import grid, icosphere
 
@@ -481,22 +594,22 @@ def test_an_upside_down_crown_is_one_warning_and_flagged(tmp_path, capsys):
     from dnekit.shapes import grid
 
     vertices, faces = grid(8)
-    vertices[:, 2] = 0.4 * np.exp(-8 * ((vertices[:, 0] - 0.5) ** 2
-                                        + (vertices[:, 1] - 0.5) ** 2))
+    vertices[:, 2] = 0.4 * np.exp(-8 * ((vertices[:, 0] - 0.5) ** 2 + (vertices[:, 1] - 0.5) ** 2))
     down = tmp_path / "down.off"
-    write_off(down, vertices * [1, -1, -1], faces)     # turned over: the crown faces -Z
+    write_off(down, vertices * [1, -1, -1], faces)  # turned over: the crown faces -Z
     out = tmp_path / "slope.csv"
     assert main(["slope", str(down), "--output", str(out)]) == 0
     lines = error_lines(capsys)
     assert len(lines) == 1 and lines[0].startswith("dnekit: warning: ")
     assert "down.off: the crown faces -Z" in lines[0] and "--orient cervix" in lines[0]
-    assert out.read_text().splitlines()[1].split(",")[3] == "1"        # inverted
+    assert out.read_text().splitlines()[1].split(",")[3] == "1"  # inverted
     assert main(["slope", str(down), "--orient", "cervix", "--output", str(out)]) == 0
     assert out.read_text().splitlines()[1].split(",")[3] == "0"
 
 
-def test_outputs_that_are_devices_fifos_or_links_are_written_to_not_replaced(tooth, tmp_path,
-                                                                             capsys):
+def test_outputs_that_are_devices_fifos_or_links_are_written_to_not_replaced(
+    tooth, tmp_path, capsys
+):
     import stat
     import threading
 
@@ -548,37 +661,69 @@ def test_a_socket_is_never_replaced(tooth, tmp_path, capsys):
 
 def test_every_planned_per_vertex_table_is_distinct_and_checked_before_work(tmp_path, capsys):
     source = data_mesh("signdne_low.ply").read_bytes()
-    meshes = [tmp_path / "a" / "tooth.ply", tmp_path / "b" / "tooth.ply",
-              tmp_path / "c" / "a__tooth.ply"]
+    meshes = [
+        tmp_path / "a" / "tooth.ply",
+        tmp_path / "b" / "tooth.ply",
+        tmp_path / "c" / "a__tooth.ply",
+    ]
     for mesh in meshes:
         mesh.parent.mkdir(exist_ok=True)
         mesh.write_bytes(source)
     per_vertex = tmp_path / "pv"
-    assert main(["ariadne", *map(str, meshes), "--distance", "euclidean", "--output",
-                 str(tmp_path / "all.csv"), "--per-vertex", str(per_vertex)]) == 0
+    assert (
+        main(
+            [
+                "ariadne",
+                *map(str, meshes),
+                "--distance",
+                "euclidean",
+                "--output",
+                str(tmp_path / "all.csv"),
+                "--per-vertex",
+                str(per_vertex),
+            ]
+        )
+        == 0
+    )
     assert len(list(per_vertex.iterdir())) == 3
     # The main table named as one of the per-vertex tables: refused before any work.
     (per_vertex / "low.ply.ariadne.csv").unlink(missing_ok=True)
     low = tmp_path / "low.ply"
     low.write_bytes(source)
     clash = per_vertex / "low.ply.ariadne.csv"
-    assert main(["ariadne", str(low), "--distance", "euclidean", "--output", str(clash),
-                 "--per-vertex", str(per_vertex)]) == 1
+    assert (
+        main(
+            [
+                "ariadne",
+                str(low),
+                "--distance",
+                "euclidean",
+                "--output",
+                str(clash),
+                "--per-vertex",
+                str(per_vertex),
+            ]
+        )
+        == 1
+    )
     one_error(capsys, "--output is also the per-vertex table of")
     assert not clash.exists()
 
 
-def test_digit_separators_are_not_numbers_and_a_repeated_element_is_refused(tooth, tmp_path,
-                                                                            capsys):
+def test_digit_separators_are_not_numbers_and_a_repeated_element_is_refused(
+    tooth, tmp_path, capsys
+):
     with pytest.raises(SystemExit):
         main(["ariadne", str(tooth), "--bandwidth", "1_0"])
     assert "--bandwidth/-e: not a number: '1_0'" in capsys.readouterr().err
     twice = tmp_path / "twice.ply"
-    twice.write_text("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
-                     "property float y\nproperty float z\nelement vertex 3\nproperty float x\n"
-                     "property float y\nproperty float z\nelement face 1\n"
-                     "property list uchar int vertex_indices\nend_header\n"
-                     "0 0 0\n1 0 0\n0 1 0\n5 5 5\n6 5 5\n5 6 5\n3 0 1 2\n")
+    twice.write_text(
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+        "property float y\nproperty float z\nelement vertex 3\nproperty float x\n"
+        "property float y\nproperty float z\nelement face 1\n"
+        "property list uchar int vertex_indices\nend_header\n"
+        "0 0 0\n1 0 0\n0 1 0\n5 5 5\n6 5 5\n5 6 5\n3 0 1 2\n"
+    )
     assert main(["dne", str(twice), "--output", str(tmp_path / "d.csv")]) == 1
     one_error(capsys, "twice.ply: PLY header declares the element 'vertex' twice")
     assert not (tmp_path / "d.csv").exists()
@@ -588,10 +733,23 @@ def test_a_failed_per_vertex_table_leaves_no_main_table(tmp_path, capsys):
     low = tmp_path / "low.ply"
     low.write_bytes(data_mesh("signdne_low.ply").read_bytes())
     per_vertex = tmp_path / "pv"
-    (per_vertex / "low.ply.ariadne.csv").mkdir(parents=True)    # in the way of its table
+    (per_vertex / "low.ply.ariadne.csv").mkdir(parents=True)  # in the way of its table
     out = tmp_path / "out.csv"
-    assert main(["ariadne", str(low), "--distance", "euclidean", "--output", str(out),
-                 "--per-vertex", str(per_vertex)]) == 1
+    assert (
+        main(
+            [
+                "ariadne",
+                str(low),
+                "--distance",
+                "euclidean",
+                "--output",
+                str(out),
+                "--per-vertex",
+                str(per_vertex),
+            ]
+        )
+        == 1
+    )
     one_error(capsys, "low.ply.ariadne.csv: is a directory")
     assert not out.exists()
     assert [p.name for p in tmp_path.rglob("*.tmp")] == []

@@ -22,20 +22,22 @@ def test_isolated_vertex_removal_is_a_single_pass():
 def test_unreferenced_zero_area_and_duplicate_faces_are_dropped_and_counted():
     vertices, faces = grid(3)
     extra = np.array([[9.0, 9, 9]])
-    faces_with_junk = np.concatenate([
-        faces,
-        [[0, 0, 1]],        # repeats a vertex: zero area
-        [[0, 1, 2]],        # three collinear grid vertices: zero area
-        faces[:2],          # exact duplicates (any rotation of the corners)
-        [faces[2][[1, 2, 0]]],
-    ])
+    faces_with_junk = np.concatenate(
+        [
+            faces,
+            [[0, 0, 1]],  # repeats a vertex: zero area
+            [[0, 1, 2]],  # three collinear grid vertices: zero area
+            faces[:2],  # exact duplicates (any rotation of the corners)
+            [faces[2][[1, 2, 0]]],
+        ]
+    )
     clean = clean_mesh(Mesh(np.vstack([vertices, extra]), faces_with_junk))
     report = clean.report
     assert report.n_unreferenced_vertices == 1
     assert report.n_zero_area_faces == 2
     assert report.n_duplicate_faces == 3
     assert clean.n_faces == len(faces) - report.n_isolated_faces
-    assert report.n_isolated_vertices == 2     # the two grid corners held by one face
+    assert report.n_isolated_vertices == 2  # the two grid corners held by one face
 
 
 def test_result_is_centred_with_unit_area():
@@ -62,8 +64,11 @@ def test_cleaning_everything_away_is_an_error():
 
 def test_several_components_warn():
     vertices, faces = grid(3)
-    two = Mesh(np.vstack([vertices, vertices + [5, 0, 0]]),
-               np.vstack([faces, faces + len(vertices)]), path="two.ply")
+    two = Mesh(
+        np.vstack([vertices, vertices + [5, 0, 0]]),
+        np.vstack([faces, faces + len(vertices)]),
+        path="two.ply",
+    )
     with pytest.warns(UserWarning, match="two.ply: the mesh has 2 connected components"):
         clean = clean_mesh(two)
     assert clean.report.n_components == 2

@@ -34,8 +34,9 @@ def distance_to_surface(points, mesh):
     return np.sqrt(squared)
 
 
-@pytest.mark.parametrize("donor_name", ["Cercocebus_atys_89373.ply", "molar_Tooth.ply",
-                                        "Colobus_guereza_1938-9-9-4.ply"])
+@pytest.mark.parametrize(
+    "donor_name", ["Cercocebus_atys_89373.ply", "molar_Tooth.ply", "Colobus_guereza_1938-9-9-4.ply"]
+)
 def test_transfer_carries_the_donors_connectivity_onto_the_target(target, donor_name):
     donor = prepared(donor_name)
     moved = transfer(donor, target)
@@ -43,12 +44,13 @@ def test_transfer_carries_the_donors_connectivity_onto_the_target(target, donor_
     # The donor's triangles, vertex for vertex (or all reversed, to keep the target's
     # winding), and its vertex count.
     assert result.n_vertices == donor.n_vertices and result.n_faces == donor.n_faces
-    assert (np.array_equal(result.faces, donor.faces)
-            or np.array_equal(result.faces, donor.faces[:, ::-1]))
+    assert np.array_equal(result.faces, donor.faces) or np.array_equal(
+        result.faces, donor.faces[:, ::-1]
+    )
     # Every vertex on the target surface, and the two surfaces close everywhere.
     assert distance_to_surface(result.vertices, target).max() < 1e-9 * diagonal(target)
     assert hausdorff_distance(target, result) <= 0.02 * diagonal(target)
-    assert len(boundary_edges(result.faces)) > 0                 # still open
+    assert len(boundary_edges(result.faces)) > 0  # still open
     # A few transferred triangles fold over the sharpest crests (at most 14 of 9,977
     # here; 5 with the harmonic map, which leaves tall cusps uncovered instead).
     assert moved.n_folded_faces <= 0.002 * result.n_faces
@@ -74,8 +76,10 @@ def test_a_mirror_image_donor_is_mirrored_back(target):
 
 def test_remesh_by_correspondence_is_the_transferred_mesh(target):
     donor = prepared("molar_Tooth.ply")
-    np.testing.assert_array_equal(remesh(target, method="correspondence", donor=donor).vertices,
-                                  transfer(donor, target).mesh.vertices)
+    np.testing.assert_array_equal(
+        remesh(target, method="correspondence", donor=donor).vertices,
+        transfer(donor, target).mesh.vertices,
+    )
     with pytest.raises(Exception, match="needs a donor mesh"):
         remesh(target, method="correspondence")
 
@@ -87,8 +91,11 @@ def test_closed_and_multi_component_surfaces_get_a_clear_error(target):
     with pytest.raises(MeshError, match="donor mesh is a closed surface"):
         transfer(sphere, target)
     vertices, faces = grid(4)
-    two = Mesh(np.vstack([vertices, vertices + 5]), np.vstack([faces, faces + len(vertices)]),
-               path="two.ply")
+    two = Mesh(
+        np.vstack([vertices, vertices + 5]),
+        np.vstack([faces, faces + len(vertices)]),
+        path="two.ply",
+    )
     with pytest.raises(MeshError, match="two.ply: .*one connected surface.*2 components"):
         transfer(target, two)
 

@@ -17,8 +17,11 @@ def test_every_test_data_file_has_a_source_and_a_licence():
             cells = [cell.strip() for cell in line.strip("|").split("|")]
             for name in cells[0].split(", "):
                 rows[f"{folder}/{name}"] = cells[-1]
-    files = {str(p.relative_to(TEST_DATA)) for p in TEST_DATA.rglob("*")
-             if p.is_file() and p.name != "SOURCES.md"}
+    files = {
+        str(p.relative_to(TEST_DATA))
+        for p in TEST_DATA.rglob("*")
+        if p.is_file() and p.name != "SOURCES.md"
+    }
     assert files, "tests/data is empty"
     assert files == set(rows), (sorted(files - set(rows)), sorted(set(rows) - files))
     assert all("GPL" in licence for licence in rows.values()), rows

@@ -30,13 +30,25 @@ def sample():
             mesh = decimate(synthetic_molar(shape, 12_000, seed=k), 4_000)
             upright = cervix_orientation(mesh).apply(mesh)
             specimen = f"{genus}_{k}"
-            row = {"specimen_id": specimen, "genus": genus,
-                   "diet": UNKNOWN if specimen in BLANKED else diet, "true_diet": diet,
-                   "dne": dne(mesh).dne, "rfi": rfi(upright).rfi, "opcr": opcr(upright).opcr}
+            row = {
+                "specimen_id": specimen,
+                "genus": genus,
+                "diet": UNKNOWN if specimen in BLANKED else diet,
+                "true_diet": diet,
+                "dne": dne(mesh).dne,
+                "rfi": rfi(upright).rfi,
+                "opcr": opcr(upright).opcr,
+            }
             for result in ariadne(mesh, GRID, "euclidean"):
                 row[f"ariadne_{result.bandwidth:g}"] = result.total
-                profile.append({"specimen_id": specimen, "diet": row["diet"],
-                                "bandwidth": result.bandwidth, "ariadne": result.total})
+                profile.append(
+                    {
+                        "specimen_id": specimen,
+                        "diet": row["diet"],
+                        "bandwidth": result.bandwidth,
+                        "ariadne": result.total,
+                    }
+                )
             rows.append(row)
     return pd.DataFrame(rows), pd.DataFrame(profile)
 
@@ -52,8 +64,10 @@ def test_model_selection_picks_a_bandwidth_of_the_grid_and_is_seeded(sample):
     assert (min(GRID) <= chosen.bootstrap_low).all() and (chosen.bootstrap_high <= max(GRID)).all()
     assert (chosen.bootstrap_low <= chosen.bootstrap_high).all()
     # AIC and BIC differ by the same penalty at every bandwidth: they agree.
-    assert chosen.set_index("criterion").bandwidth["aic"] == \
-        chosen.set_index("criterion").bandwidth["bic"]
+    assert (
+        chosen.set_index("criterion").bandwidth["aic"]
+        == chosen.set_index("criterion").bandwidth["bic"]
+    )
     again_criteria, again = bandwidth_selection(known, seed=7, replicates=4)
     pd.testing.assert_frame_equal(again, chosen)
     pd.testing.assert_frame_equal(again_criteria, criteria)

@@ -1,4 +1,3 @@
-
 import numpy as np
 import pytest
 
@@ -36,14 +35,14 @@ def load_for(preset, name):
 MOLAR_QUANTITIES = {"Surface_DNE": "dne", "Convex_DNE": "convex", "Concave_DNE": "concave"}
 
 
-@pytest.mark.parametrize("row", [r for r in conformance_rows("molaR_vignette.tsv")
-                                 if r["quantity"] in MOLAR_QUANTITIES],
-                         ids=lambda r: f"{r['mesh']}-{r['quantity']}")
+@pytest.mark.parametrize(
+    "row",
+    [r for r in conformance_rows("molaR_vignette.tsv") if r["quantity"] in MOLAR_QUANTITIES],
+    ids=lambda r: f"{r['mesh']}-{r['quantity']}",
+)
 def test_molar_preset_gives_molars_published_values(row):
     result = dne(load_for("molar", row["mesh"]), preset="molar")
     assert_printed(getattr(result, MOLAR_QUANTITIES[row["quantity"]]), row["value"])
-
-
 
 
 MORPHOTESTER = conformance_rows("morphotester_expected_morphoresults.txt")
@@ -85,8 +84,9 @@ def test_face_energies_match_a_literal_per_face_loop():
 def test_theropithecus_face_matches_morphotesters_unit_test_value():
     # MorphoTester's test_DNE: face 1 has e = 6.276453180651151, area 0.024020901165739069.
     mesh = load_mesh(data_mesh("Theropithecus_gelada_1963-58.ply"))
-    energy, area, *_ = face_energy(mesh.vertices, mesh.faces,
-                                   dne_vertex_normals(mesh.vertices, mesh.faces, "sum"))
+    energy, area, *_ = face_energy(
+        mesh.vertices, mesh.faces, dne_vertex_normals(mesh.vertices, mesh.faces, "sum")
+    )
     assert energy[1] == pytest.approx(6.276453180651151, rel=1e-13)
     assert area[1] == pytest.approx(0.024020901165739069, rel=1e-13)
 
@@ -113,8 +113,10 @@ def test_boundary_modes():
     vertices, faces = grid(6)
     vertices[:, 2] = np.sin(3 * vertices[:, 0]) * np.cos(2 * vertices[:, 1])
     mesh = Mesh(vertices, faces)
-    counts = {mode: dne(mesh, dne_options("molar", boundary=mode, outlier_percent=0))
-              for mode in ("vertex", "leg", "none")}
+    counts = {
+        mode: dne(mesh, dne_options("molar", boundary=mode, outlier_percent=0))
+        for mode in ("vertex", "leg", "none")
+    }
     # 6 x 6 grid: 24 boundary edges; at two corners one triangle holds two of them, so 22
     # faces have a boundary leg. Faces with any boundary corner: all but the 2 * 4 * 4
     # faces of the inner squares, 72 - 32 = 40.
@@ -141,11 +143,13 @@ def test_per_face_values_come_back_in_file_units():
 
 
 def test_bad_options_list_valid_choices():
-    with pytest.raises(ParameterError, match="unknown preset 'moler'; choose one of molar, "
-                       "morphotester"):
+    with pytest.raises(
+        ParameterError, match="unknown preset 'moler'; choose one of molar, morphotester"
+    ):
         dne_options("moler")
-    with pytest.raises(ParameterError, match="unknown boundary 'edge'; choose one of vertex, "
-                       "leg, none"):
+    with pytest.raises(
+        ParameterError, match="unknown boundary 'edge'; choose one of vertex, leg, none"
+    ):
         dne_options("molar", boundary="edge")
     with pytest.raises(ParameterError, match="outlier_percent"):
         dne_options("molar", outlier_percent=120)

@@ -82,9 +82,11 @@ def test_binary_roundtrip_is_exact(tmp_path):
 
 
 def test_big_endian_binary_ply(tmp_path):
-    header = (b"ply\nformat binary_big_endian 1.0\nelement vertex 3\nproperty double x\n"
-              b"property double y\nproperty double z\nelement face 1\n"
-              b"property list uchar int vertex_indices\nend_header\n")
+    header = (
+        b"ply\nformat binary_big_endian 1.0\nelement vertex 3\nproperty double x\n"
+        b"property double y\nproperty double z\nelement face 1\n"
+        b"property list uchar int vertex_indices\nend_header\n"
+    )
     body = struct.pack(">9d", 0, 0, 0, 1, 0, 0, 0, 1, 0) + struct.pack(">B3i", 3, 0, 1, 2)
     (tmp_path / "be.ply").write_bytes(header + body)
     mesh = load_mesh(tmp_path / "be.ply")
@@ -99,16 +101,14 @@ def test_quads_are_triangulated_and_counted(tmp_path):
 
 
 def test_mixed_polygon_ply_uses_general_path(tmp_path):
-    text = ASCII_PLY.replace("element face 2", "element face 2").replace(
-        "3 1 3 2\n", "4 1 3 2 0\n")
+    text = ASCII_PLY.replace("element face 2", "element face 2").replace("3 1 3 2\n", "4 1 3 2 0\n")
     mesh = load_mesh(write(tmp_path / "mixed.ply", text))
     assert mesh.n_triangulated == 1
     assert mesh.faces.tolist() == [[0, 1, 2], [1, 3, 2], [1, 2, 0]]
 
 
 def test_obj_with_normals_and_slashes(tmp_path):
-    text = ("v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nvn 0 0 1\nvn 0 0 1\n"
-            "f 1//1 2//2 3//3\n")
+    text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nvn 0 0 1\nvn 0 0 1\nf 1//1 2//2 3//3\n"
     mesh = load_mesh(write(tmp_path / "t.obj", text))
     assert mesh.faces.tolist() == [[0, 1, 2]]
     assert mesh.normals.tolist() == [[0, 0, 1]] * 3
@@ -117,8 +117,9 @@ def test_obj_with_normals_and_slashes(tmp_path):
 
 
 def test_ascii_and_binary_stl_share_corners(tmp_path):
-    triangles = np.array([[[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[1, 0, 0], [1, 1, 0], [0, 1, 0]]],
-                         dtype=float)
+    triangles = np.array(
+        [[[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[1, 0, 0], [1, 1, 0], [0, 1, 0]]], dtype=float
+    )
     lines = ["solid t"]
     for tri in triangles:
         lines += ["facet normal 0 0 1", "outer loop"]

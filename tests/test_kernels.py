@@ -47,9 +47,16 @@ def kernel_inputs(vertices, faces, bandwidths, tolerance=1e-16, heap=False):
     lengths = graph.data.astype(np.float64)
     width = 0.0 if heap else bucket_width(lengths, radii.max(), len(vertices))
     log_threshold = math.log(tolerance) if tolerance > 0 else -math.inf
-    return graph, (vertices, graph.indptr.astype(np.uint32), graph.indices.astype(np.uint32),
-                   lengths, np.array([1 / (b * b) for b in bandwidths]), radii, log_threshold,
-                   width)
+    return graph, (
+        vertices,
+        graph.indptr.astype(np.uint32),
+        graph.indices.astype(np.uint32),
+        lengths,
+        np.array([1 / (b * b) for b in bandwidths]),
+        radii,
+        log_threshold,
+        width,
+    )
 
 
 def patch_distances(arguments, first):
@@ -60,8 +67,9 @@ def patch_distances(arguments, first):
     scratch = kernels.dijkstra_scratch(n, indptr, indices, kernels.patch_buckets(radius, width))
     patch = kernels.patch_scratch(n, len(radii))
     count = min(kernels.LANES, n - first)
-    n_window, reach = kernels._patch_distances(first, count, vertices, indptr, indices,
-                                               lengths, radius, width, scratch, patch)
+    n_window, reach = kernels._patch_distances(
+        first, count, vertices, indptr, indices, lengths, radius, width, scratch, patch
+    )
     return n_window, reach, patch[4].reshape(n, kernels.LANES)[:, :count].T
 
 
@@ -77,7 +85,7 @@ def test_patch_distances_are_dijkstras_bit_for_bit(bandwidth, heap):
     for first in range(0, n, kernels.LANES):
         n_window, reach, distances = patch_distances(arguments, first)
         if n_window < 0:
-            continue   # a patch wider than the radius: left to the Dijkstras (below)
+            continue  # a patch wider than the radius: left to the Dijkstras (below)
         done += 1
         assert 0 <= reach <= radius
         sources = np.arange(first, first + len(distances))
@@ -101,14 +109,16 @@ def test_a_patch_across_two_components_is_left_to_the_dijkstras():
     vertices, faces = two_sheets()
     _, arguments = kernel_inputs(vertices, faces, [0.1])
     n = len(arguments[0])
-    refused = [first for first in range(0, n, kernels.LANES)
-               if patch_distances(arguments, first)[0] < 0]
-    assert refused   # the test needs at least one patch with both sheets in it
+    refused = [
+        first for first in range(0, n, kernels.LANES) if patch_distances(arguments, first)[0] < 0
+    ]
+    assert refused  # the test needs at least one patch with both sheets in it
     lanes = kernels.geodesic_sums(*arguments, patches=True)
     alone = kernels.geodesic_sums(*arguments, patches=False)
-    for first in refused:   # those sources go the same way: the same bits
-        np.testing.assert_array_equal(lanes[:, first:first + kernels.LANES],
-                                      alone[:, first:first + kernels.LANES])
+    for first in refused:  # those sources go the same way: the same bits
+        np.testing.assert_array_equal(
+            lanes[:, first : first + kernels.LANES], alone[:, first : first + kernels.LANES]
+        )
     np.testing.assert_allclose(lanes, alone, rtol=1e-13, atol=1e-13 * np.abs(alone).max())
 
 
@@ -144,5 +154,5 @@ def test_batch_size_does_not_change_a_bit(monkeypatch):
     vertices, faces = bumpy()
     _, arguments = kernel_inputs(vertices, faces, (0.05, 0.1))
     default = kernels.geodesic_sums(*arguments, workers=2)
-    monkeypatch.setattr(kernels, "GEODESIC_MAX_BATCHES", 1)   # one batch for the whole mesh
+    monkeypatch.setattr(kernels, "GEODESIC_MAX_BATCHES", 1)  # one batch for the whole mesh
     np.testing.assert_array_equal(kernels.geodesic_sums(*arguments, workers=2), default)

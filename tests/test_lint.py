@@ -16,8 +16,7 @@ ACCEPTED_LINT = "Specify a conda environment or container for each rule."
 
 
 def run(*command, cwd=ROOT):
-    return subprocess.run([str(part) for part in command], cwd=cwd, capture_output=True,
-                          text=True)
+    return subprocess.run([str(part) for part in command], cwd=cwd, capture_output=True, text=True)
 
 
 def test_ruff_finds_nothing():
@@ -43,7 +42,7 @@ def test_snakemake_lint_finds_only_the_accepted_lint(tmp_path):
     done = run(sys.executable, "-m", "snakemake", "--lint", cwd=tmp_path)
     text = done.stdout + done.stderr
     lints = re.findall(r"^\s+\* (.+?):$", text, re.M)
-    assert lints, text[-3000:]            # the lint ran and reported the accepted one
+    assert lints, text[-3000:]  # the lint ran and reported the accepted one
     assert set(lints) == {ACCEPTED_LINT}, text[-3000:]
 
 

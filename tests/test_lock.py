@@ -33,15 +33,17 @@ def locked_pins() -> list[tuple[str, str, Marker | None, list[str]]]:
         pin, _, marker = head.partition(" ; ")
         name, version_ = pin.split("==")
         hashes = re.findall(r"--hash=sha256:([0-9a-f]{64})", block)
-        entries.append((canonicalize_name(name), version_, Marker(marker) if marker else None,
-                        hashes))
+        entries.append(
+            (canonicalize_name(name), version_, Marker(marker) if marker else None, hashes)
+        )
     return entries
 
 
 def pins_here() -> dict[str, str]:
     """The locked version of each package that applies to this interpreter and platform."""
-    return {name: ver for name, ver, marker, _ in locked_pins()
-            if marker is None or marker.evaluate()}
+    return {
+        name: ver for name, ver, marker, _ in locked_pins() if marker is None or marker.evaluate()
+    }
 
 
 def project_requirements() -> list[Requirement]:
@@ -67,7 +69,8 @@ def test_the_lock_satisfies_every_requirement_of_pyproject():
         assert name in pins, f"{requirement} is not in requirements.lock: run tools/lock"
         assert requirement.specifier.contains(pins[name], prereleases=True), (
             f"requirements.lock pins {name}=={pins[name]}, which {requirement} excludes: "
-            "run tools/lock")
+            "run tools/lock"
+        )
 
 
 def test_this_environment_is_the_one_the_lock_describes():
@@ -75,7 +78,8 @@ def test_this_environment_is_the_one_the_lock_describes():
     if not stamp.is_file():
         pytest.skip("not an environment built by ./run (no dnekit-lock.sha256 in sys.prefix)")
     assert stamp.read_text().strip() == hashlib.sha256(LOCK.read_bytes()).hexdigest(), (
-        "the environment was built from another requirements.lock")
+        "the environment was built from another requirements.lock"
+    )
     wrong = {}
     for name, pinned in pins_here().items():
         try:

@@ -1,4 +1,3 @@
-
 import numpy as np
 import pytest
 
@@ -16,8 +15,6 @@ def test_molar_values_for_tooth():
     assert result.opcr == 68.75
     assert [degrees for degrees, _ in result.runs] == [i * 5.625 for i in range(8)]
     assert opcr(tooth, "molar", steps=5, step_degrees=9, min_faces=2).opcr == 79.4
-
-
 
 
 MORPHOTESTER = conformance_rows("morphotester_expected_morphoresults.txt")
@@ -41,7 +38,7 @@ def test_bins_follow_each_programs_convention():
 def test_patches_are_joined_through_edges_only():
     _, faces = grid(4)
     pairs = edge_adjacent_face_pairs(faces)
-    assert len(pairs) == 40   # a 4 x 4 grid has 56 edges, 16 of them on the boundary
+    assert len(pairs) == 40  # a 4 x 4 grid has 56 edges, 16 of them on the boundary
     assert opc(np.zeros(len(faces), dtype=np.int64), pairs, 1) == 1
     # Two faces of one bin meeting only at a corner are two patches of one face for
     # molaR, and no patch at all for MorphoTester (no same-bin neighbour).
@@ -61,8 +58,9 @@ def test_sphere_patch_count_is_rotation_stable():
 def test_flat_mesh_and_bad_options_are_errors():
     with pytest.raises(MeshError, match="flat.ply: every face lies flat in XY"):
         opcr(Mesh(*grid(3), path="flat.ply"))
-    with pytest.raises(ParameterError, match="unknown preset 'evans'; choose one of molar, "
-                       "morphotester"):
+    with pytest.raises(
+        ParameterError, match="unknown preset 'evans'; choose one of molar, morphotester"
+    ):
         opcr(Mesh(*icosphere(1)), "evans")
     with pytest.raises(ParameterError, match="min_faces"):
         opcr(Mesh(*icosphere(1)), min_faces=0)

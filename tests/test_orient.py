@@ -14,16 +14,24 @@ from dnekit.orient import cervix_orientation, faces_down
 from dnekit.rfi import rfi
 from dnekit.shapes import icosphere
 
-MOLARS = ("molar_Tooth.ply", "Cercocebus_atys_89373.ply", "callicebus_ariadne.ply",
-          "Colobus_guereza_1938-9-9-4.ply")
+MOLARS = (
+    "molar_Tooth.ply",
+    "Cercocebus_atys_89373.ply",
+    "callicebus_ariadne.ply",
+    "Colobus_guereza_1938-9-9-4.ply",
+)
 
 
 def random_rotation(rng):
     q = rng.normal(size=4)
     a, b, c, d = q / np.linalg.norm(q)
-    return np.array([[a*a + b*b - c*c - d*d, 2 * (b*c - a*d), 2 * (b*d + a*c)],
-                     [2 * (b*c + a*d), a*a - b*b + c*c - d*d, 2 * (c*d - a*b)],
-                     [2 * (b*d - a*c), 2 * (c*d + a*b), a*a - b*b - c*c + d*d]])
+    return np.array(
+        [
+            [a * a + b * b - c * c - d * d, 2 * (b * c - a * d), 2 * (b * d + a * c)],
+            [2 * (b * c + a * d), a * a - b * b + c * c - d * d, 2 * (c * d - a * b)],
+            [2 * (b * d - a * c), 2 * (c * d + a * b), a * a - b * b - c * c + d * d],
+        ]
+    )
 
 
 @pytest.mark.parametrize("name", MOLARS)
@@ -33,8 +41,7 @@ def test_oriented_rfi_and_opcr_do_not_depend_on_the_input_pose(name):
     expected_rfi, expected_opcr = rfi(oriented).rfi, opcr(oriented).opcr
     rng = np.random.default_rng(5)
     for _ in range(4):
-        turned = Mesh(mesh.vertices @ random_rotation(rng).T + rng.uniform(-5, 5, 3),
-                      mesh.faces)
+        turned = Mesh(mesh.vertices @ random_rotation(rng).T + rng.uniform(-5, 5, 3), mesh.faces)
         again = cervix_orientation(turned).apply(turned)
         assert rfi(again).rfi == pytest.approx(expected_rfi, rel=0.01)
         assert opcr(again).opcr == pytest.approx(expected_opcr, rel=0.01)
@@ -46,10 +53,12 @@ def test_an_upside_down_crown_is_flagged_and_turned_up(tmp_path, capsys):
     tooth = load_mesh(data_mesh("molar_Tooth.ply"))
     assert not faces_down(tooth)
     flipped = tmp_path / "flipped.off"
-    vertices = tooth.vertices * [1, -1, -1]           # turned 180 degrees about X
-    flipped.write_text(f"OFF\n{len(vertices)} {tooth.n_faces} 0\n"
-                       + "".join(" ".join(repr(float(c)) for c in v) + "\n" for v in vertices)
-                       + "".join(f"3 {a} {b} {c}\n" for a, b, c in tooth.faces))
+    vertices = tooth.vertices * [1, -1, -1]  # turned 180 degrees about X
+    flipped.write_text(
+        f"OFF\n{len(vertices)} {tooth.n_faces} 0\n"
+        + "".join(" ".join(repr(float(c)) for c in v) + "\n" for v in vertices)
+        + "".join(f"3 {a} {b} {c}\n" for a, b, c in tooth.faces)
+    )
     out = tmp_path / "o.csv"
     assert main(["opcr", str(flipped), "--output", str(out)]) == 0
     assert "flipped.off: the crown faces -Z" in capsys.readouterr().err

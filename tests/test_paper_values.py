@@ -10,10 +10,12 @@ import yaml
 from conftest import TEST_DATA
 
 ROOT = Path(__file__).resolve().parents[1]
-TABLE2_COLUMNS = {"avizo_100_iterations": "avizo_standin_over_raw",
-                  "hc_laplacian_3_iterations": "hc_laplacian_over_raw",
-                  "implicit_fairing_3_iterations": "implicit_fairing_over_raw",
-                  "cov_of_the_three_smoothed": "cov_smoothed"}
+TABLE2_COLUMNS = {
+    "avizo_100_iterations": "avizo_standin_over_raw",
+    "hc_laplacian_3_iterations": "hc_laplacian_over_raw",
+    "implicit_fairing_3_iterations": "implicit_fairing_over_raw",
+    "cov_of_the_three_smoothed": "cov_smoothed",
+}
 
 
 def our_name(name: str) -> str:
@@ -33,7 +35,7 @@ def test_every_printed_cell_is_in_the_config_with_its_printed_value():
         if row["table"] == "table1_mean_cv":
             cell = published["table1"][our_name(row["row"])][f"{row['column']}_teeth"]
         elif row["table"] == "table2_smoothing":
-            if row["column"] == "raw":      # printed as 1: ours is the raw value itself
+            if row["column"] == "raw":  # printed as 1: ours is the raw value itself
                 continue
             genus, metric = row["row"].split(" ", 1)
             cell = published["table2"][f"{genus} {our_name(metric)}"][TABLE2_COLUMNS[row["column"]]]
@@ -43,7 +45,12 @@ def test_every_printed_cell_is_in_the_config_with_its_printed_value():
         checked += 1
     assert checked == 15 + 7 * 2 * 4 + 6 * 8
     # Every null is a cell the paper does not print, and the config says why.
-    nulls = [(table, r, c) for table in ("table1", "table2", "table3")
-             for r, columns in published[table].items() for c, v in columns.items() if v is None]
+    nulls = [
+        (table, r, c)
+        for table in ("table1", "table2", "table3")
+        for r, columns in published[table].items()
+        for c, v in columns.items()
+        if v is None
+    ]
     assert nulls and all("sin_surface" in c for _, _, c in nulls)
     assert any("sin_surface" in item["cells"] for item in published["not_printed"])

@@ -34,7 +34,7 @@ def test_quadric_decimation_hits_the_count_and_keeps_the_surface_open(tooth, tar
     # An edge collapse removes two faces: from 9,999 faces the count ends one off target.
     assert abs(result.n_faces - target) <= max(1, 0.005 * target)
     assert len(boundary_edges(result.faces)) > 0
-    assert edge_face_counts(result.faces).max() <= 2    # still manifold
+    assert edge_face_counts(result.faces).max() <= 2  # still manifold
     assert result.faces.max() < result.n_vertices
 
 
@@ -61,8 +61,9 @@ def test_remeshing_gives_another_triangulation_of_the_same_surface(tooth, method
     first, again, other = (remesh(tooth, seed, method) for seed in (1, 1, 2))
     np.testing.assert_array_equal(first.vertices, again.vertices)
     np.testing.assert_array_equal(first.faces, again.faces)
-    assert first.n_vertices != other.n_vertices or not np.array_equal(first.vertices,
-                                                                       other.vertices)
+    assert first.n_vertices != other.n_vertices or not np.array_equal(
+        first.vertices, other.vertices
+    )
     diagonal = np.linalg.norm(np.ptp(tooth.vertices, axis=0))
     for result in (first, other):
         assert abs(result.n_faces - tooth.n_faces) <= 0.1 * tooth.n_faces
@@ -108,7 +109,7 @@ def test_noise_is_uniform_bounded_and_seeded():
 
 
 def test_unit_area_noise_is_scaled_back_to_file_units():
-    vertices, faces = grid(40, size=10.0)      # area 100: one unit-area unit is 10 file units
+    vertices, faces = grid(40, size=10.0)  # area 100: one unit-area unit is 10 file units
     noisy = add_uniform_noise(Mesh(vertices, faces), 0.003, seed=1, frame="unit_area")
     delta = noisy.vertices - vertices
     assert np.abs(delta).max() <= 0.03 + 1e-12
@@ -122,9 +123,18 @@ def roughness(mesh):
     return np.linalg.norm(mesh.vertices, axis=1).std()
 
 
-@pytest.mark.parametrize("method", ["hc_laplacian", "laplacian", "laplacian_free_boundary",
-                                    "cotangent_laplacian", "taubin", "implicit_fairing",
-                                    "implicit_fairing_normalized"])
+@pytest.mark.parametrize(
+    "method",
+    [
+        "hc_laplacian",
+        "laplacian",
+        "laplacian_free_boundary",
+        "cotangent_laplacian",
+        "taubin",
+        "implicit_fairing",
+        "implicit_fairing_normalized",
+    ],
+)
 def test_smoothing_reduces_roughness_and_keeps_a_plane_flat(method):
     vertices, faces = icosphere(4)
     noisy = add_uniform_noise(Mesh(vertices, faces), 0.02, seed=3, frame="raw")
@@ -139,8 +149,9 @@ def test_implicit_fairing_of_a_raised_hexagon_centre():
     # A regular hexagon with its centre raised by h and its rim fixed: by symmetry the
     # normalized cotangent weights are equal, so one step solves (1 + s) z = h.
     angles = np.radians(np.arange(0, 360, 60))
-    vertices = np.vstack([[0, 0, 0.3], np.column_stack([np.cos(angles), np.sin(angles),
-                                                          np.zeros(6)])])
+    vertices = np.vstack(
+        [[0, 0, 0.3], np.column_stack([np.cos(angles), np.sin(angles), np.zeros(6)])]
+    )
     faces = np.array([[0, 1 + k, 1 + (k + 1) % 6] for k in range(6)])
     result = smooth(Mesh(vertices, faces), "implicit_fairing_normalized", iterations=1, step=0.1)
     np.testing.assert_allclose(result.vertices[0], [0, 0, 0.3 / 1.1], atol=1e-15)
@@ -151,8 +162,9 @@ def test_implicit_fairing_reproduces_morphotesters_own_unit_test():
     rows = conformance_rows("morphotester_implicit_fairing.tsv")
 
     def table(kind):
-        return np.array([[float(r["a"]), float(r["b"]), float(r["c"])] for r in rows
-                         if r["kind"] == kind])
+        return np.array(
+            [[float(r["a"]), float(r["b"]), float(r["c"])] for r in rows if r["kind"] == kind]
+        )
 
     vertices, faces, expected = table("vertex"), table("face").astype(np.int64), table("expected")
     result = smooth(Mesh(vertices, faces), "implicit_fairing", iterations=3, step=0.1)
@@ -191,10 +203,12 @@ def test_bad_smoothing_options():
 
 def test_a_failing_filter_names_filter_mesh_and_message():
     mesh = Mesh(*icosphere(1), path="ball.ply")
-    with pytest.raises(PrepError, match="ball.ply: MeshLab filter meshing_decimation_quadric_"
-                       "edge_collapse failed: .*nosuchparameter"):
-        _apply(_meshlab(mesh), mesh, "meshing_decimation_quadric_edge_collapse",
-               nosuchparameter=1)
+    with pytest.raises(
+        PrepError,
+        match="ball.ply: MeshLab filter meshing_decimation_quadric_"
+        "edge_collapse failed: .*nosuchparameter",
+    ):
+        _apply(_meshlab(mesh), mesh, "meshing_decimation_quadric_edge_collapse", nosuchparameter=1)
 
 
 def test_prep_command_writes_binary_ply_and_never_overwrites(tmp_path):
@@ -203,7 +217,20 @@ def test_prep_command_writes_binary_ply_and_never_overwrites(tmp_path):
     assert main(["prep", "decimate", source, str(out), "--faces", "1000"]) == 0
     assert out.read_bytes().startswith(b"ply\nformat binary_little_endian")
     assert abs(load_mesh(out).n_faces - 1000) <= 1
-    assert main(["prep", "noise", str(out), str(tmp_path / "n.ply"), "--amplitude", "0.001",
-                 "--seed", "4"]) == 0
+    assert (
+        main(
+            [
+                "prep",
+                "noise",
+                str(out),
+                str(tmp_path / "n.ply"),
+                "--amplitude",
+                "0.001",
+                "--seed",
+                "4",
+            ]
+        )
+        == 0
+    )
     assert main(["prep", "smooth", str(out), str(out)]) == 1
     assert len(edges(load_mesh(out).faces)) > 0

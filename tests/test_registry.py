@@ -18,38 +18,63 @@ from dnekit.tables import robustness, table1
 @pytest.fixture
 def crown_height():
     """A metric of a test's own: the crown's height (orientation-dependent)."""
-    metric = register(Metric(
-        "crown_height", "height of the crown", lambda mesh, options: {
-            "crown_height": repr(float(np.ptp(mesh.vertices[:, 2])))},
-        lambda mesh, bandwidths, **_: {"crown_height": float(np.ptp(mesh.vertices[:, 2]))},
-        needs_orientation=True))
+    metric = register(
+        Metric(
+            "crown_height",
+            "height of the crown",
+            lambda mesh, options: {"crown_height": repr(float(np.ptp(mesh.vertices[:, 2])))},
+            lambda mesh, bandwidths, **_: {"crown_height": float(np.ptp(mesh.vertices[:, 2]))},
+            needs_orientation=True,
+        )
+    )
     yield metric
     unregister("crown_height")
 
 
 def test_a_registered_metric_is_everywhere(crown_height, tmp_path):
     assert "crown_height" in METRICS and label_order(["crown_height", "dne"]) == [
-        "dne", "crown_height"]
+        "dne",
+        "crown_height",
+    ]
     vertices, faces = grid(8)
     vertices[:, 2] = np.exp(-5 * ((vertices[:, 0] - 0.5) ** 2 + (vertices[:, 1] - 0.5) ** 2))
-    values = {label: value for label, _, value in measure(Mesh(vertices, faces), [0.1],
-                                                          "euclidean")}
+    values = {
+        label: value for label, _, value in measure(Mesh(vertices, faces), [0.1], "euclidean")
+    }
     assert values["crown_height"] == pytest.approx(np.ptp(vertices[:, 2]), rel=1e-6)
     # In the study's tables: a row of Table 1 and a place in the robustness ranking.
-    rows = [{"specimen_id": "t", "experiment": "noise", "variant": "v", "replicate": i,
-             "metric": metric, "bandwidth": np.nan if metric != "ariadne" else 0.08,
-             "value": value}
-            for i, scale in enumerate((1.0, 1.1))
-            for metric, value in (("crown_height", 2 * scale), ("ariadne", scale),
-                                  ("dne", 3 * scale))]
+    rows = [
+        {
+            "specimen_id": "t",
+            "experiment": "noise",
+            "variant": "v",
+            "replicate": i,
+            "metric": metric,
+            "bandwidth": np.nan if metric != "ariadne" else 0.08,
+            "value": value,
+        }
+        for i, scale in enumerate((1.0, 1.1))
+        for metric, value in (("crown_height", 2 * scale), ("ariadne", scale), ("dne", 3 * scale))
+    ]
     table = table1(pd.DataFrame(rows))
     assert list(table.index) == ["ariadne_0.08", "dne", "crown_height"]
     ranking = robustness(table, pd.DataFrame(), pd.DataFrame())
     assert "crown_height" in set(ranking.metric)
     # And on the command line.
     out = tmp_path / "all.csv"
-    assert main(["metrics", str(data_mesh("signdne_low.ply")), "--metrics",
-                 "crown_height,slope", "--output", str(out)]) == 0
+    assert (
+        main(
+            [
+                "metrics",
+                str(data_mesh("signdne_low.ply")),
+                "--metrics",
+                "crown_height,slope",
+                "--output",
+                str(out),
+            ]
+        )
+        == 0
+    )
     with open(out, newline="") as stream:
         (row,) = list(csv.DictReader(stream))
     assert float(row["crown_height"]) > 0 and "slope" in row
@@ -65,8 +90,13 @@ def stretch():
         rows = []
         for replicate, factor in enumerate(settings["factors"]):
             stretched = Mesh(mesh.vertices * [1, 1, factor], mesh.faces)
-            rows += variant_rows(specimen_id, "stretch", f"z{factor:g}", replicate,
-                                 measure(stretched, [0.08], context.distance))
+            rows += variant_rows(
+                specimen_id,
+                "stretch",
+                f"z{factor:g}",
+                replicate,
+                measure(stretched, [0.08], context.distance),
+            )
         return {"rows": rows_table(rows)}
 
     yield register(Experiment("stretch", run, "stretching along z", cv=True))
@@ -80,8 +110,9 @@ def test_a_registered_experiment_is_in_table1_its_cv_table_and_the_ranking(stret
     assert lookup("stretch") is stretch and cv_experiments()[-1] == "stretch"
     vertices, faces = grid(10)
     vertices[:, 2] = 0.3 * np.sin(3 * vertices[:, 0]) * np.cos(2 * vertices[:, 1])
-    rows = stretch.run(Mesh(vertices, faces), "t", {"factors": [1.0, 1.5]},
-                       Context(distance="euclidean"))["rows"]
+    rows = stretch.run(
+        Mesh(vertices, faces), "t", {"factors": [1.0, 1.5]}, Context(distance="euclidean")
+    )["rows"]
     assert set(rows.variant) == {"z1", "z1.5"} and set(rows.metric) >= {"ariadne", "dne"}
     assert tuple(rows.columns) == METRIC_COLUMNS
     assert "supplementary_cv_stretch" in supplementary_cv_tables(rows)
@@ -91,7 +122,8 @@ def test_a_registered_experiment_is_in_table1_its_cv_table_and_the_ranking(stret
     assert split_table1_column("stretch_teeth") == ("stretch", "teeth")
     dne_values = rows[rows.metric == "dne"].value.to_numpy()
     assert table.loc["dne", "stretch_teeth"] == pytest.approx(
-        np.std(dne_values, ddof=1) / np.mean(dne_values))
+        np.std(dne_values, ddof=1) / np.mean(dne_values)
+    )
     ranking = robustness(table, pd.DataFrame(), pd.DataFrame())
     assert set(ranking.perturbation) == {"stretch"} and "dne" in set(ranking.metric)
 

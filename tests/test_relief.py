@@ -70,12 +70,14 @@ def test_gamma_counts_faces_not_areas():
     # Flat faces at height 1 and steep ones lower down: gamma = their summed elevations.
     vertices, faces = grid(4)
     flat = Mesh(vertices + [0, 0, 1.0], faces)
-    wall_vertices = vertices[:, [0, 2, 1]] * [1, 1, 0.5]    # a vertical strip, 0 to 0.5 high
+    wall_vertices = vertices[:, [0, 2, 1]] * [1, 1, 0.5]  # a vertical strip, 0 to 0.5 high
     steep = Mesh(wall_vertices, faces)
-    both = Mesh(np.vstack([flat.vertices, steep.vertices]),
-                np.vstack([flat.faces, steep.faces + len(vertices)]))
+    both = Mesh(
+        np.vstack([flat.vertices, steep.vertices]),
+        np.vstack([flat.faces, steep.faces + len(vertices)]),
+    )
     heights = face_elevations(both)
-    expected = heights[: len(faces)].sum() / heights[len(faces):].sum()
+    expected = heights[: len(faces)].sum() / heights[len(faces) :].sum()
     assert gamma(both) == pytest.approx(expected, rel=1e-12)
     with pytest.raises(MeshError, match="no face steeper than 45 degrees"):
         gamma(Mesh(*grid(3), path="flat.ply"))
@@ -83,7 +85,7 @@ def test_gamma_counts_faces_not_areas():
 
 def test_shape_indices_of_a_rectangle():
     vertices, faces = grid(4, size=2.0)
-    rectangle = Mesh(vertices * [3, 1, 1], faces)     # 6 wide (X), 2 long (Y): area 12
+    rectangle = Mesh(vertices * [3, 1, 1], faces)  # 6 wide (X), 2 long (Y): area 12
     indices = shape_indices(rectangle)
     assert indices.length == 2.0 and indices.area == pytest.approx(12.0)
     assert indices.form_factor == pytest.approx(12 / 4)
@@ -100,8 +102,7 @@ def test_shape_indices_of_a_rectangle():
 def test_invariances_and_bad_input():
     tooth = load_mesh(data_mesh("molar_Tooth.ply"))
     turn = np.radians(25)
-    spin = np.array([[np.cos(turn), -np.sin(turn), 0], [np.sin(turn), np.cos(turn), 0],
-                     [0, 0, 1]])
+    spin = np.array([[np.cos(turn), -np.sin(turn), 0], [np.sin(turn), np.cos(turn), 0], [0, 0, 1]])
     turned = Mesh(tooth.vertices @ spin.T, tooth.faces)
     moved = Mesh(tooth.vertices + [5.0, 5.0, -9.0], tooth.faces)
     for function in (elevation, relief_rate, gamma):

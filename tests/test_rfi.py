@@ -1,4 +1,3 @@
-
 import numpy as np
 import pytest
 
@@ -11,8 +10,10 @@ from dnekit.shapes import grid, hemisphere, icosphere, revolution
 
 def turned(vertices, degrees):
     turn = np.radians(degrees)
-    return vertices @ np.array([[np.cos(turn), -np.sin(turn), 0],
-                                [np.sin(turn), np.cos(turn), 0], [0, 0, 1]]).T
+    return (
+        vertices
+        @ np.array([[np.cos(turn), -np.sin(turn), 0], [np.sin(turn), np.cos(turn), 0], [0, 0, 1]]).T
+    )
 
 
 def test_tooth_areas_match_molar():
@@ -27,24 +28,27 @@ def test_tooth_areas_match_molar():
 def test_union_in_pieces_gives_the_same_area(threads):
     tooth = load_mesh(data_mesh("molar_Tooth.ply"))
     whole = projected_area(tooth.vertices, tooth.faces, method="triangles")
-    assert projected_area(tooth.vertices, tooth.faces, threads=threads,
-                          method="triangles") == pytest.approx(whole, rel=1e-12)
+    assert projected_area(
+        tooth.vertices, tooth.faces, threads=threads, method="triangles"
+    ) == pytest.approx(whole, rel=1e-12)
     # Overlaps across the cut between pieces count once: a sphere's halves both cover the
     # disc, and each piece (a slab in X) holds faces of both halves.
     vertices, faces = icosphere(4)
-    assert projected_area(vertices, faces, threads=threads, method="triangles") == \
-        pytest.approx(projected_area(vertices, faces, method="triangles"), rel=1e-12)
+    assert projected_area(vertices, faces, threads=threads, method="triangles") == pytest.approx(
+        projected_area(vertices, faces, method="triangles"), rel=1e-12
+    )
 
 
 @pytest.mark.parametrize("name", data_mesh_names())
 def test_outline_gives_the_union_of_the_triangles_on_every_data_mesh(name):
     mesh = load_mesh(data_mesh(name))
-    for turned_by in (0.0, 90.0):          # also seen from the side: folds everywhere
+    for turned_by in (0.0, 90.0):  # also seen from the side: folds everywhere
         vertices = turned(mesh.vertices, 33.0)
         if turned_by:
             vertices = vertices[:, [0, 2, 1]]
         assert projected_area(vertices, mesh.faces) == pytest.approx(
-            projected_area(vertices, mesh.faces, method="triangles"), rel=1e-9)
+            projected_area(vertices, mesh.faces, method="triangles"), rel=1e-9
+        )
 
 
 def test_outline_of_folded_and_layered_surfaces():
@@ -52,20 +56,21 @@ def test_outline_of_folded_and_layered_surfaces():
     # under the overhang counts once.
     vertices, faces = grid(20)
     x = vertices[:, 0]
-    vertices[:, 0] = np.where(x < 0.6, x, 1.2 - x)          # folded back at x = 0.6
+    vertices[:, 0] = np.where(x < 0.6, x, 1.2 - x)  # folded back at x = 0.6
     vertices[:, 2] = np.where(x < 0.6, 0.0, 0.1 * (x - 0.6))
     sheet = Mesh(vertices, faces)
     assert projected_area(vertices, faces) == pytest.approx(0.6, rel=1e-12)
     signed = rfi_module._signed_projected_areas(vertices, faces)
     fold = rfi_module.outline_edges(faces, signed)
-    assert np.isclose(vertices[fold, 0], 0.6).all(axis=1).sum() == 20   # the fold line
+    assert np.isclose(vertices[fold, 0], 0.6).all(axis=1).sum() == 20  # the fold line
     assert rfi(sheet).area_2d == pytest.approx(0.6, rel=1e-12)
     # Two layers (a sphere, and it again above): the disc, once.
     vertices, faces = icosphere(3)
     double = np.vstack([vertices, vertices + [0.2, 0, 3]])
     both = np.vstack([faces, faces + len(vertices)])
     assert projected_area(double, both) == pytest.approx(
-        projected_area(double, both, method="triangles"), rel=1e-12)
+        projected_area(double, both, method="triangles"), rel=1e-12
+    )
 
 
 MORPHOTESTER = conformance_rows("morphotester_expected_morphoresults.txt")
@@ -88,7 +93,8 @@ def test_projected_area_counts_overlaps_once():
     assert projected_area(vertices, faces) == pytest.approx(np.pi, rel=0.01)
     doubled = Mesh(np.vstack([vertices, vertices + [0, 0, 5]]), np.vstack([faces, faces + 642]))
     assert projected_area(doubled.vertices, doubled.faces) == pytest.approx(
-        projected_area(vertices, faces), rel=1e-12)
+        projected_area(vertices, faces), rel=1e-12
+    )
 
 
 def test_flat_sheet_has_rfi_zero():
@@ -166,8 +172,9 @@ def test_molar_footprint_depends_on_position_the_exact_one_does_not():
     assert rfi(spun).area_2d == pytest.approx(rfi(tooth).area_2d, rel=1e-9)
     for scale in (1e-6, 1e6):
         scaled = Mesh(tooth.vertices * scale, tooth.faces)
-        assert rfi(scaled, "alpha_hull").rfi == pytest.approx(rfi(tooth, "alpha_hull").rfi,
-                                                              rel=1e-9)
+        assert rfi(scaled, "alpha_hull").rfi == pytest.approx(
+            rfi(tooth, "alpha_hull").rfi, rel=1e-9
+        )
 
 
 def test_closed_surface_has_no_footprint():

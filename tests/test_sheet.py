@@ -21,9 +21,10 @@ def problems(path):
 
 
 def test_a_good_sheet_and_its_defaults(tmp_path):
-    table = read_sample_sheet(sheet(tmp_path, "t1\tMESH\tAteles\t\t\t\r\n\n"
-                                              "t2\tMESH\tAlouatta\tfolivore\tmuseum\tcast\n"))
-    assert table.specimen_id.tolist() == ["t1", "t2"]          # a CRLF line and a blank one
+    table = read_sample_sheet(
+        sheet(tmp_path, "t1\tMESH\tAteles\t\t\t\r\n\nt2\tMESH\tAlouatta\tfolivore\tmuseum\tcast\n")
+    )
+    assert table.specimen_id.tolist() == ["t1", "t2"]  # a CRLF line and a blank one
     assert table.diet.tolist() == ["unknown", "folivore"]
     assert table.source.tolist() == ["real", "museum"] and table.notes.tolist() == ["", "cast"]
     # Only a header: no specimens, no error.
@@ -31,26 +32,34 @@ def test_a_good_sheet_and_its_defaults(tmp_path):
 
 
 def test_every_problem_is_reported_with_its_line(tmp_path):
-    found = problems(sheet(tmp_path,
-                           ".\tMESH\tAteles\tfrugivore\t\t\n"
-                           "..\tMESH\tAteles\tfrugivore\t\t\n"
-                           "Tooth\tMESH\tAteles\tfrugivore\t\t\n"
-                           "tooth\tMESH\tAteles\tfrugivore\t\t\n"
-                           "x\tMESH\t</script><img src=x onerror=alert(1)>\tfolivore\t\t\n"
-                           "y\tMESH\tAlou|atta\tfolivore\t\t\n"
-                           "z\tMESH\t$\\frac$\tfolivore\t\t\n"
-                           "w\tMESH\tAteles\tfolivore\t\t" + "n" * 201 + "\n"
-                           "v\tMESH\tAteles\tfolivore\t\t\textra\n"
-                           "u\tnowhere.ply\tAteles\tseeds\t\t\n"))
+    found = problems(
+        sheet(
+            tmp_path,
+            ".\tMESH\tAteles\tfrugivore\t\t\n"
+            "..\tMESH\tAteles\tfrugivore\t\t\n"
+            "Tooth\tMESH\tAteles\tfrugivore\t\t\n"
+            "tooth\tMESH\tAteles\tfrugivore\t\t\n"
+            "x\tMESH\t</script><img src=x onerror=alert(1)>\tfolivore\t\t\n"
+            "y\tMESH\tAlou|atta\tfolivore\t\t\n"
+            "z\tMESH\t$\\frac$\tfolivore\t\t\n"
+            "w\tMESH\tAteles\tfolivore\t\t" + "n" * 201 + "\n"
+            "v\tMESH\tAteles\tfolivore\t\t\textra\n"
+            "u\tnowhere.ply\tAteles\tseeds\t\t\n",
+        )
+    )
     assert found.startswith(str(tmp_path / "s.tsv") + ": invalid sample sheet:")
-    for expected in ("line 2 (.): specimen_id '.' is not a safe file name",
-                     "line 3 (..): specimen_id '..' is not a safe file name",
-                     "line 5 (tooth): duplicate specimen_id tooth (as Tooth, but for case)",
-                     "line 6 (x): genus '</script><img src=x onerror=alert(1)>' holds",
-                     "line 7 (y): genus 'Alou|atta' holds", "line 8 (z): genus '$\\\\frac$'",
-                     "line 9 (w): notes is longer than 200 characters",
-                     "line 10: 7 fields where the header has 6",
-                     "line 11 (u): no such file nowhere.ply", "line 11 (u): unknown diet 'seeds'"):
+    for expected in (
+        "line 2 (.): specimen_id '.' is not a safe file name",
+        "line 3 (..): specimen_id '..' is not a safe file name",
+        "line 5 (tooth): duplicate specimen_id tooth (as Tooth, but for case)",
+        "line 6 (x): genus '</script><img src=x onerror=alert(1)>' holds",
+        "line 7 (y): genus 'Alou|atta' holds",
+        "line 8 (z): genus '$\\\\frac$'",
+        "line 9 (w): notes is longer than 200 characters",
+        "line 10: 7 fields where the header has 6",
+        "line 11 (u): no such file nowhere.ply",
+        "line 11 (u): unknown diet 'seeds'",
+    ):
         assert expected in found, expected
 
 

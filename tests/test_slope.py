@@ -11,8 +11,7 @@ from dnekit.slope import angularity, face_inclinations, inclination, slope
 
 def turned_about_z(vertices, degrees):
     turn = np.radians(degrees)
-    spin = np.array([[np.cos(turn), -np.sin(turn), 0], [np.sin(turn), np.cos(turn), 0],
-                     [0, 0, 1]])
+    spin = np.array([[np.cos(turn), -np.sin(turn), 0], [np.sin(turn), np.cos(turn), 0], [0, 0, 1]])
     return vertices @ spin.T
 
 
@@ -41,7 +40,7 @@ def test_a_surface_facing_down_is_flagged_inverted():
     vertices, faces = grid(4)
     vertices[:, 2] = 0.3 * vertices[:, 0]
     tilt = np.degrees(np.arctan(0.3))
-    flipped = Mesh(vertices, faces[:, ::-1])          # wound the other way: facing down
+    flipped = Mesh(vertices, faces[:, ::-1])  # wound the other way: facing down
     result = slope(flipped, "molar")
     assert result.inverted and result.slope == round(180 - tilt)
     assert not slope(Mesh(vertices, faces), "molar").inverted

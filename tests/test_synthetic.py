@@ -38,15 +38,17 @@ def test_sin_surface_is_the_papers_construction():
 def test_synthetic_molar_is_an_open_manifold_crown(genus):
     mesh = synthetic_molar(GENERA[genus][1], 60_000, seed=5)
     assert 60_000 <= mesh.n_faces <= 61_500
-    pairs = np.sort(np.concatenate([mesh.faces[:, [0, 1]], mesh.faces[:, [1, 2]],
-                                    mesh.faces[:, [2, 0]]]), axis=1)
+    pairs = np.sort(
+        np.concatenate([mesh.faces[:, [0, 1]], mesh.faces[:, [1, 2]], mesh.faces[:, [2, 0]]]),
+        axis=1,
+    )
     assert np.unique(pairs, axis=0, return_counts=True)[1].max() == 2
     assert connected_components(mesh.faces, mesh.n_vertices)[0] == 1
     assert len(boundary_edges(mesh.faces)) > 0
     areas = face_areas(mesh.vertices, mesh.faces)
-    assert areas.min() > 0.3 * areas.mean()          # near-uniform: no slivers
+    assert areas.min() > 0.3 * areas.mean()  # near-uniform: no slivers
     extent = np.ptp(mesh.vertices, axis=0)
-    assert 2.5 < extent[:2].max() < 6 and 1 < extent[2] < 5    # millimetre-like
+    assert 2.5 < extent[:2].max() < 6 and 1 < extent[2] < 5  # millimetre-like
 
 
 def test_placement_changes_position_but_not_the_metrics():
@@ -57,12 +59,15 @@ def test_placement_changes_position_but_not_the_metrics():
     (a,), (b,) = ariadne(placed, 0.08, "euclidean"), ariadne(aligned, 0.08, "euclidean")
     assert a.total == pytest.approx(b.total, rel=1e-9)
     assert dne(placed, preset="morphotester").dne == pytest.approx(
-        dne(aligned, preset="morphotester").dne, rel=1e-6)
+        dne(aligned, preset="morphotester").dne, rel=1e-6
+    )
 
 
 def test_diets_differ_in_ariadne():
-    values = {g: ariadne(synthetic_molar(p, 12_000, seed=1), 0.08, "euclidean")[0].total
-              for g, (_, p) in GENERA.items()}
+    values = {
+        g: ariadne(synthetic_molar(p, 12_000, seed=1), 0.08, "euclidean")[0].total
+        for g, (_, p) in GENERA.items()
+    }
     assert values["synthetic_alouatta"] > 1.5 * values["synthetic_ateles"]
     assert values["synthetic_saimiri"] > 1.5 * values["synthetic_pithecia"]
 
@@ -85,8 +90,12 @@ def test_sample_sheet_and_files_are_labelled_synthetic(tmp_path):
     assert len(rows) == 14
     assert list(rows[0])[:5] == ["specimen_id", "path", "genus", "diet", "source"]
     assert {r["source"] for r in rows} == {"synthetic"}
-    assert sorted({r["diet"] for r in rows}) == ["folivore", "frugivore", "hard-object",
-                                                  "insectivore"]
+    assert sorted({r["diet"] for r in rows}) == [
+        "folivore",
+        "frugivore",
+        "hard-object",
+        "insectivore",
+    ]
     assert all(r["specimen_id"].startswith("synthetic_") for r in rows)
     assert load_mesh(tmp_path / rows[0]["path"]).n_faces >= 11_700
     again = tmp_path / "again"
@@ -97,8 +106,22 @@ def test_sample_sheet_and_files_are_labelled_synthetic(tmp_path):
 def test_synth_commands(tmp_path):
     assert main(["synth", "sin", str(tmp_path / "sin.ply"), "--seed", "1", "--points", "300"]) == 0
     assert load_mesh(tmp_path / "sin.ply").n_vertices == 300
-    assert main(["synth", "molars", str(tmp_path / "m"), "--seed", "2", "--individuals", "1",
-                 "--faces", "12000"]) == 0
+    assert (
+        main(
+            [
+                "synth",
+                "molars",
+                str(tmp_path / "m"),
+                "--seed",
+                "2",
+                "--individuals",
+                "1",
+                "--faces",
+                "12000",
+            ]
+        )
+        == 0
+    )
     assert len(list((tmp_path / "m").glob("synthetic_*.ply"))) == 7
 
 
@@ -128,8 +151,9 @@ def smoothing_ratios(mesh):
     from dnekit.prep import smooth
 
     raw = dne(mesh).dne
-    return [dne(smooth(mesh, method, 3)).dne / raw for method in ("hc_laplacian",
-                                                                   "implicit_fairing")]
+    return [
+        dne(smooth(mesh, method, 3)).dne / raw for method in ("hc_laplacian", "implicit_fairing")
+    ]
 
 
 @pytest.mark.parametrize("genus", sorted(GENERA))
@@ -138,8 +162,9 @@ def test_smoothing_lowers_dne_of_every_genus_as_on_real_teeth(genus):
     from dnekit.synthetic import DEFAULT_ROUGHNESS
 
     # As the workflow prepares it: generated rough at 60,000 faces, decimated to 10,000.
-    mesh = decimate(synthetic_molar(GENERA[genus][1], 60_000, seed=4,
-                                    roughness=DEFAULT_ROUGHNESS), 10_000)
+    mesh = decimate(
+        synthetic_molar(GENERA[genus][1], 60_000, seed=4, roughness=DEFAULT_ROUGHNESS), 10_000
+    )
     hc, fairing = smoothing_ratios(mesh)
     # On the shared real teeth HC Laplacian x3 leaves DNE at 0.36-0.81 of raw and
     # MorphoTester's fairing x3 at 0.48-0.85 (README, benchmarks/check_synthetic_sample.py).
@@ -152,13 +177,15 @@ def test_roughness_gives_smoothing_something_to_remove():
     from dnekit.synthetic import DEFAULT_ROUGHNESS, Roughness
 
     params = GENERA["synthetic_ateles"][1]
-    ratios = {label: smoothing_ratios(decimate(synthetic_molar(params, 30_000, seed=4,
-                                                               roughness=roughness), 10_000))
-              for label, roughness in (("smooth", None), ("rough", DEFAULT_ROUGHNESS))}
+    ratios = {
+        label: smoothing_ratios(
+            decimate(synthetic_molar(params, 30_000, seed=4, roughness=roughness), 10_000)
+        )
+        for label, roughness in (("smooth", None), ("rough", DEFAULT_ROUGHNESS))
+    }
     assert ratios["smooth"][0] > ratios["rough"][0] + 0.2
     # Seeded, and zero amplitude is no roughness at all.
-    first, again = (synthetic_molar(params, 8000, 4, roughness=DEFAULT_ROUGHNESS)
-                    for _ in range(2))
+    first, again = (synthetic_molar(params, 8000, 4, roughness=DEFAULT_ROUGHNESS) for _ in range(2))
     np.testing.assert_array_equal(first.vertices, again.vertices)
     flat = synthetic_molar(params, 8000, 4, roughness=Roughness(0.0))
     np.testing.assert_array_equal(flat.vertices, synthetic_molar(params, 8000, 4).vertices)

@@ -54,10 +54,36 @@ def plotted_traces(page: str) -> list[dict]:
 def page(tmp_path_factory):
     folder = tmp_path_factory.mktemp("view")
     mesh = data_mesh("molar_Tooth.ply")
-    assert main(["view", str(mesh), "--output", str(folder / "tooth.html"), "--js", "shared",
-                 "--distance", "euclidean"]) == 0
-    assert main(["ariadne", str(mesh), "--distance", "euclidean", "--output",
-                 str(folder / "totals.csv"), "--per-vertex", str(folder)]) == 0
+    assert (
+        main(
+            [
+                "view",
+                str(mesh),
+                "--output",
+                str(folder / "tooth.html"),
+                "--js",
+                "shared",
+                "--distance",
+                "euclidean",
+            ]
+        )
+        == 0
+    )
+    assert (
+        main(
+            [
+                "ariadne",
+                str(mesh),
+                "--distance",
+                "euclidean",
+                "--output",
+                str(folder / "totals.csv"),
+                "--per-vertex",
+                str(folder),
+            ]
+        )
+        == 0
+    )
     return folder
 
 
@@ -76,8 +102,7 @@ def test_page_holds_the_mesh_and_the_per_vertex_values(page):
         assert len(trace["i"]) == clean.n_faces
     aria = traces[0]
     # The page's values are the per-vertex table's, to every printed digit.
-    np.testing.assert_array_equal(aria["intensity"],
-                                  [float(r["local_energy_0.08"]) for r in rows])
+    np.testing.assert_array_equal(aria["intensity"], [float(r["local_energy_0.08"]) for r in rows])
     np.testing.assert_array_equal(aria["customdata"], [int(r["vertex"]) for r in rows])
     convex = np.array([r["convex_0.08"] == "1" for r in rows])
     np.testing.assert_array_equal(traces[2]["intensity"] > 0, convex & (aria["intensity"] > 0))

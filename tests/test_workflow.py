@@ -34,11 +34,16 @@ def copy_workflow(folder: Path) -> None:
     shutil.copy(ROOT / "tests" / "workflow_small.yaml", folder / "config" / "config.yaml")
 
 
-def snakemake(folder: Path, *arguments: str, env: dict | None = None
-              ) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "snakemake", *arguments], cwd=folder,
-                          capture_output=True, text=True,
-                          env=None if env is None else {**os.environ, **env})
+def snakemake(
+    folder: Path, *arguments: str, env: dict | None = None
+) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "snakemake", *arguments],
+        cwd=folder,
+        capture_output=True,
+        text=True,
+        env=None if env is None else {**os.environ, **env},
+    )
 
 
 @pytest.fixture(scope="module")
@@ -50,8 +55,9 @@ def studies(small_study, tmp_path_factory):
     second = tmp_path_factory.mktemp("second") / "study"
     shutil.copytree(small_study, second, symlinks=True)  # keeps times and .snakemake records
     values = second / "config" / "paper_values.yaml"
-    text = values.read_text().replace("ariadne_0.08: {triangle_count_teeth: 0.0117",
-                                      "ariadne_0.08: {triangle_count_teeth: 0.0123")
+    text = values.read_text().replace(
+        "ariadne_0.08: {triangle_count_teeth: 0.0117", "ariadne_0.08: {triangle_count_teeth: 0.0123"
+    )
     values.write_text(text.replace("\ntable3:\n", "\ntable3:\n  Fo-X: {rfi: 0.5}\n"))  # misspelt
     done = snakemake(second, "--cores", "2")
     assert done.returncode == 0, done.stderr[-3000:]
@@ -63,23 +69,40 @@ def studies(small_study, tmp_path_factory):
 def test_tables_are_written_and_byte_identical(studies):
     first, second = studies
     names = sorted(p.name for p in (first / "results").glob("*.csv"))
-    assert names == sorted(["metrics.csv", "table1_robustness_cv.csv", "anova.csv",
-                            "table3_tukey.csv", "table2_smoothing.csv",
-                            "supplementary_cv_triangle_count.csv",
-                            "supplementary_cv_remeshing.csv", "supplementary_cv_noise.csv",
-                            "smoothing_series.csv", "boundary_energy.csv",
-                            "remeshing_transfers.csv", "sin_surface_affected_vertices.csv",
-                            "claims.csv", "eps_profile.csv", "eps_selection.csv",
-                            "eps_selection_chosen.csv", "diet_accuracy.csv",
-                            "diet_confusion.csv", "diet_inference.csv", "robustness.csv",
-                            "diet_accuracy_by_metric.csv"])
+    assert names == sorted(
+        [
+            "metrics.csv",
+            "table1_robustness_cv.csv",
+            "anova.csv",
+            "table3_tukey.csv",
+            "table2_smoothing.csv",
+            "supplementary_cv_triangle_count.csv",
+            "supplementary_cv_remeshing.csv",
+            "supplementary_cv_noise.csv",
+            "smoothing_series.csv",
+            "boundary_energy.csv",
+            "remeshing_transfers.csv",
+            "sin_surface_affected_vertices.csv",
+            "claims.csv",
+            "eps_profile.csv",
+            "eps_selection.csv",
+            "eps_selection_chosen.csv",
+            "diet_accuracy.csv",
+            "diet_confusion.csv",
+            "diet_inference.csv",
+            "robustness.csv",
+            "diet_accuracy_by_metric.csv",
+        ]
+    )
     for name in names:
         ours, again = ((study / "results" / name).read_bytes() for study in (first, second))
         if name == "claims.csv":
             # The second study was given a different published value; the claims' own
             # figures must still agree byte for byte.
-            ours, again = (pd.read_csv(study / "results" / name).drop(columns="paper")
-                           .to_csv().encode() for study in (first, second))
+            ours, again = (
+                pd.read_csv(study / "results" / name).drop(columns="paper").to_csv().encode()
+                for study in (first, second)
+            )
         assert ours == again, name
     summary = (first / "results" / "summary.md").read_text()
     assert "every specimen here is synthetic" in summary
@@ -92,15 +115,23 @@ def test_tables_are_written_and_byte_identical(studies):
 def test_claims_are_computed_from_the_tables(studies):
     results = studies[0] / "results"
     found = pd.read_csv(results / "claims.csv")
-    assert list(found.columns) == ["claim_id", "claim", "paper", "ours", "holds", "n_holding",
-                                   "n_tested"]
+    assert list(found.columns) == [
+        "claim_id",
+        "claim",
+        "paper",
+        "ours",
+        "holds",
+        "n_holding",
+        "n_tested",
+    ]
     assert set(found.holds) <= {"yes", "no", "not applicable"}
     order = found.holds.map({"no": 0, "yes": 1, "not applicable": 2})
     assert order.is_monotonic_increasing
     # One claim recomputed here from the table it rests on.
     cv = pd.read_csv(results / "supplementary_cv_remeshing.csv")
     cv = cv[~cv.specimen_id.str.startswith("synthetic_sin_surface")].pivot(
-        index="specimen_id", columns="metric", values="cv")
+        index="specimen_id", columns="metric", values="cv"
+    )
     row = found.set_index("claim_id").loc["per_tooth_cv_remeshing_ariadne_0.08"]
     assert row.n_tested == 7 and row.n_holding == (cv["ariadne_0.08"] < cv.dne).sum()
     assert row.holds == ("yes" if row.n_holding == 7 else "no")
@@ -123,11 +154,11 @@ def test_correspondence_remeshing_uses_the_panel_of_donors(studies):
     # Each transferred mesh has its donor's faces.
     prepared = {p.stem: p for p in (studies[0] / "resources" / "prepared").glob("*.ply")}
     from dnekit import load_mesh
+
     for row in transfers.itertuples():
         assert row.n_faces == load_mesh(prepared[row.donor_id]).n_faces
     affected = pd.read_csv(results / "sin_surface_affected_vertices.csv")
-    assert set(affected.specimen_id) == {"synthetic_sin_surface",
-                                         "synthetic_sin_surface_trimmed"}
+    assert set(affected.specimen_id) == {"synthetic_sin_surface", "synthetic_sin_surface_trimmed"}
     assert (affected[affected.specimen_id.str.endswith("trimmed")].n_affected_vertices == 0).all()
 
 
@@ -164,11 +195,15 @@ def test_metrics_have_one_row_per_variant_metric_and_bandwidth(studies):
     # 7 specimens: 3 levels; re-meshing: itself and 18 transfers; noise: 2 replicates;
     # diet: 2 ariaDNE bandwidths; smoothing (one per genus): raw + 3 protocols; sin: 3
     # surfaces x 2 metrics x 2 constructions; smoothing series (one specimen): raw + 2.
-    assert counts == {"triangle_count": 7 * 3 * per_variant,
-                      "remeshing": (7 + 18) * per_variant + 3 * 2 * 2,
-                      "noise": 7 * 2 * per_variant + 3 * 2 * 2, "diet": 7 * (2 + others),
-                      "smoothing": 7 * 4 * per_variant, "smoothing_series": 3 * per_variant,
-                      "eps_profile": 7 * 5}
+    assert counts == {
+        "triangle_count": 7 * 3 * per_variant,
+        "remeshing": (7 + 18) * per_variant + 3 * 2 * 2,
+        "noise": 7 * 2 * per_variant + 3 * 2 * 2,
+        "diet": 7 * (2 + others),
+        "smoothing": 7 * 4 * per_variant,
+        "smoothing_series": 3 * per_variant,
+        "eps_profile": 7 * 5,
+    }
     series = pd.read_csv(studies[0] / "results" / "smoothing_series.csv")
     assert series[series.iterations == 0].over_raw.tolist() == [1.0] * per_variant
     boundary = pd.read_csv(studies[0] / "results" / "boundary_energy.csv")
@@ -181,10 +216,19 @@ def test_every_metric_is_ranked_under_every_perturbation(studies):
 
     results = studies[0] / "results"
     ranking = pd.read_csv(results / "robustness.csv")
-    labels = {label for metric in METRICS.values() if metric.name != "ariadne"
-              for label in metric.labels()} | {"ariadne_0.08"}
-    assert set(ranking.perturbation) == {"triangle_count", "remeshing", "noise", "smoothing",
-                                         "smoothing_series"}
+    labels = {
+        label
+        for metric in METRICS.values()
+        if metric.name != "ariadne"
+        for label in metric.labels()
+    } | {"ariadne_0.08"}
+    assert set(ranking.perturbation) == {
+        "triangle_count",
+        "remeshing",
+        "noise",
+        "smoothing",
+        "smoothing_series",
+    }
     table1 = pd.read_csv(results / "table1_robustness_cv.csv").set_index("metric")
     for perturbation, group in ranking.groupby("perturbation"):
         assert labels <= set(group.metric), perturbation
@@ -200,7 +244,8 @@ def test_every_metric_is_ranked_under_every_perturbation(studies):
     assert list(table1.index[:4]) == ["ariadne_0.08", "dne", "rfi", "opcr"]
     summary = (results / "summary.md").read_text()
     assert summary.index("## Robustness of every metric") < summary.index(
-        "## The paper's findings, checked")
+        "## The paper's findings, checked"
+    )
     by_metric = pd.read_csv(results / "diet_accuracy_by_metric.csv")
     assert labels - {"ariadne_0.08"} <= set(by_metric.metric)
     assert by_metric.accuracy.between(0, 1).all() and (by_metric.n == 7).all()
@@ -214,8 +259,11 @@ def test_key_values_match_the_golden_values(studies):
         GOLDEN.write_text(json.dumps(observed, indent=1, sort_keys=True))
         pytest.fail(f"wrote new golden values to {GOLDEN}; check and commit them")
     golden = json.loads(GOLDEN.read_text())
-    assert observed["tukey_rows"] == golden["tukey_rows"] == ["Fo-Fr", "Fo-H", "Fo-I",
-                                                              "Fr-H", "Fr-I", "H-I"]
+    assert (
+        observed["tukey_rows"]
+        == golden["tukey_rows"]
+        == ["Fo-Fr", "Fo-H", "Fo-I", "Fr-H", "Fr-I", "H-I"]
+    )
     # Every metric of the registry has a row; the golden file holds them all (a metric the
     # sin-surfaces do not measure has NaN in their columns).
     assert set(golden["table1"]["noise_teeth"]) == set(observed["table1"]["noise_teeth"])
@@ -231,10 +279,25 @@ def test_key_values_match_the_golden_values(studies):
 def test_figures_and_report(studies):
     folder = studies[0]
     figures = sorted(p.name for p in (folder / "results" / "figures").glob("*.png"))
-    assert figures == sorted(f"{name}.png" for name in (
-        "cv_bars", "triangle_count", "remeshing", "noise", "smoothing_series", "boundary",
-        "diet", "energy_render", "table1_paper", "table2_paper", "claims", "eps_profile",
-        "eps_selection", "robustness"))
+    assert figures == sorted(
+        f"{name}.png"
+        for name in (
+            "cv_bars",
+            "triangle_count",
+            "remeshing",
+            "noise",
+            "smoothing_series",
+            "boundary",
+            "diet",
+            "energy_render",
+            "table1_paper",
+            "table2_paper",
+            "claims",
+            "eps_profile",
+            "eps_selection",
+            "robustness",
+        )
+    )
     for name in figures:
         assert (folder / "results" / "figures" / name).read_bytes()[:4] == b"\x89PNG"
     done = snakemake(folder, "--report", "results/report.html")
@@ -248,8 +311,18 @@ def test_figures_and_report(studies):
 def test_every_specimen_has_its_interactive_page(studies):
     views = studies[0] / "results" / "views"
     pages = sorted(p.name for p in views.glob("*.html"))
-    assert pages == sorted(f"synthetic_{g}_01.html" for g in (
-        "alouatta", "brachyteles", "ateles", "callicebus", "chiropotes", "pithecia", "saimiri"))
+    assert pages == sorted(
+        f"synthetic_{g}_01.html"
+        for g in (
+            "alouatta",
+            "brachyteles",
+            "ateles",
+            "callicebus",
+            "chiropotes",
+            "pithecia",
+            "saimiri",
+        )
+    )
     assert (views / "plotly.min.js").stat().st_size > 1_000_000
     for page in pages:
         text = (views / page).read_text()
@@ -261,8 +334,11 @@ def test_the_report_needs_nothing_beyond_the_declared_dependencies():
     # snakemake --report imports pygments, which snakemake does not require: dnekit must.
     from importlib.metadata import requires
 
-    declared = {r.split(">")[0].split("=")[0].split("<")[0].strip().lower()
-                for r in requires("dnekit") if "extra ==" not in r}
+    declared = {
+        r.split(">")[0].split("=")[0].split("<")[0].strip().lower()
+        for r in requires("dnekit")
+        if "extra ==" not in r
+    }
     assert {"pygments", "snakemake", "plotly", "matplotlib"} <= declared
 
 
@@ -276,8 +352,10 @@ def job_counts(snakemake_output: str) -> dict[str, int]:
     """The 'Job stats' table of a Snakemake dry run, as {rule: count}."""
     lines = snakemake_output.split("Job stats:")[1].splitlines()
     rows = [line.split() for line in lines[3:]]
-    return {row[0]: int(row[1]) for row in rows[: next(i for i, r in enumerate(rows)
-                                                         if r[0] == "total")]}
+    return {
+        row[0]: int(row[1])
+        for row in rows[: next(i for i, r in enumerate(rows) if r[0] == "total")]
+    }
 
 
 def test_adding_a_specimen_runs_only_its_jobs_and_the_aggregates(studies, tmp_path):
@@ -288,7 +366,8 @@ def test_adding_a_specimen_runs_only_its_jobs_and_the_aggregates(studies, tmp_pa
     shutil.copytree(studies[0], study, symlinks=True)  # keeps times and .snakemake records
     save_ply(study / "new.ply", synthetic_molar(GENERA["synthetic_saimiri"][1], 12_000, 3))
     (study / "config" / "specimens.tsv").write_text(
-        "specimen_id\tpath\tgenus\tdiet\nnew\tnew.ply\tSaimiri\tinsectivore\n")
+        "specimen_id\tpath\tgenus\tdiet\nnew\tnew.ply\tSaimiri\tinsectivore\n"
+    )
     config = study / "config" / "config.yaml"
     config.write_text(config.read_text().replace("use: synthetic", "use: both"))
     done = snakemake(study, "--cores", "2", "-n")
@@ -297,9 +376,20 @@ def test_adding_a_specimen_runs_only_its_jobs_and_the_aggregates(studies, tmp_pa
     # The donor panel (first specimen of each of the first 3 genera) is unchanged, so no
     # other specimen's re-meshing reruns.
     assert job_counts(done.stdout + done.stderr) == {
-        "all": 1, "diet": 1, "diet_inference": 1, "eps_profile": 1, "figures": 1, "noise": 1,
-        "prepare": 1, "remeshing": 1, "smoothing": 1, "specimen_table": 1, "tables": 1,
-        "triangle_count": 1, "view": 1}
+        "all": 1,
+        "diet": 1,
+        "diet_inference": 1,
+        "eps_profile": 1,
+        "figures": 1,
+        "noise": 1,
+        "prepare": 1,
+        "remeshing": 1,
+        "smoothing": 1,
+        "specimen_table": 1,
+        "tables": 1,
+        "triangle_count": 1,
+        "view": 1,
+    }
 
 
 def test_bad_sample_sheet_is_reported_row_by_row(tmp_path):
@@ -309,7 +399,8 @@ def test_bad_sample_sheet_is_reported_row_by_row(tmp_path):
         "specimen_id\tpath\tgenus\tdiet\n"
         "a\tnowhere.ply\tAlouatta\tfolivore\n"
         "a\tnowhere.ply\tAteles\tfrugivore\n"
-        "b\tnowhere.ply\tPithecia\tseeds\n")
+        "b\tnowhere.ply\tPithecia\tseeds\n"
+    )
     config = tmp_path / "config" / "config.yaml"
     config.write_text(config.read_text().replace("use: synthetic", "use: both"))
     done = snakemake(tmp_path, "--cores", "1", "-n")
@@ -320,13 +411,20 @@ def test_bad_sample_sheet_is_reported_row_by_row(tmp_path):
     assert "line 2 (a): no such file nowhere.ply" in message
 
 
-HEADER = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n" \
+HEADER = (
+    "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
     "property float z\n"
+)
 BAD_FILES = {
-    "truncated": (HEADER + "element face 1\nproperty list uchar int vertex_indices\n"
-                  "end_header\n0 0 0\n", "truncated"),
-    "nan": (HEADER + "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
-            "0 0 0\n1 0 nan\n0 1 0\n3 0 1 2\n", "NaN or infinite coordinates"),
+    "truncated": (
+        HEADER + "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n",
+        "truncated",
+    ),
+    "nan": (
+        HEADER + "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+        "0 0 0\n1 0 nan\n0 1 0\n3 0 1 2\n",
+        "NaN or infinite coordinates",
+    ),
     "point_cloud": (HEADER + "end_header\n0 0 0\n1 0 0\n0 1 0\n", "no faces"),
 }
 
@@ -346,12 +444,19 @@ def test_a_bad_specimen_fails_alone_with_keep_going(tmp_path, kind):
     (tmp_path / "config" / "specimens.tsv").write_text(
         "specimen_id\tpath\tgenus\tdiet\n"
         "good\tgood.ply\tAteles\tfrugivore\n"
-        "bad\tbroken.ply\tPithecia\thard-object\n")
+        "bad\tbroken.ply\tPithecia\thard-object\n"
+    )
     config = tmp_path / "config" / "config.yaml"
     config.write_text(config.read_text().replace("use: synthetic", "use: real"))
-    done = snakemake(tmp_path, "--cores", "2", "--keep-going",
-                     "results/experiments/diet/good.csv", "results/experiments/diet/bad.csv",
-                     "results/metrics.csv")
+    done = snakemake(
+        tmp_path,
+        "--cores",
+        "2",
+        "--keep-going",
+        "results/experiments/diet/good.csv",
+        "results/experiments/diet/bad.csv",
+        "results/metrics.csv",
+    )
     assert done.returncode != 0
     assert (tmp_path / "results" / "experiments" / "diet" / "good.csv").is_file()
     assert not (tmp_path / "results" / "experiments" / "diet" / "bad.csv").exists()
@@ -360,8 +465,9 @@ def test_a_bad_specimen_fails_alone_with_keep_going(tmp_path, kind):
     assert not (tmp_path / "results" / "metrics.csv").exists()
     # Each failed job of the bad specimen (prepare, and triangle count, which reads the raw
     # file) says which specimen, which file and what is wrong.
-    messages = [line for line in (done.stdout + done.stderr).splitlines()
-                if line.startswith("specimen bad")]
+    messages = [
+        line for line in (done.stdout + done.stderr).splitlines() if line.startswith("specimen bad")
+    ]
     assert messages
     for message in messages:
         assert "broken.ply: " in message and problem in message, message
@@ -373,7 +479,7 @@ REAL_SPECIMENS = {  # file of tests/data/meshes: (genus, diet)
     "Cercocebus_atys_89373.ply": ("Cercocebus", "hard-object"),
     "Cercopithecus_mitis_452554.ply": ("Cercopithecus", "frugivore"),
     "callicebus_ariadne.ply": ("Callicebus", "frugivore"),
-    "molar_Tooth.ply": ("Chlorocebus", ""),      # diet left blank: to be classified
+    "molar_Tooth.ply": ("Chlorocebus", ""),  # diet left blank: to be classified
 }
 
 
@@ -381,11 +487,14 @@ REAL_SPECIMENS = {  # file of tests/data/meshes: (genus, diet)
 def test_real_specimens_from_the_sample_sheet_run_end_to_end(tmp_path):
     from conftest import data_mesh
 
-    rows = [f"{name.split('.')[0]}\t{data_mesh(name)}\t{genus}\t{diet}"
-            for name, (genus, diet) in REAL_SPECIMENS.items()]
+    rows = [
+        f"{name.split('.')[0]}\t{data_mesh(name)}\t{genus}\t{diet}"
+        for name, (genus, diet) in REAL_SPECIMENS.items()
+    ]
     copy_workflow(tmp_path)
     (tmp_path / "config" / "specimens.tsv").write_text(
-        "specimen_id\tpath\tgenus\tdiet\n" + "\n".join(rows) + "\n")
+        "specimen_id\tpath\tgenus\tdiet\n" + "\n".join(rows) + "\n"
+    )
     config = tmp_path / "config" / "config.yaml"
     # With a plugin of one's own (tests/plugins): a metric and an experiment registered on
     # import reach every table, with no other change to the workflow.
@@ -394,15 +503,15 @@ def test_real_specimens_from_the_sample_sheet_run_end_to_end(tmp_path):
     settings["plugins"] = ["dnekit_example_plugin"]
     settings["experiments"]["scaling"] = {"factors": [1.0, 3.0], "bandwidths": [0.08]}
     config.write_text(yaml.safe_dump(settings))
-    done = snakemake(tmp_path, "--cores", "2",
-                     env={"PYTHONPATH": str(ROOT / "tests" / "plugins")})
+    done = snakemake(tmp_path, "--cores", "2", env={"PYTHONPATH": str(ROOT / "tests" / "plugins")})
     assert done.returncode == 0, done.stderr[-3000:]
     results = tmp_path / "results"
     table1 = pd.read_csv(results / "table1_robustness_cv.csv").set_index("metric")
     assert "scaling_teeth" in table1.columns and "crown_height" in table1.index
     # Height scales with size, the dimensionless metrics do not (to the decimation's noise).
     assert table1.loc["crown_height", "scaling_teeth"] == pytest.approx(
-        np.std([1, 3], ddof=1) / 2, rel=1e-6)
+        np.std([1, 3], ddof=1) / 2, rel=1e-6
+    )
     assert table1.loc["dne", "scaling_teeth"] < 1e-6
     scaling_cv = pd.read_csv(results / "supplementary_cv_scaling.csv")
     assert scaling_cv.specimen_id.nunique() == 6
@@ -425,7 +534,12 @@ def test_real_specimens_from_the_sample_sheet_run_end_to_end(tmp_path):
     assert sorted(tukey.diet_pair) == ["Fo-Fr", "Fo-H", "Fr-H"]
     # The specimen of unknown diet has every metric, is left out of the fits, is classified.
     assert set(teeth[teeth.specimen_id == "molar_Tooth"].experiment) >= {
-        "triangle_count", "remeshing", "noise", "diet", "eps_profile"}
+        "triangle_count",
+        "remeshing",
+        "noise",
+        "diet",
+        "eps_profile",
+    }
     accuracy = pd.read_csv(tmp_path / "results" / "diet_accuracy.csv")
     assert (accuracy.n == 5).all() and len(accuracy) == 3
     predicted = pd.read_csv(tmp_path / "results" / "diet_inference.csv")

@@ -18,8 +18,22 @@ from .mesh import Mesh
 __version__ = "0.1.0"
 
 __all__ = [
-    "DEFAULT_BANDWIDTHS", "AriadneResult", "CleanMesh", "CleaningReport", "DnekitError",
-    "EmptyMeshError", "InvalidCoordinatesError", "Mesh", "MeshError", "MeshReadError",
-    "NoFacesError", "ParameterError", "UnsupportedFormatError", "ariadne", "clean_mesh",
-    "load_mesh", "save_ply", "truncation_radius",
+    "DEFAULT_BANDWIDTHS",
+    "AriadneResult",
+    "CleanMesh",
+    "CleaningReport",
+    "DnekitError",
+    "EmptyMeshError",
+    "InvalidCoordinatesError",
+    "Mesh",
+    "MeshError",
+    "MeshReadError",
+    "NoFacesError",
+    "ParameterError",
+    "UnsupportedFormatError",
+    "ariadne",
+    "clean_mesh",
+    "load_mesh",
+    "save_ply",
+    "truncation_radius",
 ]

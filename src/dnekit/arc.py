@@ -76,8 +76,9 @@ def vcg_mean_curvature(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     return _vcg_curvature_and_area(vertices, faces)[0]
 
 
-def _vcg_curvature_and_area(vertices: np.ndarray, faces: np.ndarray
-                            ) -> tuple[np.ndarray, np.ndarray]:
+def _vcg_curvature_and_area(
+    vertices: np.ndarray, faces: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """`vcg_mean_curvature` and each vertex's mixed Voronoi area."""
     p0, p1, p2 = (vertices[faces[:, k]] for k in range(3))
     e01, e12, e20 = p1 - p0, p2 - p1, p0 - p2
@@ -90,24 +91,37 @@ def _vcg_curvature_and_area(vertices: np.ndarray, faces: np.ndarray
     double_area = np.linalg.norm(np.cross(e01, p2 - p0), axis=1)
     acute = (angle0 < np.pi / 2) & (angle1 < np.pi / 2) & (angle2 < np.pi / 2)
     obtuse = np.select([angle0 >= np.pi / 2, angle1 >= np.pi / 2], [0, 1], 2)
-    shares = np.where(acute[:, None], np.column_stack([
-        (s20 * cot1 + s01 * cot2) / 8, (s01 * cot2 + s12 * cot0) / 8,
-        (s12 * cot0 + s20 * cot1) / 8]), (double_area / 8)[:, None] * np.where(
-            np.arange(3) == obtuse[:, None], 2.0, 1.0))
+    shares = np.where(
+        acute[:, None],
+        np.column_stack(
+            [
+                (s20 * cot1 + s01 * cot2) / 8,
+                (s01 * cot2 + s12 * cot0) / 8,
+                (s12 * cot0 + s20 * cot1) / 8,
+            ]
+        ),
+        (double_area / 8)[:, None] * np.where(np.arange(3) == obtuse[:, None], 2.0, 1.0),
+    )
     n = len(vertices)
     area = np.bincount(faces.ravel(), weights=shares.ravel(), minlength=n)
 
-    laplacian = np.stack([(e20 * cot1[:, None] - e01 * cot2[:, None]) / 4,
-                          (e01 * cot2[:, None] - e12 * cot0[:, None]) / 4,
-                          (e12 * cot0[:, None] - e20 * cot1[:, None]) / 4], axis=1)
+    laplacian = np.stack(
+        [
+            (e20 * cot1[:, None] - e01 * cot2[:, None]) / 4,
+            (e01 * cot2[:, None] - e12 * cot0[:, None]) / 4,
+            (e12 * cot0[:, None] - e20 * cot1[:, None]) / 4,
+        ],
+        axis=1,
+    )
     # VCGlib skips a face with a zero angle at its first or second corner (it tests the
     # second twice and never the third).
     laplacian[(angle0 == 0) | (angle1 == 0)] = 0.0
     # Each corner adds its own vector to its own vertex.
     contribution = np.zeros((n, 3))
     for axis in range(3):
-        contribution[:, axis] = np.bincount(faces.ravel(), weights=laplacian[:, :, axis].ravel(),
-                                            minlength=n)
+        contribution[:, axis] = np.bincount(
+            faces.ravel(), weights=laplacian[:, :, axis].ravel(), minlength=n
+        )
     normals = normalize_rows(vertex_face_sums(faces, face_cross_products(vertices, faces), n))
     sign = np.where((contribution * normals).sum(axis=1) > 0, 1.0, -1.0)
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -137,8 +151,12 @@ def _total_area(vertices: np.ndarray, faces: np.ndarray) -> float:
     return 0.5 * float(np.linalg.norm(face_cross_products(vertices, faces), axis=1).sum())
 
 
-def arc(mesh: Mesh, preset: str = "molar", boundary: str = "vertex",
-        value_range: tuple[float, float] = (0.01, 0.99)) -> ARCResult:
+def arc(
+    mesh: Mesh,
+    preset: str = "molar",
+    boundary: str = "vertex",
+    value_range: tuple[float, float] = (0.01, 0.99),
+) -> ARCResult:
     """Area-relative curvature of a surface.
 
     Parameters
@@ -182,23 +200,33 @@ def arc(mesh: Mesh, preset: str = "molar", boundary: str = "vertex",
         vertices = vertices.astype(np.float32).astype(np.float64)
     area = _total_area(vertices, mesh.faces)
     if not (np.isfinite(area) and area > 0):
-        raise MeshError("the surface has no area, or coordinates beyond single precision "
-                        "(which Rvcg, and so molaR and doolkit, use): ARC is undefined; "
-                        "rescale the mesh", mesh.path)
+        raise MeshError(
+            "the surface has no area, or coordinates beyond single precision "
+            "(which Rvcg, and so molaR and doolkit, use): ARC is undefined; "
+            "rescale the mesh",
+            mesh.path,
+        )
     curvature, vertex_area = _vcg_curvature_and_area(vertices, mesh.faces)
     used = np.zeros(mesh.n_vertices, dtype=bool)
     used[mesh.faces.ravel()] = True
     tiny = int((used & (vertex_area <= VCG_AREA_EPSILON)).sum())
     if tiny:
-        program = "molaR, which scales it by its centroid size" if preset == "molar" else (
-            "doolkit, which takes it in the file's units")
-        warnings.warn(f"{mesh.name}: {tiny} of {mesh.n_vertices} vertices have a Voronoi area "
-                      f"below single precision's epsilon in the frame of {program}: their "
-                      "curvature counts as 0, as in that program, and ARC comes out too small "
-                      "(move the mesh near the origin, or give it larger units)", stacklevel=2)
+        program = (
+            "molaR, which scales it by its centroid size"
+            if preset == "molar"
+            else ("doolkit, which takes it in the file's units")
+        )
+        warnings.warn(
+            f"{mesh.name}: {tiny} of {mesh.n_vertices} vertices have a Voronoi area "
+            f"below single precision's epsilon in the frame of {program}: their "
+            "curvature counts as 0, as in that program, and ARC comes out too small "
+            "(move the mesh near the origin, or give it larger units)",
+            stacklevel=2,
+        )
     values = face_max_magnitude(curvature, mesh.faces)
-    values[boundary_faces(mesh.faces, mesh.n_vertices,
-                           boundary if preset == "molar" else "vertex")] = 0.0
+    values[
+        boundary_faces(mesh.faces, mesh.n_vertices, boundary if preset == "molar" else "vertex")
+    ] = 0.0
     if preset == "molar":
         values = values / (HEMISPHERE_CURVATURE / np.sqrt(area))
         lowest, highest = np.quantile(values, [low, high])
@@ -214,7 +242,9 @@ def arc(mesh: Mesh, preset: str = "molar", boundary: str = "vertex",
         if high > 1:
             values = np.minimum(values, high)
     positive, negative = values[values >= 0], values[values < 0]
-    return ARCResult(arc=float(values.mean()),
-                     arc_positive=float(positive.mean()) if len(positive) else float("nan"),
-                     arc_negative=float(negative.mean()) if len(negative) else float("nan"),
-                     face_values=values)
+    return ARCResult(
+        arc=float(values.mean()),
+        arc_positive=float(positive.mean()) if len(positive) else float("nan"),
+        arc_negative=float(negative.mean()) if len(negative) else float("nan"),
+        face_values=values,
+    )

@@ -147,8 +147,9 @@ def ariadne(
     vertices, faces = clean.vertices, clean.faces
     normals = vertex_normals(vertices, faces)
     areas = vertex_areas(vertices, faces)
-    sums = _weighted_sums(vertices, faces, bandwidths, distance, cut_thresh, tolerance,
-                          block_size, workers, engine)
+    sums = _weighted_sums(
+        vertices, faces, bandwidths, distance, cut_thresh, tolerance, block_size, workers, engine
+    )
 
     n = len(vertices)
     curvature = np.empty((len(bandwidths), n))
@@ -201,9 +202,11 @@ def _check_parameters(mesh, bandwidths, distance, cut_thresh, tolerance, workers
         if not (bandwidth > 0 and math.isfinite(bandwidth)):
             raise ParameterError(f"{name}: bandwidth must be a positive number, got {bandwidth}")
         if bandwidth < MIN_BANDWIDTH:
-            raise ParameterError(f"{name}: bandwidth {bandwidth:g} is below any mesh's "
-                                 f"resolution (at least {MIN_BANDWIDTH:g} in the unit-area "
-                                 "frame)")
+            raise ParameterError(
+                f"{name}: bandwidth {bandwidth:g} is below any mesh's "
+                f"resolution (at least {MIN_BANDWIDTH:g} in the unit-area "
+                "frame)"
+            )
     if distance not in DISTANCES:
         raise ParameterError(f"unknown distance {distance!r}; choose one of {', '.join(DISTANCES)}")
     if not 0 <= cut_thresh < 1:
@@ -220,8 +223,9 @@ def _check_parameters(mesh, bandwidths, distance, cut_thresh, tolerance, workers
 _UPPER = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))
 
 
-def _weighted_sums(vertices, faces, bandwidths, distance, cut_thresh, tolerance, block_size,
-                   workers, engine):
+def _weighted_sums(
+    vertices, faces, bandwidths, distance, cut_thresh, tolerance, block_size, workers, engine
+):
     """Per bandwidth, per vertex i: sum_j w_ij times [1, p, the six products p_a p_b] with
     p = x_j - x_i, as an (n_bandwidths, n, 10) array.
 
@@ -234,11 +238,13 @@ def _weighted_sums(vertices, faces, bandwidths, distance, cut_thresh, tolerance,
     threshold = max(cut_thresh, tolerance)
     kernels = _kernels() if engine == "compiled" else None
     if kernels is not None:
-        sums = _compiled_sums(kernels, ordered, ordered_faces, bandwidths, distance, threshold,
-                              workers)
+        sums = _compiled_sums(
+            kernels, ordered, ordered_faces, bandwidths, distance, threshold, workers
+        )
     else:
-        sums = _numpy_sums(ordered, ordered_faces, bandwidths, distance, threshold, block_size,
-                           workers)
+        sums = _numpy_sums(
+            ordered, ordered_faces, bandwidths, distance, threshold, block_size, workers
+        )
     # Both engines leave the query vertex itself (weight 1, offset 0) out and add it here:
     # its moments, taken from a block centre and moved back, would only add rounding error.
     sums[:, :, 0] += 1.0
@@ -252,8 +258,12 @@ def _kernels():
         # Imported here, not with dnekit: numba's import and start cost ~0.5 s.
         kernels = importlib.import_module(".kernels", __package__)
     except ImportError as error:
-        warnings.warn(f"dnekit: the compiled ariaDNE kernels are unavailable ({error}); "
-                      "using the NumPy engine", RuntimeWarning, stacklevel=4)
+        warnings.warn(
+            f"dnekit: the compiled ariaDNE kernels are unavailable ({error}); "
+            "using the NumPy engine",
+            RuntimeWarning,
+            stacklevel=4,
+        )
         return None
     return kernels
 
@@ -289,15 +299,31 @@ def _compiled_sums(kernels, vertices, faces, bandwidths, distance, threshold, wo
         graph = edge_graph(vertices, faces)
         lengths = graph.data.astype(np.float64)
         width = bucket_width(lengths, radii.max(), n)
-        return kernels.geodesic_sums(vertices, graph.indptr.astype(np.uint32),
-                                     graph.indices.astype(np.uint32), lengths, coefficients,
-                                     radii, log_threshold, width, workers=workers)
+        return kernels.geodesic_sums(
+            vertices,
+            graph.indptr.astype(np.uint32),
+            graph.indices.astype(np.uint32),
+            lengths,
+            coefficients,
+            radii,
+            log_threshold,
+            width,
+            workers=workers,
+        )
     starts = np.append(np.arange(0, n, EUCLIDEAN_BLOCK), n)
     centres = np.add.reduceat(vertices, starts[:-1]) / np.diff(starts)[:, None]
     spread = np.linalg.norm(vertices - np.repeat(centres, np.diff(starts), axis=0), axis=1)
     block_radii = np.maximum.reduceat(spread, starts[:-1]) * (1 + 1e-9)
-    return kernels.euclidean_sums(vertices, starts.astype(np.int64), centres, block_radii,
-                                  coefficients, radii, log_threshold, workers=workers)
+    return kernels.euclidean_sums(
+        vertices,
+        starts.astype(np.int64),
+        centres,
+        block_radii,
+        coefficients,
+        radii,
+        log_threshold,
+        workers=workers,
+    )
 
 
 def _numpy_sums(vertices, faces, bandwidths, distance, threshold, block_size, workers):
@@ -311,8 +337,15 @@ def _numpy_sums(vertices, faces, bandwidths, distance, threshold, block_size, wo
     if block_size is None:
         block_size = int(np.clip(BLOCK_ENTRIES // max(n, 1), 16, MAX_BLOCK))
     blocks = [(start, min(start + block_size, n)) for start in range(0, n, block_size)]
-    work = partial(_block_sums, vertices, faces, tuple(bandwidths), distance, threshold,
-                   truncation_radius(max(bandwidths), threshold))
+    work = partial(
+        _block_sums,
+        vertices,
+        faces,
+        tuple(bandwidths),
+        distance,
+        threshold,
+        truncation_radius(max(bandwidths), threshold),
+    )
     if workers <= 1 or n < PARALLEL_MIN_VERTICES:
         return work(blocks)
     # Interleaved shares balance the work: early blocks reach more later vertices.
@@ -340,8 +373,7 @@ def _block_sums(vertices, faces, bandwidths, distance, threshold, radius, blocks
     # Scratch space reused by every block: fresh arrays of this size cost page faults.
     largest = max(stop - start for start, stop in blocks) * n
     scratch = [np.empty(largest), np.empty(largest), np.empty(largest, dtype=bool)]
-    for start, stop, distances in upper_distance_blocks(vertices, faces, radius, distance,
-                                                        blocks):
+    for start, stop, distances in upper_distance_blocks(vertices, faces, radius, distance, blocks):
         rows = vertices[start:stop]
         origin = rows.mean(axis=0)
         row_moments = _moments(rows - origin)
@@ -359,8 +391,9 @@ def _block_sums(vertices, faces, bandwidths, distance, threshold, radius, blocks
             # most columns are out of reach.
             near = np.flatnonzero(near) if near.mean() < 0.5 else slice(None)
             shape = (width, len(column_moments) if isinstance(near, slice) else len(near))
-            exponent, weights, kept = (buffer[: shape[0] * shape[1]].reshape(shape)
-                                       for buffer in scratch)
+            exponent, weights, kept = (
+                buffer[: shape[0] * shape[1]].reshape(shape) for buffer in scratch
+            )
             np.multiply(squared[:, near], -1.0 / (bandwidth * bandwidth), out=exponent)
             # Weights not above the threshold are dropped; skipping their exp also avoids
             # slow subnormal results.

@@ -81,99 +81,150 @@ def _parser() -> argparse.ArgumentParser:
         prog="dnekit", description="Dental topography metrics on triangle meshes."
     )
     parser.add_argument("--version", action="version", version=f"dnekit {__version__}")
-    parser.add_argument("--debug", action="store_true",
-                        help="show the full traceback of an error")
+    parser.add_argument("--debug", action="store_true", help="show the full traceback of an error")
     parser.set_defaults(debug=False)
     commands = parser.add_subparsers(title="commands")
 
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument("meshes", nargs="+", metavar="MESH", help="PLY, OBJ, STL or OFF files")
     common.add_argument("--output", "-o", type=Path, help="CSV file (default: standard output)")
-    common.add_argument("--keep-going", action="store_true",
-                        help="on a bad file, report it and still write the other files' rows")
+    common.add_argument(
+        "--keep-going",
+        action="store_true",
+        help="on a bad file, report it and still write the other files' rows",
+    )
 
     aria = commands.add_parser(
-        "ariadne", parents=[common], help="ariaDNE (weighted-PCA Dirichlet energy of the normal)",
+        "ariadne",
+        parents=[common],
+        help="ariaDNE (weighted-PCA Dirichlet energy of the normal)",
         description="ariaDNE of each mesh for each bandwidth, one CSV row per mesh and "
         "bandwidth. Bandwidths are in the unit-area frame of the cleaned mesh.",
     )
     _ariadne_options(aria)
-    aria.add_argument("--per-vertex", type=Path, metavar="DIR",
-                      help="also write each mesh's per-vertex curvature and local energy here")
+    aria.add_argument(
+        "--per-vertex",
+        type=Path,
+        metavar="DIR",
+        help="also write each mesh's per-vertex curvature and local energy here",
+    )
     aria.set_defaults(run=_run_ariadne)
 
     dne = commands.add_parser(
-        "dne", parents=[common], help="DNE as molaR or MorphoTester compute it",
-        description="Dirichlet normal energy (Bunn et al. 2011), one row per mesh.")
+        "dne",
+        parents=[common],
+        help="DNE as molaR or MorphoTester compute it",
+        description="Dirichlet normal energy (Bunn et al. 2011), one row per mesh.",
+    )
     _dne_options(dne)
     dne.set_defaults(run=_run_dne)
 
     rfi = commands.add_parser(
-        "rfi", parents=[common], help="relief index (occlusal plane in XY)",
+        "rfi",
+        parents=[common],
+        help="relief index (occlusal plane in XY)",
         description="Boyer's relief index ln(sqrt(A3D)/sqrt(A2D)), the ratio A3D/A2D (Ungar "
         "and Williamson's RFI, MorphoTester's), and doolkit's occlusal relief gamma; the "
-        "mesh must have its occlusal plane in XY.")
-    rfi.add_argument("--preset", dest="rfi_preset", choices=tuple(RFI_PRESETS), default="exact",
-                     help="the footprint: exact union of the projected triangles (default), "
-                     "molaR 6.0's alpha hull, or MorphoTester's pixel count")
+        "mesh must have its occlusal plane in XY.",
+    )
+    rfi.add_argument(
+        "--preset",
+        dest="rfi_preset",
+        choices=tuple(RFI_PRESETS),
+        default="exact",
+        help="the footprint: exact union of the projected triangles (default), "
+        "molaR 6.0's alpha hull, or MorphoTester's pixel count",
+    )
     _rfi_options(rfi)
     _orient_option(rfi)
     rfi.set_defaults(run=_run_rfi)
 
     opcr = commands.add_parser(
-        "opcr", parents=[common], help="orientation patch count rotated (occlusal plane in XY)",
-        description="OPC averaged over rotations about Z, as molaR or MorphoTester counts it.")
-    opcr.add_argument("--preset", dest="opc_preset",
-                      choices=("molar", "morphotester", "doolkit"), default=None,
-                      help="molaR's, MorphoTester's or doolkit's way of counting patches "
-                      "(default molar; --opc-preset is the same)")
+        "opcr",
+        parents=[common],
+        help="orientation patch count rotated (occlusal plane in XY)",
+        description="OPC averaged over rotations about Z, as molaR or MorphoTester counts it.",
+    )
+    opcr.add_argument(
+        "--preset",
+        dest="opc_preset",
+        choices=("molar", "morphotester", "doolkit"),
+        default=None,
+        help="molaR's, MorphoTester's or doolkit's way of counting patches "
+        "(default molar; --opc-preset is the same)",
+    )
     _opcr_options(opcr)
     _orient_option(opcr)
     opcr.set_defaults(run=_run_opcr)
 
     view = commands.add_parser(
-        "view", help="an interactive 3D page of a mesh coloured by local energy",
+        "view",
+        help="an interactive 3D page of a mesh coloured by local energy",
         description="Write an offline HTML page showing the mesh coloured by ariaDNE's local "
         "energy per vertex, DNE's per face, or ariaDNE's convex / concave split (buttons "
-        "switch between them; hovering shows the value).")
+        "switch between them; hovering shows the value).",
+    )
     view.add_argument("mesh", type=Path, metavar="MESH")
     view.add_argument("--output", "-o", type=Path, required=True, help="HTML page to write")
-    view.add_argument("--metric", choices=("ariadne", "dne"), default="ariadne",
-                      help="the colouring shown first (default ariadne)")
-    view.add_argument("--bandwidth", "-e", type=real, default=0.08, metavar="E",
-                      help="ariaDNE bandwidth (default 0.08)")
+    view.add_argument(
+        "--metric",
+        choices=("ariadne", "dne"),
+        default="ariadne",
+        help="the colouring shown first (default ariadne)",
+    )
+    view.add_argument(
+        "--bandwidth",
+        "-e",
+        type=real,
+        default=0.08,
+        metavar="E",
+        help="ariaDNE bandwidth (default 0.08)",
+    )
     view.add_argument("--distance", choices=("geodesic", "euclidean"), default="geodesic")
-    view.add_argument("--js", choices=("inline", "shared"), default="inline",
-                      help="embed plotly's JavaScript (one self-contained file, default) or "
-                      "write it once beside the page as plotly.min.js, shared by every page "
-                      "in that folder")
+    view.add_argument(
+        "--js",
+        choices=("inline", "shared"),
+        default="inline",
+        help="embed plotly's JavaScript (one self-contained file, default) or "
+        "write it once beside the page as plotly.min.js, shared by every page "
+        "in that folder",
+    )
     view.set_defaults(run=_run_view)
 
     prep = commands.add_parser("prep", help="mesh preparation: decimate, smooth, noise, remesh")
     operations = prep.add_subparsers(title="operations")
     io_arguments = argparse.ArgumentParser(add_help=False)
     io_arguments.add_argument("input", type=Path, metavar="IN")
-    io_arguments.add_argument("output", type=Path, metavar="OUT",
-                              help="binary PLY to write (never the input)")
-    decimate = operations.add_parser("decimate", parents=[io_arguments],
-                                     help="simplify to a face count")
+    io_arguments.add_argument(
+        "output", type=Path, metavar="OUT", help="binary PLY to write (never the input)"
+    )
+    decimate = operations.add_parser(
+        "decimate", parents=[io_arguments], help="simplify to a face count"
+    )
     decimate.add_argument("--faces", type=int, required=True)
     decimate.add_argument("--method", choices=("quadric", "fast"), default="quadric")
     decimate.set_defaults(run=_run_prep, operation="decimate")
     smooth = operations.add_parser("smooth", parents=[io_arguments], help="smooth")
-    smooth.add_argument("--method", default="hc_laplacian",
-                        choices=("hc_laplacian", "laplacian", "taubin", "implicit_fairing"))
+    smooth.add_argument(
+        "--method",
+        default="hc_laplacian",
+        choices=("hc_laplacian", "laplacian", "taubin", "implicit_fairing"),
+    )
     smooth.add_argument("--iterations", type=int, default=3)
-    smooth.add_argument("--step", type=real, help="lambda (laplacian 0.6, taubin 0.5) or "
-                        "implicit fairing step (0.1)")
+    smooth.add_argument(
+        "--step",
+        type=real,
+        help="lambda (laplacian 0.6, taubin 0.5) or implicit fairing step (0.1)",
+    )
     smooth.set_defaults(run=_run_prep, operation="smooth")
     noise = operations.add_parser("noise", parents=[io_arguments], help="uniform noise")
     noise.add_argument("--amplitude", type=real, required=True)
     noise.add_argument("--seed", type=_seed, required=True)
     noise.add_argument("--frame", choices=("unit_area", "raw"), default="unit_area")
     noise.set_defaults(run=_run_prep, operation="noise")
-    remesh = operations.add_parser("remesh", parents=[io_arguments],
-                                   help="a different triangulation of the same surface")
+    remesh = operations.add_parser(
+        "remesh", parents=[io_arguments], help="a different triangulation of the same surface"
+    )
     remesh.add_argument("--seed", type=_seed, required=True)
     remesh.add_argument("--method", choices=("isotropic", "poisson"), default="isotropic")
     remesh.set_defaults(run=_run_prep, operation="remesh")
@@ -197,22 +248,32 @@ def _parser() -> argparse.ArgumentParser:
             _metric_command(commands, common, metric)
 
     metrics = commands.add_parser(
-        "metrics", parents=[common], help="several metrics, one wide row per mesh")
-    metrics.add_argument("--metrics", default="ariadne,dne,rfi,opcr",
-                         help="comma-separated, from " + ", ".join(METRICS) + ", or all "
-                         "(default ariadne,dne,rfi,opcr)")
+        "metrics", parents=[common], help="several metrics, one wide row per mesh"
+    )
+    metrics.add_argument(
+        "--metrics",
+        default="ariadne,dne,rfi,opcr",
+        help="comma-separated, from " + ", ".join(METRICS) + ", or all "
+        "(default ariadne,dne,rfi,opcr)",
+    )
     _ariadne_options(metrics)
     _dne_options(metrics)
-    metrics.add_argument("--rfi-preset", dest="rfi_preset", choices=tuple(RFI_PRESETS),
-                         default="exact", help="RFI's footprint (default exact)")
+    metrics.add_argument(
+        "--rfi-preset",
+        dest="rfi_preset",
+        choices=tuple(RFI_PRESETS),
+        default="exact",
+        help="RFI's footprint (default exact)",
+    )
     _rfi_options(metrics)
     _opcr_options(metrics)
     taken = {"opc_preset", "min_faces"}
     for metric in METRICS.values():
         for option in metric.options:
             if option.dest not in taken:
-                metrics.add_argument(*(option.shared_flags or option.flags), dest=option.dest,
-                                     **option.keywords)
+                metrics.add_argument(
+                    *(option.shared_flags or option.flags), dest=option.dest, **option.keywords
+                )
                 taken.add(option.dest)
     _orient_option(metrics)
     metrics.set_defaults(run=_run_metrics)
@@ -222,8 +283,12 @@ def _parser() -> argparse.ArgumentParser:
 def _metric_command(commands, common, metric: Metric) -> None:
     """The command of a registered metric: its options, --orient where it needs the crown
     upright, one row per mesh."""
-    command = commands.add_parser(metric.command, parents=[common], help=metric.summary,
-                                  description=metric.summary + ", one row per mesh.")
+    command = commands.add_parser(
+        metric.command,
+        parents=[common],
+        help=metric.summary,
+        description=metric.summary + ", one row per mesh.",
+    )
     for option in metric.options:
         command.add_argument(*option.flags, dest=option.dest, **option.keywords)
     if metric.needs_orientation:
@@ -232,57 +297,108 @@ def _metric_command(commands, common, metric: Metric) -> None:
 
 
 def _ariadne_options(parser):
-    parser.add_argument("--bandwidth", "-e", nargs="+", type=real, default=[0.08],
-                        metavar="E", help="ariaDNE bandwidths epsilon (default 0.08)")
+    parser.add_argument(
+        "--bandwidth",
+        "-e",
+        nargs="+",
+        type=real,
+        default=[0.08],
+        metavar="E",
+        help="ariaDNE bandwidths epsilon (default 0.08)",
+    )
     parser.add_argument("--distance", choices=("geodesic", "euclidean"), default="geodesic")
-    parser.add_argument("--cut-thresh", type=real, default=0.0,
-                        help="weights not above this are ignored (default 0)")
-    parser.add_argument("--tolerance", type=real, default=None,
-                        help="weights below this are dropped (default 1e-16; 0 = none)")
-    parser.add_argument("--jobs", "-j", type=_at_least_one, default=_available_cores(),
-                        help="threads sharing the pair work (default: all cores)")
+    parser.add_argument(
+        "--cut-thresh",
+        type=real,
+        default=0.0,
+        help="weights not above this are ignored (default 0)",
+    )
+    parser.add_argument(
+        "--tolerance",
+        type=real,
+        default=None,
+        help="weights below this are dropped (default 1e-16; 0 = none)",
+    )
+    parser.add_argument(
+        "--jobs",
+        "-j",
+        type=_at_least_one,
+        default=_available_cores(),
+        help="threads sharing the pair work (default: all cores)",
+    )
 
 
 def _dne_options(parser):
     from .dne import BOUNDARY_MODES, OUTLIER_BY, OUTLIER_MODES, PRESETS
 
-    parser.add_argument("--preset", choices=tuple(PRESETS), default="molar",
-                        help="molaR 6.0 DNE() defaults or MorphoTester 1.1.1 (default molar)")
-    parser.add_argument("--boundary", choices=BOUNDARY_MODES,
-                        help="boundary faces to exclude (default: the preset's)")
-    parser.add_argument("--outliers", type=real, metavar="PERCENT",
-                        help="percent of highest energies dropped (default 0.1)")
+    parser.add_argument(
+        "--preset",
+        choices=tuple(PRESETS),
+        default="molar",
+        help="molaR 6.0 DNE() defaults or MorphoTester 1.1.1 (default molar)",
+    )
+    parser.add_argument(
+        "--boundary",
+        choices=BOUNDARY_MODES,
+        help="boundary faces to exclude (default: the preset's)",
+    )
+    parser.add_argument(
+        "--outliers",
+        type=real,
+        metavar="PERCENT",
+        help="percent of highest energies dropped (default 0.1)",
+    )
     parser.add_argument("--outlier-by", choices=OUTLIER_BY)
     parser.add_argument("--outlier-mode", choices=OUTLIER_MODES)
 
 
 def _orient_option(parser):
-    parser.add_argument("--orient", choices=("none", "cervix"), default="none",
-                        help="none: measure the mesh as it lies (occlusal plane in XY, crown "
-                        "up); cervix: first turn it so that the plane of its cervical margin "
-                        "is XY and the crown faces +Z (the rotation is written out)")
+    parser.add_argument(
+        "--orient",
+        choices=("none", "cervix"),
+        default="none",
+        help="none: measure the mesh as it lies (occlusal plane in XY, crown "
+        "up); cervix: first turn it so that the plane of its cervical margin "
+        "is XY and the crown faces +Z (the rotation is written out)",
+    )
 
 
 def _rfi_options(parser):
     from .rfi import MOLAR_ALPHA, PROJECTIONS
 
-    parser.add_argument("--projection", choices=PROJECTIONS, default=None,
-                        help="the footprint, overriding the preset's: exact, raster "
-                        "(MorphoTester's pixels) or alpha_hull (molaR's)")
-    parser.add_argument("--alpha", type=real, default=MOLAR_ALPHA,
-                        help=f"alpha of molaR's alpha hull, in its scaled frame (default "
-                        f"{MOLAR_ALPHA}, molaR 6.0's)")
+    parser.add_argument(
+        "--projection",
+        choices=PROJECTIONS,
+        default=None,
+        help="the footprint, overriding the preset's: exact, raster "
+        "(MorphoTester's pixels) or alpha_hull (molaR's)",
+    )
+    parser.add_argument(
+        "--alpha",
+        type=real,
+        default=MOLAR_ALPHA,
+        help=f"alpha of molaR's alpha hull, in its scaled frame (default "
+        f"{MOLAR_ALPHA}, molaR 6.0's)",
+    )
 
 
 def _opcr_options(parser):
-    parser.add_argument("--opc-preset", choices=("molar", "morphotester", "doolkit"),
-                        default=None,
-                        help="how patches are counted (default: the --preset of DNE, molar)")
+    parser.add_argument(
+        "--opc-preset",
+        choices=("molar", "morphotester", "doolkit"),
+        default=None,
+        help="how patches are counted (default: the --preset of DNE, molar)",
+    )
     parser.add_argument("--steps", type=int, default=8, help="rotations (default 8)")
-    parser.add_argument("--step-degrees", type=real, default=5.625,
-                        help="degrees per rotation (default 5.625)")
-    parser.add_argument("--min-faces", type=int, default=None,
-                        help="smallest counted patch (default: molaR 3, MorphoTester 5)")
+    parser.add_argument(
+        "--step-degrees", type=real, default=5.625, help="degrees per rotation (default 5.625)"
+    )
+    parser.add_argument(
+        "--min-faces",
+        type=int,
+        default=None,
+        help="smallest counted patch (default: molaR 3, MorphoTester 5)",
+    )
 
 
 def _seed(text: str) -> int:
@@ -310,8 +426,9 @@ def _check_arguments(args) -> None:
             inputs.append(getattr(args, single))
     # synth molars writes a folder; prep's OUT is positional.
     label = "OUT" if hasattr(args, "input") else "--output"
-    outputs = [] if getattr(args, "kind", None) == "molars" else [
-        (label, getattr(args, "output", None))]
+    outputs = (
+        [] if getattr(args, "kind", None) == "molars" else [(label, getattr(args, "output", None))]
+    )
     for option, target in outputs:
         if target is None or (label == "--output" and str(target) == "-"):
             continue
@@ -330,21 +447,31 @@ def _check_arguments(args) -> None:
         output = getattr(args, "output", None)
         for mesh, name in per_vertex_names(args.meshes).items():
             planned = per_vertex / name
-            if output is not None and str(output) != "-" and (
+            if (
+                output is not None
+                and str(output) != "-"
+                and (
                     os.path.abspath(planned) == os.path.abspath(output)
-                    or _same_file(planned, Path(output))):
-                raise ParameterError(f"{output}: --output is also the per-vertex table of "
-                                     f"{mesh} in --per-vertex {per_vertex}")
+                    or _same_file(planned, Path(output))
+                )
+            ):
+                raise ParameterError(
+                    f"{output}: --output is also the per-vertex table of "
+                    f"{mesh} in --per-vertex {per_vertex}"
+                )
             for source in inputs:
                 if _same_file(source, planned):
-                    raise ParameterError(f"{planned}: the per-vertex table of {mesh} would "
-                                         f"overwrite the input {source}")
+                    raise ParameterError(
+                        f"{planned}: the per-vertex table of {mesh} would "
+                        f"overwrite the input {source}"
+                    )
     bandwidths = getattr(args, "bandwidth", None) or []
     bandwidths = bandwidths if isinstance(bandwidths, list) else [bandwidths]
     for bandwidth in bandwidths:
         if not math.isfinite(bandwidth) or bandwidth <= 0:
-            raise ParameterError("--bandwidth: a bandwidth must be a positive number, got "
-                                 f"{bandwidth}")
+            raise ParameterError(
+                f"--bandwidth: a bandwidth must be a positive number, got {bandwidth}"
+            )
     repeated = sorted({b for b in bandwidths if bandwidths.count(b) > 1})
     if repeated:
         raise ParameterError(f"--bandwidth {_number(repeated[0])} is given twice")
@@ -367,8 +494,7 @@ def _check_writable_parent(target: Path, option: str) -> None:
     if not ancestor.is_dir():
         raise ParameterError(f"{target}: {option} lies under {ancestor}, which is a file")
     if not os.access(ancestor, os.W_OK | os.X_OK):
-        raise ParameterError(f"{target}: {option} cannot be written ({ancestor} is not "
-                             "writable)")
+        raise ParameterError(f"{target}: {option} cannot be written ({ancestor} is not writable)")
 
 
 def per_vertex_names(paths) -> dict[str, str]:
@@ -390,8 +516,9 @@ def per_vertex_names(paths) -> dict[str, str]:
     depths = {}
     for path, parts in resolved.items():
         depth = 1
-        while depth < len(parts) and any(other != path and name_at(other, depth)
-                                         == name_at(path, depth) for other in resolved):
+        while depth < len(parts) and any(
+            other != path and name_at(other, depth) == name_at(path, depth) for other in resolved
+        ):
             depth += 1
         depths[path] = depth
     # Folders joined by "__" can still meet another mesh's name (a/tooth.ply and
@@ -407,7 +534,7 @@ def per_vertex_names(paths) -> dict[str, str]:
         for path in growing:
             depths[path] += 1
     names = {path: name_at(path, depth) + ".ariadne.csv" for path, depth in depths.items()}
-    for group in shared:                 # the same file named twice: number them
+    for group in shared:  # the same file named twice: number them
         for number, path in enumerate(group[1:], start=2):
             names[path] = f"{number}__{names[path]}"
     return names
@@ -430,8 +557,12 @@ def _run_table(args, rows_for, more_outputs=None) -> int:
 
     rows, failed = [], False
     # A progress bar only where someone watches it (a terminal), never in a log file.
-    progress = tqdm(args.meshes, unit="mesh", file=sys.stderr,
-                    disable=len(args.meshes) < 2 or not sys.stderr.isatty())
+    progress = tqdm(
+        args.meshes,
+        unit="mesh",
+        file=sys.stderr,
+        disable=len(args.meshes) < 2 or not sys.stderr.isatty(),
+    )
     for path in progress:
         try:
             rows.extend(rows_for(path))
@@ -456,8 +587,14 @@ def _ariadne_results(args, path):
     from .formats import load_mesh
 
     tolerance = DEFAULT_TOLERANCE if args.tolerance is None else args.tolerance
-    return ariadne(load_mesh(path), args.bandwidth, args.distance, cut_thresh=args.cut_thresh,
-                   tolerance=tolerance, workers=args.jobs)
+    return ariadne(
+        load_mesh(path),
+        args.bandwidth,
+        args.distance,
+        cut_thresh=args.cut_thresh,
+        tolerance=tolerance,
+        workers=args.jobs,
+    )
 
 
 def _run_ariadne(args) -> int:
@@ -469,22 +606,31 @@ def _run_ariadne(args) -> int:
             per_vertex[path] = results
         clean = results[0].mesh
         report = clean.report
-        return [{
-            "file": path, "n_vertices": clean.n_vertices, "n_faces": clean.n_faces,
-            "distance": result.distance, "bandwidth": result.bandwidth,
-            "ariadne": _number(result.total), "ariadne_convex": _number(result.convex),
-            "ariadne_concave": _number(result.concave),
-            "n_zero_area_faces": report.n_zero_area_faces,
-            "n_duplicate_faces": report.n_duplicate_faces,
-            "n_unreferenced_vertices": report.n_unreferenced_vertices,
-            "n_isolated_vertices": report.n_isolated_vertices,
-            "n_components": report.n_components,
-        } for result in results]
+        return [
+            {
+                "file": path,
+                "n_vertices": clean.n_vertices,
+                "n_faces": clean.n_faces,
+                "distance": result.distance,
+                "bandwidth": result.bandwidth,
+                "ariadne": _number(result.total),
+                "ariadne_convex": _number(result.convex),
+                "ariadne_concave": _number(result.concave),
+                "n_zero_area_faces": report.n_zero_area_faces,
+                "n_duplicate_faces": report.n_duplicate_faces,
+                "n_unreferenced_vertices": report.n_unreferenced_vertices,
+                "n_isolated_vertices": report.n_isolated_vertices,
+                "n_components": report.n_components,
+            }
+            for result in results
+        ]
 
     def tables():
         names = per_vertex_names(args.meshes)
-        return [(args.per_vertex / names[path], csv_bytes(_vertex_rows(results)))
-                for path, results in per_vertex.items()]
+        return [
+            (args.per_vertex / names[path], csv_bytes(_vertex_rows(results)))
+            for path, results in per_vertex.items()
+        ]
 
     return _run_table(args, rows_for, tables if args.per_vertex is not None else None)
 
@@ -505,8 +651,12 @@ def _read(path, as_rvcg: bool):
 
 def _run_dne(args) -> int:
     metric = METRICS["dne"]
-    return _run_table(args, lambda path: [
-        {"file": path, "preset": args.preset, **metric.columns(_load(path, metric, args), args)}])
+    return _run_table(
+        args,
+        lambda path: [
+            {"file": path, "preset": args.preset, **metric.columns(_load(path, metric, args), args)}
+        ],
+    )
 
 
 def _oriented(args, mesh):
@@ -518,9 +668,12 @@ def _oriented(args, mesh):
         orientation = cervix_orientation(mesh)
         return orientation.apply(mesh), {"orient": "cervix", "rotation": orientation.text()}
     if faces_down(mesh):
-        warnings.warn(f"{mesh.name}: the crown faces -Z (its cervical margin lies above it); "
-                      "RFI, OPC and the other orientation-dependent metrics assume it faces "
-                      "+Z: use --orient cervix", stacklevel=2)
+        warnings.warn(
+            f"{mesh.name}: the crown faces -Z (its cervical margin lies above it); "
+            "RFI, OPC and the other orientation-dependent metrics assume it faces "
+            "+Z: use --orient cervix",
+            stacklevel=2,
+        )
     return mesh, {"orient": "none", "rotation": ""}
 
 
@@ -542,15 +695,21 @@ def _metric_row(metric: Metric, args, path) -> dict:
 
 def _run_metric(args) -> int:
     metric = METRICS[args.metric]
-    return _run_table(args, lambda path: [
-        {"file": path, **_preset_column(metric, args), **_metric_row(metric, args, path)}])
+    return _run_table(
+        args,
+        lambda path: [
+            {"file": path, **_preset_column(metric, args), **_metric_row(metric, args, path)}
+        ],
+    )
 
 
 def _run_rfi(args) -> int:
     metric = METRICS["rfi"]
     args.jobs = _available_cores()
-    return _run_table(args, lambda path: [
-        {"file": path, "preset": args.rfi_preset, **_metric_row(metric, args, path)}])
+    return _run_table(
+        args,
+        lambda path: [{"file": path, "preset": args.rfi_preset, **_metric_row(metric, args, path)}],
+    )
 
 
 def _run_opcr(args) -> int:
@@ -566,8 +725,10 @@ def _chosen_metrics(text: str) -> list[str]:
         return list(METRICS)
     unknown = sorted(set(chosen) - set(METRICS))
     if unknown or not chosen:
-        raise ParameterError(f"unknown metrics {', '.join(unknown) or '(none given)'}; "
-                             f"choose from {', '.join(METRICS)}, or all")
+        raise ParameterError(
+            f"unknown metrics {', '.join(unknown) or '(none given)'}; "
+            f"choose from {', '.join(METRICS)}, or all"
+        )
     return list(dict.fromkeys(chosen))
 
 
@@ -612,8 +773,11 @@ def _run_prep(args) -> int:
     else:
         result = prep.remesh(mesh, args.seed, args.method)
     save_ply(args.output, result)
-    print(f"{args.output}: {_count(result.n_vertices, 'vertex', 'vertices')}, "
-          f"{_count(result.n_faces, 'face', 'faces')}", file=sys.stderr)
+    print(
+        f"{args.output}: {_count(result.n_vertices, 'vertex', 'vertices')}, "
+        f"{_count(result.n_faces, 'face', 'faces')}",
+        file=sys.stderr,
+    )
     return 0
 
 
@@ -624,8 +788,9 @@ def _run_view(args) -> int:
 
     if args.output.suffix.lower() not in (".html", ".htm"):
         raise ParameterError(f"{args.output}: view writes an HTML page; name it .html")
-    figure, _ = energy_figure(load_mesh(args.mesh), args.bandwidth, args.distance, args.metric,
-                              workers=_available_cores())
+    figure, _ = energy_figure(
+        load_mesh(args.mesh), args.bandwidth, args.distance, args.metric, workers=_available_cores()
+    )
     write_page(figure, args.output, args.js)
     print(f"{args.output}: page of {args.mesh}", file=sys.stderr)
     return 0
@@ -681,7 +846,7 @@ def write_csv(path: Path | None, rows: list[dict]) -> None:
             sys.stdout.flush()
             sys.stdout.buffer.write(payload)
             sys.stdout.flush()
-        else:                           # a text stream put in its place (tests, notebooks)
+        else:  # a text stream put in its place (tests, notebooks)
             sys.stdout.write(payload.decode("utf-8", errors="replace"))
         return
     write_atomically(Path(path), payload)
@@ -701,7 +866,7 @@ def run() -> None:
         sys.stdout.flush()
         sys.stderr.flush()
     except OSError:
-        sys.exit(code)   # a closed pipe: let the interpreter report it as usual
+        sys.exit(code)  # a closed pipe: let the interpreter report it as usual
     # The exit handlers (numba's, logging's, ...) as at a normal exit; every file of ours is
     # closed by then (written atomically), so nothing else is left to flush.
     atexit._run_exitfuncs()

@@ -94,8 +94,7 @@ class Transfer:
 def _compact(mesh: Mesh, role: str) -> tuple[np.ndarray, np.ndarray]:
     """Vertices and faces with faces of zero area (they have no angles for the harmonic
     map) and then unreferenced vertices dropped, checked to be one open piece."""
-    faces = mesh.faces[np.linalg.norm(face_cross_products(mesh.vertices, mesh.faces),
-                                      axis=1) > 0]
+    faces = mesh.faces[np.linalg.norm(face_cross_products(mesh.vertices, mesh.faces), axis=1) > 0]
     if len(faces) == 0:
         raise MeshError(f"the {role} mesh has no faces of non-zero area", mesh.path)
     used = np.unique(faces)
@@ -104,32 +103,47 @@ def _compact(mesh: Mesh, role: str) -> tuple[np.ndarray, np.ndarray]:
     vertices, faces = mesh.vertices[used], index[faces]
     n_components, _ = connected_components(faces, len(vertices))
     if n_components > 1:
-        raise MeshError(f"correspondence re-meshing needs one connected surface; the {role} "
-                        f"mesh has {n_components} components", mesh.path)
+        raise MeshError(
+            f"correspondence re-meshing needs one connected surface; the {role} "
+            f"mesh has {n_components} components",
+            mesh.path,
+        )
     if len(boundary_edges(faces)) == 0:
-        raise MeshError(f"correspondence re-meshing needs an open crown with a boundary "
-                        f"(the cervical margin); the {role} mesh is a closed surface", mesh.path)
+        raise MeshError(
+            f"correspondence re-meshing needs an open crown with a boundary "
+            f"(the cervical margin); the {role} mesh is a closed surface",
+            mesh.path,
+        )
     return vertices, faces
 
 
 def _signed_areas(uv: np.ndarray, faces: np.ndarray) -> np.ndarray:
     a, b, c = (uv[faces[:, k]] for k in range(3))
-    return 0.5 * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1])
-                  - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+    return 0.5 * (
+        (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    )
 
 
 def _neighbour_matrix(faces: np.ndarray, n_vertices: int) -> sp.csr_matrix:
     """The mesh's adjacency as a CSR pattern (one entry per directed edge, sorted)."""
     pairs = edges(faces)
-    adjacency = sp.csr_matrix((np.ones(2 * len(pairs)),
-                               (np.r_[pairs[:, 0], pairs[:, 1]], np.r_[pairs[:, 1], pairs[:, 0]])),
-                              shape=(n_vertices, n_vertices))
+    adjacency = sp.csr_matrix(
+        (
+            np.ones(2 * len(pairs)),
+            (np.r_[pairs[:, 0], pairs[:, 1]], np.r_[pairs[:, 1], pairs[:, 0]]),
+        ),
+        shape=(n_vertices, n_vertices),
+    )
     adjacency.sort_indices()
     return adjacency
 
 
-def _weighted_embedding(adjacency: sp.csr_matrix, neighbour_weights: np.ndarray,
-                        boundary: np.ndarray, circle: np.ndarray) -> np.ndarray:
+def _weighted_embedding(
+    adjacency: sp.csr_matrix,
+    neighbour_weights: np.ndarray,
+    boundary: np.ndarray,
+    circle: np.ndarray,
+) -> np.ndarray:
     """Tutte's embedding with positive weights: every interior vertex at the weighted mean
     of its neighbours, the boundary fixed on the circle. With positive weights and a convex
     boundary no triangle folds (Tutte; Floater 1997), whatever the weights."""
@@ -150,11 +164,12 @@ def _squared_stretch(vertices: np.ndarray, faces: np.ndarray, uv: np.ndarray) ->
     surface, with the disk scaled to the surface's area (1 where area and shape are kept)."""
     s, t = uv[faces, 0], uv[faces, 1]
     q = vertices[faces]
-    twice_area = ((s[:, 1] - s[:, 0]) * (t[:, 2] - t[:, 0])
-                  - (s[:, 2] - s[:, 0]) * (t[:, 1] - t[:, 0]))
+    twice_area = (s[:, 1] - s[:, 0]) * (t[:, 2] - t[:, 0]) - (s[:, 2] - s[:, 0]) * (
+        t[:, 1] - t[:, 0]
+    )
     along_s = np.einsum("fk,fkd->fd", t[:, [1, 2, 0]] - t[:, [2, 0, 1]], q) / twice_area[:, None]
     along_t = np.einsum("fk,fkd->fd", s[:, [2, 0, 1]] - s[:, [1, 2, 0]], q) / twice_area[:, None]
-    squared = 0.5 * ((along_s ** 2).sum(axis=1) + (along_t ** 2).sum(axis=1))
+    squared = 0.5 * ((along_s**2).sum(axis=1) + (along_t**2).sum(axis=1))
     return squared * (0.5 * np.abs(twice_area).sum() / face_areas(vertices, faces).sum())
 
 
@@ -201,17 +216,20 @@ def disk_map(vertices: np.ndarray, faces: np.ndarray, method: str = "stretch") -
     if method not in MAP_METHODS:
         raise ParameterError(f"unknown disk map {method!r}; choose one of {', '.join(MAP_METHODS)}")
     boundary = igl.boundary_loop(np.ascontiguousarray(faces, dtype=np.int64))
-    circle = igl.map_vertices_to_circle(np.asfortranarray(vertices),
-                                        np.ascontiguousarray(boundary, dtype=np.int32))
+    circle = igl.map_vertices_to_circle(
+        np.asfortranarray(vertices), np.ascontiguousarray(boundary, dtype=np.int32)
+    )
     circle = np.ascontiguousarray(circle)
     if method == "stretch":
         return np.ascontiguousarray(_stretch_minimizing(vertices, faces, boundary, circle))
-    uv = igl.harmonic(np.ascontiguousarray(vertices), np.ascontiguousarray(faces, np.int64),
-                      boundary, circle, 1)
+    uv = igl.harmonic(
+        np.ascontiguousarray(vertices), np.ascontiguousarray(faces, np.int64), boundary, circle, 1
+    )
     areas = _signed_areas(uv, faces)
     if not (np.all(areas > 0) or np.all(areas < 0)):
-        uv = _weighted_embedding(_neighbour_matrix(faces, len(vertices)),
-                                 np.ones(len(vertices)), boundary, circle)
+        uv = _weighted_embedding(
+            _neighbour_matrix(faces, len(vertices)), np.ones(len(vertices)), boundary, circle
+        )
     return np.ascontiguousarray(uv)
 
 
@@ -251,7 +269,7 @@ class CrownMap:
     uv: np.ndarray
     unit: np.ndarray
     locate: _DiskLocator
-    grid: np.ndarray          # (GRID_CELLS + 1, GRID_CELLS + 1, 3): unit-frame surface
+    grid: np.ndarray  # (GRID_CELLS + 1, GRID_CELLS + 1, 3): unit-frame surface
     path: object = None
 
     def surface_points(self, points_uv: np.ndarray, frame: np.ndarray | None = None):
@@ -289,16 +307,24 @@ def crown_map(mesh: Mesh, role: str = "target", method: str = "stretch") -> Crow
     nodes = np.stack(np.meshgrid(axis, axis, indexing="ij"), axis=-1).reshape(-1, 2)
     face, weights, _ = locate(nodes)
     grid = np.einsum("ij,ijk->ik", weights, unit[faces[face]])
-    return CrownMap(vertices, faces, uv, unit, locate,
-                    grid.reshape(GRID_CELLS + 1, GRID_CELLS + 1, 3), mesh.path)
+    return CrownMap(
+        vertices,
+        faces,
+        uv,
+        unit,
+        locate,
+        grid.reshape(GRID_CELLS + 1, GRID_CELLS + 1, 3),
+        mesh.path,
+    )
 
 
 def _turned(uv: np.ndarray, degrees: float, reflected: bool) -> np.ndarray:
     u = uv[:, 0]
     v = -uv[:, 1] if reflected else uv[:, 1]
     turn = np.radians(degrees)
-    return np.column_stack([u * np.cos(turn) - v * np.sin(turn),
-                            u * np.sin(turn) + v * np.cos(turn)])
+    return np.column_stack(
+        [u * np.cos(turn) - v * np.sin(turn), u * np.sin(turn) + v * np.cos(turn)]
+    )
 
 
 def _unit_frame(points: np.ndarray, reference_area: float) -> np.ndarray:
@@ -317,8 +343,11 @@ def _best_turn(donor: CrownMap, target: CrownMap) -> tuple[float, float, bool]:
     """The turn (and mirror) of the donor's disk with the least misfit: a coarse search on
     the target's grid, a fine one around the best coarse turns, and exact point location
     around the best fine ones. Returns (misfit, angle in degrees, reflected)."""
-    sample = np.unique(np.linspace(0, len(donor.vertices) - 1,
-                                   min(SCORING_VERTICES, len(donor.vertices))).astype(np.int64))
+    sample = np.unique(
+        np.linspace(0, len(donor.vertices) - 1, min(SCORING_VERTICES, len(donor.vertices))).astype(
+            np.int64
+        )
+    )
     sample_uv, sample_unit = donor.uv[sample], donor.unit[sample]
 
     def coarse(degrees, reflected):
@@ -329,14 +358,20 @@ def _best_turn(donor: CrownMap, target: CrownMap) -> tuple[float, float, bool]:
         return _misfit(sample_unit, landed)
 
     angles = np.arange(0.0, 360.0, COARSE_STEP_DEGREES)
-    candidates = sorted((coarse(angle, reflected), angle, reflected)
-                        for reflected in (False, True) for angle in angles)
+    candidates = sorted(
+        (coarse(angle, reflected), angle, reflected)
+        for reflected in (False, True)
+        for angle in angles
+    )
     # The best coarse turns that are local minima of their mirror's circle of turns.
     scores = {(angle, reflected): value for value, angle, reflected in candidates}
     step = COARSE_STEP_DEGREES
-    minima = [(angle, reflected) for _, angle, reflected in candidates
-              if scores[(angle, reflected)] <= scores[((angle - step) % 360, reflected)]
-              and scores[(angle, reflected)] <= scores[((angle + step) % 360, reflected)]]
+    minima = [
+        (angle, reflected)
+        for _, angle, reflected in candidates
+        if scores[(angle, reflected)] <= scores[((angle - step) % 360, reflected)]
+        and scores[(angle, reflected)] <= scores[((angle + step) % 360, reflected)]
+    ]
     best = (np.inf, 0.0, False)
     for angle, reflected in minima[:FINE_SEARCHES]:
         fine = np.arange(angle - step, angle + step + FINE_STEP_DEGREES / 2, FINE_STEP_DEGREES)
@@ -386,9 +421,14 @@ def transfer(donor: Mesh | CrownMap, target: Mesh | CrownMap) -> Transfer:
     # A transferred face is folded when it faces against the target triangle under its
     # centre.
     under, _, _ = target.locate(turned[donor.faces].mean(axis=1))
-    facing = (face_normals(vertices, faces)
-              * face_normals(target.vertices, target.faces)[under]).sum(axis=1)
-    return Transfer(mesh=Mesh(vertices, faces, None, target.path), angle_degrees=angle,
-                    reflected=bool(reflected), misfit=misfit,
-                    n_folded_faces=int((facing < 0).sum()),
-                    n_snapped_vertices=int((outside & ~on_rim).sum()))
+    facing = (
+        face_normals(vertices, faces) * face_normals(target.vertices, target.faces)[under]
+    ).sum(axis=1)
+    return Transfer(
+        mesh=Mesh(vertices, faces, None, target.path),
+        angle_degrees=angle,
+        reflected=bool(reflected),
+        misfit=misfit,
+        n_folded_faces=int((facing < 0).sum()),
+        n_snapped_vertices=int((outside & ~on_rim).sum()),
+    )

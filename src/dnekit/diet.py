@@ -51,8 +51,9 @@ def _scaler():
     return StandardScaler()
 
 
-def cross_validated(model, features: np.ndarray, diets: np.ndarray,
-                    groups: np.ndarray | None = None) -> np.ndarray:
+def cross_validated(
+    model, features: np.ndarray, diets: np.ndarray, groups: np.ndarray | None = None
+) -> np.ndarray:
     """Each specimen's predicted diet from a model fitted without it (leave-one-out), or
     without its whole group (leave-one-group-out) when `groups` is given."""
     from sklearn.model_selection import LeaveOneGroupOut, LeaveOneOut
@@ -82,14 +83,17 @@ def _criteria(values: np.ndarray, diets: np.ndarray) -> tuple[float, float, floa
 
 
 def _choices(table: pd.DataFrame) -> dict[str, float]:
-    return {"aic": float(table.bandwidth[table.aic.idxmin()]),
-            "bic": float(table.bandwidth[table.bic.idxmin()]),
-            # Ties go to the smallest bandwidth, the most local one.
-            "loo_accuracy": float(table.bandwidth[table.loo_accuracy.idxmax()])}
+    return {
+        "aic": float(table.bandwidth[table.aic.idxmin()]),
+        "bic": float(table.bandwidth[table.bic.idxmin()]),
+        # Ties go to the smallest bandwidth, the most local one.
+        "loo_accuracy": float(table.bandwidth[table.loo_accuracy.idxmax()]),
+    }
 
 
-def bandwidth_selection(profile: pd.DataFrame, seed: int, replicates: int = 100
-                        ) -> tuple[pd.DataFrame, pd.DataFrame]:
+def bandwidth_selection(
+    profile: pd.DataFrame, seed: int, replicates: int = 100
+) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Model selection over the bandwidths of an eps-profile.
 
     Parameters
@@ -107,16 +111,25 @@ def bandwidth_selection(profile: pd.DataFrame, seed: int, replicates: int = 100
         each diet), the share of bootstrap samples choosing the same bandwidth, and how many
         samples could be fitted
     """
-    wide = profile.pivot_table(index=["specimen_id", "diet"], columns="bandwidth",
-                               values="ariadne").reset_index()
+    wide = profile.pivot_table(
+        index=["specimen_id", "diet"], columns="bandwidth", values="ariadne"
+    ).reset_index()
     bandwidths = [c for c in wide.columns if c not in ("specimen_id", "diet")]
     diets = wide.diet.to_numpy()
 
     def table_of(rows: np.ndarray) -> pd.DataFrame:
-        return pd.DataFrame([{"bandwidth": float(b), "n": len(rows),
-                              **dict(zip(CRITERIA, _criteria(wide[b].to_numpy()[rows],
-                                                             diets[rows]), strict=True))}
-                             for b in bandwidths])
+        return pd.DataFrame(
+            [
+                {
+                    "bandwidth": float(b),
+                    "n": len(rows),
+                    **dict(
+                        zip(CRITERIA, _criteria(wide[b].to_numpy()[rows], diets[rows]), strict=True)
+                    ),
+                }
+                for b in bandwidths
+            ]
+        )
 
     criteria = table_of(np.arange(len(wide)))
     chosen = _choices(criteria)
@@ -134,18 +147,33 @@ def bandwidth_selection(profile: pd.DataFrame, seed: int, replicates: int = 100
             continue
         for criterion, value in choices.items():
             picks[criterion].append(value)
-    summary = pd.DataFrame([{
-        "criterion": criterion, "bandwidth": chosen[criterion],
-        "bootstrap_low": np.percentile(picks[criterion], 2.5) if picks[criterion] else np.nan,
-        "bootstrap_high": np.percentile(picks[criterion], 97.5) if picks[criterion] else np.nan,
-        "bootstrap_share": (np.mean(np.isclose(picks[criterion], chosen[criterion]))
-                            if picks[criterion] else np.nan),
-        "bootstrap_samples": len(picks[criterion])} for criterion in CRITERIA])
+    summary = pd.DataFrame(
+        [
+            {
+                "criterion": criterion,
+                "bandwidth": chosen[criterion],
+                "bootstrap_low": np.percentile(picks[criterion], 2.5)
+                if picks[criterion]
+                else np.nan,
+                "bootstrap_high": np.percentile(picks[criterion], 97.5)
+                if picks[criterion]
+                else np.nan,
+                "bootstrap_share": (
+                    np.mean(np.isclose(picks[criterion], chosen[criterion]))
+                    if picks[criterion]
+                    else np.nan
+                ),
+                "bootstrap_samples": len(picks[criterion]),
+            }
+            for criterion in CRITERIA
+        ]
+    )
     return criteria, summary
 
 
-def single_metric_accuracy(features: pd.DataFrame, columns: Sequence[str],
-                           groups: str | None = None) -> pd.DataFrame:
+def single_metric_accuracy(
+    features: pd.DataFrame, columns: Sequence[str], groups: str | None = None
+) -> pd.DataFrame:
     """For each metric alone, the cross-validated accuracy of an LDA of diet on it
     (standardized inside each fold), against chance (the largest diet's share), on the
     specimens of known diet: how well each metric of the registry separates the diets.
@@ -166,19 +194,32 @@ def single_metric_accuracy(features: pd.DataFrame, columns: Sequence[str],
             continue
         values = known[[column]].to_numpy(dtype=float)
         usable = np.isfinite(values[:, 0])
-        predicted = cross_validated(_pipeline(_scaler(), _lda()), values[usable], diets[usable],
-                                    None if groups is None else known[groups].to_numpy()[usable])
-        rows.append({"metric": column, "n": int(usable.sum()),
-                     "validation": "leave-one-out" if groups is None
-                     else f"leave-one-{groups}-out",
-                     "accuracy": float((predicted == diets[usable]).mean()),
-                     "chance": float(chance)})
+        predicted = cross_validated(
+            _pipeline(_scaler(), _lda()),
+            values[usable],
+            diets[usable],
+            None if groups is None else known[groups].to_numpy()[usable],
+        )
+        rows.append(
+            {
+                "metric": column,
+                "n": int(usable.sum()),
+                "validation": "leave-one-out" if groups is None else f"leave-one-{groups}-out",
+                "accuracy": float((predicted == diets[usable]).mean()),
+                "chance": float(chance),
+            }
+        )
     return pd.DataFrame(rows, columns=["metric", "n", "validation", "accuracy", "chance"])
 
 
-def diet_models(features: pd.DataFrame, profile_columns: Sequence[str],
-                chosen_column: str, other_columns: Sequence[str] = MODEL_C_METRICS,
-                components: int = 3, groups: str | None = None):
+def diet_models(
+    features: pd.DataFrame,
+    profile_columns: Sequence[str],
+    chosen_column: str,
+    other_columns: Sequence[str] = MODEL_C_METRICS,
+    components: int = 3,
+    groups: str | None = None,
+):
     """Evaluate the three LDA models and predict the diet of every unknown specimen.
 
     Parameters
@@ -210,42 +251,72 @@ def diet_models(features: pd.DataFrame, profile_columns: Sequence[str],
 
     others = [c for c in other_columns if c in features.columns]
     models = {
-        "a: ariaDNE at the chosen bandwidth": ([chosen_column],
-                                              lambda: _pipeline(_scaler(), _lda())),
+        "a: ariaDNE at the chosen bandwidth": (
+            [chosen_column],
+            lambda: _pipeline(_scaler(), _lda()),
+        ),
         f"b: eps-profile, {n_components} principal components": (
-            list(profile_columns), lambda: _pipeline(profile_pipeline(), _lda())),
+            list(profile_columns),
+            lambda: _pipeline(profile_pipeline(), _lda()),
+        ),
         f"c: eps-profile components + {', '.join(others).upper()}": (
             list(profile_columns) + others,
-            lambda: _pipeline(make_column_transformer(
-                (profile_pipeline(), list(range(len(profile_columns)))),
-                (_scaler(), list(range(len(profile_columns), len(profile_columns)
-                                       + len(others))))), _lda())),
+            lambda: _pipeline(
+                make_column_transformer(
+                    (profile_pipeline(), list(range(len(profile_columns)))),
+                    (
+                        _scaler(),
+                        list(range(len(profile_columns), len(profile_columns) + len(others))),
+                    ),
+                ),
+                _lda(),
+            ),
+        ),
     }
     diets = known.diet.to_numpy()
     chance = pd.Series(diets).value_counts(normalize=True).max() if len(diets) else np.nan
     accuracy, confusion, predictions = [], [], []
     for name, (columns, build) in models.items():
         x = known[columns].to_numpy(dtype=float)
-        predicted = cross_validated(build(), x, diets,
-                                    None if groups is None else known[groups].to_numpy())
-        accuracy.append({"model": name, "n": len(known), "validation":
-                         "leave-one-out" if groups is None else f"leave-one-{groups}-out",
-                         "accuracy": float((predicted == diets).mean()),
-                         "chance": float(chance)})
-        table = pd.crosstab(pd.Series(diets, name="diet"), pd.Series(predicted,
-                                                                     name="predicted"))
-        confusion += [{"model": name, "diet": d, "predicted": p, "count": int(table.loc[d, p])}
-                      for d in table.index for p in table.columns]
+        predicted = cross_validated(
+            build(), x, diets, None if groups is None else known[groups].to_numpy()
+        )
+        accuracy.append(
+            {
+                "model": name,
+                "n": len(known),
+                "validation": "leave-one-out" if groups is None else f"leave-one-{groups}-out",
+                "accuracy": float((predicted == diets).mean()),
+                "chance": float(chance),
+            }
+        )
+        table = pd.crosstab(pd.Series(diets, name="diet"), pd.Series(predicted, name="predicted"))
+        confusion += [
+            {"model": name, "diet": d, "predicted": p, "count": int(table.loc[d, p])}
+            for d in table.index
+            for p in table.columns
+        ]
         if len(unknown):
             model = build().fit(x, diets)
             probabilities = model.predict_proba(unknown[columns].to_numpy(dtype=float))
             for row, specimen in enumerate(unknown.itertuples()):
-                predictions.append({"specimen_id": specimen.specimen_id, "genus": specimen.genus,
-                                    "model": name,
-                                    "predicted_diet": model.classes_[probabilities[row].argmax()],
-                                    **{f"p_{diet}": float(p) for diet, p in
-                                       zip(model.classes_, probabilities[row], strict=True)}})
-    prediction_columns = None if predictions else ["specimen_id", "genus", "model",
-                                                   "predicted_diet"]
-    return (pd.DataFrame(accuracy), pd.DataFrame(confusion),
-            pd.DataFrame(predictions, columns=prediction_columns))
+                predictions.append(
+                    {
+                        "specimen_id": specimen.specimen_id,
+                        "genus": specimen.genus,
+                        "model": name,
+                        "predicted_diet": model.classes_[probabilities[row].argmax()],
+                        **{
+                            f"p_{diet}": float(p)
+                            for diet, p in zip(model.classes_, probabilities[row], strict=True)
+                        },
+                    }
+                )
+    prediction_columns = (
+        None if predictions else ["specimen_id", "genus", "model", "predicted_diet"]
+    )
+    return (
+        pd.DataFrame(accuracy),
+        pd.DataFrame(confusion),
+        pd.DataFrame(predictions, columns=prediction_columns),
+    )

@@ -44,8 +44,7 @@ def spatial_order(vertices: np.ndarray, group: int = 16) -> np.ndarray:
             return order
         coordinates = vertices[order]
         part = np.repeat(np.arange(len(starts)), sizes)
-        extent = (np.maximum.reduceat(coordinates, starts)
-                  - np.minimum.reduceat(coordinates, starts))
+        extent = np.maximum.reduceat(coordinates, starts) - np.minimum.reduceat(coordinates, starts)
         key = coordinates[np.arange(n), np.argmax(extent, axis=1)[part]]
         # Parts that are single leaves already keep their order.
         key = np.where(split[part], key, np.arange(n))

@@ -80,13 +80,17 @@ class DNEOptions:
     kappa_edges: str = "molar"
 
     def __post_init__(self):
-        for name, valid in (("normals", NORMAL_MODES), ("condition", CONDITION_TESTS),
-                            ("boundary", BOUNDARY_MODES), ("outlier_by", OUTLIER_BY),
-                            ("outlier_mode", OUTLIER_MODES), ("kappa_edges", tuple(KAPPA_EDGES))):
+        for name, valid in (
+            ("normals", NORMAL_MODES),
+            ("condition", CONDITION_TESTS),
+            ("boundary", BOUNDARY_MODES),
+            ("outlier_by", OUTLIER_BY),
+            ("outlier_mode", OUTLIER_MODES),
+            ("kappa_edges", tuple(KAPPA_EDGES)),
+        ):
             value = getattr(self, name)
             if value not in valid:
-                raise ParameterError(
-                    f"unknown {name} {value!r}; choose one of {', '.join(valid)}")
+                raise ParameterError(f"unknown {name} {value!r}; choose one of {', '.join(valid)}")
         if not 0 <= self.outlier_percent < 100:
             raise ParameterError(f"outlier_percent must be in [0, 100), got {self.outlier_percent}")
 
@@ -95,8 +99,9 @@ PRESETS = {
     # molaR 6.0 DNE() defaults.
     "molar": DNEOptions(),
     # MorphoTester 1.1.1 with the options of its sample results.
-    "morphotester": DNEOptions(normals="sum", centroid_size=None, condition="cond2",
-                               boundary="leg", kappa_edges="all"),
+    "morphotester": DNEOptions(
+        normals="sum", centroid_size=None, condition="cond2", boundary="leg", kappa_edges="all"
+    ),
 }
 
 
@@ -185,12 +190,14 @@ def _normalize_above_epsilon(vectors: np.ndarray) -> np.ndarray:
 
 def area_weighted_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """Vertex normals weighted by face area, as VCGlib computes them on reading."""
-    return normalize_rows(vertex_face_sums(faces, face_cross_products(vertices, faces),
-                                           len(vertices)))
+    return normalize_rows(
+        vertex_face_sums(faces, face_cross_products(vertices, faces), len(vertices))
+    )
 
 
-def face_kappa(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray,
-               edges: str = "all") -> np.ndarray:
+def face_kappa(
+    vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray, edges: str = "all"
+) -> np.ndarray:
     """Mean over a face's edges of (dn . dx) / |dx|^2: > 0 on convex faces.
 
     Examples
@@ -238,8 +245,11 @@ def dne(mesh: Mesh, options: DNEOptions | None = None, preset: str = "molar") ->
     excluded = np.full(len(faces), KEPT, dtype=np.int8)
 
     corners = vertices[faces]
-    repeated = ((corners[:, 0] == corners[:, 1]).all(1) | (corners[:, 1] == corners[:, 2]).all(1)
-                | (corners[:, 2] == corners[:, 0]).all(1))
+    repeated = (
+        (corners[:, 0] == corners[:, 1]).all(1)
+        | (corners[:, 1] == corners[:, 2]).all(1)
+        | (corners[:, 2] == corners[:, 0]).all(1)
+    )
     degenerate = repeated | ~(g11 * g22 - g12 * g12 > 0)
     excluded[degenerate] = DEGENERATE
     ill = ~degenerate & _ill_conditioned(g11, g12, g22, options)
@@ -247,9 +257,12 @@ def dne(mesh: Mesh, options: DNEOptions | None = None, preset: str = "molar") ->
     boundary = boundary_faces(faces, len(vertices), options.boundary)
     excluded[boundary & (excluded == KEPT)] = BOUNDARY
     if len(faces) > 1 and boundary.all():
-        warnings.warn(f"{mesh.name}: every face lies on the boundary, so DNE is 0; the mesh "
-                      "looks unwelded (each face with vertices of its own): merge duplicate "
-                      "vertices first", stacklevel=2)
+        warnings.warn(
+            f"{mesh.name}: every face lies on the boundary, so DNE is 0; the mesh "
+            "looks unwelded (each face with vertices of its own): merge duplicate "
+            "vertices first",
+            stacklevel=2,
+        )
 
     kept_energy = np.where(excluded == KEPT, energy, 0.0)
     stored = mesh.normals if mesh.normals is not None else area_weighted_normals(vertices, faces)
@@ -259,8 +272,11 @@ def dne(mesh: Mesh, options: DNEOptions | None = None, preset: str = "molar") ->
     kept_energy = np.where(excluded == KEPT, energy, 0.0)
 
     contribution = kept_energy * area
-    scale = 1.0 if options.centroid_size is None else (
-        np.sqrt(((mesh.vertices - mesh.vertices.mean(0)) ** 2).sum()) / options.centroid_size)
+    scale = (
+        1.0
+        if options.centroid_size is None
+        else (np.sqrt(((mesh.vertices - mesh.vertices.mean(0)) ** 2).sum()) / options.centroid_size)
+    )
     return DNEResult(
         dne=float(contribution.sum()),
         convex=float(contribution[convex_face].sum()),
@@ -294,8 +310,11 @@ def _mark_outliers(kept_energy, area, excluded, convex_face, options: DNEOptions
     if options.outlier_percent == 0:
         return
     score = kept_energy * area if options.outlier_by == "energy_area" else kept_energy
-    groups = ([np.ones(len(score), dtype=bool)] if options.outlier_mode == "pooled"
-              else [convex_face, ~convex_face])
+    groups = (
+        [np.ones(len(score), dtype=bool)]
+        if options.outlier_mode == "pooled"
+        else [convex_face, ~convex_face]
+    )
     for group in groups:
         if not group.any():
             continue

@@ -33,8 +33,15 @@ from .metrics import METRICS, study_values
 from .prep import add_uniform_noise, decimate, hausdorff_distance, remesh, smooth
 from .presets import check_choice
 
-METRIC_COLUMNS = ("specimen_id", "experiment", "variant", "replicate", "metric", "bandwidth",
-                  "value")
+METRIC_COLUMNS = (
+    "specimen_id",
+    "experiment",
+    "variant",
+    "replicate",
+    "metric",
+    "bandwidth",
+    "value",
+)
 
 
 def replicate_seed(seed: int, specimen_id: str, replicate: int) -> int:
@@ -62,8 +69,9 @@ def upright(mesh: Mesh, orient: str) -> Mesh:
     return cervix_orientation(mesh).apply(mesh) if orient == "cervix" else mesh
 
 
-def measure(mesh: Mesh, bandwidths: Sequence[float], distance: str,
-            workers: int = 1, orient: str = "cervix") -> list[tuple[str, float, float]]:
+def measure(
+    mesh: Mesh, bandwidths: Sequence[float], distance: str, workers: int = 1, orient: str = "cervix"
+) -> list[tuple[str, float, float]]:
     """(metric, bandwidth, value) of every metric of the registry (`dnekit.metrics`) with
     its default preset: ariaDNE at each bandwidth, the others with no bandwidth (NaN), the
     orientation-dependent ones on the crown turned `upright`.
@@ -76,21 +84,39 @@ def measure(mesh: Mesh, bandwidths: Sequence[float], distance: str,
         oriented = upright(mesh, orient)
     else:
         left_out = [name for name, metric in METRICS.items() if metric.needs_orientation]
-        warnings.warn(f"{mesh.name}: a closed surface has no cervical margin or occlusal "
-                      f"footprint; {', '.join(left_out)} are left out", stacklevel=2)
+        warnings.warn(
+            f"{mesh.name}: a closed surface has no cervical margin or occlusal "
+            f"footprint; {', '.join(left_out)} are left out",
+            stacklevel=2,
+        )
     return study_values(mesh, oriented, bandwidths, distance=distance, workers=workers)
 
 
 def variant_rows(specimen_id, experiment, variant, replicate, measured) -> list[dict]:
     """Long-format rows for one measured mesh variant."""
-    return [{"specimen_id": specimen_id, "experiment": experiment, "variant": variant,
-             "replicate": replicate, "metric": metric, "bandwidth": bandwidth, "value": value}
-            for metric, bandwidth, value in measured]
+    return [
+        {
+            "specimen_id": specimen_id,
+            "experiment": experiment,
+            "variant": variant,
+            "replicate": replicate,
+            "metric": metric,
+            "bandwidth": bandwidth,
+            "value": value,
+        }
+        for metric, bandwidth, value in measured
+    ]
 
 
-def triangle_count(mesh: Mesh, specimen_id: str, levels: Sequence[int],
-                   bandwidths: Sequence[float], distance: str, workers: int = 1,
-                   orient: str = "cervix") -> list[dict]:
+def triangle_count(
+    mesh: Mesh,
+    specimen_id: str,
+    levels: Sequence[int],
+    bandwidths: Sequence[float],
+    distance: str,
+    workers: int = 1,
+    orient: str = "cervix",
+) -> list[dict]:
     """Decimate to each face count (from the full mesh each time) and measure.
 
     Levels above the mesh's own face count are left out with a warning (a decimation
@@ -101,41 +127,76 @@ def triangle_count(mesh: Mesh, specimen_id: str, levels: Sequence[int],
     if len(usable) < 2:
         raise ParameterError(
             f"specimen {specimen_id} has {mesh.n_faces} faces: the triangle-count levels "
-            f"{list(levels)} leave fewer than two at or below that")
+            f"{list(levels)} leave fewer than two at or below that"
+        )
     if len(usable) < len(levels):
-        warnings.warn(f"specimen {specimen_id} has {mesh.n_faces} faces: triangle-count levels "
-                      f"{[level for level in levels if level > mesh.n_faces]} left out",
-                      stacklevel=2)
+        warnings.warn(
+            f"specimen {specimen_id} has {mesh.n_faces} faces: triangle-count levels "
+            f"{[level for level in levels if level > mesh.n_faces]} left out",
+            stacklevel=2,
+        )
     rows = []
     for level in usable:
         variant = mesh if level == mesh.n_faces else decimate(mesh, level)
-        rows += variant_rows(specimen_id, "triangle_count", f"{level}_faces", 0,
-                      measure(variant, bandwidths, distance, workers=workers, orient=orient))
+        rows += variant_rows(
+            specimen_id,
+            "triangle_count",
+            f"{level}_faces",
+            0,
+            measure(variant, bandwidths, distance, workers=workers, orient=orient),
+        )
     return rows
 
 
-def remeshing(mesh: Mesh, specimen_id: str, replicates: int, seed: int, method: str,
-              bandwidths: Sequence[float], distance: str, workers: int = 1,
-              orient: str = "cervix") -> list[dict]:
+def remeshing(
+    mesh: Mesh,
+    specimen_id: str,
+    replicates: int,
+    seed: int,
+    method: str,
+    bandwidths: Sequence[float],
+    distance: str,
+    workers: int = 1,
+    orient: str = "cervix",
+) -> list[dict]:
     """Measure `replicates` seeded re-meshings of the same surface (`isotropic` or
     `poisson`; see `correspondence_remeshing` for the paper's method)."""
     rows = []
     for replicate in range(replicates):
         variant = remesh(mesh, replicate_seed(seed, specimen_id, replicate), method)
-        rows += variant_rows(specimen_id, "remeshing", method, replicate,
-                      measure(variant, bandwidths, distance, workers=workers, orient=orient))
+        rows += variant_rows(
+            specimen_id,
+            "remeshing",
+            method,
+            replicate,
+            measure(variant, bandwidths, distance, workers=workers, orient=orient),
+        )
     return rows
 
 
-TRANSFER_COLUMNS = ("specimen_id", "donor_id", "n_vertices", "n_faces", "angle_degrees",
-                    "reflected", "misfit", "hausdorff_over_diagonal", "n_folded_faces",
-                    "n_snapped_vertices")
+TRANSFER_COLUMNS = (
+    "specimen_id",
+    "donor_id",
+    "n_vertices",
+    "n_faces",
+    "angle_degrees",
+    "reflected",
+    "misfit",
+    "hausdorff_over_diagonal",
+    "n_folded_faces",
+    "n_snapped_vertices",
+)
 
 
-def correspondence_remeshing(mesh: Mesh, specimen_id: str, donors: dict[str, Mesh],
-                             bandwidths: Sequence[float], distance: str,
-                             workers: int = 1, orient: str = "cervix"
-                             ) -> tuple[list[dict], pd.DataFrame]:
+def correspondence_remeshing(
+    mesh: Mesh,
+    specimen_id: str,
+    donors: dict[str, Mesh],
+    bandwidths: Sequence[float],
+    distance: str,
+    workers: int = 1,
+    orient: str = "cervix",
+) -> tuple[list[dict], pd.DataFrame]:
     """The paper's re-meshing: the specimen's own mesh (variant ``self``) and one mesh per
     donor, the donor's triangles carried onto this specimen's surface.
 
@@ -144,74 +205,150 @@ def correspondence_remeshing(mesh: Mesh, specimen_id: str, donors: dict[str, Mes
     """
     from .correspondence import crown_map, transfer
 
-    target = crown_map(mesh, "target")      # its map and point location, once for all donors
-    rows = variant_rows(specimen_id, "remeshing", "self", 0,
-                        measure(mesh, bandwidths, distance, workers=workers, orient=orient))
+    target = crown_map(mesh, "target")  # its map and point location, once for all donors
+    rows = variant_rows(
+        specimen_id,
+        "remeshing",
+        "self",
+        0,
+        measure(mesh, bandwidths, distance, workers=workers, orient=orient),
+    )
     diagonal = float(np.linalg.norm(np.ptp(mesh.vertices, axis=0)))
     transfers = []
     for replicate, donor_id in enumerate(sorted(donors), start=1):
         moved = transfer(donors[donor_id], target)
-        rows += variant_rows(specimen_id, "remeshing", donor_id, replicate,
-                             measure(moved.mesh, bandwidths, distance, workers=workers,
-                                     orient=orient))
-        transfers.append({
-            "specimen_id": specimen_id, "donor_id": donor_id,
-            "n_vertices": moved.mesh.n_vertices, "n_faces": moved.mesh.n_faces,
-            "angle_degrees": moved.angle_degrees, "reflected": moved.reflected,
-            "misfit": moved.misfit,
-            "hausdorff_over_diagonal": hausdorff_distance(mesh, moved.mesh) / diagonal,
-            "n_folded_faces": moved.n_folded_faces,
-            "n_snapped_vertices": moved.n_snapped_vertices})
+        rows += variant_rows(
+            specimen_id,
+            "remeshing",
+            donor_id,
+            replicate,
+            measure(moved.mesh, bandwidths, distance, workers=workers, orient=orient),
+        )
+        transfers.append(
+            {
+                "specimen_id": specimen_id,
+                "donor_id": donor_id,
+                "n_vertices": moved.mesh.n_vertices,
+                "n_faces": moved.mesh.n_faces,
+                "angle_degrees": moved.angle_degrees,
+                "reflected": moved.reflected,
+                "misfit": moved.misfit,
+                "hausdorff_over_diagonal": hausdorff_distance(mesh, moved.mesh) / diagonal,
+                "n_folded_faces": moved.n_folded_faces,
+                "n_snapped_vertices": moved.n_snapped_vertices,
+            }
+        )
     return rows, pd.DataFrame(transfers, columns=TRANSFER_COLUMNS)
 
 
-def noise(mesh: Mesh, specimen_id: str, replicates: int, seed: int, amplitude: float,
-          frame: str, bandwidths: Sequence[float], distance: str, workers: int = 1,
-          orient: str = "cervix") -> list[dict]:
+def noise(
+    mesh: Mesh,
+    specimen_id: str,
+    replicates: int,
+    seed: int,
+    amplitude: float,
+    frame: str,
+    bandwidths: Sequence[float],
+    distance: str,
+    workers: int = 1,
+    orient: str = "cervix",
+) -> list[dict]:
     """Measure `replicates` copies with seeded uniform noise."""
     rows = []
     for replicate in range(replicates):
-        variant = add_uniform_noise(mesh, amplitude, replicate_seed(seed, specimen_id, replicate),
-                                    frame)
-        rows += variant_rows(specimen_id, "noise", f"uniform_{amplitude:g}_{frame}", replicate,
-                      measure(variant, bandwidths, distance, workers=workers, orient=orient))
+        variant = add_uniform_noise(
+            mesh, amplitude, replicate_seed(seed, specimen_id, replicate), frame
+        )
+        rows += variant_rows(
+            specimen_id,
+            "noise",
+            f"uniform_{amplitude:g}_{frame}",
+            replicate,
+            measure(variant, bandwidths, distance, workers=workers, orient=orient),
+        )
     return rows
 
 
 def smoothed(mesh: Mesh, protocol: dict) -> Mesh:
     """The mesh smoothed by a protocol {method, iterations, and optionally step and mu}."""
-    return smooth(mesh, protocol["method"], protocol["iterations"], protocol.get("step"),
-                  protocol.get("mu", -0.53))
+    return smooth(
+        mesh,
+        protocol["method"],
+        protocol["iterations"],
+        protocol.get("step"),
+        protocol.get("mu", -0.53),
+    )
 
 
-def smoothing(mesh: Mesh, specimen_id: str, protocols: dict, bandwidth: float, distance: str,
-              workers: int = 1, orient: str = "cervix") -> list[dict]:
+def smoothing(
+    mesh: Mesh,
+    specimen_id: str,
+    protocols: dict,
+    bandwidth: float,
+    distance: str,
+    workers: int = 1,
+    orient: str = "cervix",
+) -> list[dict]:
     """The raw mesh and one smoothed copy per protocol {name: {method, iterations, ...}}."""
-    rows = variant_rows(specimen_id, "smoothing", "raw", 0,
-                 measure(mesh, [bandwidth], distance, workers=workers, orient=orient))
+    rows = variant_rows(
+        specimen_id,
+        "smoothing",
+        "raw",
+        0,
+        measure(mesh, [bandwidth], distance, workers=workers, orient=orient),
+    )
     for name, protocol in protocols.items():
-        rows += variant_rows(specimen_id, "smoothing", name, 0,
-                      measure(smoothed(mesh, protocol), [bandwidth], distance,
-                              workers=workers, orient=orient))
+        rows += variant_rows(
+            specimen_id,
+            "smoothing",
+            name,
+            0,
+            measure(
+                smoothed(mesh, protocol), [bandwidth], distance, workers=workers, orient=orient
+            ),
+        )
     return rows
 
 
-def smoothing_series(mesh: Mesh, specimen_id: str, protocol: dict, iterations: Sequence[int],
-                     bandwidth: float, distance: str, workers: int = 1,
-                     orient: str = "cervix") -> list[dict]:
+def smoothing_series(
+    mesh: Mesh,
+    specimen_id: str,
+    protocol: dict,
+    iterations: Sequence[int],
+    bandwidth: float,
+    distance: str,
+    workers: int = 1,
+    orient: str = "cervix",
+) -> list[dict]:
     """The raw mesh and one copy smoothed for each iteration count (from the raw mesh), by
     a protocol {method, and optionally step and mu}."""
-    rows = variant_rows(specimen_id, "smoothing_series", "0", 0,
-                        measure(mesh, [bandwidth], distance, workers=workers, orient=orient))
+    rows = variant_rows(
+        specimen_id,
+        "smoothing_series",
+        "0",
+        0,
+        measure(mesh, [bandwidth], distance, workers=workers, orient=orient),
+    )
     for count in iterations:
-        rows += variant_rows(specimen_id, "smoothing_series", str(count), 0,
-                             measure(smoothed(mesh, {**protocol, "iterations": count}),
-                                     [bandwidth], distance, workers=workers, orient=orient))
+        rows += variant_rows(
+            specimen_id,
+            "smoothing_series",
+            str(count),
+            0,
+            measure(
+                smoothed(mesh, {**protocol, "iterations": count}),
+                [bandwidth],
+                distance,
+                workers=workers,
+                orient=orient,
+            ),
+        )
     return rows
 
 
-def boundary_energy(mesh: Mesh, specimen_id: str, bandwidth: float, distance: str,
-                    workers: int = 1) -> pd.DataFrame:
+def boundary_energy(
+    mesh: Mesh, specimen_id: str, bandwidth: float, distance: str, workers: int = 1
+) -> pd.DataFrame:
     """Relative energy of every face that touches the boundary, for ariaDNE and DNE.
 
     A face's ariaDNE energy is the mean of its three vertices' local energies (ariaDNE is
@@ -226,39 +363,76 @@ def boundary_energy(mesh: Mesh, specimen_id: str, bandwidth: float, distance: st
     dne_face = energy.energy * energy.area
     touching = boundary_vertices(clean.faces, clean.n_vertices)[clean.faces].any(axis=1)
     faces = np.flatnonzero(touching)
-    return pd.DataFrame({
-        "specimen_id": specimen_id, "face": np.tile(faces, 2),
-        "metric": np.repeat(["ariadne", "dne"], len(faces)),
-        "relative_energy": np.r_[aria[faces] / aria.mean(), dne_face[faces] / dne_face.mean()]})
+    return pd.DataFrame(
+        {
+            "specimen_id": specimen_id,
+            "face": np.tile(faces, 2),
+            "metric": np.repeat(["ariadne", "dne"], len(faces)),
+            "relative_energy": np.r_[aria[faces] / aria.mean(), dne_face[faces] / dne_face.mean()],
+        }
+    )
 
 
-def diet(mesh: Mesh, specimen_id: str, bandwidths: Sequence[float], distance: str,
-         workers: int = 1, orient: str = "cervix") -> list[dict]:
+def diet(
+    mesh: Mesh,
+    specimen_id: str,
+    bandwidths: Sequence[float],
+    distance: str,
+    workers: int = 1,
+    orient: str = "cervix",
+) -> list[dict]:
     """Every metric of the prepared specimen (`measure`): ariaDNE at every bandwidth, the
     orientation-dependent metrics on the crown turned by its cervical margin
     (`orient="cervix"`) or as it lies (``none``)."""
-    return variant_rows(specimen_id, "diet", "prepared", 0,
-                        measure(mesh, bandwidths, distance, workers=workers, orient=orient))
+    return variant_rows(
+        specimen_id,
+        "diet",
+        "prepared",
+        0,
+        measure(mesh, bandwidths, distance, workers=workers, orient=orient),
+    )
 
 
-def eps_profile(mesh: Mesh, specimen_id: str, bandwidths: Sequence[float], distance: str,
-                workers: int = 1) -> list[dict]:
+def eps_profile(
+    mesh: Mesh, specimen_id: str, bandwidths: Sequence[float], distance: str, workers: int = 1
+) -> list[dict]:
     """ariaDNE of the prepared specimen at every bandwidth of the profile, one pass."""
-    return variant_rows(specimen_id, "eps_profile", "prepared", 0,
-                        [("ariadne", r.bandwidth, r.total)
-                         for r in ariadne(mesh, bandwidths, distance, workers=workers)])
+    return variant_rows(
+        specimen_id,
+        "eps_profile",
+        "prepared",
+        0,
+        [
+            ("ariadne", r.bandwidth, r.total)
+            for r in ariadne(mesh, bandwidths, distance, workers=workers)
+        ],
+    )
 
 
 # A vertex of the sin-surface with ariaDNE curvature above this is one that a hull sliver
 # tilted (the surface's own curvature stays below 0.01 at the study's bandwidths).
 SLIVER_CURVATURE = 0.1
-AFFECTED_COLUMNS = ("specimen_id", "experiment", "replicate", "bandwidth", "max_curvature",
-                    "n_affected_vertices")
+AFFECTED_COLUMNS = (
+    "specimen_id",
+    "experiment",
+    "replicate",
+    "bandwidth",
+    "max_curvature",
+    "n_affected_vertices",
+)
 
 
-def sin_surfaces(construction: str, points: int, surfaces: int, noisy_copies: int,
-                 amplitude: float, seed: int, bandwidths: Sequence[float], distance: str,
-                 workers: int = 1) -> tuple[list[dict], pd.DataFrame]:
+def sin_surfaces(
+    construction: str,
+    points: int,
+    surfaces: int,
+    noisy_copies: int,
+    amplitude: float,
+    seed: int,
+    bandwidths: Sequence[float],
+    distance: str,
+    workers: int = 1,
+) -> tuple[list[dict], pd.DataFrame]:
     """The sin-surface experiments for one construction (`dnekit.synthetic.sin_surface`):
     `surfaces` re-triangulated surfaces (experiment ``remeshing``) and `noisy_copies` of the
     first one with U[-amplitude, amplitude] noise in the surface's own units (``noise``).
@@ -276,19 +450,30 @@ def sin_surfaces(construction: str, points: int, surfaces: int, noisy_copies: in
         values = [("ariadne", r.bandwidth, r.total) for r in results]
         values.append(("dne", np.nan, dne(mesh, preset="molar").dne))
         rows.extend(variant_rows(mesh.path, experiment, variant, replicate, values))
-        affected.extend({"specimen_id": mesh.path, "experiment": experiment,
-                         "replicate": replicate, "bandwidth": r.bandwidth,
-                         "max_curvature": float(r.curvature.max()),
-                         "n_affected_vertices": int((r.curvature > SLIVER_CURVATURE).sum())}
-                        for r in results)
+        affected.extend(
+            {
+                "specimen_id": mesh.path,
+                "experiment": experiment,
+                "replicate": replicate,
+                "bandwidth": r.bandwidth,
+                "max_curvature": float(r.curvature.max()),
+                "n_affected_vertices": int((r.curvature > SLIVER_CURVATURE).sum()),
+            }
+            for r in results
+        )
 
     for replicate in range(surfaces):
-        measured(sin_surface(points, replicate_seed(seed, "sin", replicate), construction),
-                 "remeshing", "delaunay", replicate)
+        measured(
+            sin_surface(points, replicate_seed(seed, "sin", replicate), construction),
+            "remeshing",
+            "delaunay",
+            replicate,
+        )
     base = sin_surface(points, replicate_seed(seed, "sin", 0), construction)
     for replicate in range(noisy_copies):
-        noisy = add_uniform_noise(base, amplitude, replicate_seed(seed, "sin-noise", replicate),
-                                  frame="raw")
+        noisy = add_uniform_noise(
+            base, amplitude, replicate_seed(seed, "sin-noise", replicate), frame="raw"
+        )
         measured(noisy, "noise", f"uniform_{amplitude:g}_raw", replicate)
     return rows, pd.DataFrame(affected, columns=AFFECTED_COLUMNS)
 
@@ -342,15 +527,15 @@ class Experiment:
 
     name: str
     run: Run
-    label: str                          # how tables, figures and the report name it
-    config_key: str | None = None       # its settings in config.yaml (None: `name`)
-    cv: bool = False                    # a perturbation compared by coefficient of variation
-    reads: str = "prepared"             # "prepared" (cleaned, decimated) or "raw" mesh
+    label: str  # how tables, figures and the report name it
+    config_key: str | None = None  # its settings in config.yaml (None: `name`)
+    cv: bool = False  # a perturbation compared by coefficient of variation
+    reads: str = "prepared"  # "prepared" (cleaned, decimated) or "raw" mesh
     outputs: tuple[str, ...] = ("rows",)
     metric_rows: bool = True
     specimens: Callable[[pd.DataFrame, dict], list[str]] = every_specimen
-    uses_donors: bool = False           # given other specimens' prepared meshes (re-meshing)
-    runtime_minutes: int = 60           # a cluster job's time limit
+    uses_donors: bool = False  # given other specimens' prepared meshes (re-meshing)
+    runtime_minutes: int = 60  # a cluster job's time limit
 
     @property
     def settings_key(self) -> str:
@@ -381,8 +566,9 @@ def lookup(name: str) -> Experiment:
     try:
         return EXPERIMENTS[name]
     except KeyError:
-        raise ParameterError(f"no experiment {name!r} is registered (known: "
-                             f"{', '.join(EXPERIMENTS)})") from None
+        raise ParameterError(
+            f"no experiment {name!r} is registered (known: {', '.join(EXPERIMENTS)})"
+        ) from None
 
 
 def cv_experiments() -> list[str]:
@@ -395,67 +581,160 @@ def rows_table(rows: list[dict]) -> pd.DataFrame:
 
 
 def _triangle_count(mesh, specimen_id, settings, context):
-    return {"rows": rows_table(triangle_count(
-        mesh, specimen_id, settings["levels"], settings["bandwidths"], context.distance,
-        context.workers, context.orient))}
+    return {
+        "rows": rows_table(
+            triangle_count(
+                mesh,
+                specimen_id,
+                settings["levels"],
+                settings["bandwidths"],
+                context.distance,
+                context.workers,
+                context.orient,
+            )
+        )
+    }
 
 
 def _remeshing(mesh, specimen_id, settings, context):
     if settings["method"] == "correspondence":
         rows, transfers = correspondence_remeshing(
-            mesh, specimen_id, context.donors, settings["bandwidths"], context.distance,
-            context.workers, context.orient)
+            mesh,
+            specimen_id,
+            context.donors,
+            settings["bandwidths"],
+            context.distance,
+            context.workers,
+            context.orient,
+        )
     else:
-        rows = remeshing(mesh, specimen_id, settings["replicates"], context.seed,
-                         settings["method"], settings["bandwidths"], context.distance,
-                         context.workers, context.orient)
+        rows = remeshing(
+            mesh,
+            specimen_id,
+            settings["replicates"],
+            context.seed,
+            settings["method"],
+            settings["bandwidths"],
+            context.distance,
+            context.workers,
+            context.orient,
+        )
         transfers = pd.DataFrame(columns=TRANSFER_COLUMNS)
     return {"rows": rows_table(rows), "transfers": transfers}
 
 
 def _noise(mesh, specimen_id, settings, context):
-    return {"rows": rows_table(noise(
-        mesh, specimen_id, settings["replicates"], context.seed, settings["amplitude"],
-        settings["frame"], settings["bandwidths"], context.distance, context.workers,
-        context.orient))}
+    return {
+        "rows": rows_table(
+            noise(
+                mesh,
+                specimen_id,
+                settings["replicates"],
+                context.seed,
+                settings["amplitude"],
+                settings["frame"],
+                settings["bandwidths"],
+                context.distance,
+                context.workers,
+                context.orient,
+            )
+        )
+    }
 
 
 def _smoothing(mesh, specimen_id, settings, context):
-    return {"rows": rows_table(smoothing(
-        mesh, specimen_id, settings["protocols"], settings["bandwidth"], context.distance,
-        context.workers, context.orient))}
+    return {
+        "rows": rows_table(
+            smoothing(
+                mesh,
+                specimen_id,
+                settings["protocols"],
+                settings["bandwidth"],
+                context.distance,
+                context.workers,
+                context.orient,
+            )
+        )
+    }
 
 
 def _smoothing_series(mesh, specimen_id, settings, context):
-    return {"rows": rows_table(smoothing_series(
-        mesh, specimen_id, settings, settings["iterations"], settings["bandwidth"],
-        context.distance, context.workers, context.orient))}
+    return {
+        "rows": rows_table(
+            smoothing_series(
+                mesh,
+                specimen_id,
+                settings,
+                settings["iterations"],
+                settings["bandwidth"],
+                context.distance,
+                context.workers,
+                context.orient,
+            )
+        )
+    }
 
 
 def _boundary_energy(mesh, specimen_id, settings, context):
-    return {"rows": boundary_energy(mesh, specimen_id, settings["bandwidth"], context.distance,
-                                    context.workers)}
+    return {
+        "rows": boundary_energy(
+            mesh, specimen_id, settings["bandwidth"], context.distance, context.workers
+        )
+    }
 
 
 def _diet(mesh, specimen_id, settings, context):
-    return {"rows": rows_table(diet(mesh, specimen_id, context.bandwidths, context.distance,
-                                    context.workers, context.orient))}
+    return {
+        "rows": rows_table(
+            diet(
+                mesh,
+                specimen_id,
+                context.bandwidths,
+                context.distance,
+                context.workers,
+                context.orient,
+            )
+        )
+    }
 
 
 def _eps_profile(mesh, specimen_id, settings, context):
-    return {"rows": rows_table(eps_profile(mesh, specimen_id, settings["bandwidths"],
-                                           context.distance, context.workers))}
+    return {
+        "rows": rows_table(
+            eps_profile(
+                mesh, specimen_id, settings["bandwidths"], context.distance, context.workers
+            )
+        )
+    }
 
 
 register(Experiment("triangle_count", _triangle_count, "triangle count", cv=True, reads="raw"))
-register(Experiment("remeshing", _remeshing, "re-meshing", cv=True,
-                    outputs=("rows", "transfers"), uses_donors=True, runtime_minutes=240))
+register(
+    Experiment(
+        "remeshing",
+        _remeshing,
+        "re-meshing",
+        cv=True,
+        outputs=("rows", "transfers"),
+        uses_donors=True,
+        runtime_minutes=240,
+    )
+)
 register(Experiment("noise", _noise, "noise", cv=True, runtime_minutes=120))
 register(Experiment("smoothing", _smoothing, "smoothing", specimens=first_of_each_genus))
-register(Experiment("smoothing_series", _smoothing_series, "smoothing series",
-                    specimens=first_specimen))
-register(Experiment("boundary_energy", _boundary_energy, "boundary faces",
-                    config_key="boundary", metric_rows=False, specimens=first_specimens,
-                    runtime_minutes=30))
+register(
+    Experiment("smoothing_series", _smoothing_series, "smoothing series", specimens=first_specimen)
+)
+register(
+    Experiment(
+        "boundary_energy",
+        _boundary_energy,
+        "boundary faces",
+        config_key="boundary",
+        metric_rows=False,
+        specimens=first_specimens,
+        runtime_minutes=30,
+    )
+)
 register(Experiment("diet", _diet, "diet", runtime_minutes=120))
 register(Experiment("eps_profile", _eps_profile, "bandwidth profile", runtime_minutes=120))

@@ -34,7 +34,7 @@ def workflow_job(smk, what: str) -> Iterator[logging.Logger]:
     """Run a workflow script's body (`smk` is Snakemake's `snakemake` object; `what` names
     the job in messages, e.g. ``specimen X, noise``)."""
     terminal = logging.StreamHandler(sys.stderr)
-    terminal.setLevel(logging.WARNING)        # the log file has everything; errors end the
+    terminal.setLevel(logging.WARNING)  # the log file has everything; errors end the
     terminal.addFilter(lambda record: record.levelno < logging.ERROR)  # job with one line
     handlers: list[logging.Handler] = [terminal]
     if len(smk.log):

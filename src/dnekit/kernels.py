@@ -94,10 +94,14 @@ def _lanes_at(context, builder, array_type, array, start, width=LANES):
 def _splat(builder, value, width):
     """A vector of `width` copies of the double `value`."""
     lanes = ir.VectorType(ir.DoubleType(), width)
-    one = builder.insert_element(ir.Constant(lanes, ir.Undefined), value,
-                                 ir.Constant(ir.IntType(32), 0))
-    return builder.shuffle_vector(one, ir.Constant(lanes, ir.Undefined),
-                                  ir.Constant(ir.VectorType(ir.IntType(32), width), [0] * width))
+    one = builder.insert_element(
+        ir.Constant(lanes, ir.Undefined), value, ir.Constant(ir.IntType(32), 0)
+    )
+    return builder.shuffle_vector(
+        one,
+        ir.Constant(lanes, ir.Undefined),
+        ir.Constant(ir.VectorType(ir.IntType(32), width), [0] * width),
+    )
 
 
 @intrinsic
@@ -124,8 +128,9 @@ def _relax_lanes(typing_context, d, target, source, length):
 def _lanes_and_buffer(context, builder, signature, arguments):
     """For (array, start, buffer) arguments: the lanes of array from start, and of buffer."""
     at = _lanes_at(context, builder, signature.args[0], arguments[0], arguments[1])
-    buffer = _lanes_at(context, builder, signature.args[2], arguments[2],
-                       ir.Constant(ir.IntType(64), 0))
+    buffer = _lanes_at(
+        context, builder, signature.args[2], arguments[2], ir.Constant(ir.IntType(64), 0)
+    )
     return at, buffer
 
 
@@ -147,8 +152,7 @@ def _lanes_below(typing_context, d, start, before):
 
     def codegen(context, builder, signature, arguments):
         now, then = _lanes_and_buffer(context, builder, signature, arguments)
-        below = builder.fcmp_ordered("<", builder.load(now, align=8),
-                                     builder.load(then, align=8))
+        below = builder.fcmp_ordered("<", builder.load(now, align=8), builder.load(then, align=8))
         return builder.zext(builder.bitcast(below, ir.IntType(LANES)), ir.IntType(64))
 
     return types.int64(d, types.intp, before), codegen
@@ -198,21 +202,24 @@ def _weights_at(typing_context, squared, start, coefficient, floor, out):
         # fmuladd: fused where the processor has a fused multiply-add, as contraction does
         # in the scalar `_exp` (llvm.fma would be a slow library call where it has none).
         fma = cgutils.get_or_insert_function(
-            builder.module, ir.FunctionType(vector, [vector] * 3),
-            f"llvm.fmuladd.v{WEIGHT_WIDTH}f64")
+            builder.module,
+            ir.FunctionType(vector, [vector] * 3),
+            f"llvm.fmuladd.v{WEIGHT_WIDTH}f64",
+        )
         floor_of = cgutils.get_or_insert_function(
-            builder.module, ir.FunctionType(vector, [vector]), f"llvm.floor.v{WEIGHT_WIDTH}f64")
+            builder.module, ir.FunctionType(vector, [vector]), f"llvm.floor.v{WEIGHT_WIDTH}f64"
+        )
 
         def at(k):
-            return _lanes_at(context, builder, signature.args[k], arguments[k], arguments[1],
-                             WEIGHT_WIDTH)
+            return _lanes_at(
+                context, builder, signature.args[k], arguments[k], arguments[1], WEIGHT_WIDTH
+            )
 
         def constant(value):
             return ir.Constant(vector, [value] * WEIGHT_WIDTH)
 
         squares = builder.load(at(0), align=8)
-        exponent = builder.fmul(builder.fneg(squares), _splat(builder, arguments[2],
-                                                              WEIGHT_WIDTH))
+        exponent = builder.fmul(builder.fneg(squares), _splat(builder, arguments[2], WEIGHT_WIDTH))
         low = _splat(builder, arguments[3], WEIGHT_WIDTH)
         kept = builder.fcmp_ordered(">", exponent, low)
         x = builder.select(kept, exponent, low)
@@ -223,10 +230,12 @@ def _weights_at(typing_context, squared, start, coefficient, floor, out):
         p = constant(_TAYLOR[13])
         for coefficient in (*_TAYLOR[12:1:-1], 1.0, 1.0):
             p = builder.call(fma, [p, r, constant(coefficient)])
-        biased = builder.add(builder.fptosi(k, integers),
-                             ir.Constant(integers, [1023] * WEIGHT_WIDTH))
-        scale = builder.bitcast(builder.shl(biased, ir.Constant(integers, [52] * WEIGHT_WIDTH)),
-                                vector)
+        biased = builder.add(
+            builder.fptosi(k, integers), ir.Constant(integers, [1023] * WEIGHT_WIDTH)
+        )
+        scale = builder.bitcast(
+            builder.shl(biased, ir.Constant(integers, [52] * WEIGHT_WIDTH)), vector
+        )
         weights = builder.select(kept, builder.fmul(p, scale), constant(0.0))
         builder.store(weights, at(4), align=8)
         return context.get_dummy_value()
@@ -284,8 +293,7 @@ def _moments(weights, px, py, pz, count, out):
 
 
 @njit(cache=True, nogil=True)
-def _add_moments(source, squared, px, py, pz, counts, coefficients, log_threshold, weights,
-                 sums):
+def _add_moments(source, squared, px, py, pz, counts, coefficients, log_threshold, weights, sums):
     """sums[k, source] = bandwidth k's moments over the first counts[k] candidates."""
     for k in range(len(coefficients)):
         _weights(squared, counts[k], coefficients[k], log_threshold, weights)
@@ -293,8 +301,18 @@ def _add_moments(source, squared, px, py, pz, counts, coefficients, log_threshol
 
 
 @njit(cache=True, nogil=True)
-def _ball_by_heap(source, indptr, indices, lengths, radius, distance, heap_key, heap_vertex,
-                  settled, settled_distance):
+def _ball_by_heap(
+    source,
+    indptr,
+    indices,
+    lengths,
+    radius,
+    distance,
+    heap_key,
+    heap_vertex,
+    settled,
+    settled_distance,
+):
     """Dijkstra from `source` within `radius` with a binary heap; returns how many it settled.
 
     settled[:count] are those vertices in increasing distance, settled_distance their
@@ -357,9 +375,24 @@ def _ball_by_heap(source, indptr, indices, lengths, radius, distance, heap_key, 
 
 
 @njit(cache=True, nogil=True)
-def _ball_by_buckets(source, indptr, indices, lengths, radius, width, distance, head,
-                     entry_next, entry_vertex, entry_key, better_vertex, better_key, settled,
-                     settled_distance, bucket_end):
+def _ball_by_buckets(
+    source,
+    indptr,
+    indices,
+    lengths,
+    radius,
+    width,
+    distance,
+    head,
+    entry_next,
+    entry_vertex,
+    entry_key,
+    better_vertex,
+    better_key,
+    settled,
+    settled_distance,
+    bucket_end,
+):
     """Dijkstra from `source` within `radius` with a bucket queue; returns how many it settled.
 
     Bucket b holds the tentative distances in [b * width, (b + 1) * width). With `width`
@@ -434,12 +467,18 @@ def dijkstra_scratch(n, indptr, indices, n_buckets):
     # roofline_ariadne.py: 42 ns against 52 ns a settled vertex). Entry links keep -1 as
     # their end, so stay signed.
     largest_degree = np.max(indptr[1:] - indptr[:-1]) if n > 0 else 0
-    return (np.full(n, np.inf), np.empty(len(indices) + 1),
-            np.empty(len(indices) + 1, dtype=np.uint32),
-            np.empty(len(indices) + 1, dtype=np.int32),
-            np.full(n_buckets, -1, dtype=np.int32), np.empty(n_buckets, dtype=np.int32),
-            np.empty(largest_degree, dtype=np.uint32), np.empty(largest_degree),
-            np.empty(n, dtype=np.uint32), np.empty(n))
+    return (
+        np.full(n, np.inf),
+        np.empty(len(indices) + 1),
+        np.empty(len(indices) + 1, dtype=np.uint32),
+        np.empty(len(indices) + 1, dtype=np.int32),
+        np.full(n_buckets, -1, dtype=np.int32),
+        np.empty(n_buckets, dtype=np.int32),
+        np.empty(largest_degree, dtype=np.uint32),
+        np.empty(largest_degree),
+        np.empty(n, dtype=np.uint32),
+        np.empty(n),
+    )
 
 
 @njit(cache=True, nogil=True)
@@ -451,20 +490,55 @@ def _pair_buffers(n):
 
 
 @njit(cache=True, nogil=True)
-def _geodesic_sources(first, last, vertices, indptr, indices, lengths, coefficients, radii,
-                      log_threshold, bucket_width, sums):
+def _geodesic_sources(
+    first,
+    last,
+    vertices,
+    indptr,
+    indices,
+    lengths,
+    coefficients,
+    radii,
+    log_threshold,
+    bucket_width,
+    sums,
+):
     """The moments of sources first .. last - 1 (see `geodesic_sums`), a Dijkstra each."""
     n = len(vertices)
     n_buckets = int(radii.max() / bucket_width) + 2 if bucket_width > 0 else 1
-    _sources_by_dijkstra(first, last, vertices, indptr, indices, lengths, coefficients, radii,
-                         log_threshold, bucket_width,
-                         dijkstra_scratch(n, indptr, indices, n_buckets), _pair_buffers(n),
-                         sums)
+    _sources_by_dijkstra(
+        first,
+        last,
+        vertices,
+        indptr,
+        indices,
+        lengths,
+        coefficients,
+        radii,
+        log_threshold,
+        bucket_width,
+        dijkstra_scratch(n, indptr, indices, n_buckets),
+        _pair_buffers(n),
+        sums,
+    )
 
 
 @njit(cache=True, nogil=True)
-def _sources_by_dijkstra(first, last, vertices, indptr, indices, lengths, coefficients,
-                         radii, log_threshold, bucket_width, dijkstra, buffers, sums):
+def _sources_by_dijkstra(
+    first,
+    last,
+    vertices,
+    indptr,
+    indices,
+    lengths,
+    coefficients,
+    radii,
+    log_threshold,
+    bucket_width,
+    dijkstra,
+    buffers,
+    sums,
+):
     """`_geodesic_sources` in given work arrays (`dijkstra_scratch`, with at least the
     buckets up to the largest radius, and `_pair_buffers`), which a patch's fallback shares."""
     n_bandwidths = len(coefficients)
@@ -475,8 +549,17 @@ def _sources_by_dijkstra(first, last, vertices, indptr, indices, lengths, coeffi
     squared, px, py, pz, weights = buffers
     counts = np.empty(n_bandwidths, dtype=np.int64)
     for source in range(first, last):
-        count = _ball(source, largest, bucket_width, indptr, indices, lengths, dijkstra,
-                      settled, settled_distance)
+        count = _ball(
+            source,
+            largest,
+            bucket_width,
+            indptr,
+            indices,
+            lengths,
+            dijkstra,
+            settled,
+            settled_distance,
+        )
         if bucket_width > 0:
             # Bandwidth k's pairs all lie in the buckets up to the one of its radius.
             for k in range(n_bandwidths):
@@ -494,24 +577,60 @@ def _sources_by_dijkstra(first, last, vertices, indptr, indices, lengths, coeffi
             px[t] = vertices[j, 0] - x0
             py[t] = vertices[j, 1] - y0
             pz[t] = vertices[j, 2] - z0
-        _add_moments(source, squared, px, py, pz, counts, coefficients, log_threshold,
-                     weights, sums)
+        _add_moments(
+            source, squared, px, py, pz, counts, coefficients, log_threshold, weights, sums
+        )
 
 
 @njit(cache=True, nogil=True)
 def _ball(source, radius, width, indptr, indices, lengths, dijkstra, settled, settled_distance):
     """Dijkstra from `source` within `radius` (bucket queue where width > 0, else the heap)
     into settled[:count], settled_distance[:count]; returns count."""
-    (distance, entry_key, entry_vertex, entry_next, head, bucket_end, better_vertex,
-     better_key, _, _) = dijkstra
+    (
+        distance,
+        entry_key,
+        entry_vertex,
+        entry_next,
+        head,
+        bucket_end,
+        better_vertex,
+        better_key,
+        _,
+        _,
+    ) = dijkstra
     if width > 0:
         # Only the buckets this radius can reach are closed at the end.
-        ends = bucket_end[:min(int(radius / width) + 2, len(bucket_end))]
-        return _ball_by_buckets(source, indptr, indices, lengths, radius, width, distance,
-                                head, entry_next, entry_vertex, entry_key, better_vertex,
-                                better_key, settled, settled_distance, ends)
-    return _ball_by_heap(source, indptr, indices, lengths, radius, distance, entry_key,
-                         entry_vertex, settled, settled_distance)
+        ends = bucket_end[: min(int(radius / width) + 2, len(bucket_end))]
+        return _ball_by_buckets(
+            source,
+            indptr,
+            indices,
+            lengths,
+            radius,
+            width,
+            distance,
+            head,
+            entry_next,
+            entry_vertex,
+            entry_key,
+            better_vertex,
+            better_key,
+            settled,
+            settled_distance,
+            ends,
+        )
+    return _ball_by_heap(
+        source,
+        indptr,
+        indices,
+        lengths,
+        radius,
+        distance,
+        entry_key,
+        entry_vertex,
+        settled,
+        settled_distance,
+    )
 
 
 @njit(cache=True, nogil=True)
@@ -520,15 +639,24 @@ def patch_scratch(n, n_bandwidths):
     the window's vertices and centre distances, a seed ball's vertices and distances, the
     lanes d (all inf between patches), the worklist and its membership flags, one vertex's
     lanes before a sweep, each bandwidth's end in the window and the window's coordinates."""
-    return (np.empty(n, dtype=np.uint32), np.empty(n), np.empty(n, dtype=np.uint32),
-            np.empty(n), np.full(n * LANES, np.inf), np.empty(n * LANES, dtype=np.int64),
-            np.zeros(n * LANES, dtype=np.bool_), np.empty(LANES),
-            np.empty(n_bandwidths, dtype=np.int64), np.empty((3, n)))
+    return (
+        np.empty(n, dtype=np.uint32),
+        np.empty(n),
+        np.empty(n, dtype=np.uint32),
+        np.empty(n),
+        np.full(n * LANES, np.inf),
+        np.empty(n * LANES, dtype=np.int64),
+        np.zeros(n * LANES, dtype=np.bool_),
+        np.empty(LANES),
+        np.empty(n_bandwidths, dtype=np.int64),
+        np.empty((3, n)),
+    )
 
 
 @njit(cache=True, nogil=True)
-def _patch_distances(first, count, vertices, indptr, indices, lengths, radius, width,
-                     dijkstra, patch):
+def _patch_distances(
+    first, count, vertices, indptr, indices, lengths, radius, width, dijkstra, patch
+):
     """The distances from the `count` (<= LANES) sources first .. first + count - 1 at once.
 
     Returns the size W of the patch's window (its vertices are window[:W], in order of
@@ -565,8 +693,11 @@ def _patch_distances(first, count, vertices, indptr, indices, lengths, radius, w
     centre = first
     nearest = np.inf
     for s in range(first, last):
-        gap = ((vertices[s, 0] - mean_x) ** 2 + (vertices[s, 1] - mean_y) ** 2
-               + (vertices[s, 2] - mean_z) ** 2)
+        gap = (
+            (vertices[s, 0] - mean_x) ** 2
+            + (vertices[s, 1] - mean_y) ** 2
+            + (vertices[s, 2] - mean_z) ** 2
+        )
         if gap < nearest:
             nearest = gap
             centre = s
@@ -574,14 +705,18 @@ def _patch_distances(first, count, vertices, indptr, indices, lengths, radius, w
     # (a path is rarely twice as long) until they find every source.
     straight = 0.0
     for s in range(first, last):
-        straight = max(straight, math.sqrt((vertices[s, 0] - vertices[centre, 0]) ** 2
-                                           + (vertices[s, 1] - vertices[centre, 1]) ** 2
-                                           + (vertices[s, 2] - vertices[centre, 2]) ** 2))
+        straight = max(
+            straight,
+            math.sqrt(
+                (vertices[s, 0] - vertices[centre, 0]) ** 2
+                + (vertices[s, 1] - vertices[centre, 1]) ** 2
+                + (vertices[s, 2] - vertices[centre, 2]) ** 2
+            ),
+        )
     trial = min(2.0 * straight, radius)
     reach = np.inf
     while True:
-        found = _ball(centre, trial, width, indptr, indices, lengths, dijkstra, seed,
-                      seed_distance)
+        found = _ball(centre, trial, width, indptr, indices, lengths, dijkstra, seed, seed_distance)
         n_found = 0
         farthest = 0.0
         for t in range(found):
@@ -597,12 +732,30 @@ def _patch_distances(first, count, vertices, indptr, indices, lengths, radius, w
     if reach == np.inf:
         return -1, 0.0
 
-    n_window = _ball(centre, (radius + reach) * (1 + 1e-9), width, indptr, indices, lengths,
-                     dijkstra, window, window_distance)
+    n_window = _ball(
+        centre,
+        (radius + reach) * (1 + 1e-9),
+        width,
+        indptr,
+        indices,
+        lengths,
+        dijkstra,
+        window,
+        window_distance,
+    )
     # Each seed ball lies in the window: d(centre, v) <= reach + SEED_REACH * reach.
     for k in range(count):
-        found = _ball(first + k, SEED_REACH * reach, width, indptr, indices, lengths, dijkstra,
-                      seed, seed_distance)
+        found = _ball(
+            first + k,
+            SEED_REACH * reach,
+            width,
+            indptr,
+            indices,
+            lengths,
+            dijkstra,
+            seed,
+            seed_distance,
+        )
         for t in range(found):
             d[np.intp(seed[t]) * LANES + k] = seed_distance[t]
     # Vertices outside the window keep inf lanes, so the sweeps can read every neighbour.
@@ -652,8 +805,23 @@ def _patch_distances(first, count, vertices, indptr, indices, lengths, radius, w
 
 
 @njit(cache=True, nogil=True)
-def _patch_moments(first, count, n_window, reach, vertices, coefficients, radii,
-                   log_threshold, patch, squared, px, py, pz, weights, sums):
+def _patch_moments(
+    first,
+    count,
+    n_window,
+    reach,
+    vertices,
+    coefficients,
+    radii,
+    log_threshold,
+    patch,
+    squared,
+    px,
+    py,
+    pz,
+    weights,
+    sums,
+):
     """sums[:, first + k] from the distances `_patch_distances` left in `patch`, whose lanes
     it then resets to inf.
 
@@ -694,11 +862,10 @@ def _patch_moments(first, count, n_window, reach, vertices, coefficients, radii,
             if window[i] == source:
                 squared[i] = np.inf
                 break
-        _add_moments(source, squared, px, py, pz, ends, coefficients, log_threshold, weights,
-                     sums)
+        _add_moments(source, squared, px, py, pz, ends, coefficients, log_threshold, weights, sums)
     for i in range(n_window):
         base = np.intp(window[i]) * LANES
-        d[base:base + LANES] = np.inf
+        d[base : base + LANES] = np.inf
 
 
 @njit(cache=True, nogil=True)
@@ -708,8 +875,19 @@ def patch_buckets(radius, width):
 
 
 @njit(cache=True, nogil=True)
-def _geodesic_patches(first, last, vertices, indptr, indices, lengths, coefficients, radii,
-                      log_threshold, bucket_width, sums):
+def _geodesic_patches(
+    first,
+    last,
+    vertices,
+    indptr,
+    indices,
+    lengths,
+    coefficients,
+    radii,
+    log_threshold,
+    bucket_width,
+    sums,
+):
     """The moments of the sources of patches first .. last - 1 (LANES sources each); a patch
     `_patch_distances` cannot do goes source by source (`_geodesic_sources`)."""
     n = len(vertices)
@@ -721,23 +899,61 @@ def _geodesic_patches(first, last, vertices, indptr, indices, lengths, coefficie
     for p in range(first, last):
         start = p * LANES
         count = min(LANES, n - start)
-        n_window, reach = _patch_distances(start, count, vertices, indptr, indices, lengths,
-                                           largest, bucket_width, dijkstra, patch)
+        n_window, reach = _patch_distances(
+            start, count, vertices, indptr, indices, lengths, largest, bucket_width, dijkstra, patch
+        )
         if n_window < 0:
             # In the patch's own work arrays, not new ones as long as the mesh for every
             # refused patch (128,018-face surface at eps 0.003, nearly every patch refused:
             # 1.02 s against 1.24 s on one thread, the same bits).
-            _sources_by_dijkstra(start, start + count, vertices, indptr, indices, lengths,
-                                 coefficients, radii, log_threshold, bucket_width, dijkstra,
-                                 buffers, sums)
+            _sources_by_dijkstra(
+                start,
+                start + count,
+                vertices,
+                indptr,
+                indices,
+                lengths,
+                coefficients,
+                radii,
+                log_threshold,
+                bucket_width,
+                dijkstra,
+                buffers,
+                sums,
+            )
         else:
-            _patch_moments(start, count, n_window, reach, vertices, coefficients, radii,
-                           log_threshold, patch, squared, px, py, pz, weights, sums)
+            _patch_moments(
+                start,
+                count,
+                n_window,
+                reach,
+                vertices,
+                coefficients,
+                radii,
+                log_threshold,
+                patch,
+                squared,
+                px,
+                py,
+                pz,
+                weights,
+                sums,
+            )
 
 
 @njit(cache=True, nogil=True)
-def _euclidean_blocks(first, last, vertices, block_starts, block_centres, block_radii,
-                      coefficients, radii, log_threshold, sums):
+def _euclidean_blocks(
+    first,
+    last,
+    vertices,
+    block_starts,
+    block_centres,
+    block_radii,
+    coefficients,
+    radii,
+    log_threshold,
+    sums,
+):
     """The moments of the sources of blocks first .. last - 1 (see `euclidean_sums`)."""
     n = len(vertices)
     n_bandwidths = len(coefficients)
@@ -784,8 +1000,9 @@ def _euclidean_blocks(first, last, vertices, block_starts, block_centres, block_
                 squared[t] = px[t] * px[t] + py[t] * py[t] + pz[t] * pz[t]
             # The source's own entry: an infinite distance gives it weight 0.
             squared[own_offset + source - block_starts[own]] = np.inf
-            _add_moments(source, squared, px, py, pz, counts, coefficients, log_threshold,
-                         weights, sums)
+            _add_moments(
+                source, squared, px, py, pz, counts, coefficients, log_threshold, weights, sums
+            )
 
 
 def _in_batches(function, n_tasks, batch, arguments, workers, shape):
@@ -805,8 +1022,7 @@ def _in_batches(function, n_tasks, batch, arguments, workers, shape):
         return sums
     with ThreadPoolExecutor(threads) as pool:
         # Each batch writes its own rows of sums; .result() re-raises a batch's error.
-        futures = [pool.submit(function, first, last, *arguments, sums)
-                   for first, last in batches]
+        futures = [pool.submit(function, first, last, *arguments, sums) for first, last in batches]
         try:
             for future in futures:
                 future.result()
@@ -817,8 +1033,18 @@ def _in_batches(function, n_tasks, batch, arguments, workers, shape):
     return sums
 
 
-def geodesic_sums(vertices, indptr, indices, lengths, coefficients, radii, log_threshold,
-                  bucket_width, workers=1, patches=True):
+def geodesic_sums(
+    vertices,
+    indptr,
+    indices,
+    lengths,
+    coefficients,
+    radii,
+    log_threshold,
+    bucket_width,
+    workers=1,
+    patches=True,
+):
     """Weighted moments over geodesic neighbours, as an (n_bandwidths, n, 10) array.
 
     Parameters
@@ -834,26 +1060,56 @@ def geodesic_sums(vertices, indptr, indices, lengths, coefficients, radii, log_t
     patches : bool, LANES sources at a time (`_patch_distances`, the default) or a Dijkstra
         from each source alone (the same distances; the reference of the tests)
     """
-    arguments = (vertices, indptr, indices, lengths, coefficients, radii, log_threshold,
-                 bucket_width)
+    arguments = (
+        vertices,
+        indptr,
+        indices,
+        lengths,
+        coefficients,
+        radii,
+        log_threshold,
+        bucket_width,
+    )
     shape = (len(coefficients), len(vertices), 10)
     if not patches:
-        return _in_batches(_geodesic_sources, len(vertices), GEODESIC_BATCH, arguments,
-                           workers, shape)
+        return _in_batches(
+            _geodesic_sources, len(vertices), GEODESIC_BATCH, arguments, workers, shape
+        )
     n_patches = -(-len(vertices) // LANES)
     batch = max(GEODESIC_BATCH // LANES, n_patches // GEODESIC_MAX_BATCHES)
     return _in_batches(_geodesic_patches, n_patches, batch, arguments, workers, shape)
 
 
-def euclidean_sums(vertices, block_starts, block_centres, block_radii, coefficients, radii,
-                   log_threshold, workers=1):
+def euclidean_sums(
+    vertices,
+    block_starts,
+    block_centres,
+    block_radii,
+    coefficients,
+    radii,
+    log_threshold,
+    workers=1,
+):
     """Weighted moments over Euclidean neighbours, as an (n_bandwidths, n, 10) array.
 
     Vertices must be in a spatially coherent order; block b is vertices
     block_starts[b]..block_starts[b + 1] - 1, inside the sphere (block_centres[b],
     block_radii[b]). The other arguments are those of `geodesic_sums`.
     """
-    arguments = (vertices, block_starts, block_centres, block_radii, coefficients, radii,
-                 log_threshold)
-    return _in_batches(_euclidean_blocks, len(block_starts) - 1, EUCLIDEAN_BATCH, arguments,
-                       workers, (len(coefficients), len(vertices), 10))
+    arguments = (
+        vertices,
+        block_starts,
+        block_centres,
+        block_radii,
+        coefficients,
+        radii,
+        log_threshold,
+    )
+    return _in_batches(
+        _euclidean_blocks,
+        len(block_starts) - 1,
+        EUCLIDEAN_BATCH,
+        arguments,
+        workers,
+        (len(coefficients), len(vertices), 10),
+    )

@@ -38,9 +38,7 @@ class Mesh:
 
     def __post_init__(self):
         object.__setattr__(self, "vertices", np.asarray(self.vertices, dtype=np.float64))
-        object.__setattr__(
-            self, "faces", np.asarray(self.faces, dtype=np.int64).reshape(-1, 3)
-        )
+        object.__setattr__(self, "faces", np.asarray(self.faces, dtype=np.int64).reshape(-1, 3))
         if self.normals is not None:
             object.__setattr__(self, "normals", np.asarray(self.normals, dtype=np.float64))
 

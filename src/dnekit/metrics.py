@@ -99,11 +99,14 @@ def _ariadne_columns(mesh, options):
 
     tolerance = getattr(options, "tolerance", None)
     row = {}
-    for result in ariadne(mesh, getattr(options, "bandwidth", [0.08]),
-                          getattr(options, "distance", "geodesic"),
-                          cut_thresh=getattr(options, "cut_thresh", 0.0),
-                          tolerance=DEFAULT_TOLERANCE if tolerance is None else tolerance,
-                          workers=getattr(options, "jobs", 1)):
+    for result in ariadne(
+        mesh,
+        getattr(options, "bandwidth", [0.08]),
+        getattr(options, "distance", "geodesic"),
+        cut_thresh=getattr(options, "cut_thresh", 0.0),
+        tolerance=DEFAULT_TOLERANCE if tolerance is None else tolerance,
+        workers=getattr(options, "jobs", 1),
+    ):
         label = number(result.bandwidth)
         row[f"ariadne_{label}"] = number(result.total)
         row[f"ariadne_convex_{label}"] = number(result.convex)
@@ -114,18 +117,22 @@ def _ariadne_columns(mesh, options):
 def _ariadne_study(mesh, bandwidths, distance="geodesic", workers=1, **_):
     from .ariadne import ariadne
 
-    return {("ariadne", r.bandwidth): r.total
-            for r in ariadne(mesh, bandwidths, distance, workers=workers)}
+    return {
+        ("ariadne", r.bandwidth): r.total
+        for r in ariadne(mesh, bandwidths, distance, workers=workers)
+    }
 
 
 def _dne_options(options):
     from .dne import dne_options
 
-    return dne_options(getattr(options, "preset", "molar"),
-                       boundary=getattr(options, "boundary", None),
-                       outlier_percent=getattr(options, "outliers", None),
-                       outlier_by=getattr(options, "outlier_by", None),
-                       outlier_mode=getattr(options, "outlier_mode", None))
+    return dne_options(
+        getattr(options, "preset", "molar"),
+        boundary=getattr(options, "boundary", None),
+        outlier_percent=getattr(options, "outliers", None),
+        outlier_by=getattr(options, "outlier_by", None),
+        outlier_mode=getattr(options, "outlier_mode", None),
+    )
 
 
 def _dne_columns(mesh, options):
@@ -133,8 +140,10 @@ def _dne_columns(mesh, options):
 
     result = dne(mesh, _dne_options(options))
     return {
-        "dne": number(result.dne), "dne_convex": number(result.convex),
-        "dne_concave": number(result.concave), "n_faces": result.n_faces,
+        "dne": number(result.dne),
+        "dne_convex": number(result.convex),
+        "dne_concave": number(result.concave),
+        "n_faces": result.n_faces,
         "n_boundary_faces": result.n_boundary_faces,
         "n_outlier_faces": result.n_outlier_faces,
         "n_ill_conditioned_faces": result.n_ill_conditioned_faces,
@@ -162,11 +171,20 @@ def _rfi_columns(mesh, options):
     from .rfi import MOLAR_ALPHA, rfi
 
     alpha = getattr(options, "alpha", None)
-    result = rfi(mesh, _rfi_projection(options), threads=getattr(options, "jobs", 1),
-                 alpha=MOLAR_ALPHA if alpha is None else alpha)
-    row = {"rfi": number(result.rfi), "rfi_ratio": number(result.ratio),
-           "area_3d": number(result.area_3d), "area_2d": number(result.area_2d),
-           "rfi_ungar": number(result.ratio), "gamma": number(gamma(mesh))}
+    result = rfi(
+        mesh,
+        _rfi_projection(options),
+        threads=getattr(options, "jobs", 1),
+        alpha=MOLAR_ALPHA if alpha is None else alpha,
+    )
+    row = {
+        "rfi": number(result.rfi),
+        "rfi_ratio": number(result.ratio),
+        "area_3d": number(result.area_3d),
+        "area_2d": number(result.area_2d),
+        "rfi_ungar": number(result.ratio),
+        "gamma": number(gamma(mesh)),
+    }
     if result.alpha_adjustment_needed is not None:
         row["alpha_adjustment_needed"] = int(result.alpha_adjustment_needed)
     return row
@@ -179,17 +197,29 @@ def _opc_preset(options) -> str:
 def _opcr_columns(mesh, options):
     from .opc import opcr
 
-    result = opcr(mesh, _opc_preset(options), getattr(options, "steps", 8),
-                  getattr(options, "step_degrees", 5.625), getattr(options, "min_faces", None))
-    return {"opcr": number(result.opcr),
-            "opc_runs": " ".join(str(count) for _, count in result.runs)}
+    result = opcr(
+        mesh,
+        _opc_preset(options),
+        getattr(options, "steps", 8),
+        getattr(options, "step_degrees", 5.625),
+        getattr(options, "min_faces", None),
+    )
+    return {
+        "opcr": number(result.opcr),
+        "opc_runs": " ".join(str(count) for _, count in result.runs),
+    }
 
 
 def _opc_columns(mesh, options):
     from .opc import opc_count
 
-    result = opc_count(mesh, _opc_preset(options), getattr(options, "rotation", 0.0),
-                       getattr(options, "min_faces", None), getattr(options, "min_area", 0.0))
+    result = opc_count(
+        mesh,
+        _opc_preset(options),
+        getattr(options, "rotation", 0.0),
+        getattr(options, "min_faces", None),
+        getattr(options, "min_area", 0.0),
+    )
     return {"opc": result.opc, "opc_bins": " ".join(str(count) for count in result.per_bin)}
 
 
@@ -204,10 +234,17 @@ def _arc_columns(mesh, options):
     from .arc import arc
 
     low, high = getattr(options, "arc_range", (0.01, 0.99))
-    result = arc(mesh, getattr(options, "arc_preset", "molar"),
-                 getattr(options, "arc_boundary", "vertex"), (low, high))
-    return {"arc": number(result.arc), "arc_positive": number(result.arc_positive),
-            "arc_negative": number(result.arc_negative)}
+    result = arc(
+        mesh,
+        getattr(options, "arc_preset", "molar"),
+        getattr(options, "arc_boundary", "vertex"),
+        (low, high),
+    )
+    return {
+        "arc": number(result.arc),
+        "arc_positive": number(result.arc_positive),
+        "arc_negative": number(result.arc_negative),
+    }
 
 
 def _elevation_columns(mesh, options):
@@ -226,30 +263,44 @@ def _elevation_columns(mesh, options):
 def _relief_rate_columns(mesh, options):
     from .relief import relief_rate
 
-    return {"relief_rate": number(relief_rate(mesh, getattr(options, "relief_quantile", 0.5),
-                                              getattr(options, "relief_part", "upper")))}
+    return {
+        "relief_rate": number(
+            relief_rate(
+                mesh,
+                getattr(options, "relief_quantile", 0.5),
+                getattr(options, "relief_part", "upper"),
+            )
+        )
+    }
 
 
 def _shape_index_columns(mesh, options):
     from .relief import shape_indices
 
     indices = shape_indices(mesh)
-    return {"form_factor": number(indices.form_factor),
-            "elongation": number(indices.elongation),
-            "lemniscate_ratio": number(indices.lemniscate), "length": number(indices.length)}
+    return {
+        "form_factor": number(indices.form_factor),
+        "elongation": number(indices.elongation),
+        "lemniscate_ratio": number(indices.lemniscate),
+        "length": number(indices.length),
+    }
 
 
 def _single(column: str, compute: Callable[[Mesh], float]):
     """A metric with one value: its CSV columns and its study values."""
-    return (lambda mesh, options: {column: number(compute(mesh))},
-            lambda mesh, bandwidths, **_: {column: compute(mesh)})
+    return (
+        lambda mesh, options: {column: number(compute(mesh))},
+        lambda mesh, bandwidths, **_: {column: compute(mesh)},
+    )
 
 
 def _study_from(columns, picked: tuple[str, ...], options=None):
     """Study values: columns of the default options, as floats."""
+
     def study(mesh, bandwidths, **_):
         row = columns(mesh, options or SimpleNamespace())
         return {name: float(row[name]) for name in picked}
+
     return study
 
 
@@ -292,103 +343,262 @@ def unregister(name: str) -> None:
     METRICS.pop(name)
 
 
-register(Metric(
-    "ariadne", "ariaDNE (weighted-PCA Dirichlet energy of the normal)", _ariadne_columns,
-    _ariadne_study, takes_bandwidth=True, per_face=True,
-    reads_as_rvcg=lambda options: False))
-register(Metric(
-    "dne", "DNE as molaR or MorphoTester compute it", _dne_columns, _dne_study,
-    per_face=True, reads_as_rvcg=_is_molar_dne))
-register(Metric(
-    "rfi", "relief index (occlusal plane in XY)", _rfi_columns,
-    _study_from(_rfi_columns, ("rfi",)), needs_orientation=True,
-    reads_as_rvcg=lambda options: (getattr(options, "rfi_preset", "exact") or "exact")
-    == "molar"))
-register(Metric(
-    "opcr", "orientation patch count rotated (occlusal plane in XY)", _opcr_columns,
-    _study_from(_opcr_columns, ("opcr",)), needs_orientation=True,
-    reads_as_rvcg=lambda options: _opc_preset(options) != "morphotester"))
-register(Metric(
-    "opc", "orientation patch count at one orientation", _opc_columns,
-    _study_from(_opc_columns, ("opc",)), command="opc", needs_orientation=True, per_face=True,
-    reads_as_rvcg=lambda options: _opc_preset(options) != "morphotester",
-    options=(
-        Option("opc_preset", ("--preset",), {"choices": ("molar", "doolkit", "morphotester"),
-                                             "default": None,
-                                             "help": f"{PRESET_HELP} (default molar)"},
-               ("--opc-preset",)),
-        Option("rotation", ("--rotation",), {"type": real, "default": 0.0,
-                                             "help": "degrees about Z (default 0)"}),
-        Option("min_faces", ("--min-faces",), {"type": int, "default": None,
-                                               "help": "smallest counted patch (default: "
-                                               "molaR and doolkit 3, MorphoTester 5)"}),
-        Option("min_area", ("--min-area",), {"type": real, "default": 0.0,
-                                             "help": "count the patches above this fraction "
-                                             "of the surface area instead (molaR's "
-                                             "minimum_area; default 0: off)"}),
-    )))
-register(Metric(
-    "slope", "mean face slope in degrees (occlusal plane in XY)", _slope_columns,
-    _study_from(_slope_columns, ("slope",)), command="slope", needs_orientation=True,
-    per_face=True,
-    options=(Option("slope_preset", ("--preset",),
-                    {"choices": ("molar", "doolkit"), "default": "molar",
-                     "help": f"{PRESET_HELP}: molaR 6.0 (area-weighted, whole degrees, 0-180) "
-                     "or doolkit 1.42 (mean, 0-90); default molar"}, ("--slope-preset",)),)))
-register(Metric(
-    "arc", "area-relative curvature (Guy et al. 2013)", _arc_columns,
-    _study_from(_arc_columns, ("arc",)), command="arc", per_face=True,
-    options=(
-        Option("arc_preset", ("--preset",),
-               {"choices": ("molar", "doolkit"), "default": "molar",
-                "help": f"{PRESET_HELP}: molaR 6.0 ARC() or doolkit 1.42 arc(); default molar"},
-               ("--arc-preset",)),
-        Option("arc_boundary", ("--boundary",),
-               {"choices": ("vertex", "leg", "none"), "default": "vertex",
-                "help": "molaR's BoundaryDiscard (doolkit: always vertex)"},
-               ("--arc-boundary",)),
-        Option("arc_range", ("--range",),
-               {"type": real, "nargs": 2, "default": (0.01, 0.99), "metavar": ("LOW", "HIGH"),
-                "help": "outlier quantiles (default 0.01 0.99)"}, ("--arc-range",)),
-    )))
-register(Metric(
-    "angularity", "doolkit's angularity (slope of the slope), degrees", *_single(
-        "angularity", _angularity), command="angularity", needs_orientation=True,
-    per_face=True))
-register(Metric(
-    "inclination", "doolkit's mean inclination, degrees (0 down, 180 up)", *_single(
-        "inclination", _inclination), command="inclination", needs_orientation=True,
-    per_face=True))
-register(Metric(
-    "elevation", "doolkit's mean face elevation above the lowest point", _elevation_columns,
-    _study_from(_elevation_columns, ("elevation",)), command="elevation",
-    needs_orientation=True, per_face=True,
-    options=(Option("profile", ("--profile",),
-                    {"action": "store_true", "default": False,
-                     "help": "also the hypsometric profile (doolkit's dkprofile: area under "
-                     "the curve, slope at the mean, the curve at every 10 percent)"},
-                    ("--elevation-profile",)),)))
-register(Metric(
-    "relief_rate", "doolkit's relief rate of the part above a quantile of elevation",
-    _relief_rate_columns, _study_from(_relief_rate_columns, ("relief_rate",)),
-    command="relief-rate", needs_orientation=True,
-    options=(
-        Option("relief_quantile", ("--quantile",),
-               {"type": real, "default": 0.5,
-                "help": "where the crown is cut, as a quantile of face elevation (default "
-                "0.5, doolkit's median)"}, ("--relief-quantile",)),
-        Option("relief_part", ("--part",),
-               {"choices": ("upper", "lower"), "default": "upper",
-                "help": "the part above (cusps) or below (basins) the cut; default upper"},
-               ("--relief-part",)),
-    )))
-register(Metric(
-    "shape_indices", "doolkit's form factor, basin elongation and lemniscate ratio",
-    _shape_index_columns, _study_from(_shape_index_columns, ("form_factor",)),
-    command="shape-indices", needs_orientation=True, study_labels=("form_factor",)))
-register(Metric(
-    "gamma", "occlusal relief gamma (Guy et al. 2013, doolkit's)", *_single("gamma", _gamma),
-    needs_orientation=True))
+register(
+    Metric(
+        "ariadne",
+        "ariaDNE (weighted-PCA Dirichlet energy of the normal)",
+        _ariadne_columns,
+        _ariadne_study,
+        takes_bandwidth=True,
+        per_face=True,
+        reads_as_rvcg=lambda options: False,
+    )
+)
+register(
+    Metric(
+        "dne",
+        "DNE as molaR or MorphoTester compute it",
+        _dne_columns,
+        _dne_study,
+        per_face=True,
+        reads_as_rvcg=_is_molar_dne,
+    )
+)
+register(
+    Metric(
+        "rfi",
+        "relief index (occlusal plane in XY)",
+        _rfi_columns,
+        _study_from(_rfi_columns, ("rfi",)),
+        needs_orientation=True,
+        reads_as_rvcg=lambda options: (
+            (getattr(options, "rfi_preset", "exact") or "exact") == "molar"
+        ),
+    )
+)
+register(
+    Metric(
+        "opcr",
+        "orientation patch count rotated (occlusal plane in XY)",
+        _opcr_columns,
+        _study_from(_opcr_columns, ("opcr",)),
+        needs_orientation=True,
+        reads_as_rvcg=lambda options: _opc_preset(options) != "morphotester",
+    )
+)
+register(
+    Metric(
+        "opc",
+        "orientation patch count at one orientation",
+        _opc_columns,
+        _study_from(_opc_columns, ("opc",)),
+        command="opc",
+        needs_orientation=True,
+        per_face=True,
+        reads_as_rvcg=lambda options: _opc_preset(options) != "morphotester",
+        options=(
+            Option(
+                "opc_preset",
+                ("--preset",),
+                {
+                    "choices": ("molar", "doolkit", "morphotester"),
+                    "default": None,
+                    "help": f"{PRESET_HELP} (default molar)",
+                },
+                ("--opc-preset",),
+            ),
+            Option(
+                "rotation",
+                ("--rotation",),
+                {"type": real, "default": 0.0, "help": "degrees about Z (default 0)"},
+            ),
+            Option(
+                "min_faces",
+                ("--min-faces",),
+                {
+                    "type": int,
+                    "default": None,
+                    "help": "smallest counted patch (default: molaR and doolkit 3, MorphoTester 5)",
+                },
+            ),
+            Option(
+                "min_area",
+                ("--min-area",),
+                {
+                    "type": real,
+                    "default": 0.0,
+                    "help": "count the patches above this fraction "
+                    "of the surface area instead (molaR's "
+                    "minimum_area; default 0: off)",
+                },
+            ),
+        ),
+    )
+)
+register(
+    Metric(
+        "slope",
+        "mean face slope in degrees (occlusal plane in XY)",
+        _slope_columns,
+        _study_from(_slope_columns, ("slope",)),
+        command="slope",
+        needs_orientation=True,
+        per_face=True,
+        options=(
+            Option(
+                "slope_preset",
+                ("--preset",),
+                {
+                    "choices": ("molar", "doolkit"),
+                    "default": "molar",
+                    "help": f"{PRESET_HELP}: molaR 6.0 (area-weighted, whole degrees, 0-180) "
+                    "or doolkit 1.42 (mean, 0-90); default molar",
+                },
+                ("--slope-preset",),
+            ),
+        ),
+    )
+)
+register(
+    Metric(
+        "arc",
+        "area-relative curvature (Guy et al. 2013)",
+        _arc_columns,
+        _study_from(_arc_columns, ("arc",)),
+        command="arc",
+        per_face=True,
+        options=(
+            Option(
+                "arc_preset",
+                ("--preset",),
+                {
+                    "choices": ("molar", "doolkit"),
+                    "default": "molar",
+                    "help": f"{PRESET_HELP}: molaR 6.0 ARC() or doolkit 1.42 arc(); default molar",
+                },
+                ("--arc-preset",),
+            ),
+            Option(
+                "arc_boundary",
+                ("--boundary",),
+                {
+                    "choices": ("vertex", "leg", "none"),
+                    "default": "vertex",
+                    "help": "molaR's BoundaryDiscard (doolkit: always vertex)",
+                },
+                ("--arc-boundary",),
+            ),
+            Option(
+                "arc_range",
+                ("--range",),
+                {
+                    "type": real,
+                    "nargs": 2,
+                    "default": (0.01, 0.99),
+                    "metavar": ("LOW", "HIGH"),
+                    "help": "outlier quantiles (default 0.01 0.99)",
+                },
+                ("--arc-range",),
+            ),
+        ),
+    )
+)
+register(
+    Metric(
+        "angularity",
+        "doolkit's angularity (slope of the slope), degrees",
+        *_single("angularity", _angularity),
+        command="angularity",
+        needs_orientation=True,
+        per_face=True,
+    )
+)
+register(
+    Metric(
+        "inclination",
+        "doolkit's mean inclination, degrees (0 down, 180 up)",
+        *_single("inclination", _inclination),
+        command="inclination",
+        needs_orientation=True,
+        per_face=True,
+    )
+)
+register(
+    Metric(
+        "elevation",
+        "doolkit's mean face elevation above the lowest point",
+        _elevation_columns,
+        _study_from(_elevation_columns, ("elevation",)),
+        command="elevation",
+        needs_orientation=True,
+        per_face=True,
+        options=(
+            Option(
+                "profile",
+                ("--profile",),
+                {
+                    "action": "store_true",
+                    "default": False,
+                    "help": "also the hypsometric profile (doolkit's dkprofile: area under "
+                    "the curve, slope at the mean, the curve at every 10 percent)",
+                },
+                ("--elevation-profile",),
+            ),
+        ),
+    )
+)
+register(
+    Metric(
+        "relief_rate",
+        "doolkit's relief rate of the part above a quantile of elevation",
+        _relief_rate_columns,
+        _study_from(_relief_rate_columns, ("relief_rate",)),
+        command="relief-rate",
+        needs_orientation=True,
+        options=(
+            Option(
+                "relief_quantile",
+                ("--quantile",),
+                {
+                    "type": real,
+                    "default": 0.5,
+                    "help": "where the crown is cut, as a quantile of face elevation (default "
+                    "0.5, doolkit's median)",
+                },
+                ("--relief-quantile",),
+            ),
+            Option(
+                "relief_part",
+                ("--part",),
+                {
+                    "choices": ("upper", "lower"),
+                    "default": "upper",
+                    "help": "the part above (cusps) or below (basins) the cut; default upper",
+                },
+                ("--relief-part",),
+            ),
+        ),
+    )
+)
+register(
+    Metric(
+        "shape_indices",
+        "doolkit's form factor, basin elongation and lemniscate ratio",
+        _shape_index_columns,
+        _study_from(_shape_index_columns, ("form_factor",)),
+        command="shape-indices",
+        needs_orientation=True,
+        study_labels=("form_factor",),
+    )
+)
+register(
+    Metric(
+        "gamma",
+        "occlusal relief gamma (Guy et al. 2013, doolkit's)",
+        *_single("gamma", _gamma),
+        needs_orientation=True,
+    )
+)
 
 
 def label_order(labels) -> list[str]:
@@ -402,8 +612,12 @@ def label_order(labels) -> list[str]:
     ['ariadne_0.08', 'ariadne_0.1', 'dne', 'slope', 'zz']
     """
     labels = list(dict.fromkeys(labels))
-    known = [label for metric in METRICS.values() if metric.name != "ariadne"
-             for label in metric.labels()]
+    known = [
+        label
+        for metric in METRICS.values()
+        if metric.name != "ariadne"
+        for label in metric.labels()
+    ]
 
     def key(label):
         if label.startswith("ariadne_"):
@@ -418,8 +632,14 @@ def label_order(labels) -> list[str]:
     return sorted(labels, key=key)
 
 
-def study_values(mesh: Mesh, oriented: Mesh | None, bandwidths, names=None,
-                 distance: str = "geodesic", workers: int = 1) -> list[tuple[str, float, float]]:
+def study_values(
+    mesh: Mesh,
+    oriented: Mesh | None,
+    bandwidths,
+    names=None,
+    distance: str = "geodesic",
+    workers: int = 1,
+) -> list[tuple[str, float, float]]:
     """(metric, bandwidth, value) of every registered metric (or those named) with the
     default presets: orientation-dependent ones on `oriented` (the crown turned occlusal
     side up; skipped when None), ariaDNE at each bandwidth. The label of a metric with

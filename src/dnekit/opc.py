@@ -142,8 +142,14 @@ def opc(bins: np.ndarray, pairs: np.ndarray, min_faces: int, preset: str = "mola
     return int(patches_per_bin(bins, pairs, min_faces, preset).sum())
 
 
-def patches_per_bin(bins: np.ndarray, pairs: np.ndarray, min_faces: int, preset: str = "molar",
-                    face_areas: np.ndarray | None = None, min_area: float = 0.0) -> np.ndarray:
+def patches_per_bin(
+    bins: np.ndarray,
+    pairs: np.ndarray,
+    min_faces: int,
+    preset: str = "molar",
+    face_areas: np.ndarray | None = None,
+    min_area: float = 0.0,
+) -> np.ndarray:
     """Patches counted in each of the 8 bins: groups of edge-connected faces of one bin
     with at least `min_faces` faces or, when `min_area` > 0 (molaR's `minimum_area`), with
     an area above `min_area` times the total of `face_areas`."""
@@ -159,8 +165,9 @@ def patches_per_bin(bins: np.ndarray, pairs: np.ndarray, min_faces: int, preset:
         member[linked.reshape(-1)] = True
     sizes = np.bincount(labels[member], minlength=labels.max() + 1)
     if min_area > 0:
-        patch_areas = np.bincount(labels[member], weights=face_areas[member],
-                                  minlength=labels.max() + 1)
+        patch_areas = np.bincount(
+            labels[member], weights=face_areas[member], minlength=labels.max() + 1
+        )
         counted = patch_areas > min_area * face_areas.sum()
     else:
         counted = sizes >= max(min_faces, 1)
@@ -173,11 +180,17 @@ def _checked_cross_products(mesh: Mesh) -> np.ndarray:
     """The face cross products, refusing a mesh on which no face has a direction."""
     cross = face_cross_products(mesh.vertices, mesh.faces)
     if not np.isfinite(cross).all() or not np.any(np.linalg.norm(cross, axis=1) > 0):
-        raise MeshError("no face has a usable normal (the coordinates are too small, too "
-                        "large or not finite for their cross products)", mesh.path)
+        raise MeshError(
+            "no face has a usable normal (the coordinates are too small, too "
+            "large or not finite for their cross products)",
+            mesh.path,
+        )
     if not np.any(cross[:, :2] != 0):
-        raise MeshError("every face lies flat in XY: OPC needs faces with a direction "
-                        "(occlusal plane in XY, crown up)", mesh.path)
+        raise MeshError(
+            "every face lies flat in XY: OPC needs faces with a direction "
+            "(occlusal plane in XY, crown up)",
+            mesh.path,
+        )
     return cross
 
 
@@ -195,8 +208,9 @@ def _turned_normals(cross: np.ndarray, degrees: float) -> np.ndarray:
         normals = cross / np.linalg.norm(cross, axis=1, keepdims=True)
     turn = np.radians(degrees)
     x, y = normals[:, 0], normals[:, 1]
-    return np.column_stack([x * np.cos(turn) - y * np.sin(turn),
-                            x * np.sin(turn) + y * np.cos(turn), normals[:, 2]])
+    return np.column_stack(
+        [x * np.cos(turn) - y * np.sin(turn), x * np.sin(turn) + y * np.cos(turn), normals[:, 2]]
+    )
 
 
 def _morphotester_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -222,8 +236,13 @@ class OPCResult:
     per_bin: tuple[int, ...]
 
 
-def opc_count(mesh: Mesh, preset: str = "molar", rotation: float = 0.0,
-              min_faces: int | None = None, min_area: float = 0.0) -> OPCResult:
+def opc_count(
+    mesh: Mesh,
+    preset: str = "molar",
+    rotation: float = 0.0,
+    min_faces: int | None = None,
+    min_area: float = 0.0,
+) -> OPCResult:
     """OPC of a mesh at one orientation.
 
     Parameters
@@ -246,19 +265,28 @@ def opc_count(mesh: Mesh, preset: str = "molar", rotation: float = 0.0,
     """
     min_faces = _min_faces(preset, min_faces)
     if not (np.isfinite(rotation) and np.isfinite(min_area) and 0 <= min_area < 1):
-        raise ParameterError(f"rotation must be finite and min_area a fraction in [0, 1), got "
-                             f"{rotation} and {min_area}")
+        raise ParameterError(
+            f"rotation must be finite and min_area a fraction in [0, 1), got "
+            f"{rotation} and {min_area}"
+        )
     cross = _checked_cross_products(mesh)
     if preset == "morphotester":
         turn = np.radians(rotation)
-        spin = np.array([[np.cos(turn), -np.sin(turn), 0], [np.sin(turn), np.cos(turn), 0],
-                         [0, 0, 1]])
+        spin = np.array(
+            [[np.cos(turn), -np.sin(turn), 0], [np.sin(turn), np.cos(turn), 0], [0, 0, 1]]
+        )
         vertices = (mesh.vertices - mesh.vertices.mean(axis=0)) @ spin.T
         bins = opc_bins(_morphotester_normals(vertices, mesh.faces), preset)
     else:
         bins = _bins_at(preset, cross, rotation)
-    counts = patches_per_bin(bins, edge_adjacent_face_pairs(mesh.faces), min_faces, preset,
-                             0.5 * np.linalg.norm(cross, axis=1), min_area)
+    counts = patches_per_bin(
+        bins,
+        edge_adjacent_face_pairs(mesh.faces),
+        min_faces,
+        preset,
+        0.5 * np.linalg.norm(cross, axis=1),
+        min_area,
+    )
     return OPCResult(opc=int(counts.sum()), per_bin=tuple(int(c) for c in counts))
 
 
@@ -287,8 +315,9 @@ def opcr(
     if steps < 1:
         raise ParameterError(f"steps must be at least 1, got {steps}")
     if not (np.isfinite(step_degrees) and 0 < step_degrees <= 360):
-        raise ParameterError(f"the rotation step must be a number of degrees in (0, 360], "
-                             f"got {step_degrees}")
+        raise ParameterError(
+            f"the rotation step must be a number of degrees in (0, 360], got {step_degrees}"
+        )
     cross = _checked_cross_products(mesh)
     pairs = edge_adjacent_face_pairs(mesh.faces)
     runs = []
@@ -299,8 +328,9 @@ def opcr(
             if step > 0:
                 # MorphoTester turns the vertices by one step at a time.
                 turn = np.radians(step_degrees)
-                rotation = np.array([[np.cos(turn), -np.sin(turn), 0],
-                                     [np.sin(turn), np.cos(turn), 0], [0, 0, 1]])
+                rotation = np.array(
+                    [[np.cos(turn), -np.sin(turn), 0], [np.sin(turn), np.cos(turn), 0], [0, 0, 1]]
+                )
                 vertices = vertices @ rotation.T
             bins = opc_bins(_morphotester_normals(vertices, mesh.faces), preset)
         else:

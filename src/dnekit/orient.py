@@ -47,15 +47,17 @@ def cervical_margin(mesh: Mesh) -> np.ndarray:
     """
     pairs = boundary_edges(mesh.faces)
     if len(pairs) == 0:
-        raise MeshError("the mesh has no boundary: a closed surface has no cervical margin "
-                        "to orient by (use --orient none)", mesh.path)
+        raise MeshError(
+            "the mesh has no boundary: a closed surface has no cervical margin "
+            "to orient by (use --orient none)",
+            mesh.path,
+        )
     import igl
 
     return igl.boundary_loop(np.ascontiguousarray(mesh.faces, dtype=np.int64))
 
 
-def crown_normal(mesh: Mesh, margin: np.ndarray | None = None
-                 ) -> tuple[np.ndarray, np.ndarray]:
+def crown_normal(mesh: Mesh, margin: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The unit normal of the plane fitted to the margin (vertex indices; found when not
     given), pointing to the crown's side, and the margin's centroid."""
     points = mesh.vertices[cervical_margin(mesh) if margin is None else margin]
@@ -103,8 +105,9 @@ def cervix_orientation(mesh: Mesh) -> Orientation:
     if ((flat @ long_axis) ** 3).sum() < 0:
         long_axis = -long_axis
     angle = -np.arctan2(long_axis[1], long_axis[0])
-    spin = np.array([[np.cos(angle), -np.sin(angle), 0], [np.sin(angle), np.cos(angle), 0],
-                     [0, 0, 1]])
+    spin = np.array(
+        [[np.cos(angle), -np.sin(angle), 0], [np.sin(angle), np.cos(angle), 0], [0, 0, 1]]
+    )
     return Orientation(rotation=spin @ tilt, centre=centre, crown_normal=normal)
 
 

@@ -18,8 +18,14 @@ def _metric_colour(label: str) -> str:
     if label.startswith("ariadne"):
         return METRIC_COLOURS["ariadne"]
     return METRIC_COLOURS["dne" if label == "dne" else "other"]
-DIET_COLOURS = {"folivore": "#1b9e77", "frugivore": "#d95f02", "hard-object": "#7570b3",
-                "insectivore": "#e7298a"}
+
+
+DIET_COLOURS = {
+    "folivore": "#1b9e77",
+    "frugivore": "#d95f02",
+    "hard-object": "#7570b3",
+    "insectivore": "#e7298a",
+}
 
 
 def _pyplot():
@@ -56,10 +62,15 @@ def cv_bars(table1: pd.DataFrame, path) -> None:
 def _metric_legend(figure) -> None:
     from matplotlib.patches import Patch
 
-    figure.legend(handles=[Patch(color=METRIC_COLOURS[m], label=label)
-                           for m, label in (("ariadne", "ariaDNE"), ("dne", "DNE"),
-                                            ("other", "other metrics"))],
-                  loc="upper right", fontsize=7, frameon=False)
+    figure.legend(
+        handles=[
+            Patch(color=METRIC_COLOURS[m], label=label)
+            for m, label in (("ariadne", "ariaDNE"), ("dne", "DNE"), ("other", "other metrics"))
+        ],
+        loc="upper right",
+        fontsize=7,
+        frameon=False,
+    )
 
 
 def triangle_count_curves(metrics: pd.DataFrame, path, labels=("ariadne_0.08", "dne")) -> None:
@@ -71,13 +82,18 @@ def triangle_count_curves(metrics: pd.DataFrame, path, labels=("ariadne_0.08", "
     for axis, label in zip(np.atleast_1d(axes), labels, strict=True):
         for specimen, group in rows[rows.metric_label == label].groupby("specimen_id"):
             group = group.sort_values("faces")
-            axis.plot(group.faces, group.value / group.value.iloc[-1], marker="o", ms=3,
-                      lw=1, label=specimen)
+            axis.plot(
+                group.faces,
+                group.value / group.value.iloc[-1],
+                marker="o",
+                ms=3,
+                lw=1,
+                label=specimen,
+            )
         axis.set_title(label)
         axis.set_xlabel("faces")
         axis.set_ylabel("value / value at most faces")
-    np.atleast_1d(axes)[-1].legend(fontsize=5, frameon=False, title="specimen",
-                                   title_fontsize=6)
+    np.atleast_1d(axes)[-1].legend(fontsize=5, frameon=False, title="specimen", title_fontsize=6)
     _save(figure, path)
 
 
@@ -86,7 +102,8 @@ def replicate_boxes(metrics: pd.DataFrame, experiment: str, path) -> None:
     plt = _pyplot()
     rows = labelled(metrics, experiment)
     rows["relative"] = rows.value / rows.groupby(["specimen_id", "metric_label"]).value.transform(
-        "mean")
+        "mean"
+    )
     labels = sorted(rows.metric_label.unique())
     figure, axis = plt.subplots(figsize=(4 + len(labels), 3.2))
     axis.boxplot([rows[rows.metric_label == label].relative for label in labels])
@@ -112,8 +129,12 @@ def boundary_histograms(boundary: pd.DataFrame, path) -> None:
     figure, axes = plt.subplots(1, 2, figsize=(7, 3), sharey=True)
     for axis, metric in zip(axes, ("ariadne", "dne"), strict=True):
         values = boundary[boundary.metric == metric].relative_energy
-        axis.hist(values, bins=40, color=METRIC_COLOURS[metric],
-                  label="ariaDNE" if metric == "ariadne" else "DNE")
+        axis.hist(
+            values,
+            bins=40,
+            color=METRIC_COLOURS[metric],
+            label="ariaDNE" if metric == "ariadne" else "DNE",
+        )
         axis.legend(fontsize=7, frameon=False)
         axis.set_title(f"{metric}: boundary faces")
         axis.set_xlabel("energy / mean face energy")
@@ -137,8 +158,14 @@ def diet_boxes(metrics: pd.DataFrame, path, labels=("ariadne_0.08", "dne", "rfi"
     from matplotlib.patches import Patch
 
     present = [d for d in DIET_COLOURS if d in set(rows.diet)]
-    figure.legend(handles=[Patch(color=DIET_COLOURS[d], label=d) for d in present],
-                  loc="upper right", fontsize=7, frameon=False, title="diet", title_fontsize=7)
+    figure.legend(
+        handles=[Patch(color=DIET_COLOURS[d], label=d) for d in present],
+        loc="upper right",
+        fontsize=7,
+        frameon=False,
+        title="diet",
+        title_fontsize=7,
+    )
     _save(figure, path)
 
 
@@ -151,12 +178,15 @@ def energy_render(vertices, faces, ariadne_face, dne_face, path) -> None:
 
     shading = LinearSegmentedColormap.from_list("energy", ["#bfbfbf", "#cc0d0d"])
     figure, axes = plt.subplots(2, 1, figsize=(4.4, 7))
-    order = np.argsort(vertices[faces].mean(axis=1)[:, 2])   # draw low faces first
-    for axis, values, title in ((axes[0], ariadne_face, "ariaDNE local energy"),
-                                (axes[1], dne_face, "DNE (e x area)")):
+    order = np.argsort(vertices[faces].mean(axis=1)[:, 2])  # draw low faces first
+    for axis, values, title in (
+        (axes[0], ariadne_face, "ariaDNE local energy"),
+        (axes[1], dne_face, "DNE (e x area)"),
+    ):
         scale = np.quantile(values, 0.99) or 1.0
-        collection = PolyCollection(vertices[faces[order]][:, :, :2], cmap=shading,
-                                    edgecolors="none")
+        collection = PolyCollection(
+            vertices[faces[order]][:, :, :2], cmap=shading, edgecolors="none"
+        )
         collection.set_array(np.clip(values[order] / scale, 0, 1))
         collection.set_clim(0, 1)
         axis.add_collection(collection)
@@ -173,16 +203,20 @@ def energy_render(vertices, faces, ariadne_face, dne_face, path) -> None:
 def table1_beside_paper(table1: pd.DataFrame, published: dict, path) -> None:
     """Table 1's teeth columns as grouped bars, ours beside the paper's, log scale."""
     plt = _pyplot()
-    columns = [c for c in (table1_column(e, TEETH) for e in cv_experiments())
-               if c in table1.columns]
-    figure, axes = plt.subplots(1, len(columns), figsize=(3.6 * len(columns), 3.4),
-                                sharey=True)
+    columns = [
+        c for c in (table1_column(e, TEETH) for e in cv_experiments()) if c in table1.columns
+    ]
+    figure, axes = plt.subplots(1, len(columns), figsize=(3.6 * len(columns), 3.4), sharey=True)
     for axis, column in zip(np.atleast_1d(axes), columns, strict=True):
         labels = table1.index.tolist()
         position = np.arange(len(labels))
         ours = table1[column].to_numpy(dtype=float)
-        paper = np.array([np.nan if (v := (published.get(label) or {}).get(column)) is None
-                          else float(v) for label in labels])
+        paper = np.array(
+            [
+                np.nan if (v := (published.get(label) or {}).get(column)) is None else float(v)
+                for label in labels
+            ]
+        )
         axis.bar(position - 0.2, ours, 0.4, color="#2c7fb8", label="dnekit")
         axis.bar(position + 0.2, paper, 0.4, color="#fdae61", label="paper")
         axis.set_xticks(position, labels, rotation=60, fontsize=7)
@@ -205,12 +239,24 @@ def table2_beside_paper(table2: pd.DataFrame, published: dict, path) -> None:
         for number, column in enumerate(ratios):
             colour = plt.get_cmap("tab10")(number)
             position = np.arange(len(rows)) + (number - 1) * 0.25
-            axis.scatter(position, table2.loc[rows, column], color=colour, marker="o",
-                         label=f"{column.removesuffix('_over_raw')} (dnekit)")
-            paper = [np.nan if (v := (published.get(r) or {}).get(column)) is None else v
-                     for r in rows]
-            axis.scatter(position, paper, facecolors="none", edgecolors=colour, marker="s",
-                         label=f"{column.removesuffix('_over_raw')} (paper)")
+            axis.scatter(
+                position,
+                table2.loc[rows, column],
+                color=colour,
+                marker="o",
+                label=f"{column.removesuffix('_over_raw')} (dnekit)",
+            )
+            paper = [
+                np.nan if (v := (published.get(r) or {}).get(column)) is None else v for r in rows
+            ]
+            axis.scatter(
+                position,
+                paper,
+                facecolors="none",
+                edgecolors=colour,
+                marker="s",
+                label=f"{column.removesuffix('_over_raw')} (paper)",
+            )
         axis.axhline(1.0, color="grey", lw=0.5)
         axis.set_xticks(np.arange(len(rows)), genera, rotation=60, fontsize=7)
         axis.set_title("ariaDNE (eps 0.08)" if metric != "dne" else "DNE", fontsize=9)
@@ -234,9 +280,14 @@ def claims_panel(claims: pd.DataFrame, path) -> None:
     axis.set_ylim(len(claims) - 0.5, -0.5)
     axis.set_xlim(0, 1)
     axis.axis("off")
-    axis.legend(handles=[Patch(color=c, label=f"holds: {h}") for h, c in CLAIM_COLOURS.items()],
-                loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=3, fontsize=7,
-                frameon=False)
+    axis.legend(
+        handles=[Patch(color=c, label=f"holds: {h}") for h, c in CLAIM_COLOURS.items()],
+        loc="lower center",
+        bbox_to_anchor=(0.5, 1.0),
+        ncol=3,
+        fontsize=7,
+        frameon=False,
+    )
     _save(figure, path)
 
 
@@ -247,16 +298,28 @@ def eps_profiles(profile: pd.DataFrame, path) -> None:
     figure, axis = plt.subplots(figsize=(5.5, 3.8))
     for _, group in profile.groupby("specimen_id"):
         colour = DIET_COLOURS.get(group.diet.iloc[0], "black")
-        axis.plot(group.bandwidth, group.ariadne, color=colour, lw=0.5, alpha=0.5,
-                  ls="-" if group.diet.iloc[0] in DIET_COLOURS else "--")
+        axis.plot(
+            group.bandwidth,
+            group.ariadne,
+            color=colour,
+            lw=0.5,
+            alpha=0.5,
+            ls="-" if group.diet.iloc[0] in DIET_COLOURS else "--",
+        )
     for diet_name, group in profile.groupby("diet"):
         if diet_name not in DIET_COLOURS:
             continue
         summary = group.groupby("bandwidth").ariadne.quantile([0.25, 0.5, 0.75]).unstack()
-        axis.fill_between(summary.index, summary[0.25], summary[0.75],
-                          color=DIET_COLOURS[diet_name], alpha=0.2)
-        axis.plot(summary.index, summary[0.5], color=DIET_COLOURS[diet_name], lw=2,
-                  label=f"{diet_name} (n = {group.specimen_id.nunique()})")
+        axis.fill_between(
+            summary.index, summary[0.25], summary[0.75], color=DIET_COLOURS[diet_name], alpha=0.2
+        )
+        axis.plot(
+            summary.index,
+            summary[0.5],
+            color=DIET_COLOURS[diet_name],
+            lw=2,
+            label=f"{diet_name} (n = {group.specimen_id.nunique()})",
+        )
     if (~profile.diet.isin(list(DIET_COLOURS))).any():
         axis.plot([], [], color="black", ls="--", lw=0.8, label="unknown diet")
     axis.set_xlabel("bandwidth eps")
@@ -270,10 +333,17 @@ def eps_selection(criteria: pd.DataFrame, chosen: pd.DataFrame, path) -> None:
     plt = _pyplot()
     figure, axes = plt.subplots(1, 2, figsize=(8, 3.2))
     for name, colour in (("aic", "#1f78b4"), ("bic", "#33a02c")):
-        axes[0].plot(criteria.bandwidth, criteria[name], color=colour, marker="o", ms=3,
-                     label=name.upper())
-    axes[1].plot(criteria.bandwidth, criteria.loo_accuracy, color="#e31a1c", marker="o",
-                 ms=3, label="LDA leave-one-out accuracy")
+        axes[0].plot(
+            criteria.bandwidth, criteria[name], color=colour, marker="o", ms=3, label=name.upper()
+        )
+    axes[1].plot(
+        criteria.bandwidth,
+        criteria.loo_accuracy,
+        color="#e31a1c",
+        marker="o",
+        ms=3,
+        label="LDA leave-one-out accuracy",
+    )
     picks = chosen.set_index("criterion").bandwidth
     for axis, names in ((axes[0], ("aic", "bic")), (axes[1], ("loo_accuracy",))):
         for name in names:
@@ -298,15 +368,28 @@ def robustness_heatmap(wide: pd.DataFrame, path) -> None:
     positive = magnitude[np.isfinite(magnitude) & (magnitude > 0)]
     figure, axis = plt.subplots(figsize=(1.3 * len(columns) + 3, 0.32 * len(wide) + 1.6))
     norm = LogNorm(vmin=positive.min(), vmax=positive.max()) if len(positive) else None
-    image = axis.imshow(np.where(magnitude > 0, magnitude, np.nan), cmap="viridis", norm=norm,
-                        aspect="auto")
-    axis.set_xticks(range(len(columns)), [c.removesuffix("_cv").replace("_", " ")
-                                          for c in columns], rotation=30, ha="right", fontsize=8)
+    image = axis.imshow(
+        np.where(magnitude > 0, magnitude, np.nan), cmap="viridis", norm=norm, aspect="auto"
+    )
+    axis.set_xticks(
+        range(len(columns)),
+        [c.removesuffix("_cv").replace("_", " ") for c in columns],
+        rotation=30,
+        ha="right",
+        fontsize=8,
+    )
     axis.set_yticks(range(len(wide)), wide.metric, fontsize=8)
     for (row, column), value in np.ndenumerate(values):
         if np.isfinite(value):
-            axis.text(column, row, f"{value:.2g}", ha="center", va="center", fontsize=6,
-                      color="white" if norm is None or norm(abs(value)) < 0.5 else "black")
+            axis.text(
+                column,
+                row,
+                f"{value:.2g}",
+                ha="center",
+                va="center",
+                fontsize=6,
+                color="white" if norm is None or norm(abs(value)) < 0.5 else "black",
+            )
     colour_bar = figure.colorbar(image, ax=axis)
     colour_bar.set_label("mean coefficient of variation (log scale)")
     axis.set_title("Robustness of each metric to each perturbation (teeth)", fontsize=9)

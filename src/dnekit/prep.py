@@ -17,8 +17,15 @@ from .mesh import Mesh
 from .presets import check_choice
 
 DECIMATION_METHODS = ("quadric", "fast")
-SMOOTHING_METHODS = ("hc_laplacian", "laplacian", "laplacian_free_boundary", "cotangent_laplacian",
-                     "taubin", "implicit_fairing", "implicit_fairing_normalized")
+SMOOTHING_METHODS = (
+    "hc_laplacian",
+    "laplacian",
+    "laplacian_free_boundary",
+    "cotangent_laplacian",
+    "taubin",
+    "implicit_fairing",
+    "implicit_fairing_normalized",
+)
 NOISE_FRAMES = ("unit_area", "raw")
 REMESH_METHODS = ("correspondence", "isotropic", "poisson")
 
@@ -31,8 +38,12 @@ def _meshlab(mesh: Mesh):
     import pymeshlab
 
     meshset = pymeshlab.MeshSet()
-    meshset.add_mesh(pymeshlab.Mesh(vertex_matrix=np.ascontiguousarray(mesh.vertices),
-                                    face_matrix=np.ascontiguousarray(mesh.faces, dtype=np.int32)))
+    meshset.add_mesh(
+        pymeshlab.Mesh(
+            vertex_matrix=np.ascontiguousarray(mesh.vertices),
+            face_matrix=np.ascontiguousarray(mesh.faces, dtype=np.int32),
+        )
+    )
     return meshset
 
 
@@ -47,8 +58,12 @@ def _apply(meshset, mesh: Mesh, filter_name: str, **parameters) -> None:
 
 def _current(meshset, like: Mesh) -> Mesh:
     current = meshset.current_mesh()
-    return Mesh(current.vertex_matrix().astype(np.float64),
-                current.face_matrix().astype(np.int64), None, like.path)
+    return Mesh(
+        current.vertex_matrix().astype(np.float64),
+        current.face_matrix().astype(np.int64),
+        None,
+        like.path,
+    )
 
 
 def decimate(mesh: Mesh, n_faces: int, method: str = "quadric") -> Mesh:
@@ -66,25 +81,44 @@ def decimate(mesh: Mesh, n_faces: int, method: str = "quadric") -> Mesh:
     """
     check_choice("decimation method", method, DECIMATION_METHODS)
     if not 4 <= n_faces < mesh.n_faces:
-        raise ParameterError(f"{mesh.name}: target of {n_faces} faces must be at least 4 and "
-                             f"below the current {mesh.n_faces}")
+        raise ParameterError(
+            f"{mesh.name}: target of {n_faces} faces must be at least 4 and "
+            f"below the current {mesh.n_faces}"
+        )
     if method == "fast":
         import fast_simplification
 
         vertices, faces = fast_simplification.simplify(
-            mesh.vertices.astype(np.float32), mesh.faces.astype(np.int32),
-            target_reduction=1 - n_faces / mesh.n_faces)
+            mesh.vertices.astype(np.float32),
+            mesh.faces.astype(np.int32),
+            target_reduction=1 - n_faces / mesh.n_faces,
+        )
         return Mesh(vertices.astype(np.float64), faces.astype(np.int64), None, mesh.path)
     meshset = _meshlab(mesh)
-    _apply(meshset, mesh, "meshing_decimation_quadric_edge_collapse", targetfacenum=n_faces,
-           preserveboundary=True, boundaryweight=1.0, preservenormal=True,
-           preservetopology=True, optimalplacement=True, planarquadric=True, autoclean=True)
+    _apply(
+        meshset,
+        mesh,
+        "meshing_decimation_quadric_edge_collapse",
+        targetfacenum=n_faces,
+        preserveboundary=True,
+        boundaryweight=1.0,
+        preservenormal=True,
+        preservetopology=True,
+        optimalplacement=True,
+        planarquadric=True,
+        autoclean=True,
+    )
     _apply(meshset, mesh, "meshing_remove_unreferenced_vertices")
     return _current(meshset, mesh)
 
 
-def smooth(mesh: Mesh, method: str = "hc_laplacian", iterations: int = 3,
-           step: float | None = None, mu: float = -0.53) -> Mesh:
+def smooth(
+    mesh: Mesh,
+    method: str = "hc_laplacian",
+    iterations: int = 3,
+    step: float | None = None,
+    mu: float = -0.53,
+) -> Mesh:
     """Smooth a mesh.
 
     Parameters
@@ -116,11 +150,13 @@ def smooth(mesh: Mesh, method: str = "hc_laplacian", iterations: int = 3,
     if iterations == 0:
         return Mesh(mesh.vertices.copy(), mesh.faces.copy(), None, mesh.path)
     if method in ("laplacian", "laplacian_free_boundary", "cotangent_laplacian"):
-        weights = (_cotangent_weights_of(mesh, mesh.vertices, method)
-                   if method == "cotangent_laplacian" else _adjacency(mesh))
+        weights = (
+            _cotangent_weights_of(mesh, mesh.vertices, method)
+            if method == "cotangent_laplacian"
+            else _adjacency(mesh)
+        )
         fixed = method != "laplacian_free_boundary"
-        return _explicit_laplacian(mesh, weights, iterations, 0.6 if step is None else step,
-                                   fixed)
+        return _explicit_laplacian(mesh, weights, iterations, 0.6 if step is None else step, fixed)
     if method == "implicit_fairing":
         return _implicit_fairing_morphotester(mesh, iterations, 0.1 if step is None else step)
     if method == "implicit_fairing_normalized":
@@ -130,17 +166,26 @@ def smooth(mesh: Mesh, method: str = "hc_laplacian", iterations: int = 3,
         for _ in range(iterations):
             _apply(meshset, mesh, "apply_coord_hc_laplacian_smoothing")
     else:
-        _apply(meshset, mesh, "apply_coord_taubin_smoothing",
-               lambda_=0.5 if step is None else step, mu=mu, stepsmoothnum=iterations)
-    return _finite(Mesh(_current(meshset, mesh).vertices, mesh.faces.copy(), None, mesh.path),
-                   method)
+        _apply(
+            meshset,
+            mesh,
+            "apply_coord_taubin_smoothing",
+            lambda_=0.5 if step is None else step,
+            mu=mu,
+            stepsmoothnum=iterations,
+        )
+    return _finite(
+        Mesh(_current(meshset, mesh).vertices, mesh.faces.copy(), None, mesh.path), method
+    )
 
 
 def _finite(mesh: Mesh, method: str) -> Mesh:
     """The smoothed mesh, or an error when the operator diverged (a step too large)."""
     if not np.isfinite(mesh.vertices).all() or np.abs(mesh.vertices).max() > 1e30:
-        raise PrepError(f"{method} smoothing diverged (coordinates became infinite or NaN): "
-                        "use a smaller step", mesh.path)
+        raise PrepError(
+            f"{method} smoothing diverged (coordinates became infinite or NaN): use a smaller step",
+            mesh.path,
+        )
     return mesh
 
 
@@ -148,13 +193,18 @@ def _adjacency(mesh: Mesh) -> sp.csr_matrix:
     """0/1 vertex adjacency: the weights of the uniform Laplacian."""
     pairs = edges(mesh.faces)
     n = mesh.n_vertices
-    return sp.coo_matrix((np.ones(2 * len(pairs)),
-                          (np.r_[pairs[:, 0], pairs[:, 1]], np.r_[pairs[:, 1], pairs[:, 0]])),
-                         shape=(n, n)).tocsr()
+    return sp.coo_matrix(
+        (
+            np.ones(2 * len(pairs)),
+            (np.r_[pairs[:, 0], pairs[:, 1]], np.r_[pairs[:, 1], pairs[:, 0]]),
+        ),
+        shape=(n, n),
+    ).tocsr()
 
 
-def _explicit_laplacian(mesh: Mesh, weights: sp.csr_matrix, iterations: int, step: float,
-                        fixed_boundary: bool) -> Mesh:
+def _explicit_laplacian(
+    mesh: Mesh, weights: sp.csr_matrix, iterations: int, step: float, fixed_boundary: bool
+) -> Mesh:
     """x <- x + step (weighted mean of the neighbours - x), `iterations` times; the weights
     are taken once from the input mesh."""
     total = np.asarray(weights.sum(axis=1)).ravel()
@@ -164,8 +214,9 @@ def _explicit_laplacian(mesh: Mesh, weights: sp.csr_matrix, iterations: int, ste
     mean_operator = sp.diags(np.where(moving, 1 / np.where(total != 0, total, 1), 0)) @ weights
     vertices = mesh.vertices.copy()
     for _ in range(iterations):
-        vertices = np.where(moving[:, None],
-                            vertices + step * (mean_operator @ vertices - vertices), vertices)
+        vertices = np.where(
+            moving[:, None], vertices + step * (mean_operator @ vertices - vertices), vertices
+        )
     return _finite(Mesh(vertices, mesh.faces.copy(), None, mesh.path), "Laplacian")
 
 
@@ -180,8 +231,9 @@ def cotangent_weights(vertices: np.ndarray, faces: np.ndarray) -> sp.csr_matrix:
         rows += [i, j]
         cols += [j, i]
         values += [cot / 2, cot / 2]
-    return sp.coo_matrix((np.concatenate(values), (np.concatenate(rows), np.concatenate(cols))),
-                         shape=(n, n)).tocsr()
+    return sp.coo_matrix(
+        (np.concatenate(values), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n)
+    ).tocsr()
 
 
 def _cotangent_weights_of(mesh: Mesh, vertices: np.ndarray, method: str) -> sp.csr_matrix:
@@ -189,9 +241,12 @@ def _cotangent_weights_of(mesh: Mesh, vertices: np.ndarray, method: str) -> sp.c
     as raw scans have) leaves its angles' cotangents undefined."""
     flat = int((np.linalg.norm(face_cross_products(vertices, mesh.faces), axis=1) == 0).sum())
     if flat:
-        raise PrepError(f"{method} needs every face to have an area (its cotangent weights); "
-                        f"{flat} faces have none: clean the mesh first (dnekit's cleaning "
-                        f"drops them)", mesh.path)
+        raise PrepError(
+            f"{method} needs every face to have an area (its cotangent weights); "
+            f"{flat} faces have none: clean the mesh first (dnekit's cleaning "
+            f"drops them)",
+            mesh.path,
+        )
     return cotangent_weights(vertices, mesh.faces)
 
 
@@ -255,8 +310,13 @@ HAUSDORFF_LATTICE_ORDER = 3
 
 def _lattice_samples(mesh: Mesh, order: int) -> np.ndarray:
     """Points of every face on the barycentric lattice (i, j, k) / order."""
-    lattice = np.array([(i, j, order - i - j) for i in range(order + 1)
-                        for j in range(order + 1 - i)], dtype=np.float64) / order
+    lattice = (
+        np.array(
+            [(i, j, order - i - j) for i in range(order + 1) for j in range(order + 1 - i)],
+            dtype=np.float64,
+        )
+        / order
+    )
     points = np.einsum("lk,fkd->fld", lattice, mesh.vertices[mesh.faces])
     return np.ascontiguousarray(points.reshape(-1, 3))
 
@@ -280,27 +340,43 @@ def hausdorff_distance(first: Mesh, second: Mesh, method: str = "sampled") -> fl
             squared, _, _ = igl.point_mesh_squared_distance(
                 _lattice_samples(sampled, HAUSDORFF_LATTICE_ORDER),
                 np.ascontiguousarray(other.vertices, dtype=np.float64),
-                np.ascontiguousarray(other.faces, dtype=np.int64))
+                np.ascontiguousarray(other.faces, dtype=np.int64),
+            )
             largest = max(largest, float(squared.max()))
         return float(np.sqrt(largest))
     import pymeshlab
 
     meshset = _meshlab(first)
-    meshset.add_mesh(pymeshlab.Mesh(vertex_matrix=np.ascontiguousarray(second.vertices),
-                                    face_matrix=np.ascontiguousarray(second.faces, np.int32)))
+    meshset.add_mesh(
+        pymeshlab.Mesh(
+            vertex_matrix=np.ascontiguousarray(second.vertices),
+            face_matrix=np.ascontiguousarray(second.faces, np.int32),
+        )
+    )
     distances = []
     for sampled, target in ((0, 1), (1, 0)):
         samples = 10 * max(first.n_faces, second.n_faces)
-        result = meshset.apply_filter("get_hausdorff_distance", sampledmesh=sampled,
-                                      targetmesh=target, samplevert=True, sampleedge=True,
-                                      sampleface=True, samplenum=samples,
-                                      maxdist=pymeshlab.PercentageValue(100))
+        result = meshset.apply_filter(
+            "get_hausdorff_distance",
+            sampledmesh=sampled,
+            targetmesh=target,
+            samplevert=True,
+            sampleedge=True,
+            sampleface=True,
+            samplenum=samples,
+            maxdist=pymeshlab.PercentageValue(100),
+        )
         distances.append(result["max"])
     return float(max(distances))
 
 
-def remesh(mesh: Mesh, seed: int = 0, method: str = "isotropic", iterations: int = 6,
-           donor: Mesh | None = None) -> Mesh:
+def remesh(
+    mesh: Mesh,
+    seed: int = 0,
+    method: str = "isotropic",
+    iterations: int = 6,
+    donor: Mesh | None = None,
+) -> Mesh:
     """A different triangulation of the same surface.
 
     ``correspondence``: the paper's method. The `donor` mesh's triangles are carried onto
@@ -330,17 +406,26 @@ def remesh(mesh: Mesh, seed: int = 0, method: str = "isotropic", iterations: int
     if method == "poisson":
         return _poisson_remesh(mesh, seed)
     pairs = edges(mesh.faces)
-    mean_edge = np.linalg.norm(mesh.vertices[pairs[:, 0]] - mesh.vertices[pairs[:, 1]],
-                               axis=1).mean()
-    jitter = np.random.default_rng(seed).uniform(-0.02 * mean_edge, 0.02 * mean_edge,
-                                                 mesh.vertices.shape)
+    mean_edge = np.linalg.norm(
+        mesh.vertices[pairs[:, 0]] - mesh.vertices[pairs[:, 1]], axis=1
+    ).mean()
+    jitter = np.random.default_rng(seed).uniform(
+        -0.02 * mean_edge, 0.02 * mean_edge, mesh.vertices.shape
+    )
     start = Mesh(mesh.vertices + jitter, mesh.faces, None, mesh.path)
     mean_area = face_areas(mesh.vertices, mesh.faces).mean()
     target_length = np.sqrt(4 * mean_area / np.sqrt(3))
     meshset = _meshlab(start)
-    _apply(meshset, mesh, "meshing_isotropic_explicit_remeshing", iterations=iterations,
-           targetlen=pymeshlab.PureValue(target_length), featuredeg=180.0,
-           checksurfdist=True, maxsurfdist=pymeshlab.PureValue(0.5 * target_length))
+    _apply(
+        meshset,
+        mesh,
+        "meshing_isotropic_explicit_remeshing",
+        iterations=iterations,
+        targetlen=pymeshlab.PureValue(target_length),
+        featuredeg=180.0,
+        checksurfdist=True,
+        maxsurfdist=pymeshlab.PureValue(0.5 * target_length),
+    )
     _apply(meshset, mesh, "meshing_remove_unreferenced_vertices")
     return _current(meshset, mesh)
 
@@ -386,8 +471,12 @@ def poisson_disk_samples(mesh: Mesh, n_points: int, seed: int, oversampling: int
             blocked[neighbours[candidate]] = True
     kept = np.sort(np.asarray(kept, dtype=np.int64))
     points = np.vstack([mesh.vertices[rim], pool[kept]])
-    normals = np.vstack([vertex_normals(mesh.vertices, mesh.faces)[rim],
-                         face_normals(mesh.vertices, mesh.faces)[chosen_faces[kept]]])
+    normals = np.vstack(
+        [
+            vertex_normals(mesh.vertices, mesh.faces)[rim],
+            face_normals(mesh.vertices, mesh.faces)[chosen_faces[kept]],
+        ]
+    )
     return points, normals, radius
 
 
@@ -397,11 +486,19 @@ def _poisson_remesh(mesh: Mesh, seed: int) -> Mesh:
     points, normals, radius = poisson_disk_samples(mesh, mesh.n_vertices, seed)
     meshset = pymeshlab.MeshSet()
     meshset.add_mesh(pymeshlab.Mesh(vertex_matrix=points, v_normals_matrix=normals))
-    _apply(meshset, mesh, "generate_surface_reconstruction_ball_pivoting",
-           ballradius=pymeshlab.PureValue(1.2 * radius))
+    _apply(
+        meshset,
+        mesh,
+        "generate_surface_reconstruction_ball_pivoting",
+        ballradius=pymeshlab.PureValue(1.2 * radius),
+    )
     _apply(meshset, mesh, "meshing_repair_non_manifold_edges")
-    _apply(meshset, mesh, "meshing_remove_connected_component_by_face_number",
-           mincomponentsize=meshset.current_mesh().face_number() // 2)
+    _apply(
+        meshset,
+        mesh,
+        "meshing_remove_connected_component_by_face_number",
+        mincomponentsize=meshset.current_mesh().face_number() // 2,
+    )
     _apply(meshset, mesh, "meshing_close_holes", maxholesize=50)
     _apply(meshset, mesh, "meshing_remove_unreferenced_vertices")
     result = _current(meshset, mesh)

@@ -72,8 +72,9 @@ def elevation_profile(mesh: Mesh) -> ElevationProfile:
     values = face_elevations(mesh)
     spread = float(values.max() - values.min())
     if not spread > 0:
-        raise MeshError("every face lies at the same height: the hypsometric profile has no "
-                        "range", mesh.path)
+        raise MeshError(
+            "every face lies at the same height: the hypsometric profile has no range", mesh.path
+        )
     percent = np.sort((values - values.min()) / spread * 100)
     n = len(percent)
     cumulated = np.arange(1, n + 1) * 100 / n
@@ -88,8 +89,9 @@ def elevation_profile(mesh: Mesh) -> ElevationProfile:
         runs = cumulated[centre + steps] - cumulated[centre - steps]
         profile_slope = round(float((rises / runs).mean()), 3)
     ranks = np.clip(np.ceil(np.array(PROFILE_PERCENTS) / 100 * n).astype(int) - 1, 0, n - 1)
-    return ElevationProfile(auc=auc, slope=profile_slope,
-                            curve=tuple(float(v) for v in percent[ranks]))
+    return ElevationProfile(
+        auc=auc, slope=profile_slope, curve=tuple(float(v) for v in percent[ranks])
+    )
 
 
 def relief_rate(mesh: Mesh, quantile: float = 0.5, part: str = "upper") -> float:
@@ -116,9 +118,11 @@ def relief_rate(mesh: Mesh, quantile: float = 0.5, part: str = "upper") -> float
     chosen = values[values > threshold] if part == "upper" else values[values < threshold]
     whole = (values - values.min()).mean()
     if len(chosen) == 0 or not whole > 0:
-        raise MeshError(f"no face lies {'above' if part == 'upper' else 'below'} the "
-                        f"{quantile:g} quantile of elevation: relief rate is undefined",
-                        mesh.path)
+        raise MeshError(
+            f"no face lies {'above' if part == 'upper' else 'below'} the "
+            f"{quantile:g} quantile of elevation: relief rate is undefined",
+            mesh.path,
+        )
     return float((chosen - chosen.min()).mean() / whole)
 
 
@@ -140,8 +144,10 @@ def gamma(mesh: Mesh) -> float:
     values = face_elevations(mesh)
     steep = values[slopes > 45].sum()
     if not steep > 0:
-        raise MeshError("no face steeper than 45 degrees stands above the lowest point: "
-                        "gamma is undefined", mesh.path)
+        raise MeshError(
+            "no face steeper than 45 degrees stands above the lowest point: gamma is undefined",
+            mesh.path,
+        )
     return float(values[slopes < 45].sum() / steep)
 
 
@@ -173,13 +179,19 @@ def shape_indices(mesh: Mesh) -> ShapeIndices:
     >>> indices.form_factor, round(indices.lemniscate, 6)
     (1.0, 0.785398)
     """
-    area = 0.5 * float(np.linalg.norm(face_cross_products(mesh.vertices, mesh.faces),
-                                      axis=1).sum())
+    area = 0.5 * float(np.linalg.norm(face_cross_products(mesh.vertices, mesh.faces), axis=1).sum())
     length = round(float(np.ptp(mesh.vertices[:, 1])), 2)
     if not (length > 0 and area > 0 and np.isfinite(area)):
-        raise MeshError(f"the crown's length along Y ({length}, rounded to 2 decimals as "
-                        f"doolkit does) or its area ({area}) is not positive: shape indices "
-                        "are undefined", mesh.path)
-    return ShapeIndices(form_factor=area / length**2,
-                        elongation=2 * np.sqrt(area) / (length * np.sqrt(np.pi)),
-                        lemniscate=np.pi * length**2 / (4 * area), length=length, area=area)
+        raise MeshError(
+            f"the crown's length along Y ({length}, rounded to 2 decimals as "
+            f"doolkit does) or its area ({area}) is not positive: shape indices "
+            "are undefined",
+            mesh.path,
+        )
+    return ShapeIndices(
+        form_factor=area / length**2,
+        elongation=2 * np.sqrt(area) / (length * np.sqrt(np.pi)),
+        lemniscate=np.pi * length**2 / (4 * area),
+        length=length,
+        area=area,
+    )

@@ -39,8 +39,9 @@ def _signed_projected_areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarr
     """Each face's area in the XY projection, positive where it is wound counter-clockwise
     there (facing +Z)."""
     a, b, c = (vertices[faces[:, k], :2] for k in range(3))
-    return 0.5 * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1])
-                  - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+    return 0.5 * (
+        (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    )
 
 
 def _projected_triangle_areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -52,8 +53,9 @@ def _projected_triangle_areas(vertices: np.ndarray, faces: np.ndarray) -> np.nda
 MIN_PIECE_FACES = 1000
 
 
-def projected_area(vertices: np.ndarray, faces: np.ndarray, threads: int = 1,
-                   method: str = "outline") -> float:
+def projected_area(
+    vertices: np.ndarray, faces: np.ndarray, threads: int = 1, method: str = "outline"
+) -> float:
     """Exact area of the union of the triangles projected onto the XY plane.
 
     Parameters
@@ -91,8 +93,9 @@ def projected_area(vertices: np.ndarray, faces: np.ndarray, threads: int = 1,
         import shapely
 
         try:
-            area = _outline_area(corners, outline_edges(faces, signed), vertices, centre,
-                                 extent, faces)
+            area = _outline_area(
+                corners, outline_edges(faces, signed), vertices, centre, extent, faces
+            )
             return area * extent * extent
         except shapely.errors.GEOSException:
             pass
@@ -191,8 +194,7 @@ def raster_projected_area(vertices: np.ndarray, faces: np.ndarray) -> float:
         axes.axis([left, right, bottom, top])
         axes.set_aspect(1)
         axes.axis("off")
-        axes.add_collection(PolyCollection(vertices[faces][:, :, :2], facecolor="b",
-                                           edgecolor="b"))
+        axes.add_collection(PolyCollection(vertices[faces][:, :, :2], facecolor="b", edgecolor="b"))
         figure.canvas.draw()
         pixels = np.asarray(figure.canvas.buffer_rgba()).reshape(-1, 4)
     finally:
@@ -202,8 +204,16 @@ def raster_projected_area(vertices: np.ndarray, faces: np.ndarray) -> float:
         return sum(int((pixels == colour).all(axis=1).sum()) for colour in colours)
 
     red = count([(255, 0, 0, 255), (255, 127, 127, 255)])
-    not_mesh = count([(255, 0, 0, 255), (255, 255, 255, 255), (255, 155, 155, 255),
-                      (255, 188, 188, 255), (255, 230, 230, 255), (255, 205, 205, 255)])
+    not_mesh = count(
+        [
+            (255, 0, 0, 255),
+            (255, 255, 255, 255),
+            (255, 155, 155, 255),
+            (255, 188, 188, 255),
+            (255, 230, 230, 255),
+            (255, 205, 205, 255),
+        ]
+    )
     return (len(pixels) - not_mesh) * bar_length**2 / red**2
 
 
@@ -270,8 +280,9 @@ def alpha_hull_footprint(vertices: np.ndarray, alpha: float = MOLAR_ALPHA) -> Al
     points, flat, index = scaled[keep, :2], centred[keep, :2], index[keep]
 
     triangles = Delaunay(points).simplices
-    sides = np.sort(np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]],
-                                    triangles[:, [2, 0]]]), axis=1)
+    sides = np.sort(
+        np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]], triangles[:, [2, 0]]]), axis=1
+    )
     sides = np.unique(sides, axis=0)
     p, q = points[sides[:, 0]], points[sides[:, 1]]
     half_squared = ((q - p) ** 2).sum(axis=1) / 4
@@ -296,11 +307,16 @@ def alpha_hull_footprint(vertices: np.ndarray, alpha: float = MOLAR_ALPHA) -> Al
     neighbours, _ = tree.query(points, k=2)
     alone = neighbours[:, 1] > 2 * alpha
     stops = len(arcs) == 0 or bool((incidence > 2).any() or alone.any())
-    fan = 0.5 * np.abs(flat[arcs[:, 0], 0] * flat[arcs[:, 1], 1]
-                       - flat[arcs[:, 0], 1] * flat[arcs[:, 1], 0])
-    return AlphaFootprint(area=float(fan.sum()), arcs=index[arcs], stops=stops,
-                          over_estimated=_point_inside_fan(points, arcs),
-                          n_dropped_distinct=n_dropped_distinct)
+    fan = 0.5 * np.abs(
+        flat[arcs[:, 0], 0] * flat[arcs[:, 1], 1] - flat[arcs[:, 0], 1] * flat[arcs[:, 1], 0]
+    )
+    return AlphaFootprint(
+        area=float(fan.sum()),
+        arcs=index[arcs],
+        stops=stops,
+        over_estimated=_point_inside_fan(points, arcs),
+        n_dropped_distinct=n_dropped_distinct,
+    )
 
 
 def _point_inside_fan(points: np.ndarray, arcs: np.ndarray, chunk: int = 512) -> bool:
@@ -309,16 +325,21 @@ def _point_inside_fan(points: np.ndarray, arcs: np.ndarray, chunk: int = 512) ->
     hull_points = points[np.unique(arcs)]
     origin = np.zeros(2)
     for start in range(0, len(arcs), chunk):
-        b = points[arcs[start:start + chunk, 0]][:, None, :]
-        c = points[arcs[start:start + chunk, 1]][:, None, :]
+        b = points[arcs[start : start + chunk, 0]][:, None, :]
+        c = points[arcs[start : start + chunk, 1]][:, None, :]
         x = hull_points[None, :, :]
         denominator = (b[..., 1] - c[..., 1]) * (origin[0] - c[..., 0]) + (
-            c[..., 0] - b[..., 0]) * (origin[1] - c[..., 1])
+            c[..., 0] - b[..., 0]
+        ) * (origin[1] - c[..., 1])
         with np.errstate(invalid="ignore", divide="ignore"):
-            first = ((b[..., 1] - c[..., 1]) * (x[..., 0] - c[..., 0])
-                     + (c[..., 0] - b[..., 0]) * (x[..., 1] - c[..., 1])) / denominator
-            second = ((c[..., 1] - origin[1]) * (x[..., 0] - c[..., 0])
-                      + (origin[0] - c[..., 0]) * (x[..., 1] - c[..., 1])) / denominator
+            first = (
+                (b[..., 1] - c[..., 1]) * (x[..., 0] - c[..., 0])
+                + (c[..., 0] - b[..., 0]) * (x[..., 1] - c[..., 1])
+            ) / denominator
+            second = (
+                (c[..., 1] - origin[1]) * (x[..., 0] - c[..., 0])
+                + (origin[0] - c[..., 0]) * (x[..., 1] - c[..., 1])
+            ) / denominator
             if ((first > 0) & (second > 0) & (1 - first - second > 0)).any():
                 return True
     return False
@@ -327,8 +348,9 @@ def _point_inside_fan(points: np.ndarray, arcs: np.ndarray, chunk: int = 512) ->
 PROJECTIONS = ("exact", "raster", "alpha_hull")
 
 
-def rfi(mesh: Mesh, projection: str = "exact", threads: int = 1,
-        alpha: float = MOLAR_ALPHA) -> RFIResult:
+def rfi(
+    mesh: Mesh, projection: str = "exact", threads: int = 1, alpha: float = MOLAR_ALPHA
+) -> RFIResult:
     """Relief index of a mesh with its occlusal plane in XY.
 
     Parameters
@@ -351,9 +373,11 @@ def rfi(mesh: Mesh, projection: str = "exact", threads: int = 1,
     """
     check_choice("projection", projection, PROJECTIONS)
     if len(boundary_edges(mesh.faces)) == 0:
-        raise MeshError("the mesh is a closed surface: RFI compares an open crown surface "
-                        "with its occlusal footprint (remove the part below the cervix)",
-                        mesh.path)
+        raise MeshError(
+            "the mesh is a closed surface: RFI compares an open crown surface "
+            "with its occlusal footprint (remove the part below the cervix)",
+            mesh.path,
+        )
     if not (np.isfinite(alpha) and alpha > 0):
         raise ParameterError(f"alpha must be a positive number, got {alpha}")
     # Areas are taken in a centred frame of unit extent and scaled back, so that meshes
@@ -362,11 +386,12 @@ def rfi(mesh: Mesh, projection: str = "exact", threads: int = 1,
     if not (np.isfinite(extent) and extent > 0):
         raise MeshError("the mesh has no extent (all vertices at one point)", mesh.path)
     vertices = (mesh.vertices - mesh.vertices.mean(axis=0)) / extent
-    area_3d = 0.5 * float(np.linalg.norm(face_cross_products(vertices, mesh.faces),
-                                         axis=1).sum())
+    area_3d = 0.5 * float(np.linalg.norm(face_cross_products(vertices, mesh.faces), axis=1).sum())
     if not _projected_triangle_areas(vertices, mesh.faces).sum() > 0:
-        raise MeshError("the projection onto the XY plane has no area: RFI needs the "
-                        "occlusal plane in XY", mesh.path)
+        raise MeshError(
+            "the projection onto the XY plane has no area: RFI needs the occlusal plane in XY",
+            mesh.path,
+        )
     area_3d *= extent * extent
     adjustment = None
     if projection == "exact":
@@ -382,13 +407,20 @@ def rfi(mesh: Mesh, projection: str = "exact", threads: int = 1,
         footprint = alpha_hull_footprint(mesh.vertices / reach, alpha)
         area_2d = footprint.area * reach * reach
         if footprint.n_dropped_distinct:
-            warnings.warn(f"{mesh.name}: molaR's duplicate test left "
-                          f"{footprint.n_dropped_distinct} vertices out of the alpha hull "
-                          "although no other vertex lies at their XY position (their x "
-                          "and their y each occur in other vertices, as on a symmetric "
-                          "mesh); so does molaR, and the footprint may be wrong",
-                          stacklevel=2)
+            warnings.warn(
+                f"{mesh.name}: molaR's duplicate test left "
+                f"{footprint.n_dropped_distinct} vertices out of the alpha hull "
+                "although no other vertex lies at their XY position (their x "
+                "and their y each occur in other vertices, as on a symmetric "
+                "mesh); so does molaR, and the footprint may be wrong",
+                stacklevel=2,
+            )
         adjustment = footprint.adjustment_needed
     ratio = area_3d / area_2d
-    return RFIResult(rfi=0.5 * math.log(ratio), ratio=ratio, area_3d=area_3d, area_2d=area_2d,
-                     alpha_adjustment_needed=adjustment)
+    return RFIResult(
+        rfi=0.5 * math.log(ratio),
+        ratio=ratio,
+        area_3d=area_3d,
+        area_2d=area_2d,
+        alpha_adjustment_needed=adjustment,
+    )

@@ -38,8 +38,9 @@ def rvcg_read(mesh: Mesh) -> Mesh:
     _, first, inverse = np.unique(vertices, axis=0, return_index=True, return_inverse=True)
     survivor = first[inverse.reshape(-1)]
     faces = survivor[mesh.faces]
-    distinct = ((faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2])
-                & (faces[:, 2] != faces[:, 0]))
+    distinct = (
+        (faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 2] != faces[:, 0])
+    )
     faces = faces[distinct]
     _, kept = np.unique(np.sort(faces, axis=1), axis=0, return_index=True)
     faces = faces[np.sort(kept)]

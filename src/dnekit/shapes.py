@@ -15,12 +15,44 @@ def icosphere(subdivisions: int = 2) -> tuple[np.ndarray, np.ndarray]:
     ((42, 3), (80, 3))
     """
     t = (1 + 5**0.5) / 2
-    vertices = [[-1, t, 0], [1, t, 0], [-1, -t, 0], [1, -t, 0], [0, -1, t], [0, 1, t],
-                [0, -1, -t], [0, 1, -t], [t, 0, -1], [t, 0, 1], [-t, 0, -1], [-t, 0, 1]]
-    faces = [[0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4],
-             [11, 10, 2], [10, 7, 6], [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8],
-             [3, 8, 9], [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1]]
+    vertices = [
+        [-1, t, 0],
+        [1, t, 0],
+        [-1, -t, 0],
+        [1, -t, 0],
+        [0, -1, t],
+        [0, 1, t],
+        [0, -1, -t],
+        [0, 1, -t],
+        [t, 0, -1],
+        [t, 0, 1],
+        [-t, 0, -1],
+        [-t, 0, 1],
+    ]
+    faces = [
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
+    ]
     vertices = [np.array(v, dtype=float) / np.linalg.norm(v) for v in vertices]
+
     def midpoint(a, b, cache):
         key = (min(a, b), max(a, b))
         if key not in cache:
@@ -78,8 +110,9 @@ def revolution(radii, heights, segments: int = 64) -> tuple[np.ndarray, np.ndarr
     start = {}
     for ring in rings:
         start[ring] = len(vertices)
-        vertices += [[radii[ring] * np.cos(a), radii[ring] * np.sin(a), heights[ring]]
-                     for a in angles]
+        vertices += [
+            [radii[ring] * np.cos(a), radii[ring] * np.sin(a), heights[ring]] for a in angles
+        ]
     faces = []
     for ring in rings:
         for j in range(segments):

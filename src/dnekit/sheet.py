@@ -59,16 +59,17 @@ def read_sample_sheet(path) -> pd.DataFrame:
     path = Path(path)
     rows, header = _rows(path)
     problems = [f"missing column {c}" for c in REQUIRED if c not in header]
-    problems += [f"column {c} given twice" for c in sorted(set(header))
-                 if header.count(c) > 1]
+    problems += [f"column {c} given twice" for c in sorted(set(header)) if header.count(c) > 1]
     if problems:
         raise SampleSheetError(f"{path}: invalid sample sheet: " + "; ".join(problems))
     records, seen = [], {}
     for line, fields in rows:
         where = f"line {line}"
         if len(fields) != len(header):
-            problems.append(f"{where}: {len(fields)} fields where the header has "
-                            f"{len(header)} (a tab too many or too few?)")
+            problems.append(
+                f"{where}: {len(fields)} fields where the header has "
+                f"{len(header)} (a tab too many or too few?)"
+            )
             continue
         record = dict(zip(header, fields, strict=True))
         specimen = record["specimen_id"]
@@ -76,9 +77,10 @@ def read_sample_sheet(path) -> pd.DataFrame:
         problems += [f"{where}: {problem}" for problem in _problems(record)]
         folded = specimen.casefold()
         if specimen and folded in seen:
-            problems.append(f"{where}: duplicate specimen_id {specimen}"
-                            + ("" if seen[folded] == specimen
-                               else f" (as {seen[folded]}, but for case)"))
+            problems.append(
+                f"{where}: duplicate specimen_id {specimen}"
+                + ("" if seen[folded] == specimen else f" (as {seen[folded]}, but for case)")
+            )
         seen.setdefault(folded, specimen)
         records.append(record)
     if problems:
@@ -101,20 +103,23 @@ def _rows(path: Path) -> tuple[list[tuple[int, list[str]]], list[str]]:
     if not stat.S_ISREG(mode):
         raise SampleSheetError(f"{path}: the sample sheet is not a regular file")
     if os.path.getsize(path) > MAX_SHEET_BYTES:
-        raise SampleSheetError(f"{path}: the sample sheet is larger than "
-                               f"{MAX_SHEET_BYTES // 2**20} MB")
+        raise SampleSheetError(
+            f"{path}: the sample sheet is larger than {MAX_SHEET_BYTES // 2**20} MB"
+        )
     data = path.read_bytes()
     try:
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError as error:
         raise SampleSheetError(
             f"{path}: the sample sheet is not UTF-8 (byte 0x{data[error.start]:02x} at offset "
-            f"{error.start}); save it as UTF-8") from None
-    lines = list(csv.reader(io.StringIO(text, newline=""), delimiter="\t",
-                            quoting=csv.QUOTE_NONE))
-    numbered = [(number, [field.removesuffix("\r") for field in fields])
-                for number, fields in enumerate(lines, start=1)
-                if any(field.strip() for field in fields)]
+            f"{error.start}); save it as UTF-8"
+        ) from None
+    lines = list(csv.reader(io.StringIO(text, newline=""), delimiter="\t", quoting=csv.QUOTE_NONE))
+    numbered = [
+        (number, [field.removesuffix("\r") for field in fields])
+        for number, fields in enumerate(lines, start=1)
+        if any(field.strip() for field in fields)
+    ]
     if not numbered:
         raise SampleSheetError(f"{path}: the sample sheet is empty")
     (_, header), rows = numbered[0], numbered[1:]
@@ -127,8 +132,10 @@ def _problems(record: dict) -> list[str]:
     if not specimen:
         problems.append("empty specimen_id")
     elif not ID_PATTERN.fullmatch(specimen) or specimen in (".", ".."):
-        problems.append(f"specimen_id {specimen!r} is not a safe file name (letters, digits, "
-                        "'_', '.', '-'; starting with a letter or digit; at most 100)")
+        problems.append(
+            f"specimen_id {specimen!r} is not a safe file name (letters, digits, "
+            "'_', '.', '-'; starting with a letter or digit; at most 100)"
+        )
     if not record["path"]:
         problems.append("empty path")
     elif not Path(record["path"]).is_file():
@@ -140,11 +147,15 @@ def _problems(record: dict) -> list[str]:
         if len(value) > MAX_TEXT:
             problems.append(f"{column} is longer than {MAX_TEXT} characters")
         if FORBIDDEN.search(value):
-            problems.append(f"{column} {value[:40]!r} holds a control character or one of "
-                            "< > | $ \\ ` (markup the report, tables or figures would read)")
+            problems.append(
+                f"{column} {value[:40]!r} holds a control character or one of "
+                "< > | $ \\ ` (markup the report, tables or figures would read)"
+            )
     if record["diet"] not in (*DIETS, "", UNKNOWN_DIET):
-        problems.append(f"unknown diet {record['diet']!r} (one of {', '.join(DIETS)}; "
-                        "empty or 'unknown' for a specimen to classify)")
+        problems.append(
+            f"unknown diet {record['diet']!r} (one of {', '.join(DIETS)}; "
+            "empty or 'unknown' for a specimen to classify)"
+        )
     return problems
 
 

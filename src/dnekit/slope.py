@@ -43,8 +43,11 @@ def _unit_face_normals(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
     cross = face_cross_products(unit_extent(mesh.vertices)[0], mesh.faces)
     length = np.linalg.norm(cross, axis=1)
     if not np.isfinite(length).all():
-        raise MeshError("face normals are not finite (the coordinates span more than double "
-                        "precision holds); rescale the mesh", mesh.path)
+        raise MeshError(
+            "face normals are not finite (the coordinates span more than double "
+            "precision holds); rescale the mesh",
+            mesh.path,
+        )
     if not (length > 0).any():
         raise MeshError("every face has zero area: no face has a slope", mesh.path)
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -103,8 +106,7 @@ def slope(mesh: Mesh, preset: str = "molar") -> SlopeResult:
     else:
         face_slopes = 90.0 - horizontal_angle(normals)
         value = float(face_slopes[usable].mean())
-    return SlopeResult(slope=value, inverted=is_inverted(normals, areas),
-                       face_slopes=face_slopes)
+    return SlopeResult(slope=value, inverted=is_inverted(normals, areas), face_slopes=face_slopes)
 
 
 def face_inclinations(mesh: Mesh) -> np.ndarray:

@@ -42,8 +42,7 @@ def markdown(table: pd.DataFrame) -> str:
     """
     header = "| " + " | ".join(map(str, table.columns)) + " |"
     rule = "|" + "---|" * len(table.columns)
-    body = ["| " + " | ".join(cell(v) for v in row) + " |"
-            for row in table.itertuples(index=False)]
+    body = ["| " + " | ".join(cell(v) for v in row) + " |" for row in table.itertuples(index=False)]
     return "\n".join([header, rule, *body]) + "\n"
 
 
@@ -58,14 +57,19 @@ def lock_digest(prefix: str | Path = sys.prefix) -> str:
 
 def provenance(config_hash: str) -> str:
     """The versions that decide the numbers, the lock and the configuration's hash."""
+
     def of(package):
         try:
             return version(package)
         except PackageNotFoundError:
             return "not installed"
+
     packages = ("dnekit", "numpy", "scipy", "pymeshlab", "numba", "snakemake")
-    return ("Provenance: " + ", ".join(f"{p} {of(p)}" for p in packages)
-            + f"; requirements.lock sha256 {lock_digest()}; config hash {config_hash}.")
+    return (
+        "Provenance: "
+        + ", ".join(f"{p} {of(p)}" for p in packages)
+        + f"; requirements.lock sha256 {lock_digest()}; config hash {config_hash}."
+    )
 
 
 def config_hash(config: dict) -> str:
@@ -73,27 +77,40 @@ def config_hash(config: dict) -> str:
     return hashlib.sha256(repr(sorted(config.items())).encode()).hexdigest()[:16]
 
 
-def published_tables(ours: dict[str, pd.DataFrame], paper: dict,
-                     paper_file: str) -> tuple[dict[str, pd.DataFrame], str]:
+def published_tables(
+    ours: dict[str, pd.DataFrame], paper: dict, paper_file: str
+) -> tuple[dict[str, pd.DataFrame], str]:
     """Each of our tables with the paper's values beside it, and the note that says what
     was compared (how many published cells, which have no cell of ours)."""
-    beside = {name: beside_published(table, paper[name]).reset_index()
-              for name, table in ours.items()}
-    unmatched = [f"{name}: {cell}" for name, table in ours.items()
-                 for cell in unmatched_published(table, paper[name])]
-    given, cells = map(sum, zip(*(count_published(paper[name]) for name in ours),
-                                strict=True))
+    beside = {
+        name: beside_published(table, paper[name]).reset_index() for name, table in ours.items()
+    }
+    unmatched = [
+        f"{name}: {cell}"
+        for name, table in ours.items()
+        for cell in unmatched_published(table, paper[name])
+    ]
+    given, cells = map(sum, zip(*(count_published(paper[name]) for name in ours), strict=True))
     note = (
         f"Columns ending in `_paper` hold the values published in {paper['source']}, "
         f"from {paper_file}: {given} of its {cells} cells are filled in"
-        + (" (\"-\" where the paper has no value or it is not transcribed)." if given else
-           "; **none has been transcribed yet**, so no comparison with the paper is made "
-           "here.")
+        + (
+            ' ("-" where the paper has no value or it is not transcribed).'
+            if given
+            else "; **none has been transcribed yet**, so no comparison with the paper is made "
+            "here."
+        )
         + (f" Notes: {paper['notes']}" if paper.get("notes") else "")
-        + (" Published values with no cell of ours beside them: " + "; ".join(unmatched)
-           + "." if unmatched else "")
-        + "".join(f" Not printed by the paper: {item['cells']} ({item['reason']})."
-                  for item in paper.get("not_printed", [])))
+        + (
+            " Published values with no cell of ours beside them: " + "; ".join(unmatched) + "."
+            if unmatched
+            else ""
+        )
+        + "".join(
+            f" Not printed by the paper: {item['cells']} ({item['reason']})."
+            for item in paper.get("not_printed", [])
+        )
+    )
     return beside, note
 
 
@@ -102,34 +119,46 @@ def _counts_line(config: dict, transfers: pd.DataFrame) -> str:
     remeshing = counts["remeshing"]
     return (
         f"Counts used: triangle count levels {counts['triangle_count']['levels']}; "
-        + (f"re-meshing by correspondence ({remeshing.get('donors', 'panel')} donors: "
-           f"{len(transfers)} transfers) and " if remeshing["method"] == "correspondence"
-           else f"{remeshing['replicates']} re-meshings ({remeshing['method']}) and ")
+        + (
+            f"re-meshing by correspondence ({remeshing.get('donors', 'panel')} donors: "
+            f"{len(transfers)} transfers) and "
+            if remeshing["method"] == "correspondence"
+            else f"{remeshing['replicates']} re-meshings ({remeshing['method']}) and "
+        )
         + f"{counts['noise']['replicates']} noisy copies (U[-{counts['noise']['amplitude']}, "
         f"{counts['noise']['amplitude']}], {counts['noise']['frame']} frame) per specimen; "
         f"{counts['sin_surface']['surfaces']} sin-surfaces and "
         f"{counts['sin_surface']['noisy_copies']} noisy copies of one, constructions "
         f"{', '.join(counts['sin_surface']['constructions'])}; distance "
-        f"{config['distance']}.")
+        f"{config['distance']}."
+    )
 
 
 def _transfers_paragraph(transfers: pd.DataFrame, method: str) -> str:
     if not len(transfers):
         return f"Method {method}: no donors."
     distance = transfers.hausdorff_over_diagonal
-    return (f"{len(transfers)} transfers (method {method}); symmetric Hausdorff distance "
-            f"over the bounding-box diagonal: median {distance.median():.4f}, largest "
-            f"{distance.max():.4f}, {int((distance > 0.02).sum())} of {len(transfers)} "
-            f"above 2 %; {int(transfers.n_folded_faces.sum())} folded faces in all (most in "
-            f"one mesh: {int(transfers.n_folded_faces.max())}); "
-            f"{int(transfers.reflected.astype(bool).sum())} donors mirrored. Per transfer: "
-            "results/remeshing_transfers.csv.")
+    return (
+        f"{len(transfers)} transfers (method {method}); symmetric Hausdorff distance "
+        f"over the bounding-box diagonal: median {distance.median():.4f}, largest "
+        f"{distance.max():.4f}, {int((distance > 0.02).sum())} of {len(transfers)} "
+        f"above 2 %; {int(transfers.n_folded_faces.sum())} folded faces in all (most in "
+        f"one mesh: {int(transfers.n_folded_faces.max())}); "
+        f"{int(transfers.reflected.astype(bool).sum())} donors mirrored. Per transfer: "
+        "results/remeshing_transfers.csv."
+    )
 
 
-def summary_markdown(tables: dict[str, pd.DataFrame], findings: pd.DataFrame,
-                     beside: dict[str, pd.DataFrame], published_note: str,
-                     specimens: pd.DataFrame, config: dict, diet: dict[str, pd.DataFrame],
-                     provenance_line: str) -> str:
+def summary_markdown(
+    tables: dict[str, pd.DataFrame],
+    findings: pd.DataFrame,
+    beside: dict[str, pd.DataFrame],
+    published_note: str,
+    specimens: pd.DataFrame,
+    config: dict,
+    diet: dict[str, pd.DataFrame],
+    provenance_line: str,
+) -> str:
     """The whole page. `tables` is `dnekit.tables.study_tables`'s; `diet` holds the rule
     diet_inference's tables (chosen, accuracy, by_metric, predictions)."""
     from .tables import robustness_wide
@@ -141,56 +170,88 @@ def summary_markdown(tables: dict[str, pd.DataFrame], findings: pd.DataFrame,
     predictions = diet["predictions"]
     holds = findings.holds
     lines = [
-        "# ariaDNE robustness study: summary", "",
+        "# ariaDNE robustness study: summary",
+        "",
         f"Specimens: {len(specimens)} ({', '.join(sources)}); "
-        + ("**every specimen here is synthetic** (dnekit's generated sample), so these "
-           "numbers are not the paper's platyrrhine molars." if sources == ["synthetic"] else
-           "real specimens from config/specimens.tsv."),
-        _counts_line(config, transfers), "",
-        provenance_line, "",
-        "## Robustness of every metric to mesh preparation", "",
+        + (
+            "**every specimen here is synthetic** (dnekit's generated sample), so these "
+            "numbers are not the paper's platyrrhine molars."
+            if sources == ["synthetic"]
+            else "real specimens from config/specimens.tsv."
+        ),
+        _counts_line(config, transfers),
+        "",
+        provenance_line,
+        "",
+        "## Robustness of every metric to mesh preparation",
+        "",
         f"Each metric's mean coefficient of variation over the teeth under each perturbation, "
         f"its rank there (1: the most robust) and its ratio to {REFERENCE_LABEL}'s; sorted by "
         "the mean rank (results/robustness.csv has the ranking of each perturbation, the heat "
         "map is results/figures/robustness.png). A CV compares spread with the mean, so "
         "metrics measured from an arbitrary zero (inclination, elevation) are not comparable "
-        "by it alone.", "",
+        "by it alone.",
+        "",
         markdown(ranked),
-        "## The paper's findings, checked", "",
+        "## The paper's findings, checked",
+        "",
         f"{(holds == 'yes').sum()} of {len(findings)} claims hold, {(holds == 'no').sum()} do "
         f"not, {(holds == 'not applicable').sum()} cannot be tested on this study "
         "(results/claims.csv; computed from the tables below, those that do not hold first).",
-        "", markdown(findings[["holds", "claim", "paper", "ours"]]),
-        "## Table 1: mean coefficient of variation", "", markdown(beside["table1"]),
-        "## Table 2: smoothing (value / raw, and COV over the smoothed surfaces)", "",
+        "",
+        markdown(findings[["holds", "claim", "paper", "ours"]]),
+        "## Table 1: mean coefficient of variation",
+        "",
+        markdown(beside["table1"]),
+        "## Table 2: smoothing (value / raw, and COV over the smoothed surfaces)",
+        "",
         markdown(beside["table2"]),
-        "## Re-meshing: how the donors' triangles were carried over", "",
-        _transfers_paragraph(transfers, config["experiments"]["remeshing"]["method"]), "",
-        "## Sin-surfaces: vertices tilted by hull slivers", "",
-        markdown(affected.assign(affected=affected.n_affected_vertices > 0)
-                 .groupby(["specimen_id", "experiment"])
-                 .agg(meshes=("replicate", "nunique"), meshes_affected=("affected", "sum"),
-                      largest_curvature=("max_curvature", "max")).reset_index()),
-        "## Boundary faces: energy relative to the mean face", "",
+        "## Re-meshing: how the donors' triangles were carried over",
+        "",
+        _transfers_paragraph(transfers, config["experiments"]["remeshing"]["method"]),
+        "",
+        "## Sin-surfaces: vertices tilted by hull slivers",
+        "",
+        markdown(
+            affected.assign(affected=affected.n_affected_vertices > 0)
+            .groupby(["specimen_id", "experiment"])
+            .agg(
+                meshes=("replicate", "nunique"),
+                meshes_affected=("affected", "sum"),
+                largest_curvature=("max_curvature", "max"),
+            )
+            .reset_index()
+        ),
+        "## Boundary faces: energy relative to the mean face",
+        "",
         markdown(boundary.groupby("metric").relative_energy.describe().reset_index()),
-        "## ANOVA of each metric on diet", "", markdown(tables["anova"]),
-        "## Table 3: Tukey HSD p-values for the diet pairs", "", markdown(beside["table3"]),
-        "## Beyond the paper: the bandwidth by model selection, and diet inference", "",
+        "## ANOVA of each metric on diet",
+        "",
+        markdown(tables["anova"]),
+        "## Table 3: Tukey HSD p-values for the diet pairs",
+        "",
+        markdown(beside["table3"]),
+        "## Beyond the paper: the bandwidth by model selection, and diet inference",
+        "",
         f"Fitted on the {int((specimens.diet != 'unknown').sum())} specimens of known diet; "
         f"{int((specimens.diet == 'unknown').sum())} of unknown diet are classified. The "
         "bandwidth each criterion chooses (AIC and BIC of the one-way diet model of "
         "standardized ariaDNE, statsmodels OLS; leave-one-out accuracy of an LDA on ariaDNE, "
         "scikit-learn), with the 2.5-97.5 % range of its choice over a bootstrap of "
-        "specimens:", "",
+        "specimens:",
+        "",
         markdown(diet["chosen"]),
         "Linear discriminant analysis (features standardized inside each cross-validation "
         "fold; LDA assumes normal features within each diet with one covariance matrix shared "
         "by all diets, and the diets' shares of the sample as priors); accuracy against "
-        "chance (the largest diet's share):", "",
+        "chance (the largest diet's share):",
+        "",
         markdown(diet["accuracy"]),
-        "Each metric alone (an LDA on that one feature, the same validation):", "",
+        "Each metric alone (an LDA on that one feature, the same validation):",
+        "",
         markdown(diet["by_metric"]),
-        "Specimens of unknown diet (results/diet_inference.csv; one row per model):", "",
+        "Specimens of unknown diet (results/diet_inference.csv; one row per model):",
+        "",
         markdown(predictions) if len(predictions) else "None in this study.\n",
         published_note,
     ]

@@ -59,14 +59,17 @@ def sin_surface(n_points: int = 2000, seed: int = 0, construction: str = "litera
     if n_points < 3:
         raise ParameterError(f"a sin-surface needs at least 3 points, got {n_points}")
     if construction not in SIN_CONSTRUCTIONS:
-        raise ParameterError(f"unknown sin-surface construction {construction!r}; choose one of "
-                             f"{', '.join(SIN_CONSTRUCTIONS)}")
+        raise ParameterError(
+            f"unknown sin-surface construction {construction!r}; choose one of "
+            f"{', '.join(SIN_CONSTRUCTIONS)}"
+        )
     rng = np.random.default_rng(seed)
     xy = rng.uniform(0.0, 1.0, (n_points, 2))
     if construction == "trimmed":
         side = 1 + 2 * SIN_MARGIN
-        pool = rng.uniform(-SIN_MARGIN, 1 + SIN_MARGIN,
-                           (int(np.ceil(n_points * (side**2 - 1) * 1.5)), 2))
+        pool = rng.uniform(
+            -SIN_MARGIN, 1 + SIN_MARGIN, (int(np.ceil(n_points * (side**2 - 1) * 1.5)), 2)
+        )
         outside = pool[((pool < 0) | (pool > 1)).any(axis=1)]
         margin = outside[: int(round(n_points * (side**2 - 1)))]
         triangles = Delaunay(np.vstack([xy, margin])).simplices.astype(np.int64)
@@ -84,8 +87,9 @@ def sin_surface(n_points: int = 2000, seed: int = 0, construction: str = "litera
 
 def _upward(xy: np.ndarray, faces: np.ndarray) -> np.ndarray:
     a, b, c = (xy[faces[:, k]] for k in range(3))
-    clockwise = ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1])
-                 - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])) < 0
+    clockwise = (
+        (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    ) < 0
     faces = faces.copy()
     faces[clockwise] = faces[clockwise][:, ::-1]
     return faces
@@ -131,8 +135,15 @@ class MolarParameters:
     def __post_init__(self):
         if self.n_cusps not in (4, 5):
             raise ParameterError(f"n_cusps must be 4 or 5, got {self.n_cusps}")
-        for name in ("length", "width_ratio", "crown_height", "cusp_width", "cusp_sharpness",
-                     "crest_width", "crenulation_waves"):
+        for name in (
+            "length",
+            "width_ratio",
+            "crown_height",
+            "cusp_width",
+            "cusp_sharpness",
+            "crest_width",
+            "crenulation_waves",
+        ):
             if not getattr(self, name) > 0:
                 raise ParameterError(f"{name} must be positive, got {getattr(self, name)}")
         for name in ("cusp_height", "basin_depth", "crest_height", "crenulation_amplitude"):
@@ -152,13 +163,15 @@ def _crown_height(u, v, params: MolarParameters, cusps) -> np.ndarray:
         height = height + params.cusp_height * peaks[-1]
     for i, j in CREST_PAIRS:
         (ui, vi), (uj, vj) = cusps[i], cusps[j]
-        along = np.clip(((u - ui) * (uj - ui) + (v - vi) * (vj - vi))
-                        / ((uj - ui) ** 2 + (vj - vi) ** 2), 0, 1)
+        along = np.clip(
+            ((u - ui) * (uj - ui) + (v - vi) * (vj - vi)) / ((uj - ui) ** 2 + (vj - vi) ** 2), 0, 1
+        )
         off = np.hypot(u - (ui + along * (uj - ui)), v - (vi + along * (vj - vi)))
-        height = height + (params.crest_height * params.cusp_height
-                           * np.exp(-(off / params.crest_width) ** 2))
+        height = height + (
+            params.crest_height * params.cusp_height * np.exp(-((off / params.crest_width) ** 2))
+        )
     radius = np.hypot(u, v)
-    basin = np.exp(-(radius / 0.4) ** 2)
+    basin = np.exp(-((radius / 0.4) ** 2))
     height = height - params.basin_depth * basin
     if params.crenulation_amplitude > 0:
         waves = params.crenulation_waves * np.pi
@@ -190,8 +203,9 @@ class Roughness:
         if not (np.isfinite(self.amplitude) and self.amplitude >= 0):
             raise ParameterError(f"roughness amplitude must not be negative, got {self.amplitude}")
         if not (np.isfinite(self.correlation_length) and self.correlation_length > 0):
-            raise ParameterError("roughness correlation length must be positive, got "
-                                 f"{self.correlation_length}")
+            raise ParameterError(
+                f"roughness correlation length must be positive, got {self.correlation_length}"
+            )
 
 
 # Default roughness of the synthetic sample (docs/methods.md, "Synthetic specimens": chosen so that
@@ -202,8 +216,9 @@ DEFAULT_ROUGHNESS = Roughness(amplitude=0.011, correlation_length=0.12)
 ROUGHNESS_MODES = 256
 
 
-def roughness_field(points: np.ndarray, roughness: Roughness,
-                    rng: np.random.Generator) -> np.ndarray:
+def roughness_field(
+    points: np.ndarray, roughness: Roughness, rng: np.random.Generator
+) -> np.ndarray:
     """A Gaussian random field with squared-exponential covariance, sampled at `points`
     (random Fourier features: sqrt(2 / K) sum_k cos(w_k . x + phase_k), w_k ~ N(0, I / l^2)).
 
@@ -220,8 +235,13 @@ def roughness_field(points: np.ndarray, roughness: Roughness,
     return roughness.amplitude * np.sqrt(2.0 / ROUGHNESS_MODES) * waves.sum(axis=1)
 
 
-def synthetic_molar(params: MolarParameters, n_faces: int = 60_000, seed: int = 0,
-                    place: bool = True, roughness: Roughness | None = None) -> Mesh:
+def synthetic_molar(
+    params: MolarParameters,
+    n_faces: int = 60_000,
+    seed: int = 0,
+    place: bool = True,
+    roughness: Roughness | None = None,
+) -> Mesh:
     """An open crown surface like a segmented enamel cap.
 
     The footprint is an ellipse; the occlusal surface carries the cusps, crests, basin and
@@ -256,10 +276,15 @@ def synthetic_molar(params: MolarParameters, n_faces: int = 60_000, seed: int = 
     spacing = np.sqrt(swept / (1.01 * n_faces / 2))
     if spacing > finest / 4:
         needed = int(np.ceil(2 * swept / (finest / 4) ** 2))
-        raise ParameterError(f"{n_faces} faces cannot resolve this crown: it needs at least "
-                             f"{needed} (an edge of at most {finest / 4:.3g} mm)")
-    rings = np.interp(np.arange(1, int(round(arc[-1] / spacing)) + 1) * arc[-1]
-                      / round(arc[-1] / spacing), arc, rho)
+        raise ParameterError(
+            f"{n_faces} faces cannot resolve this crown: it needs at least "
+            f"{needed} (an edge of at most {finest / 4:.3g} mm)"
+        )
+    rings = np.interp(
+        np.arange(1, int(round(arc[-1] / spacing)) + 1) * arc[-1] / round(arc[-1] / spacing),
+        arc,
+        rho,
+    )
     u, v = [np.zeros(1)], [np.zeros(1)]
     for ring in rings:
         count = max(6, int(round(2 * np.pi * mean_radius * ring / spacing)))
@@ -281,55 +306,131 @@ def synthetic_molar(params: MolarParameters, n_faces: int = 60_000, seed: int = 
         vertices = vertices + field[:, None] * vertex_normals(vertices, faces)
     if place:
         turn = rng.uniform(0, 2 * np.pi)
-        rotation = np.array([[np.cos(turn), -np.sin(turn), 0],
-                             [np.sin(turn), np.cos(turn), 0], [0, 0, 1]])
+        rotation = np.array(
+            [[np.cos(turn), -np.sin(turn), 0], [np.sin(turn), np.cos(turn), 0], [0, 0, 1]]
+        )
         vertices = vertices @ rotation.T + rng.uniform(-10, 10, 3)
     return Mesh(vertices, faces, path="synthetic_molar")
 
 
 # Seven synthetic genera mirroring the paper's diet design.
 GENERA = {
-    "synthetic_alouatta": ("folivore", MolarParameters(
-        cusp_height=0.95, cusp_width=0.36, cusp_sharpness=1.3, basin_depth=0.45,
-        crest_height=0.6, n_cusps=4)),
-    "synthetic_brachyteles": ("folivore", MolarParameters(
-        cusp_height=1.0, cusp_width=0.36, cusp_sharpness=1.4, basin_depth=0.4,
-        crest_height=0.55, n_cusps=5)),
-    "synthetic_ateles": ("frugivore", MolarParameters(
-        cusp_height=0.45, cusp_width=0.46, cusp_sharpness=2.4, basin_depth=0.15,
-        crest_height=0.1, n_cusps=4)),
-    "synthetic_callicebus": ("frugivore", MolarParameters(
-        cusp_height=0.55, cusp_width=0.44, cusp_sharpness=2.2, basin_depth=0.18,
-        crest_height=0.12, n_cusps=4)),
-    "synthetic_chiropotes": ("hard-object", MolarParameters(
-        cusp_height=0.3, cusp_width=0.5, cusp_sharpness=3.0, basin_depth=0.1,
-        crest_height=0.05, n_cusps=4, crenulation_amplitude=0.07, crenulation_waves=7.0)),
-    "synthetic_pithecia": ("hard-object", MolarParameters(
-        cusp_height=0.32, cusp_width=0.5, cusp_sharpness=2.6, basin_depth=0.1,
-        crest_height=0.25, n_cusps=4)),
-    "synthetic_saimiri": ("insectivore", MolarParameters(
-        length=3.0, cusp_height=0.85, cusp_width=0.34, cusp_sharpness=1.6, basin_depth=0.5,
-        crest_height=0.3, n_cusps=4)),
+    "synthetic_alouatta": (
+        "folivore",
+        MolarParameters(
+            cusp_height=0.95,
+            cusp_width=0.36,
+            cusp_sharpness=1.3,
+            basin_depth=0.45,
+            crest_height=0.6,
+            n_cusps=4,
+        ),
+    ),
+    "synthetic_brachyteles": (
+        "folivore",
+        MolarParameters(
+            cusp_height=1.0,
+            cusp_width=0.36,
+            cusp_sharpness=1.4,
+            basin_depth=0.4,
+            crest_height=0.55,
+            n_cusps=5,
+        ),
+    ),
+    "synthetic_ateles": (
+        "frugivore",
+        MolarParameters(
+            cusp_height=0.45,
+            cusp_width=0.46,
+            cusp_sharpness=2.4,
+            basin_depth=0.15,
+            crest_height=0.1,
+            n_cusps=4,
+        ),
+    ),
+    "synthetic_callicebus": (
+        "frugivore",
+        MolarParameters(
+            cusp_height=0.55,
+            cusp_width=0.44,
+            cusp_sharpness=2.2,
+            basin_depth=0.18,
+            crest_height=0.12,
+            n_cusps=4,
+        ),
+    ),
+    "synthetic_chiropotes": (
+        "hard-object",
+        MolarParameters(
+            cusp_height=0.3,
+            cusp_width=0.5,
+            cusp_sharpness=3.0,
+            basin_depth=0.1,
+            crest_height=0.05,
+            n_cusps=4,
+            crenulation_amplitude=0.07,
+            crenulation_waves=7.0,
+        ),
+    ),
+    "synthetic_pithecia": (
+        "hard-object",
+        MolarParameters(
+            cusp_height=0.32,
+            cusp_width=0.5,
+            cusp_sharpness=2.6,
+            basin_depth=0.1,
+            crest_height=0.25,
+            n_cusps=4,
+        ),
+    ),
+    "synthetic_saimiri": (
+        "insectivore",
+        MolarParameters(
+            length=3.0,
+            cusp_height=0.85,
+            cusp_width=0.34,
+            cusp_sharpness=1.6,
+            basin_depth=0.5,
+            crest_height=0.3,
+            n_cusps=4,
+        ),
+    ),
 }
 
 # Individual variation: each shape parameter varies by this log-normal spread.
 INDIVIDUAL_SPREAD = 0.07
-_VARYING = ("length", "width_ratio", "crown_height", "cusp_height", "cusp_width",
-            "cusp_sharpness", "basin_depth", "crest_height", "crenulation_amplitude")
+_VARYING = (
+    "length",
+    "width_ratio",
+    "crown_height",
+    "cusp_height",
+    "cusp_width",
+    "cusp_sharpness",
+    "basin_depth",
+    "crest_height",
+    "crenulation_amplitude",
+)
 
 
 def individual(params: MolarParameters, rng: np.random.Generator) -> MolarParameters:
     """One individual drawn around a genus's parameters."""
-    changes = {name: getattr(params, name) * float(np.exp(rng.normal(0, INDIVIDUAL_SPREAD)))
-               for name in _VARYING}
+    changes = {
+        name: getattr(params, name) * float(np.exp(rng.normal(0, INDIVIDUAL_SPREAD)))
+        for name in _VARYING
+    }
     return replace(params, **changes)
 
 
 SAMPLE_COLUMNS = ("specimen_id", "path", "genus", "diet", "source")
 
 
-def synthetic_sample(out_dir, seed: int, individuals: int = 10, n_faces: int = 60_000,
-                     roughness: Roughness = DEFAULT_ROUGHNESS) -> Path:
+def synthetic_sample(
+    out_dir,
+    seed: int,
+    individuals: int = 10,
+    n_faces: int = 60_000,
+    roughness: Roughness = DEFAULT_ROUGHNESS,
+) -> Path:
     """Write the synthetic sample (7 genera x `individuals` molars) as binary PLY files and
     a sample sheet ``synthetic_specimens.tsv``; return the sheet's path. Every molar gets
     its own seeded `roughness` (`DEFAULT_ROUGHNESS` unless told otherwise).
@@ -349,18 +450,30 @@ def synthetic_sample(out_dir, seed: int, individuals: int = 10, n_faces: int = 6
             shape = individual(params, rng)
             specimen = f"{genus}_{number:02d}"
             try:
-                meshes[specimen] = synthetic_molar(shape, n_faces, seed=int(rng.integers(2**31)),
-                                                   roughness=roughness)
+                meshes[specimen] = synthetic_molar(
+                    shape, n_faces, seed=int(rng.integers(2**31)), roughness=roughness
+                )
             except ParameterError as error:
                 raise ParameterError(f"synthetic molar {specimen}: {error}") from None
-            rows.append({"specimen_id": specimen, "path": f"{specimen}.ply", "genus": genus,
-                         "diet": diet, "source": "synthetic", **asdict(shape)})
+            rows.append(
+                {
+                    "specimen_id": specimen,
+                    "path": f"{specimen}.ply",
+                    "genus": genus,
+                    "diet": diet,
+                    "source": "synthetic",
+                    **asdict(shape),
+                }
+            )
     for specimen, mesh in meshes.items():
         save_ply(out_dir / f"{specimen}.ply", mesh)
     buffer = io.StringIO()
-    writer = csv.DictWriter(buffer, fieldnames=list(SAMPLE_COLUMNS)
-                            + [f.name for f in fields(MolarParameters)],
-                            delimiter="\t", lineterminator="\n")
+    writer = csv.DictWriter(
+        buffer,
+        fieldnames=list(SAMPLE_COLUMNS) + [f.name for f in fields(MolarParameters)],
+        delimiter="\t",
+        lineterminator="\n",
+    )
     writer.writeheader()
     writer.writerows(rows)
     sheet = out_dir / "synthetic_specimens.tsv"

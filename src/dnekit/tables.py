@@ -19,8 +19,7 @@ import pandas as pd
 from .experiments import EXPERIMENTS, cv_experiments
 from .metrics import label_order
 
-DIET_ABBREVIATIONS = {"folivore": "Fo", "frugivore": "Fr", "hard-object": "H",
-                      "insectivore": "I"}
+DIET_ABBREVIATIONS = {"folivore": "Fo", "frugivore": "Fr", "hard-object": "H", "insectivore": "I"}
 SIN_PREFIX = "synthetic_sin_surface"
 TEETH = "teeth"
 
@@ -59,8 +58,9 @@ def metric_label(metric: str, bandwidth: float) -> str:
 def labelled(metrics: pd.DataFrame, experiment: str) -> pd.DataFrame:
     """The rows of one experiment, with a metric_label column."""
     rows = metrics[metrics.experiment == experiment].copy()
-    rows["metric_label"] = [metric_label(m, b) for m, b in zip(rows.metric, rows.bandwidth,
-                                                                strict=True)]
+    rows["metric_label"] = [
+        metric_label(m, b) for m, b in zip(rows.metric, rows.bandwidth, strict=True)
+    ]
     return rows
 
 
@@ -71,9 +71,16 @@ def coefficients_of_variation(metrics: pd.DataFrame, experiment: str) -> pd.Data
     rows = labelled(metrics, experiment)
     for (specimen, label), group in rows.groupby(["specimen_id", "metric_label"], sort=True):
         values = group.value.to_numpy()
-        out.append({"specimen_id": specimen, "metric": label, "n": len(values),
-                    "mean": values.mean(), "cv": values.std(ddof=1) / values.mean(),
-                    "max_percent_change": 100 * np.abs(values / values[0] - 1).max()})
+        out.append(
+            {
+                "specimen_id": specimen,
+                "metric": label,
+                "n": len(values),
+                "mean": values.mean(),
+                "cv": values.std(ddof=1) / values.mean(),
+                "max_percent_change": 100 * np.abs(values / values[0] - 1).max(),
+            }
+        )
     return pd.DataFrame(out)
 
 
@@ -88,14 +95,22 @@ def anova_and_tukey(values: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
     anova_rows, tukey = [], {}
     for label, group in values.groupby("metric_label", sort=True):
         table = anova_lm(smf.ols("value ~ C(diet)", data=group).fit())
-        anova_rows.append({"metric": label, "F": table["F"].iloc[0],
-                           "p": table["PR(>F)"].iloc[0], "df_between": table["df"].iloc[0],
-                           "df_within": table["df"].iloc[1]})
+        anova_rows.append(
+            {
+                "metric": label,
+                "F": table["F"].iloc[0],
+                "p": table["PR(>F)"].iloc[0],
+                "df_between": table["df"].iloc[0],
+                "df_within": table["df"].iloc[1],
+            }
+        )
         result = pairwise_tukeyhsd(group.value.to_numpy(), group.diet.to_numpy())
         names = result.groupsunique
         pairs = [(names[i], names[j]) for i in range(len(names)) for j in range(i + 1, len(names))]
-        tukey[label] = {f"{DIET_ABBREVIATIONS.get(a, a)}-{DIET_ABBREVIATIONS.get(b, b)}": p
-                        for (a, b), p in zip(pairs, result.pvalues, strict=True)}
+        tukey[label] = {
+            f"{DIET_ABBREVIATIONS.get(a, a)}-{DIET_ABBREVIATIONS.get(b, b)}": p
+            for (a, b), p in zip(pairs, result.pvalues, strict=True)
+        }
     tukey_table = pd.DataFrame(tukey)
     tukey_table.index.name = "diet_pair"
     return pd.DataFrame(anova_rows), tukey_table.sort_index()
@@ -109,7 +124,8 @@ def table1(metrics: pd.DataFrame) -> pd.DataFrame:
     is_sin = metrics.specimen_id.str.startswith(SIN_PREFIX)
     groups = [(TEETH, metrics[~is_sin])] + [
         (specimen.removeprefix("synthetic_"), metrics[metrics.specimen_id == specimen])
-        for specimen in sorted(metrics.specimen_id[is_sin].unique())]
+        for specimen in sorted(metrics.specimen_id[is_sin].unique())
+    ]
     for experiment in cv_experiments():
         for label, subset in groups:
             cv = coefficients_of_variation(subset, experiment)
@@ -127,8 +143,11 @@ def smoothing_series_table(metrics: pd.DataFrame) -> pd.DataFrame:
     rows["iterations"] = rows.variant.astype(int)
     raw = rows[rows.iterations == 0].set_index("metric_label").value
     rows["over_raw"] = rows.value / raw.loc[rows.metric_label].to_numpy()
-    return rows[["specimen_id", "metric_label", "iterations", "value", "over_raw"]].sort_values(
-        ["metric_label", "iterations"], kind="mergesort").rename(columns={"metric_label": "metric"})
+    return (
+        rows[["specimen_id", "metric_label", "iterations", "value", "over_raw"]]
+        .sort_values(["metric_label", "iterations"], kind="mergesort")
+        .rename(columns={"metric_label": "metric"})
+    )
 
 
 def table2(metrics: pd.DataFrame) -> pd.DataFrame:
@@ -140,14 +159,23 @@ def table2(metrics: pd.DataFrame) -> pd.DataFrame:
         values = dict(zip(group.variant, group.value, strict=True))
         raw = values.pop("raw")
         smoothed = np.array(list(values.values()))
-        out.append({"specimen_id": specimen, "metric": label, "raw": raw,
-                    **{f"{name}_over_raw": value / raw for name, value in values.items()},
-                    "cov_smoothed": smoothed.std(ddof=1) / smoothed.mean()})
+        out.append(
+            {
+                "specimen_id": specimen,
+                "metric": label,
+                "raw": raw,
+                **{f"{name}_over_raw": value / raw for name, value in values.items()},
+                "cov_smoothed": smoothed.std(ddof=1) / smoothed.mean(),
+            }
+        )
     table = pd.DataFrame(out)
     if len(table):
         order = {label: rank for rank, label in enumerate(label_order(table.metric))}
-        table = table.sort_values(["specimen_id", "metric"], key=lambda column: column.map(
-            order) if column.name == "metric" else column, kind="mergesort")
+        table = table.sort_values(
+            ["specimen_id", "metric"],
+            key=lambda column: column.map(order) if column.name == "metric" else column,
+            kind="mergesort",
+        )
     return table.reset_index(drop=True)
 
 
@@ -155,8 +183,7 @@ def table2(metrics: pd.DataFrame) -> pd.DataFrame:
 REFERENCE_LABEL = "ariadne_0.08"
 
 
-def robustness(table1: pd.DataFrame, table2: pd.DataFrame,
-               series: pd.DataFrame) -> pd.DataFrame:
+def robustness(table1: pd.DataFrame, table2: pd.DataFrame, series: pd.DataFrame) -> pd.DataFrame:
     """Every metric ranked by its mean coefficient of variation under each perturbation of
     the teeth (most robust first): Table 1's (every ``cv`` experiment of the registry), Table
     2's COV over the smoothing protocols, and the CV over the smoothing series' iteration
@@ -166,8 +193,11 @@ def robustness(table1: pd.DataFrame, table2: pd.DataFrame,
     zero (inclination, elevation) or with a mean near 0 (ARC of a flat crown) is not
     comparable with the others by it alone; ranks are by the CV's magnitude.
     """
-    columns = {p: table1[table1_column(p, TEETH)] for p in cv_experiments()
-               if table1_column(p, TEETH) in table1.columns}
+    columns = {
+        p: table1[table1_column(p, TEETH)]
+        for p in cv_experiments()
+        if table1_column(p, TEETH) in table1.columns
+    }
     if len(table2):
         columns["smoothing"] = table2.groupby("metric").cov_smoothed.mean()
     if len(series):
@@ -181,10 +211,16 @@ def robustness(table1: pd.DataFrame, table2: pd.DataFrame,
         for rank, label in enumerate(ranked, start=1):
             with np.errstate(divide="ignore", invalid="ignore"):
                 ratio = np.float64(cv[label]) / reference
-            rows.append({"perturbation": perturbation, "rank": rank, "metric": label,
-                         "mean_cv": float(cv[label]), "over_ariadne": float(ratio)})
-    return pd.DataFrame(rows, columns=["perturbation", "rank", "metric", "mean_cv",
-                                       "over_ariadne"])
+            rows.append(
+                {
+                    "perturbation": perturbation,
+                    "rank": rank,
+                    "metric": label,
+                    "mean_cv": float(cv[label]),
+                    "over_ariadne": float(ratio),
+                }
+            )
+    return pd.DataFrame(rows, columns=["perturbation", "rank", "metric", "mean_cv", "over_ariadne"])
 
 
 def robustness_wide(ranking: pd.DataFrame) -> pd.DataFrame:
@@ -216,7 +252,8 @@ def beside_published(ours: pd.DataFrame, published: dict) -> pd.DataFrame:
         out[column] = ours[column]
         out[f"{column}_paper"] = [
             np.nan if (value := published.get(row, {}).get(column)) is None else float(value)
-            for row in ours.index]
+            for row in ours.index
+        ]
     return out
 
 
@@ -229,17 +266,22 @@ def table2_by_genus(table: pd.DataFrame, specimens: pd.DataFrame) -> pd.DataFram
     genus = specimens.set_index("specimen_id").genus
     names = [genus.get(s, s).removeprefix("synthetic_").capitalize() for s in table.specimen_id]
     out = table.drop(columns=["specimen_id", "metric"])
-    out.index = pd.Index([f"{name} {metric}" for name, metric in
-                          zip(names, table.metric, strict=True)], name="genus_metric")
+    out.index = pd.Index(
+        [f"{name} {metric}" for name, metric in zip(names, table.metric, strict=True)],
+        name="genus_metric",
+    )
     return out
 
 
 def unmatched_published(ours: pd.DataFrame, published: dict) -> list[str]:
     """'row / column' of each published number with no cell of ours to stand beside (a
     misspelt name, or a row or column this configuration does not compute)."""
-    return [f"{row} / {column}" for row, columns in published.items()
-            for column, value in columns.items()
-            if value is not None and (row not in ours.index or column not in ours.columns)]
+    return [
+        f"{row} / {column}"
+        for row, columns in published.items()
+        for column, value in columns.items()
+        if value is not None and (row not in ours.index or column not in ours.columns)
+    ]
 
 
 def count_published(published: dict) -> tuple[int, int]:
@@ -255,18 +297,23 @@ def combine_rows(frames: list[pd.DataFrame], specimens: pd.DataFrame) -> pd.Data
     info = specimens[["specimen_id", "genus", "diet", "source"]]
     metrics = metrics.merge(info, on="specimen_id", how="left")
     metrics.loc[metrics.specimen_id.str.startswith(SIN_PREFIX), "source"] = "synthetic"
-    return metrics.sort_values(["specimen_id", "experiment", "variant", "replicate", "metric",
-                                "bandwidth"], kind="mergesort").reset_index(drop=True)
+    return metrics.sort_values(
+        ["specimen_id", "experiment", "variant", "replicate", "metric", "bandwidth"],
+        kind="mergesort",
+    ).reset_index(drop=True)
 
 
 def supplementary_cv_tables(metrics: pd.DataFrame) -> dict[str, pd.DataFrame]:
     """{supplementary_cv_NAME: per-specimen CVs} for every ``cv`` experiment."""
-    return {f"supplementary_cv_{experiment}": coefficients_of_variation(metrics, experiment)
-            for experiment in cv_experiments()}
+    return {
+        f"supplementary_cv_{experiment}": coefficients_of_variation(metrics, experiment)
+        for experiment in cv_experiments()
+    }
 
 
-def study_tables(metrics: pd.DataFrame, transfers: pd.DataFrame, affected: pd.DataFrame,
-                 boundary: pd.DataFrame) -> dict[str, pd.DataFrame]:
+def study_tables(
+    metrics: pd.DataFrame, transfers: pd.DataFrame, affected: pd.DataFrame, boundary: pd.DataFrame
+) -> dict[str, pd.DataFrame]:
     """Every table of results/ that is computed from the rows alone, by its file name."""
     tables = {"metrics": metrics, **supplementary_cv_tables(metrics)}
     tables["remeshing_transfers"] = transfers

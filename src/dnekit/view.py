@@ -25,8 +25,13 @@ JS_MODES = ("inline", "shared")
 METRICS = ("ariadne", "dne")
 
 
-def energy_figure(mesh: Mesh, bandwidth: float = 0.08, distance: str = "geodesic",
-                  metric: str = "ariadne", workers: int = 1):
+def energy_figure(
+    mesh: Mesh,
+    bandwidth: float = 0.08,
+    distance: str = "geodesic",
+    metric: str = "ariadne",
+    workers: int = 1,
+):
     """A plotly figure of the mesh coloured by local energy, `metric` shown first.
 
     Returns the figure and the values it carries: a dict with the cleaned mesh's vertices
@@ -46,47 +51,98 @@ def energy_figure(mesh: Mesh, bandwidth: float = 0.08, distance: str = "geodesic
     x, y, z = vertices.T
     i, j, k = clean.faces.T
     vertex_number = clean.vertex_index
-    common = {"x": x, "y": y, "z": z, "i": i, "j": j, "k": k, "flatshading": False,
-              "lighting": {"ambient": 0.5, "diffuse": 0.7, "specular": 0.1}}
+    common = {
+        "x": x,
+        "y": y,
+        "z": z,
+        "i": i,
+        "j": j,
+        "k": k,
+        "flatshading": False,
+        "lighting": {"ambient": 0.5, "diffuse": 0.7, "specular": 0.1},
+    }
     traces = [
-        go.Mesh3d(**common, intensity=result.local_energy, intensitymode="vertex",
-                  colorscale=[[0, "#bfbfbf"], [1, "#c0392b"]], name="ariaDNE",
-                  customdata=vertex_number,
-                  hovertemplate="vertex %{customdata}<br>ariaDNE local energy "
-                                "%{intensity:.6g}<extra></extra>",
-                  colorbar={"title": {"text": "local energy"}}),
-        go.Mesh3d(**common, intensity=face_energy, intensitymode="cell",
-                  colorscale=[[0, "#bfbfbf"], [1, "#c0392b"]], name="DNE",
-                  hovertemplate="DNE e x area %{intensity:.6g}<extra></extra>",
-                  colorbar={"title": {"text": "e x area"}}),
-        go.Mesh3d(**common, intensity=signed, intensitymode="vertex", cmid=0.0,
-                  colorscale="RdBu_r", name="convex / concave", customdata=vertex_number,
-                  hovertemplate="vertex %{customdata}<br>signed ariaDNE energy "
-                                "%{intensity:.6g}<br>(convex > 0, concave < 0)"
-                                "<extra></extra>",
-                  colorbar={"title": {"text": "convex + / concave -"}}),
+        go.Mesh3d(
+            **common,
+            intensity=result.local_energy,
+            intensitymode="vertex",
+            colorscale=[[0, "#bfbfbf"], [1, "#c0392b"]],
+            name="ariaDNE",
+            customdata=vertex_number,
+            hovertemplate="vertex %{customdata}<br>ariaDNE local energy "
+            "%{intensity:.6g}<extra></extra>",
+            colorbar={"title": {"text": "local energy"}},
+        ),
+        go.Mesh3d(
+            **common,
+            intensity=face_energy,
+            intensitymode="cell",
+            colorscale=[[0, "#bfbfbf"], [1, "#c0392b"]],
+            name="DNE",
+            hovertemplate="DNE e x area %{intensity:.6g}<extra></extra>",
+            colorbar={"title": {"text": "e x area"}},
+        ),
+        go.Mesh3d(
+            **common,
+            intensity=signed,
+            intensitymode="vertex",
+            cmid=0.0,
+            colorscale="RdBu_r",
+            name="convex / concave",
+            customdata=vertex_number,
+            hovertemplate="vertex %{customdata}<br>signed ariaDNE energy "
+            "%{intensity:.6g}<br>(convex > 0, concave < 0)"
+            "<extra></extra>",
+            colorbar={"title": {"text": "convex + / concave -"}},
+        ),
     ]
     first = 0 if metric == "ariadne" else 1
     for number, trace in enumerate(traces):
         trace.visible = number == first
-    buttons = [{"label": label, "method": "update",
-                "args": [{"visible": [n == number for n in range(len(traces))]}]}
-               for number, label in enumerate(("ariaDNE", "DNE", "convex / concave"))]
+    buttons = [
+        {
+            "label": label,
+            "method": "update",
+            "args": [{"visible": [n == number for n in range(len(traces))]}],
+        }
+        for number, label in enumerate(("ariaDNE", "DNE", "convex / concave"))
+    ]
     name = Path(mesh.path).name if mesh.path else "mesh"
-    title = (f"{name}: ariaDNE (eps {bandwidth:g}, {distance}) {result.total:.6g} "
-             f"(convex {result.convex:.6g}, concave {result.concave:.6g}); "
-             f"DNE (molaR) {energy.dne:.6g}")
+    title = (
+        f"{name}: ariaDNE (eps {bandwidth:g}, {distance}) {result.total:.6g} "
+        f"(convex {result.convex:.6g}, concave {result.concave:.6g}); "
+        f"DNE (molaR) {energy.dne:.6g}"
+    )
     figure = go.Figure(traces)
     figure.update_layout(
         title={"text": title, "font": {"size": 13}},
-        updatemenus=[{"type": "buttons", "direction": "right", "x": 0, "y": 1.06,
-                      "xanchor": "left", "buttons": buttons, "active": first}],
-        scene={"aspectmode": "data", "xaxis": {"visible": False},
-               "yaxis": {"visible": False}, "zaxis": {"visible": False}},
-        margin={"l": 0, "r": 0, "t": 60, "b": 0})
-    values = {"vertices": vertices, "faces": clean.faces, "vertex_index": vertex_number,
-              "local_energy": result.local_energy, "curvature": result.curvature,
-              "face_energy": face_energy}
+        updatemenus=[
+            {
+                "type": "buttons",
+                "direction": "right",
+                "x": 0,
+                "y": 1.06,
+                "xanchor": "left",
+                "buttons": buttons,
+                "active": first,
+            }
+        ],
+        scene={
+            "aspectmode": "data",
+            "xaxis": {"visible": False},
+            "yaxis": {"visible": False},
+            "zaxis": {"visible": False},
+        },
+        margin={"l": 0, "r": 0, "t": 60, "b": 0},
+    )
+    values = {
+        "vertices": vertices,
+        "faces": clean.faces,
+        "vertex_index": vertex_number,
+        "local_energy": result.local_energy,
+        "curvature": result.curvature,
+        "face_energy": face_energy,
+    }
     return figure, values
 
 
@@ -97,12 +153,15 @@ def write_page(figure, path, js: str = "inline", write_library: bool = True) -> 
     from plotly.offline import get_plotlyjs
 
     if js not in JS_MODES:
-        raise ParameterError(f"unknown JavaScript mode {js!r}; choose one of "
-                             f"{', '.join(JS_MODES)}")
+        raise ParameterError(f"unknown JavaScript mode {js!r}; choose one of {', '.join(JS_MODES)}")
     path = Path(path)
     # A fixed element id (plotly draws a random one): the same figure, the same bytes.
-    html = figure.to_html(include_plotlyjs=True if js == "inline" else "plotly.min.js",
-                          full_html=True, config={"displaylogo": False}, div_id="dnekit-view")
+    html = figure.to_html(
+        include_plotlyjs=True if js == "inline" else "plotly.min.js",
+        full_html=True,
+        config={"displaylogo": False},
+        div_id="dnekit-view",
+    )
     if js == "shared" and write_library:
         library = path.parent / "plotly.min.js"
         script = get_plotlyjs().encode()

@@ -37,12 +37,12 @@ def write_all_atomically(outputs: list[tuple[Path, bytes]]) -> None:
                     staged.append((path, target, None, payload))
                     continue
                 if kind is not None:
-                    raise OSError(errno.EEXIST,
-                                  f"is a {kind}, not a regular file: not replaced")
+                    raise OSError(errno.EEXIST, f"is a {kind}, not a regular file: not replaced")
                 target.parent.mkdir(parents=True, exist_ok=True)
                 # The temporary name stays within the 255-byte limit for any file name.
-                handle, temporary = tempfile.mkstemp(dir=target.parent, suffix=".tmp",
-                                                     prefix=f".{target.name[:160]}.")
+                handle, temporary = tempfile.mkstemp(
+                    dir=target.parent, suffix=".tmp", prefix=f".{target.name[:160]}."
+                )
                 temporaries.append(temporary)
                 # mkstemp makes the file private (0600); results get the usual permissions.
                 os.fchmod(handle, 0o666 & ~_umask())
@@ -73,9 +73,14 @@ def _file_kind(path: Path) -> str | None:
         mode = os.stat(path).st_mode
     except FileNotFoundError:
         return None
-    for test, kind in ((stat.S_ISREG, None), (stat.S_ISDIR, "directory"),
-                       (stat.S_ISCHR, "character device"), (stat.S_ISFIFO, "FIFO"),
-                       (stat.S_ISBLK, "block device"), (stat.S_ISSOCK, "socket")):
+    for test, kind in (
+        (stat.S_ISREG, None),
+        (stat.S_ISDIR, "directory"),
+        (stat.S_ISCHR, "character device"),
+        (stat.S_ISFIFO, "FIFO"),
+        (stat.S_ISBLK, "block device"),
+        (stat.S_ISSOCK, "socket"),
+    ):
         if test(mode):
             return kind
     return "special file"

@@ -44,8 +44,9 @@ def ensure_installed() -> None:
         subprocess.run(["apt-get", "update", "-q"], capture_output=True, env=environment)
         done = subprocess.run(install, capture_output=True, text=True, env=environment)
     if done.returncode != 0 or not all(shutil.which(program) for program in PROGRAMS):
-        raise Unavailable("apt-get could not install " + " ".join(PACKAGES) + ": "
-                          + done.stderr.strip()[-500:])
+        raise Unavailable(
+            "apt-get could not install " + " ".join(PACKAGES) + ": " + done.stderr.strip()[-500:]
+        )
 
 
 def _free_port() -> int:
@@ -56,8 +57,9 @@ def _free_port() -> int:
 
 def _node_line() -> str:
     """This machine's node definition as slurmd itself detects it, memory lowered a little."""
-    detected = subprocess.run(["slurmd", "-C"], capture_output=True, text=True,
-                              check=True).stdout.splitlines()[0]
+    detected = subprocess.run(
+        ["slurmd", "-C"], capture_output=True, text=True, check=True
+    ).stdout.splitlines()[0]
     fields = dict(item.split("=", 1) for item in detected.split())
     # Leave room for the system, as a real node does; slurmd drains a node that has less.
     fields["RealMemory"] = str(int(int(fields["RealMemory"]) * 0.8))
@@ -67,27 +69,33 @@ def _node_line() -> str:
 @dataclass
 class Cluster:
     """A started cluster: its folder, the environment its clients need, its daemons' pids."""
+
     folder: Path
     environment: dict[str, str]
     node: str
     pids: dict[str, int] = field(default_factory=dict)
 
     def command(self, *arguments: str, check: bool = True) -> str:
-        done = subprocess.run(list(arguments), capture_output=True, text=True,
-                              env=self.environment)
+        done = subprocess.run(list(arguments), capture_output=True, text=True, env=self.environment)
         if check and done.returncode != 0:
             raise RuntimeError(f"{' '.join(arguments)}: {done.stderr.strip()}")
         return done.stdout
 
     def jobs(self) -> list[dict[str, str]]:
         """Jobs the controller knows (running, pending and recently ended)."""
-        out = self.command("squeue", "--noheader", "--states=all",
-                           "--format=%i|%j|%T|%M|%k")
+        out = self.command("squeue", "--noheader", "--states=all", "--format=%i|%j|%T|%M|%k")
         rows = []
         for line in out.splitlines():
             jobid, name, state, elapsed, comment = line.split("|", 4)
-            rows.append({"jobid": jobid, "name": name, "state": state, "elapsed": elapsed,
-                         "comment": comment})
+            rows.append(
+                {
+                    "jobid": jobid,
+                    "name": name,
+                    "state": state,
+                    "elapsed": elapsed,
+                    "comment": comment,
+                }
+            )
         return rows
 
     def log(self, daemon: str) -> str:
@@ -99,40 +107,44 @@ def _write_configuration(folder: Path) -> Path:
     node = _node_line()
     name = node.split()[0].split("=", 1)[1]
     conf = folder / "slurm.conf"
-    conf.write_text("\n".join([
-        "ClusterName=dnekit-test",
-        f"SlurmctldHost={name}(127.0.0.1)",
-        "SlurmUser=root",
-        "SlurmdUser=root",
-        f"SlurmctldPort={_free_port()}",
-        f"SlurmdPort={_free_port()}",
-        "AuthType=auth/munge",
-        "CredType=cred/munge",
-        f"AuthInfo=socket={folder}/munge/munge.socket",
-        f"StateSaveLocation={folder}/state",
-        f"SlurmdSpoolDir={folder}/spool",
-        f"SlurmctldPidFile={folder}/slurmctld.pid",
-        f"SlurmdPidFile={folder}/slurmd.pid",
-        f"SlurmctldLogFile={folder}/slurmctld.log",
-        f"SlurmdLogFile={folder}/slurmd.log",
-        "ProctrackType=proctrack/linuxproc",
-        "TaskPlugin=task/none",
-        "SelectType=select/cons_tres",
-        "SelectTypeParameters=CR_Core_Memory",
-        # No slurmdbd: sacct cannot answer, so the executor asks squeue, which sees a job
-        # until MinJobAge after it ends.
-        "AccountingStorageType=accounting_storage/none",
-        "JobAcctGatherType=jobacct_gather/none",
-        "MinJobAge=600",
-        "MpiDefault=none",
-        "ReturnToService=2",
-        "SchedulerType=sched/backfill",
-        "SlurmctldTimeout=30",
-        "SlurmdTimeout=30",
-        node + " State=UNKNOWN",
-        f"PartitionName=normal Nodes={name} Default=YES MaxTime=INFINITE State=UP",
-        "",
-    ]))
+    conf.write_text(
+        "\n".join(
+            [
+                "ClusterName=dnekit-test",
+                f"SlurmctldHost={name}(127.0.0.1)",
+                "SlurmUser=root",
+                "SlurmdUser=root",
+                f"SlurmctldPort={_free_port()}",
+                f"SlurmdPort={_free_port()}",
+                "AuthType=auth/munge",
+                "CredType=cred/munge",
+                f"AuthInfo=socket={folder}/munge/munge.socket",
+                f"StateSaveLocation={folder}/state",
+                f"SlurmdSpoolDir={folder}/spool",
+                f"SlurmctldPidFile={folder}/slurmctld.pid",
+                f"SlurmdPidFile={folder}/slurmd.pid",
+                f"SlurmctldLogFile={folder}/slurmctld.log",
+                f"SlurmdLogFile={folder}/slurmd.log",
+                "ProctrackType=proctrack/linuxproc",
+                "TaskPlugin=task/none",
+                "SelectType=select/cons_tres",
+                "SelectTypeParameters=CR_Core_Memory",
+                # No slurmdbd: sacct cannot answer, so the executor asks squeue, which sees a job
+                # until MinJobAge after it ends.
+                "AccountingStorageType=accounting_storage/none",
+                "JobAcctGatherType=jobacct_gather/none",
+                "MinJobAge=600",
+                "MpiDefault=none",
+                "ReturnToService=2",
+                "SchedulerType=sched/backfill",
+                "SlurmctldTimeout=30",
+                "SlurmdTimeout=30",
+                node + " State=UNKNOWN",
+                f"PartitionName=normal Nodes={name} Default=YES MaxTime=INFINITE State=UP",
+                "",
+            ]
+        )
+    )
     return conf
 
 
@@ -142,8 +154,13 @@ def _wait_for(condition, seconds: float, what: str, cluster: Cluster | None = No
         if condition():
             return
         time.sleep(0.2)
-    logs = "" if cluster is None else "\n".join(
-        f"--- {daemon}.log\n{cluster.log(daemon)[-2000:]}" for daemon in ("slurmctld", "slurmd"))
+    logs = (
+        ""
+        if cluster is None
+        else "\n".join(
+            f"--- {daemon}.log\n{cluster.log(daemon)[-2000:]}" for daemon in ("slurmctld", "slurmd")
+        )
+    )
     raise RuntimeError(f"timed out after {seconds:.0f} s waiting for {what}\n{logs}")
 
 
@@ -192,24 +209,34 @@ def one_node_cluster():
     key.chmod(0o600)
     conf = _write_configuration(folder)
     environment = {**os.environ, "SLURM_CONF": str(conf)}
-    for variable in [name for name in environment if name.startswith("SBATCH_")
-                     or name.startswith("SLURM_") and name != "SLURM_CONF"]:
+    for variable in [
+        name
+        for name in environment
+        if name.startswith("SBATCH_") or name.startswith("SLURM_") and name != "SLURM_CONF"
+    ]:
         del environment[variable]
     # The executor's job step drops every SLURM_ variable, SLURM_CONF too, before it calls
     # srun inside the job; a real cluster's srun finds /etc/slurm/slurm.conf (or its
     # configless cache), ours is told where its configuration is by this wrapper.
     (folder / "bin").mkdir(mode=0o755)
     wrapper = folder / "bin" / "srun"
-    wrapper.write_text(f"#!/bin/sh\nSLURM_CONF={conf} exec {shutil.which('srun')} \"$@\"\n")
+    wrapper.write_text(f'#!/bin/sh\nSLURM_CONF={conf} exec {shutil.which("srun")} "$@"\n')
     wrapper.chmod(0o755)
     environment["PATH"] = f"{folder / 'bin'}{os.pathsep}{environment.get('PATH', '')}"
     node = conf.read_text().split("\nNodeName=", 1)[1].split()[0]
     cluster = Cluster(folder, environment, node)
     daemons = {
-        "munged": (["munged", f"--socket={folder}/munge/munge.socket",
-                    f"--pid-file={folder}/munged.pid", f"--log-file={folder}/munged.log",
-                    f"--seed-file={folder}/munge/seed", f"--key-file={key}"],
-                   folder / "munged.pid"),
+        "munged": (
+            [
+                "munged",
+                f"--socket={folder}/munge/munge.socket",
+                f"--pid-file={folder}/munged.pid",
+                f"--log-file={folder}/munged.log",
+                f"--seed-file={folder}/munge/seed",
+                f"--key-file={key}",
+            ],
+            folder / "munged.pid",
+        ),
         "slurmctld": (["slurmctld", "-f", str(conf), "-i"], folder / "slurmctld.pid"),
         "slurmd": (["slurmd", "-f", str(conf)], folder / "slurmd.pid"),
     }
@@ -219,8 +246,12 @@ def one_node_cluster():
             started = subprocess.run(command, capture_output=True, text=True, env=environment)
             if started.returncode != 0:
                 raise RuntimeError(f"{name} did not start: {started.stderr.strip()}")
-            _wait_for(lambda pid_file=pid_file: _read_pid(pid_file) is not None, 20,
-                      f"{name}'s pid file", cluster)
+            _wait_for(
+                lambda pid_file=pid_file: _read_pid(pid_file) is not None,
+                20,
+                f"{name}'s pid file",
+                cluster,
+            )
             cluster.pids[name] = _read_pid(pid_file)
 
         def node_idle() -> bool:
@@ -235,9 +266,17 @@ def one_node_cluster():
         if "slurmctld" in cluster.pids and _alive(cluster.pids["slurmctld"]):
             cluster.command("scancel", "--user", str(os.geteuid()), check=False)
             try:
-                _wait_for(lambda: not [job for job in cluster.jobs()
-                                       if job["state"] in ("RUNNING", "PENDING",
-                                                           "COMPLETING")], 30, "jobs to end")
+                _wait_for(
+                    lambda: (
+                        not [
+                            job
+                            for job in cluster.jobs()
+                            if job["state"] in ("RUNNING", "PENDING", "COMPLETING")
+                        ]
+                    ),
+                    30,
+                    "jobs to end",
+                )
             except RuntimeError:
                 pass
         for name in reversed(list(cluster.pids)):

@@ -31,16 +31,25 @@ pytestmark = [pytest.mark.cluster, pytest.mark.xdist_group("workflow")]
 PROFILE = "workflow/profiles/slurm"
 # No accounting on the test cluster: squeue answers (MinJobAge 600 s), there are no
 # accounts, and a short first check keeps the small study's short jobs from idling.
-CLUSTER_ARGUMENTS = ["--slurm-status-command", "squeue", "--slurm-no-account",
-                     "--slurm-init-seconds-before-status-checks", "2",
-                     "--configfile", "config/config.yaml"]
+CLUSTER_ARGUMENTS = [
+    "--slurm-status-command",
+    "squeue",
+    "--slurm-no-account",
+    "--slurm-init-seconds-before-status-checks",
+    "2",
+    "--configfile",
+    "config/config.yaml",
+]
 # The jobs made to fail: (rule, how).
 CANCELLED_RULE, KILLED_RULE = "triangle_count", "remeshing"
 
 
 def tables(folder: Path) -> dict[str, bytes]:
-    return {path.name: path.read_bytes() for path in sorted((folder / "results").glob("*.csv"))
-            + sorted((folder / "results").glob("*.md"))}
+    return {
+        path.name: path.read_bytes()
+        for path in sorted((folder / "results").glob("*.csv"))
+        + sorted((folder / "results").glob("*.md"))
+    }
 
 
 def job_processes(job_id: str) -> list[int]:
@@ -76,7 +85,7 @@ class FaultInjector(threading.Thread):
     def __init__(self, cluster):
         super().__init__(daemon=True)
         self.cluster = cluster
-        self.cancelled: dict[str, str] = {}   # job id -> comment (rule and wildcards)
+        self.cancelled: dict[str, str] = {}  # job id -> comment (rule and wildcards)
         self.killed: dict[str, str] = {}
         self.stop = threading.Event()
 
@@ -91,8 +100,11 @@ class FaultInjector(threading.Thread):
                 # A job seconds from its end might complete before the signal lands; each
                 # job here runs for at least 5 s (its own Snakemake start).
                 just_started = job["elapsed"] in ("0:00", "0:01", "0:02")
-                if (not self.cancelled and just_started
-                        and rule.startswith(f"rule_{CANCELLED_RULE}_")):
+                if (
+                    not self.cancelled
+                    and just_started
+                    and rule.startswith(f"rule_{CANCELLED_RULE}_")
+                ):
                     self.cluster.command("scancel", job["jobid"])
                     self.cancelled[job["jobid"]] = rule
                 elif not self.killed and rule.startswith(f"rule_{KILLED_RULE}_"):
@@ -104,8 +116,13 @@ class FaultInjector(threading.Thread):
 
 
 def snakemake(folder: Path, environment: dict, *arguments: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "snakemake", *arguments], cwd=folder,
-                          env=environment, capture_output=True, text=True)
+    return subprocess.run(
+        [sys.executable, "-m", "snakemake", *arguments],
+        cwd=folder,
+        env=environment,
+        capture_output=True,
+        text=True,
+    )
 
 
 @pytest.fixture(scope="module")
@@ -125,12 +142,13 @@ def cluster():
         context.__exit__(None, None, None)
         # Exactly the daemons started are gone.
         for name, pid in started.pids.items():
-            assert not Path(f"/proc/{pid}").exists() or Path(
-                f"/proc/{pid}/stat").read_text().split()[2] == "Z", name
+            assert (
+                not Path(f"/proc/{pid}").exists()
+                or Path(f"/proc/{pid}/stat").read_text().split()[2] == "Z"
+            ), name
 
 
-def test_study_on_slurm_survives_faults_and_matches_the_local_run(cluster, small_study,
-                                                                    tmp_path):
+def test_study_on_slurm_survives_faults_and_matches_the_local_run(cluster, small_study, tmp_path):
     local, remote = small_study, tmp_path / "slurm"
     remote.mkdir()
     copy_workflow(remote)
@@ -138,8 +156,16 @@ def test_study_on_slurm_survives_faults_and_matches_the_local_run(cluster, small
     # First run: profile retries off, other jobs go on, two jobs made to fail.
     faults = FaultInjector(cluster)
     faults.start()
-    first = snakemake(remote, cluster.environment, "--workflow-profile", PROFILE,
-                      *CLUSTER_ARGUMENTS, "--retries", "0", "--keep-going")
+    first = snakemake(
+        remote,
+        cluster.environment,
+        "--workflow-profile",
+        PROFILE,
+        *CLUSTER_ARGUMENTS,
+        "--retries",
+        "0",
+        "--keep-going",
+    )
     faults.stop.set()
     faults.join()
     log = first.stderr
@@ -151,16 +177,18 @@ def test_study_on_slurm_survives_faults_and_matches_the_local_run(cluster, small
         failed = f"SLURM-job '{job_id}' failed"
         assert failed in log, log[-3000:]
         report = log.split(failed, 1)[1].split("external_jobid", 1)[0]
-        slurm_log = remote / ".snakemake" / "slurm_logs" / f"rule_{rule}" / specimen \
-            / f"{job_id}.log"
+        slurm_log = (
+            remote / ".snakemake" / "slurm_logs" / f"rule_{rule}" / specimen / f"{job_id}.log"
+        )
         assert str(slurm_log) in report and slurm_log.is_file()
         assert not (remote / "results" / "experiments" / rule / f"{specimen}.csv").exists()
     assert "CANCELLED" in log  # the scancelled job's state, as squeue gave it
     assert not (remote / "results" / "summary.md").exists()
 
     # The rerun completes only what is missing.
-    second = snakemake(remote, cluster.environment, "--workflow-profile", PROFILE,
-                       *CLUSTER_ARGUMENTS)
+    second = snakemake(
+        remote, cluster.environment, "--workflow-profile", PROFILE, *CLUSTER_ARGUMENTS
+    )
     assert second.returncode == 0, second.stderr[-3000:]
     ours, theirs = tables(remote), tables(local)
     assert len(ours) > 30 and sorted(ours) == sorted(theirs)

@@ -20,20 +20,34 @@ def crown_height(mesh: Mesh) -> float:
     return float(np.ptp(mesh.vertices[:, 2]))
 
 
-register_metric(Metric(
-    "crown_height", "height of the crown along z", lambda mesh, options: {
-        "crown_height": repr(crown_height(mesh))},
-    lambda mesh, bandwidths, **_: {"crown_height": crown_height(mesh)},
-    needs_orientation=True))
+register_metric(
+    Metric(
+        "crown_height",
+        "height of the crown along z",
+        lambda mesh, options: {"crown_height": repr(crown_height(mesh))},
+        lambda mesh, bandwidths, **_: {"crown_height": crown_height(mesh)},
+        needs_orientation=True,
+    )
+)
 
 
 def scaling(mesh, specimen_id, settings, context):
     rows = []
     for replicate, factor in enumerate(settings.get("factors", [1.0, 2.0])):
         scaled = Mesh(mesh.vertices * factor, mesh.faces, path=mesh.path)
-        rows += variant_rows(specimen_id, "scaling", f"x{factor:g}", replicate,
-                             measure(scaled, settings.get("bandwidths", [0.08]),
-                                     context.distance, context.workers, context.orient))
+        rows += variant_rows(
+            specimen_id,
+            "scaling",
+            f"x{factor:g}",
+            replicate,
+            measure(
+                scaled,
+                settings.get("bandwidths", [0.08]),
+                context.distance,
+                context.workers,
+                context.orient,
+            ),
+        )
     return {"rows": rows_table(rows)}
 
 

@@ -12,11 +12,17 @@ specimen = snakemake.wildcards.specimen
 with workflow_job(snakemake, f"specimen {specimen}, {snakemake.rule}") as log:
     experiment = lookup(snakemake.rule)
     mesh = load_mesh(snakemake.input.mesh)
-    donors = {donor: load_mesh(path) for donor, path in
-              zip(snakemake.params.donor_ids, snakemake.input.donors, strict=True)}
-    context = Context(distance=snakemake.params.distance, orient=snakemake.params.orient,
-                      seed=snakemake.params.seed,
-                      bandwidths=tuple(snakemake.params.bandwidths), donors=donors)
+    donors = {
+        donor: load_mesh(path)
+        for donor, path in zip(snakemake.params.donor_ids, snakemake.input.donors, strict=True)
+    }
+    context = Context(
+        distance=snakemake.params.distance,
+        orient=snakemake.params.orient,
+        seed=snakemake.params.seed,
+        bandwidths=tuple(snakemake.params.bandwidths),
+        donors=donors,
+    )
     tables = experiment.run(mesh, specimen, snakemake.params.settings, context)
     # Each table whole or absent: a job killed while writing (scancel, out of memory)
     # leaves none.

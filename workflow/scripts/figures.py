@@ -23,17 +23,23 @@ with workflow_job(snakemake, "figures"):
     plots.diet_boxes(metrics, out.diet)
     with open(inputs.paper_values) as stream:
         published = yaml.safe_load(stream)
-    plots.table1_beside_paper(pd.read_csv(inputs.table1).set_index("metric"), published["table1"],
-                              out.table1_paper)
-    table2 = tables.table2_by_genus(pd.read_csv(inputs.table2),
-                                   read_specimen_table(snakemake.input.specimens))
+    plots.table1_beside_paper(
+        pd.read_csv(inputs.table1).set_index("metric"), published["table1"], out.table1_paper
+    )
+    table2 = tables.table2_by_genus(
+        pd.read_csv(inputs.table2), read_specimen_table(snakemake.input.specimens)
+    )
     plots.table2_beside_paper(table2, published["table2"], out.table2_paper)
     plots.claims_panel(pd.read_csv(inputs.claims), out.claims)
-    plots.robustness_heatmap(tables.robustness_wide(pd.read_csv(inputs.robustness)),
-                             out.robustness)
+    plots.robustness_heatmap(tables.robustness_wide(pd.read_csv(inputs.robustness)), out.robustness)
 
     clean = clean_mesh(load_mesh(inputs.mesh), warn_components=False)
     (result,) = ariadne(clean, 0.08, snakemake.params.distance)
     energy = dne_of(Mesh(clean.vertices, clean.faces), dne_options("molar", boundary="none"))
-    plots.energy_render(clean.vertices, clean.faces, result.local_energy[clean.faces].mean(axis=1),
-                        energy.energy * energy.area, out.energy_render)
+    plots.energy_render(
+        clean.vertices,
+        clean.faces,
+        result.local_energy[clean.faces].mean(axis=1),
+        energy.energy * energy.area,
+        out.energy_render,
+    )

@@ -11,6 +11,11 @@ with workflow_job(snakemake, f"specimen {snakemake.wildcards.specimen}") as log:
     cleaned = Mesh(clean.vertices / clean.scale + clean.center, clean.faces, path=mesh.path)
     target = snakemake.params.analysis_faces
     prepared = decimate(cleaned, target) if cleaned.n_faces > target else cleaned
-    log.info("%s: %d faces read, %d after cleaning, %d prepared", mesh.path, mesh.n_faces,
-             cleaned.n_faces, prepared.n_faces)
+    log.info(
+        "%s: %d faces read, %d after cleaning, %d prepared",
+        mesh.path,
+        mesh.n_faces,
+        cleaned.n_faces,
+        prepared.n_faces,
+    )
     save_ply(snakemake.output[0], prepared)

@@ -9,8 +9,14 @@ construction = snakemake.wildcards.construction
 with workflow_job(snakemake, f"sin-surfaces, {construction}"):
     settings = snakemake.params.settings
     rows, affected = sin_surfaces(
-        construction, settings["points"], settings["surfaces"], settings["noisy_copies"],
-        settings["amplitude"], snakemake.params.seed, settings["bandwidths"],
-        snakemake.params.distance)
+        construction,
+        settings["points"],
+        settings["surfaces"],
+        settings["noisy_copies"],
+        settings["amplitude"],
+        snakemake.params.seed,
+        settings["bandwidths"],
+        snakemake.params.distance,
+    )
     write_csv(snakemake.output.metrics, rows_table(rows))
     write_csv(snakemake.output.affected, affected)

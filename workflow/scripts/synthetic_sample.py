@@ -8,5 +8,10 @@ from dnekit.synthetic import DEFAULT_ROUGHNESS, Roughness, synthetic_sample
 with workflow_job(snakemake, "synthetic sample"):
     settings = snakemake.params.roughness
     roughness = DEFAULT_ROUGHNESS if settings is None else Roughness(**settings)
-    synthetic_sample(Path(snakemake.output.sheet).parent, snakemake.params.seed,
-                     snakemake.params.individuals, snakemake.params.faces, roughness)
+    synthetic_sample(
+        Path(snakemake.output.sheet).parent,
+        snakemake.params.seed,
+        snakemake.params.individuals,
+        snakemake.params.faces,
+        roughness,
+    )

@@ -19,35 +19,61 @@ def read_all(paths) -> pd.DataFrame:
 with workflow_job(snakemake, "tables") as log:
     inputs = snakemake.input
     specimens = read_specimen_table(inputs.specimens)
-    rows = [read_all(getattr(inputs, name)) for name, experiment in EXPERIMENTS.items()
-            if experiment.metric_rows]
+    rows = [
+        read_all(getattr(inputs, name))
+        for name, experiment in EXPERIMENTS.items()
+        if experiment.metric_rows
+    ]
     metrics = tables.combine_rows([*rows, read_all(inputs.sin)], specimens)
-    results = tables.study_tables(metrics, read_all(inputs.remeshing_transfers),
-                                  read_all(inputs.affected), read_all(inputs.boundary_energy))
+    results = tables.study_tables(
+        metrics,
+        read_all(inputs.remeshing_transfers),
+        read_all(inputs.affected),
+        read_all(inputs.boundary_energy),
+    )
     with open(inputs.paper_values) as stream:
         paper = yaml.safe_load(stream)
     table1 = results["table1_robustness_cv"].set_index("metric")
     tukey = results["table3_tukey"].set_index("diet_pair")
-    teeth_cv = {experiment: cv[~cv.specimen_id.str.startswith(tables.SIN_PREFIX)]
-                for experiment in claims.PAPER_PERTURBATIONS
-                if (cv := results.get(f"supplementary_cv_{experiment}")) is not None}
+    teeth_cv = {
+        experiment: cv[~cv.specimen_id.str.startswith(tables.SIN_PREFIX)]
+        for experiment in claims.PAPER_PERTURBATIONS
+        if (cv := results.get(f"supplementary_cv_{experiment}")) is not None
+    }
     results["claims"] = claims.all_claims(
-        teeth_cv, table1, results["table2_smoothing"], results["smoothing_series"],
-        results["boundary_energy"], results["anova"], tukey, paper)
-    ours = {"table1": table1,
-            "table2": tables.table2_by_genus(results["table2_smoothing"], specimens),
-            "table3": tukey}
+        teeth_cv,
+        table1,
+        results["table2_smoothing"],
+        results["smoothing_series"],
+        results["boundary_energy"],
+        results["anova"],
+        tukey,
+        paper,
+    )
+    ours = {
+        "table1": table1,
+        "table2": tables.table2_by_genus(results["table2_smoothing"], specimens),
+        "table3": tukey,
+    }
     beside, note = summary.published_tables(ours, paper, inputs.paper_values)
-    diet = {name: pd.read_csv(getattr(inputs, name))
-            for name in ("chosen", "accuracy", "by_metric", "predictions")}
-    page = summary.summary_markdown(results, results["claims"], beside, note, specimens,
-                                    snakemake.params.config, diet,
-                                    summary.provenance(snakemake.params.config_hash))
+    diet = {
+        name: pd.read_csv(getattr(inputs, name))
+        for name in ("chosen", "accuracy", "by_metric", "predictions")
+    }
+    page = summary.summary_markdown(
+        results,
+        results["claims"],
+        beside,
+        note,
+        specimens,
+        snakemake.params.config,
+        diet,
+        summary.provenance(snakemake.params.config_hash),
+    )
     out = {Path(path).name: Path(path) for path in snakemake.output}
     files = [(out["summary.md"], page.encode())]
     for name, table in results.items():
-        files.append((out[f"{name}.csv"], table.to_csv(index=False,
-                                                        float_format="%.17g").encode()))
+        files.append((out[f"{name}.csv"], table.to_csv(index=False, float_format="%.17g").encode()))
         files.append((out[f"{name}.md"], summary.markdown(table).encode()))
     write_all_atomically(files)
     log.info("%d tables written", len(results))

@@ -5,6 +5,7 @@ from dnekit.jobs import workflow_job
 from dnekit.view import energy_figure, write_page
 
 with workflow_job(snakemake, f"specimen {snakemake.wildcards.specimen}, view"):
-    figure, _ = energy_figure(load_mesh(snakemake.input.mesh), snakemake.params.bandwidth,
-                              snakemake.params.distance)
+    figure, _ = energy_figure(
+        load_mesh(snakemake.input.mesh), snakemake.params.bandwidth, snakemake.params.distance
+    )
     write_page(figure, snakemake.output[0], js="shared", write_library=False)

@@ -21,15 +21,22 @@ def read(data: bytes, round_to_declared: bool):
             corners = [corner.split("/") for corner in words[1:]]
             polygons.append([_obj_index(c[0], len(vertices), number) for c in corners])
             corner_normals.append(
-                [_obj_index(c[2], len(normals), number) if len(c) > 2 and c[2] else -1
-                 for c in corners]
+                [
+                    _obj_index(c[2], len(normals), number) if len(c) > 2 and c[2] else -1
+                    for c in corners
+                ]
             )
     vertices = np.array(vertices, dtype=np.float64).reshape(-1, 3)
     # Only normals given one per vertex, in vertex order, are vertex normals.
     stored = None
-    if len(normals) == len(vertices) and polygons and all(
-        corner == vertex for polygon, corners in zip(polygons, corner_normals, strict=True)
-        for vertex, corner in zip(polygon, corners, strict=True)
+    if (
+        len(normals) == len(vertices)
+        and polygons
+        and all(
+            corner == vertex
+            for polygon, corners in zip(polygons, corner_normals, strict=True)
+            for vertex, corner in zip(polygon, corners, strict=True)
+        )
     ):
         stored = np.array(normals, dtype=np.float64)
     return vertices, polygons, stored

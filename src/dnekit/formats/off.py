@@ -25,12 +25,13 @@ def read(data: bytes, round_to_declared: bool):
             f"file is truncated: it has {len(body)} data lines for {n_vertices} vertices "
             f"and {n_faces} faces"
         )
-    table = np.array([line.split()[: 6 if has_normals else 3] for line in body[:n_vertices]],
-                     dtype=np.float64).reshape(n_vertices, -1)
+    table = np.array(
+        [line.split()[: 6 if has_normals else 3] for line in body[:n_vertices]], dtype=np.float64
+    ).reshape(n_vertices, -1)
     polygons = []
-    for line in body[n_vertices: n_vertices + n_faces]:
+    for line in body[n_vertices : n_vertices + n_faces]:
         words = line.split()
         corners = int(words[0])
-        polygons.append([int(w) for w in words[1: 1 + corners]])
+        polygons.append([int(w) for w in words[1 : 1 + corners]])
     normals = table[:, 3:6] if has_normals else None
     return table[:, :3], polygons, normals

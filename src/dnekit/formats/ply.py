@@ -13,12 +13,23 @@ from ..mesh import Mesh
 from ..writing import write_atomically
 
 _PLY_TYPES = {
-    "char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1",
-    "short": "i2", "int16": "i2", "ushort": "u2", "uint16": "u2",
-    "int": "i4", "int32": "i4", "uint": "u4", "uint32": "u4",
-    "float": "f4", "float32": "f4", "double": "f8", "float64": "f8",
+    "char": "i1",
+    "int8": "i1",
+    "uchar": "u1",
+    "uint8": "u1",
+    "short": "i2",
+    "int16": "i2",
+    "ushort": "u2",
+    "uint16": "u2",
+    "int": "i4",
+    "int32": "i4",
+    "uint": "u4",
+    "uint32": "u4",
+    "float": "f4",
+    "float32": "f4",
+    "double": "f8",
+    "float64": "f8",
 }
-
 
 
 def _parse_ply_header(data: bytes):
@@ -60,16 +71,18 @@ def _ply_type(name: str) -> str:
 
 
 def read(data: bytes, round_to_declared: bool):
-    data = data.removeprefix(b"\xef\xbb\xbf")     # a UTF-8 byte-order mark
+    data = data.removeprefix(b"\xef\xbb\xbf")  # a UTF-8 byte-order mark
     file_format, elements, body_start = _parse_ply_header(data)
     if file_format == "ascii":
         tables = _read_ply_ascii(data[body_start:], elements)
     else:
         order = "<" if file_format == "binary_little_endian" else ">"
         tables, used = _read_ply_binary(data[body_start:], elements, order)
-        if data[body_start + used:].strip():
-            raise MeshReadError(f"the file holds {len(data) - body_start - used} bytes more "
-                                "than its header declares (element counts too small?)")
+        if data[body_start + used :].strip():
+            raise MeshReadError(
+                f"the file holds {len(data) - body_start - used} bytes more "
+                "than its header declares (element counts too small?)"
+            )
 
     vertex = tables.get("vertex")
     if vertex is None or not all(axis in vertex for axis in "xyz"):
@@ -105,19 +118,22 @@ def _read_ply_ascii(body: bytes, elements):
         width = len(properties)
         list_at = [i for i, (_, count_type, _) in enumerate(properties) if count_type]
         if not list_at:
-            chunk = tokens[position: position + count * width]
+            chunk = tokens[position : position + count * width]
             if len(chunk) < count * width:
                 raise _truncated(element, len(chunk) // max(width, 1))
             values = np.array(chunk, dtype=np.float64).reshape(count, width)
             position += count * width
-            tables[element["name"]] = {name: values[:, i] for i, (name, _, _) in
-                                       enumerate(properties)}
+            tables[element["name"]] = {
+                name: values[:, i] for i, (name, _, _) in enumerate(properties)
+            }
             continue
         table, position = _read_ascii_list_element(tokens, position, element, list_at)
         tables[element["name"]] = table
     if position < len(tokens):
-        raise MeshReadError(f"the file holds {len(tokens) - position} values more than its "
-                            "header declares (element counts too small?)")
+        raise MeshReadError(
+            f"the file holds {len(tokens) - position} values more than its "
+            "header declares (element counts too small?)"
+        )
     return tables
 
 
@@ -130,7 +146,7 @@ def _read_ascii_list_element(tokens, position, element, list_at):
             raise _truncated(element, 0)
         items = int(tokens[position + before])
         row = len(properties) + items
-        chunk = tokens[position: position + count * row]
+        chunk = tokens[position : position + count * row]
         if len(chunk) == count * row:
             values = np.array(chunk, dtype=np.float64).reshape(count, row)
             if np.all(values[:, before] == items):
@@ -139,8 +155,9 @@ def _read_ascii_list_element(tokens, position, element, list_at):
                     if i < before:
                         table[name] = values[:, i]
                     elif i == before:
-                        table[name] = _list_values(values[:, before + 1: before + 1 + items],
-                                                   kind, name)
+                        table[name] = _list_values(
+                            values[:, before + 1 : before + 1 + items], kind, name
+                        )
                     else:
                         table[name] = values[:, i + items]
                 return table, position + count * row
@@ -152,7 +169,7 @@ def _read_ascii_list_element(tokens, position, element, list_at):
                 raise _truncated(element, row_number)
             if count_type:
                 items = int(tokens[position])
-                values = tokens[position + 1: position + 1 + items]
+                values = tokens[position + 1 : position + 1 + items]
                 if len(values) < items:
                     raise _truncated(element, row_number)
                 table[name].append(_list_values(np.array(values, dtype=np.float64), kind, name))
@@ -256,15 +273,24 @@ def write(path, mesh: Mesh) -> None:
     path = Path(path)
     vertices = np.ascontiguousarray(mesh.vertices, dtype="<f8")
     has_normals = mesh.normals is not None
-    header = ["ply", "format binary_little_endian 1.0", "comment written by dnekit",
-              f"element vertex {len(vertices)}",
-              "property double x", "property double y", "property double z"]
+    header = [
+        "ply",
+        "format binary_little_endian 1.0",
+        "comment written by dnekit",
+        f"element vertex {len(vertices)}",
+        "property double x",
+        "property double y",
+        "property double z",
+    ]
     columns = [vertices]
     if has_normals:
         header += ["property double nx", "property double ny", "property double nz"]
         columns.append(np.asarray(mesh.normals, dtype="<f8"))
-    header += [f"element face {mesh.n_faces}", "property list uchar int vertex_indices",
-               "end_header"]
+    header += [
+        f"element face {mesh.n_faces}",
+        "property list uchar int vertex_indices",
+        "end_header",
+    ]
     vertex_block = np.ascontiguousarray(np.hstack(columns), dtype="<f8")
     face_block = np.empty(mesh.n_faces, dtype=[("n", "u1"), ("v", "<i4", (3,))])
     face_block["n"] = 3

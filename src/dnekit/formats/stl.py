@@ -15,9 +15,7 @@ def _looks_like_text(data: bytes) -> bool:
 
 
 def read(data: bytes, round_to_declared: bool):
-    is_binary = len(data) >= 84 and len(data) == 84 + 50 * int(
-        np.frombuffer(data, "<u4", 1, 80)[0]
-    )
+    is_binary = len(data) >= 84 and len(data) == 84 + 50 * int(np.frombuffer(data, "<u4", 1, 80)[0])
     if is_binary:
         record = np.dtype([("normal", "<f4", (3,)), ("corners", "<f4", (3, 3)), ("attr", "<u2")])
         triangles = np.frombuffer(data, dtype=record, offset=84)["corners"].astype(np.float64)
@@ -26,12 +24,16 @@ def read(data: bytes, round_to_declared: bool):
         triangles = np.array(numbers, dtype=np.float64).reshape(-1, 3, 3)
     elif len(data) >= 84:
         declared = int(np.frombuffer(data, "<u4", 1, 80)[0])
-        raise MeshReadError(f"binary STL of {len(data)} bytes, but its header declares "
-                            f"{declared} triangles ({84 + 50 * declared} bytes): truncated "
-                            "or padded")
+        raise MeshReadError(
+            f"binary STL of {len(data)} bytes, but its header declares "
+            f"{declared} triangles ({84 + 50 * declared} bytes): truncated "
+            "or padded"
+        )
     else:
-        raise MeshReadError("neither binary STL (size does not match its triangle count) "
-                            "nor ascii STL (no 'solid' keyword)")
+        raise MeshReadError(
+            "neither binary STL (size does not match its triangle count) "
+            "nor ascii STL (no 'solid' keyword)"
+        )
     # STL stores each triangle's corners separately; shared corners are merged exactly.
     corners = triangles.reshape(-1, 3)
     unique, first, inverse = np.unique(corners, axis=0, return_index=True, return_inverse=True)
