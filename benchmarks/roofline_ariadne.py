@@ -45,12 +45,12 @@ def _all_balls(indptr, indices, lengths, radius, width, radii, n):
         better_key,
         settled,
         settled_distance,
-    ) = kernels.dijkstra_scratch(n, indptr, indices, n_buckets)
+    ) = kernels.dijkstra.dijkstra_scratch(n, indptr, indices, n_buckets)
     n_settled = 0
     n_relaxed = 0
     n_terms = 0
     for source in range(n):
-        count = kernels._ball_by_buckets(
+        count = kernels.dijkstra._ball_by_buckets(
             source,
             indptr,
             indices,
@@ -81,14 +81,16 @@ def _all_balls(indptr, indices, lengths, radius, width, radii, n):
 def _all_patches(vertices, indptr, indices, lengths, radius, width, n_bandwidths):
     """Every patch's lane distances (no moments); returns window entries and settled pairs."""
     n = len(vertices)
-    scratch = kernels.dijkstra_scratch(n, indptr, indices, kernels.patch_buckets(radius, width))
-    patch = kernels.patch_scratch(n, n_bandwidths)
-    window, d = patch[0], patch[4]
+    scratch = kernels.dijkstra.dijkstra_scratch(
+        n, indptr, indices, kernels.patches.patch_buckets(radius, width)
+    )
+    patch = kernels.patches.patch_scratch(n, n_bandwidths)
+    window, d = patch.window, patch.d
     n_entries = 0
     n_pairs = 0
     for first in range(0, n, kernels.LANES):
         count = min(kernels.LANES, n - first)
-        n_window, _ = kernels._patch_distances(
+        n_window, _ = kernels.patches._patch_distances(
             first, count, vertices, indptr, indices, lengths, radius, width, scratch, patch
         )
         if n_window < 0:
@@ -132,16 +134,16 @@ def main() -> None:
     weights = np.empty(length)
     out = np.empty(10)
     for _ in range(3):
-        kernels._weights(squared, length, 100.0, math.log(1e-16), weights)
-        kernels._moments(weights, px, py, pz, length, out)
+        kernels.vector._weights(squared, length, 100.0, math.log(1e-16), weights)
+        kernels.vector._moments(weights, px, py, pz, length, out)
     repeats = 2000
     start = time.perf_counter()
     for _ in range(repeats):
-        kernels._weights(squared, length, 100.0, math.log(1e-16), weights)
+        kernels.vector._weights(squared, length, 100.0, math.log(1e-16), weights)
     weight_ns = (time.perf_counter() - start) / (repeats * length) * 1e9
     start = time.perf_counter()
     for _ in range(repeats):
-        kernels._moments(weights, px, py, pz, length, out)
+        kernels.vector._moments(weights, px, py, pz, length, out)
     moment_ns = (time.perf_counter() - start) / (repeats * length) * 1e9
 
     whole = {}

@@ -258,7 +258,7 @@ def test_numpy_engine_stands_in_where_numba_is_missing(monkeypatch):
 
 
 def test_compiled_exp_is_within_an_ulp_of_numpy():
-    from dnekit.kernels import _weights
+    from dnekit.kernels.vector import _weights
 
     exponents = np.concatenate(
         [
@@ -280,7 +280,7 @@ def test_compiled_exp_is_within_an_ulp_of_numpy():
 
 
 def test_vector_weights_are_the_bits_of_the_scalar_exp():
-    from dnekit.kernels import WEIGHT_WIDTH, _weights
+    from dnekit.kernels.vector import WEIGHT_WIDTH, _weights
 
     # Whole vectors of WEIGHT_WIDTH go through the vector instructions, a shorter tail
     # through the scalar `_exp`: one element at a time is the scalar path for every element.

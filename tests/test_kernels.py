@@ -64,13 +64,15 @@ def patch_distances(arguments, first):
     vertices, indptr, indices, lengths, _, radii, _, width = arguments
     n = len(vertices)
     radius = radii.max()
-    scratch = kernels.dijkstra_scratch(n, indptr, indices, kernels.patch_buckets(radius, width))
-    patch = kernels.patch_scratch(n, len(radii))
+    scratch = kernels.dijkstra.dijkstra_scratch(
+        n, indptr, indices, kernels.patches.patch_buckets(radius, width)
+    )
+    patch = kernels.patches.patch_scratch(n, len(radii))
     count = min(kernels.LANES, n - first)
-    n_window, reach = kernels._patch_distances(
+    n_window, reach = kernels.patches._patch_distances(
         first, count, vertices, indptr, indices, lengths, radius, width, scratch, patch
     )
-    return n_window, reach, patch[4].reshape(n, kernels.LANES)[:, :count].T
+    return n_window, reach, patch.d.reshape(n, kernels.LANES)[:, :count].T
 
 
 @pytest.mark.parametrize("heap", [False, True])
