@@ -114,7 +114,7 @@ def main() -> None:
     )
 
     one, result = best_of(lambda: rfi(tooth))
-    two, _ = best_of(lambda: rfi(tooth, threads=2))
+    two, _ = best_of(lambda: rfi(tooth, workers=2))
     print(
         f"RFI (exact footprint): {one * 1000:.0f} ms in one thread, {two * 1000:.0f} ms in "
         f"two (target <= 300 ms), RFI {result.rfi:.5f}"

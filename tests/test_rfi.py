@@ -29,12 +29,12 @@ def test_union_in_pieces_gives_the_same_area(threads):
     tooth = load_mesh(data_mesh("molar_Tooth.ply"))
     whole = projected_area(tooth.vertices, tooth.faces, method="triangles")
     assert projected_area(
-        tooth.vertices, tooth.faces, threads=threads, method="triangles"
+        tooth.vertices, tooth.faces, workers=threads, method="triangles"
     ) == pytest.approx(whole, rel=1e-12)
     # Overlaps across the cut between pieces count once: a sphere's halves both cover the
     # disc, and each piece (a slab in X) holds faces of both halves.
     vertices, faces = icosphere(4)
-    assert projected_area(vertices, faces, threads=threads, method="triangles") == pytest.approx(
+    assert projected_area(vertices, faces, workers=threads, method="triangles") == pytest.approx(
         projected_area(vertices, faces, method="triangles"), rel=1e-12
     )
 

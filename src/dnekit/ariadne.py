@@ -42,6 +42,7 @@ from .distances import DISTANCES, spatial_order, upper_distance_blocks
 from .errors import ParameterError
 from .geometry import edge_graph, vertex_areas, vertex_normals
 from .mesh import Mesh
+from .presets import check_choice
 
 DEFAULT_BANDWIDTHS = (0.02, 0.04, 0.06, 0.08, 0.10, 0.12)
 DEFAULT_TOLERANCE = 1e-16
@@ -207,16 +208,14 @@ def _check_parameters(mesh, bandwidths, distance, cut_thresh, tolerance, workers
                 f"resolution (at least {MIN_BANDWIDTH:g} in the unit-area "
                 "frame)"
             )
-    if distance not in DISTANCES:
-        raise ParameterError(f"unknown distance {distance!r}; choose one of {', '.join(DISTANCES)}")
+    check_choice("distance", distance, DISTANCES)
     if not 0 <= cut_thresh < 1:
         raise ParameterError(f"cut_thresh must be in [0, 1), got {cut_thresh}")
     if not 0 <= tolerance < 1:
         raise ParameterError(f"tolerance must be in [0, 1), got {tolerance}")
     if workers < 1:
         raise ParameterError(f"workers must be at least 1, got {workers}")
-    if engine not in ENGINES:
-        raise ParameterError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
+    check_choice("engine", engine, ENGINES)
 
 
 # The six distinct entries of a symmetric 3 x 3 matrix, in the order the sums store them.

@@ -15,7 +15,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import EmptyMeshError
-from .geometry import connected_components, face_areas, face_cross_products, vertex_face_counts
+from .geometry import (
+    connected_components,
+    face_cross_products,
+    unit_area_frame,
+    vertex_face_counts,
+)
 from .mesh import Mesh
 
 
@@ -116,12 +121,9 @@ def clean_mesh(mesh: Mesh, warn_components: bool = True) -> CleanMesh:
             stacklevel=2,
         )
 
-    center = vertices.mean(axis=0)
-    centred = vertices - center
-    area = face_areas(centred, faces).sum()
-    if not area > 0:
+    center, scale = unit_area_frame(vertices, faces)
+    if not np.isfinite(scale):
         raise EmptyMeshError("the cleaned surface has zero area", mesh.path)
-    scale = 1.0 / np.sqrt(area)
     report = CleaningReport(
         n_unreferenced_vertices=int(n_original - referenced.sum()),
         n_duplicate_faces=int(n_duplicate),
@@ -130,4 +132,6 @@ def clean_mesh(mesh: Mesh, warn_components: bool = True) -> CleanMesh:
         n_isolated_faces=int(face_has_isolated.sum()),
         n_components=int(n_components),
     )
-    return CleanMesh(centred * scale, faces, keep, center, float(scale), report, mesh.path)
+    return CleanMesh(
+        (vertices - center) * scale, faces, keep, center, float(scale), report, mesh.path
+    )

@@ -19,10 +19,22 @@ import warnings
 from pathlib import Path
 
 from . import __version__
+from .distances import DISTANCES
 from .errors import DnekitError
 from .metrics import METRICS, RFI_PRESETS, Metric
 from .metrics import number as _number
-from .presets import real
+from .presets import (
+    DECIMATION_METHODS,
+    JS_MODES,
+    NOISE_FRAMES,
+    OPC_PRESETS,
+    ORIENTATIONS,
+    PAPER_BANDWIDTH,
+    REMESH_METHODS,
+    SMOOTHING_METHODS,
+    VIEW_METRICS,
+    real,
+)
 from .writing import write_all_atomically, write_atomically
 
 
@@ -148,7 +160,7 @@ def _parser() -> argparse.ArgumentParser:
     opcr.add_argument(
         "--preset",
         dest="opc_preset",
-        choices=("molar", "morphotester", "doolkit"),
+        choices=tuple(OPC_PRESETS),
         default=None,
         help="molaR's, MorphoTester's or doolkit's way of counting patches "
         "(default molar; --opc-preset is the same)",
@@ -168,23 +180,23 @@ def _parser() -> argparse.ArgumentParser:
     view.add_argument("--output", "-o", type=Path, required=True, help="HTML page to write")
     view.add_argument(
         "--metric",
-        choices=("ariadne", "dne"),
-        default="ariadne",
+        choices=VIEW_METRICS,
+        default=VIEW_METRICS[0],
         help="the colouring shown first (default ariadne)",
     )
     view.add_argument(
         "--bandwidth",
         "-e",
         type=real,
-        default=0.08,
+        default=PAPER_BANDWIDTH,
         metavar="E",
-        help="ariaDNE bandwidth (default 0.08)",
+        help=f"ariaDNE bandwidth (default {PAPER_BANDWIDTH:g})",
     )
-    view.add_argument("--distance", choices=("geodesic", "euclidean"), default="geodesic")
+    view.add_argument("--distance", choices=DISTANCES, default=DISTANCES[0])
     view.add_argument(
         "--js",
-        choices=("inline", "shared"),
-        default="inline",
+        choices=JS_MODES,
+        default=JS_MODES[0],
         help="embed plotly's JavaScript (one self-contained file, default) or "
         "write it once beside the page as plotly.min.js, shared by every page "
         "in that folder",
@@ -202,13 +214,13 @@ def _parser() -> argparse.ArgumentParser:
         "decimate", parents=[io_arguments], help="simplify to a face count"
     )
     decimate.add_argument("--faces", type=int, required=True)
-    decimate.add_argument("--method", choices=("quadric", "fast"), default="quadric")
+    decimate.add_argument("--method", choices=DECIMATION_METHODS, default=DECIMATION_METHODS[0])
     decimate.set_defaults(run=_run_prep, operation="decimate")
     smooth = operations.add_parser("smooth", parents=[io_arguments], help="smooth")
     smooth.add_argument(
         "--method",
         default="hc_laplacian",
-        choices=("hc_laplacian", "laplacian", "taubin", "implicit_fairing"),
+        choices=SMOOTHING_METHODS,
     )
     smooth.add_argument("--iterations", type=int, default=3)
     smooth.add_argument(
@@ -220,13 +232,15 @@ def _parser() -> argparse.ArgumentParser:
     noise = operations.add_parser("noise", parents=[io_arguments], help="uniform noise")
     noise.add_argument("--amplitude", type=real, required=True)
     noise.add_argument("--seed", type=_seed, required=True)
-    noise.add_argument("--frame", choices=("unit_area", "raw"), default="unit_area")
+    noise.add_argument("--frame", choices=NOISE_FRAMES, default=NOISE_FRAMES[0])
     noise.set_defaults(run=_run_prep, operation="noise")
     remesh = operations.add_parser(
         "remesh", parents=[io_arguments], help="a different triangulation of the same surface"
     )
     remesh.add_argument("--seed", type=_seed, required=True)
-    remesh.add_argument("--method", choices=("isotropic", "poisson"), default="isotropic")
+    # correspondence needs a donor mesh: the workflow's re-meshing, not this command's.
+    remesh_methods = tuple(m for m in REMESH_METHODS if m != "correspondence")
+    remesh.add_argument("--method", choices=remesh_methods, default=remesh_methods[0])
     remesh.set_defaults(run=_run_prep, operation="remesh")
 
     synth = commands.add_parser("synth", help="synthetic specimens (labelled synthetic)")
@@ -302,11 +316,11 @@ def _ariadne_options(parser):
         "-e",
         nargs="+",
         type=real,
-        default=[0.08],
+        default=[PAPER_BANDWIDTH],
         metavar="E",
         help="ariaDNE bandwidths epsilon (default 0.08)",
     )
-    parser.add_argument("--distance", choices=("geodesic", "euclidean"), default="geodesic")
+    parser.add_argument("--distance", choices=DISTANCES, default=DISTANCES[0])
     parser.add_argument(
         "--cut-thresh",
         type=real,
@@ -320,11 +334,13 @@ def _ariadne_options(parser):
         help="weights below this are dropped (default 1e-16; 0 = none)",
     )
     parser.add_argument(
+        "--workers",
         "--jobs",
         "-j",
+        dest="workers",
         type=_at_least_one,
         default=_available_cores(),
-        help="threads sharing the pair work (default: all cores)",
+        help="threads sharing the work (default: all cores; --jobs is the same)",
     )
 
 
@@ -355,7 +371,7 @@ def _dne_options(parser):
 def _orient_option(parser):
     parser.add_argument(
         "--orient",
-        choices=("none", "cervix"),
+        choices=ORIENTATIONS,
         default="none",
         help="none: measure the mesh as it lies (occlusal plane in XY, crown "
         "up); cervix: first turn it so that the plane of its cervical margin "
@@ -385,7 +401,7 @@ def _rfi_options(parser):
 def _opcr_options(parser):
     parser.add_argument(
         "--opc-preset",
-        choices=("molar", "morphotester", "doolkit"),
+        choices=tuple(OPC_PRESETS),
         default=None,
         help="how patches are counted (default: the --preset of DNE, molar)",
     )
@@ -593,7 +609,7 @@ def _ariadne_results(args, path):
         args.distance,
         cut_thresh=args.cut_thresh,
         tolerance=tolerance,
-        workers=args.jobs,
+        workers=args.workers,
     )
 
 
@@ -705,7 +721,7 @@ def _run_metric(args) -> int:
 
 def _run_rfi(args) -> int:
     metric = METRICS["rfi"]
-    args.jobs = _available_cores()
+    args.workers = _available_cores()
     return _run_table(
         args,
         lambda path: [{"file": path, "preset": args.rfi_preset, **_metric_row(metric, args, path)}],

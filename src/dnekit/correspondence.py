@@ -35,17 +35,20 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import spsolve
 
-from .errors import MeshError, ParameterError
+from .errors import MeshError
 from .geometry import (
     boundary_edges,
     connected_components,
+    drop_unreferenced,
     edges,
     face_areas,
     face_cross_products,
     face_normals,
+    unit_area_frame,
     vertex_face_sums,
 )
 from .mesh import Mesh
+from .presets import check_choice
 
 # The coarse search over rotations of the donor's disk, then a finer one around the best.
 COARSE_STEP_DEGREES = 5.0
@@ -97,10 +100,7 @@ def _compact(mesh: Mesh, role: str) -> tuple[np.ndarray, np.ndarray]:
     faces = mesh.faces[np.linalg.norm(face_cross_products(mesh.vertices, mesh.faces), axis=1) > 0]
     if len(faces) == 0:
         raise MeshError(f"the {role} mesh has no faces of non-zero area", mesh.path)
-    used = np.unique(faces)
-    index = np.full(mesh.n_vertices, -1, dtype=np.int64)
-    index[used] = np.arange(len(used))
-    vertices, faces = mesh.vertices[used], index[faces]
+    vertices, faces, _ = drop_unreferenced(mesh.vertices, faces)
     n_components, _ = connected_components(faces, len(vertices))
     if n_components > 1:
         raise MeshError(
@@ -213,8 +213,7 @@ def disk_map(vertices: np.ndarray, faces: np.ndarray, method: str = "stretch") -
     """
     import igl
 
-    if method not in MAP_METHODS:
-        raise ParameterError(f"unknown disk map {method!r}; choose one of {', '.join(MAP_METHODS)}")
+    check_choice("disk map", method, MAP_METHODS)
     boundary = igl.boundary_loop(np.ascontiguousarray(faces, dtype=np.int64))
     circle = igl.map_vertices_to_circle(
         np.asfortranarray(vertices), np.ascontiguousarray(boundary, dtype=np.int32)
@@ -301,7 +300,8 @@ def crown_map(mesh: Mesh, role: str = "target", method: str = "stretch") -> Crow
     """
     vertices, faces = _compact(mesh, role)
     uv = disk_map(vertices, faces, method)
-    unit = _unit_frame(vertices, face_areas(vertices, faces).sum())
+    centre, scale = unit_area_frame(vertices, faces)
+    unit = (vertices - centre) * scale
     locate = _DiskLocator(uv, faces)
     axis = np.linspace(-1.0, 1.0, GRID_CELLS + 1)
     nodes = np.stack(np.meshgrid(axis, axis, indexing="ij"), axis=-1).reshape(-1, 2)
@@ -325,10 +325,6 @@ def _turned(uv: np.ndarray, degrees: float, reflected: bool) -> np.ndarray:
     return np.column_stack(
         [u * np.cos(turn) - v * np.sin(turn), u * np.sin(turn) + v * np.cos(turn)]
     )
-
-
-def _unit_frame(points: np.ndarray, reference_area: float) -> np.ndarray:
-    return (points - points.mean(axis=0)) / np.sqrt(reference_area)
 
 
 def _misfit(source: np.ndarray, target: np.ndarray) -> float:

@@ -13,8 +13,8 @@ from collections.abc import Iterator
 
 import numpy as np
 
-from .errors import ParameterError
 from .geometry import edge_graph
+from .presets import check_choice
 
 DISTANCES = ("geodesic", "euclidean")
 
@@ -79,8 +79,7 @@ def upper_distance_blocks(
     >>> [d.shape for _, _, d in upper_distance_blocks(V, F, np.inf, "geodesic", [(0, 2), (2, 3)])]
     [(2, 3), (1, 1)]
     """
-    if distance not in DISTANCES:
-        raise ParameterError(f"unknown distance {distance!r}; choose one of {', '.join(DISTANCES)}")
+    check_choice("distance", distance, DISTANCES)
     # Imported here: only the NumPy engine needs them, and scipy.spatial alone costs every
     # process that starts dnekit about 80 ms.
     from scipy.sparse.csgraph import dijkstra

@@ -24,6 +24,7 @@ from .geometry import (
     vertex_face_sums,
 )
 from .mesh import Mesh
+from .presets import check_choice
 
 BOUNDARY_MODES = ("vertex", "leg", "none")
 OUTLIER_MODES = ("pooled", "separate")
@@ -88,9 +89,7 @@ class DNEOptions:
             ("outlier_mode", OUTLIER_MODES),
             ("kappa_edges", tuple(KAPPA_EDGES)),
         ):
-            value = getattr(self, name)
-            if value not in valid:
-                raise ParameterError(f"unknown {name} {value!r}; choose one of {', '.join(valid)}")
+            check_choice(name, getattr(self, name), valid)
         if not 0 <= self.outlier_percent < 100:
             raise ParameterError(f"outlier_percent must be in [0, 100), got {self.outlier_percent}")
 
@@ -147,8 +146,7 @@ def dne_options(preset: str = "molar", **overrides) -> DNEOptions:
     >>> dne_options("molar", boundary="leg").boundary
     'leg'
     """
-    if preset not in PRESETS:
-        raise ParameterError(f"unknown preset {preset!r}; choose one of {', '.join(PRESETS)}")
+    check_choice("preset", preset, PRESETS)
     return replace(PRESETS[preset], **{k: v for k, v in overrides.items() if v is not None})
 
 

@@ -24,14 +24,13 @@ import numpy as np
 import pandas as pd
 
 from .ariadne import ariadne
-from .clean import clean_mesh
-from .dne import dne, dne_options
+from .dne import dne
 from .errors import ParameterError
 from .geometry import boundary_edges, boundary_vertices
 from .mesh import Mesh
 from .metrics import METRICS, study_values
 from .prep import add_uniform_noise, decimate, hausdorff_distance, remesh, smooth
-from .presets import check_choice
+from .presets import ORIENTATIONS, check_choice
 
 METRIC_COLUMNS = (
     "specimen_id",
@@ -55,9 +54,6 @@ def replicate_seed(seed: int, specimen_id: str, replicate: int) -> int:
     """
     digest = hashlib.sha256(f"{seed}/{specimen_id}/{replicate}".encode()).digest()
     return int.from_bytes(digest[:8], "little")
-
-
-ORIENTATIONS = ("cervix", "none")
 
 
 def upright(mesh: Mesh, orient: str) -> Mesh:
@@ -355,12 +351,10 @@ def boundary_energy(
     defined on vertices); its DNE energy is e * area with boundary discard `none` (molaR
     defaults otherwise). Each is divided by the mean over all faces of the cleaned mesh.
     """
-    clean = clean_mesh(mesh, warn_components=False)
-    (result,) = ariadne(clean, bandwidth, distance, workers=workers)
-    aria = result.local_energy[clean.faces].mean(axis=1)
-    cleaned = Mesh(clean.vertices, clean.faces)
-    energy = dne(cleaned, dne_options("molar", boundary="none"))
-    dne_face = energy.energy * energy.area
+    from .energies import face_energies
+
+    energies = face_energies(mesh, bandwidth, distance, workers, boundary="none")
+    clean, aria, dne_face = energies.clean, energies.ariadne, energies.dne
     touching = boundary_vertices(clean.faces, clean.n_vertices)[clean.faces].any(axis=1)
     faces = np.flatnonzero(touching)
     return pd.DataFrame(

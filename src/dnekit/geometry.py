@@ -195,3 +195,54 @@ def unit_extent(vertices: np.ndarray) -> tuple[np.ndarray, float]:
     if not (np.isfinite(scale) and scale > 0):
         return centred, 1.0
     return centred / scale, scale
+
+
+def rotation_about_z(angle: float) -> np.ndarray:
+    """The 3 × 3 matrix turning points by `angle` radians about the z axis (counter-clockwise
+    seen from +z); points turn as ``vertices @ R.T``.
+
+    Examples
+    --------
+    >>> np.round(np.array([[1.0, 0, 0]]) @ rotation_about_z(np.pi / 2).T, 12).tolist()
+    [[0.0, 1.0, 0.0]]
+    """
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+
+
+def unit_area_frame(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, float]:
+    """(centre, scale) of the frame in which the surface has area 1: the vertices' mean, and
+    1 / sqrt(area) of the centred surface (ariaDNE's frame, in which its bandwidth is
+    defined); a point p of the mesh is ``(p - centre) * scale`` there. A surface of zero
+    area gives scale inf.
+
+    Examples
+    --------
+    >>> from dnekit.shapes import grid
+    >>> V, F = grid(3)
+    >>> unit_area_frame(2 * V, F)[1]
+    0.5
+    """
+    centre = vertices.mean(axis=0)
+    area = face_areas(vertices - centre, faces).sum()
+    with np.errstate(divide="ignore"):
+        return centre, float(1.0 / np.sqrt(area))
+
+
+def drop_unreferenced(
+    vertices: np.ndarray, faces: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The vertices some face uses, the faces renumbered to them, and the kept vertices'
+    numbers in the input (in increasing order).
+
+    Examples
+    --------
+    >>> V = np.arange(12.0).reshape(4, 3)
+    >>> kept, F, used = drop_unreferenced(V, np.array([[0, 2, 3]]))
+    >>> F.tolist(), used.tolist()
+    ([[0, 1, 2]], [0, 2, 3])
+    """
+    used = np.unique(faces)
+    index = np.full(len(vertices), -1, dtype=np.int64)
+    index[used] = np.arange(len(used))
+    return vertices[used], index[faces], used

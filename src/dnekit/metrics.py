@@ -105,7 +105,7 @@ def _ariadne_columns(mesh, options):
         getattr(options, "distance", "geodesic"),
         cut_thresh=getattr(options, "cut_thresh", 0.0),
         tolerance=DEFAULT_TOLERANCE if tolerance is None else tolerance,
-        workers=getattr(options, "jobs", 1),
+        workers=getattr(options, "workers", 1),
     ):
         label = number(result.bandwidth)
         row[f"ariadne_{label}"] = number(result.total)
@@ -174,7 +174,7 @@ def _rfi_columns(mesh, options):
     result = rfi(
         mesh,
         _rfi_projection(options),
-        threads=getattr(options, "jobs", 1),
+        workers=getattr(options, "workers", 1),
         alpha=MOLAR_ALPHA if alpha is None else alpha,
     )
     row = {

@@ -31,15 +31,10 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
 from .errors import MeshError, ParameterError
-from .geometry import face_cross_products
+from .geometry import face_cross_products, rotation_about_z
 from .mesh import Mesh
-from .presets import check_choice
+from .presets import OPC_PRESETS, check_choice
 
-OPC_PRESETS = {
-    "molar": {"min_faces": 3},
-    "morphotester": {"min_faces": 5},
-    "doolkit": {"min_faces": 3},
-}
 N_BINS = 8
 
 
@@ -272,9 +267,7 @@ def opc_count(
     cross = _checked_cross_products(mesh)
     if preset == "morphotester":
         turn = np.radians(rotation)
-        spin = np.array(
-            [[np.cos(turn), -np.sin(turn), 0], [np.sin(turn), np.cos(turn), 0], [0, 0, 1]]
-        )
+        spin = rotation_about_z(turn)
         vertices = (mesh.vertices - mesh.vertices.mean(axis=0)) @ spin.T
         bins = opc_bins(_morphotester_normals(vertices, mesh.faces), preset)
     else:
@@ -328,9 +321,7 @@ def opcr(
             if step > 0:
                 # MorphoTester turns the vertices by one step at a time.
                 turn = np.radians(step_degrees)
-                rotation = np.array(
-                    [[np.cos(turn), -np.sin(turn), 0], [np.sin(turn), np.cos(turn), 0], [0, 0, 1]]
-                )
+                rotation = rotation_about_z(turn)
                 vertices = vertices @ rotation.T
             bins = opc_bins(_morphotester_normals(vertices, mesh.faces), preset)
         else:

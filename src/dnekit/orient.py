@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import MeshError
-from .geometry import boundary_edges
+from .geometry import boundary_edges, rotation_about_z
 from .mesh import Mesh
 
 
@@ -105,9 +105,7 @@ def cervix_orientation(mesh: Mesh) -> Orientation:
     if ((flat @ long_axis) ** 3).sum() < 0:
         long_axis = -long_axis
     angle = -np.arctan2(long_axis[1], long_axis[0])
-    spin = np.array(
-        [[np.cos(angle), -np.sin(angle), 0], [np.sin(angle), np.cos(angle), 0], [0, 0, 1]]
-    )
+    spin = rotation_about_z(angle)
     return Orientation(rotation=spin @ tilt, centre=centre, crown_normal=normal)
 
 

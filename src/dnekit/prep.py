@@ -12,22 +12,15 @@ import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 
 from .errors import MeshError, ParameterError
-from .geometry import boundary_vertices, edges, face_areas, face_cross_products
+from .geometry import boundary_vertices, edges, face_areas, face_cross_products, unit_area_frame
 from .mesh import Mesh
-from .presets import check_choice
-
-DECIMATION_METHODS = ("quadric", "fast")
-SMOOTHING_METHODS = (
-    "hc_laplacian",
-    "laplacian",
-    "laplacian_free_boundary",
-    "cotangent_laplacian",
-    "taubin",
-    "implicit_fairing",
-    "implicit_fairing_normalized",
+from .presets import (
+    DECIMATION_METHODS,
+    NOISE_FRAMES,
+    REMESH_METHODS,
+    SMOOTHING_METHODS,
+    check_choice,
 )
-NOISE_FRAMES = ("unit_area", "raw")
-REMESH_METHODS = ("correspondence", "isotropic", "poisson")
 
 
 class PrepError(MeshError):
@@ -296,8 +289,7 @@ def add_uniform_noise(mesh: Mesh, amplitude: float, seed: int, frame: str = "uni
     noise = np.random.default_rng(seed).uniform(-amplitude, amplitude, mesh.vertices.shape)
     if frame == "raw":
         return Mesh(mesh.vertices + noise, mesh.faces.copy(), None, mesh.path)
-    centre = mesh.vertices.mean(axis=0)
-    scale = 1 / np.sqrt(face_areas(mesh.vertices, mesh.faces).sum())
+    centre, scale = unit_area_frame(mesh.vertices, mesh.faces)
     unit = (mesh.vertices - centre) * scale + noise
     return Mesh(unit / scale + centre, mesh.faces.copy(), None, mesh.path)
 

@@ -1,4 +1,10 @@
-"""The checks every option goes through: a choice among fixed values, a number."""
+"""The choices every option offers, and the checks every option goes through (a choice
+among fixed values, a number).
+
+The fixed values live here, in a module that imports nothing heavy, so that the command
+line's choices and defaults are the library's own without importing pymeshlab, SciPy's
+solvers or plotly to build its parser.
+"""
 
 from __future__ import annotations
 
@@ -6,6 +12,34 @@ import argparse
 from collections.abc import Iterable
 
 from .errors import ParameterError
+
+# The paper's bandwidth: the default of `dnekit view`, of `dnekit ariadne --bandwidth`, and
+# the ariaDNE that the robustness ratios are taken to.
+PAPER_BANDWIDTH = 0.08
+# How the orientation-dependent metrics find the occlusal plane (`dnekit.orient`).
+ORIENTATIONS = ("cervix", "none")
+# Mesh preparation (`dnekit.prep`).
+DECIMATION_METHODS = ("quadric", "fast")
+SMOOTHING_METHODS = (
+    "hc_laplacian",
+    "laplacian",
+    "laplacian_free_boundary",
+    "cotangent_laplacian",
+    "taubin",
+    "implicit_fairing",
+    "implicit_fairing_normalized",
+)
+NOISE_FRAMES = ("unit_area", "raw")
+REMESH_METHODS = ("correspondence", "isotropic", "poisson")
+# OPC and OPCR (`dnekit.opc`): each program's smallest patch.
+OPC_PRESETS = {
+    "molar": {"min_faces": 3},
+    "morphotester": {"min_faces": 5},
+    "doolkit": {"min_faces": 3},
+}
+# `dnekit view`: the colourings a page offers, and where plotly's JavaScript goes.
+VIEW_METRICS = ("ariadne", "dne")
+JS_MODES = ("inline", "shared")
 
 
 def check_choice(name: str, value: str, valid: Iterable[str]) -> None:

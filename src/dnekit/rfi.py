@@ -54,17 +54,17 @@ MIN_PIECE_FACES = 1000
 
 
 def projected_area(
-    vertices: np.ndarray, faces: np.ndarray, threads: int = 1, method: str = "outline"
+    vertices: np.ndarray, faces: np.ndarray, workers: int = 1, method: str = "outline"
 ) -> float:
     """Exact area of the union of the triangles projected onto the XY plane.
 
     Parameters
     ----------
     vertices, faces : the mesh
-    threads : threads sharing the union of the triangles (method "triangles")
+    workers : threads sharing the union of the triangles (method "triangles")
     method : "outline" (default) or "triangles"
         "triangles" unites every projected triangle (GEOS), in pieces of consecutive faces
-        in X order when `threads` > 1. "outline" gives the same area from far less: the
+        in X order when `workers` > 1. "outline" gives the same area from far less: the
         union's boundary lies on the projections of the edges where the projection folds
         or ends (`outline_edges`), so the plane is cut along those edges only and the cells
         that a triangle covers are added up; it falls back to "triangles" should GEOS fail
@@ -99,7 +99,7 @@ def projected_area(
             return area * extent * extent
         except shapely.errors.GEOSException:
             pass
-    return _union_area(corners, threads) * extent * extent
+    return _union_area(corners, workers) * extent * extent
 
 
 def outline_edges(faces: np.ndarray, signed_areas: np.ndarray) -> np.ndarray:
@@ -152,10 +152,10 @@ def _outline_area(corners, edges, vertices, centre, extent, faces) -> float:
     return float(shapely.area(cells[covered]).sum())
 
 
-def _union_area(corners: np.ndarray, threads: int) -> float:
+def _union_area(corners: np.ndarray, workers: int) -> float:
     import shapely
 
-    n_pieces = min(2 * threads, len(corners) // MIN_PIECE_FACES) if threads > 1 else 1
+    n_pieces = min(2 * workers, len(corners) // MIN_PIECE_FACES) if workers > 1 else 1
     if n_pieces < 2:
         return float(shapely.union_all(shapely.polygons(corners)).area)
     order = np.argsort(corners[:, :, 0].mean(axis=1), kind="stable")
@@ -163,7 +163,7 @@ def _union_area(corners: np.ndarray, threads: int) -> float:
     def unite(piece):
         return shapely.union_all(shapely.polygons(corners[piece]))
 
-    with ThreadPoolExecutor(threads) as pool:
+    with ThreadPoolExecutor(workers) as pool:
         outlines = list(pool.map(unite, np.array_split(order, n_pieces)))
     return float(shapely.union_all(outlines).area)
 
@@ -349,7 +349,7 @@ PROJECTIONS = ("exact", "raster", "alpha_hull")
 
 
 def rfi(
-    mesh: Mesh, projection: str = "exact", threads: int = 1, alpha: float = MOLAR_ALPHA
+    mesh: Mesh, projection: str = "exact", workers: int = 1, alpha: float = MOLAR_ALPHA
 ) -> RFIResult:
     """Relief index of a mesh with its occlusal plane in XY.
 
@@ -359,7 +359,7 @@ def rfi(
     projection : "exact" (area of the union of the projected triangles), "raster"
         (MorphoTester's pixel count, see `raster_projected_area`) or "alpha_hull" (molaR
         6.0's footprint, see `alpha_hull_footprint`).
-    threads : int
+    workers : int
         Threads sharing the exact union (see `projected_area`).
     alpha : float
         The alpha of molaR's alpha hull (its scaled frame), for "alpha_hull".
@@ -396,7 +396,7 @@ def rfi(
     adjustment = None
     if projection == "exact":
         # projected_area takes its own unit frame.
-        area_2d = projected_area(mesh.vertices, mesh.faces, threads)
+        area_2d = projected_area(mesh.vertices, mesh.faces, workers)
     elif projection == "raster":
         # MorphoTester's picture has margins and a scale bar in the file's own units.
         area_2d = raster_projected_area(mesh.vertices, mesh.faces)

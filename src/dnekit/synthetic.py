@@ -18,8 +18,9 @@ from scipy.spatial import Delaunay
 
 from .errors import ParameterError
 from .formats import save_ply
-from .geometry import vertex_normals
+from .geometry import drop_unreferenced, rotation_about_z, vertex_normals
 from .mesh import Mesh
+from .presets import check_choice
 from .writing import write_atomically
 
 # The four main cusps on the unit disc of the footprint, and a fifth (distal) one.
@@ -58,11 +59,7 @@ def sin_surface(n_points: int = 2000, seed: int = 0, construction: str = "litera
     """
     if n_points < 3:
         raise ParameterError(f"a sin-surface needs at least 3 points, got {n_points}")
-    if construction not in SIN_CONSTRUCTIONS:
-        raise ParameterError(
-            f"unknown sin-surface construction {construction!r}; choose one of "
-            f"{', '.join(SIN_CONSTRUCTIONS)}"
-        )
+    check_choice("sin-surface construction", construction, SIN_CONSTRUCTIONS)
     rng = np.random.default_rng(seed)
     xy = rng.uniform(0.0, 1.0, (n_points, 2))
     if construction == "trimmed":
@@ -74,10 +71,8 @@ def sin_surface(n_points: int = 2000, seed: int = 0, construction: str = "litera
         margin = outside[: int(round(n_points * (side**2 - 1)))]
         triangles = Delaunay(np.vstack([xy, margin])).simplices.astype(np.int64)
         triangles = triangles[(triangles < n_points).all(axis=1)]
-        used = np.unique(triangles)
-        index = np.full(n_points, -1, dtype=np.int64)
-        index[used] = np.arange(len(used))
-        xy, faces = xy[used], _upward(xy[used], index[triangles])
+        xy, triangles, _ = drop_unreferenced(xy, triangles)
+        faces = _upward(xy, triangles)
     else:
         faces = _upward(xy, Delaunay(xy).simplices.astype(np.int64))
     z = 0.3 * np.sin(2 * xy[:, 0]) * np.sin(2 * xy[:, 1])
@@ -306,9 +301,7 @@ def synthetic_molar(
         vertices = vertices + field[:, None] * vertex_normals(vertices, faces)
     if place:
         turn = rng.uniform(0, 2 * np.pi)
-        rotation = np.array(
-            [[np.cos(turn), -np.sin(turn), 0], [np.sin(turn), np.cos(turn), 0], [0, 0, 1]]
-        )
+        rotation = rotation_about_z(turn)
         vertices = vertices @ rotation.T + rng.uniform(-10, 10, 3)
     return Mesh(vertices, faces, path="synthetic_molar")
 

@@ -18,6 +18,7 @@ import pandas as pd
 
 from .experiments import EXPERIMENTS, cv_experiments
 from .metrics import label_order
+from .presets import PAPER_BANDWIDTH
 
 DIET_ABBREVIATIONS = {"folivore": "Fo", "frugivore": "Fr", "hard-object": "H", "insectivore": "I"}
 SIN_PREFIX = "synthetic_sin_surface"
@@ -180,7 +181,7 @@ def table2(metrics: pd.DataFrame) -> pd.DataFrame:
 
 
 # ariaDNE's label that the robustness ratios are taken to (the paper's bandwidth).
-REFERENCE_LABEL = "ariadne_0.08"
+REFERENCE_LABEL = f"ariadne_{PAPER_BANDWIDTH:g}"
 
 
 def robustness(table1: pd.DataFrame, table2: pd.DataFrame, series: pd.DataFrame) -> pd.DataFrame:

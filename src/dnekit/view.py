@@ -14,15 +14,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .ariadne import ariadne
-from .clean import clean_mesh
-from .dne import dne
-from .errors import ParameterError
+from .energies import face_energies
 from .mesh import Mesh
+from .presets import JS_MODES, check_choice
+from .presets import VIEW_METRICS as METRICS
 from .writing import write_atomically
-
-JS_MODES = ("inline", "shared")
-METRICS = ("ariadne", "dne")
 
 
 def energy_figure(
@@ -40,13 +36,10 @@ def energy_figure(
     """
     import plotly.graph_objects as go
 
-    if metric not in METRICS:
-        raise ParameterError(f"unknown metric {metric!r}; choose one of {', '.join(METRICS)}")
-    clean = clean_mesh(mesh, warn_components=False)
-    (result,) = ariadne(clean, bandwidth, distance, workers=workers)
+    check_choice("metric", metric, METRICS)
+    energies = face_energies(mesh, bandwidth, distance, workers, boundary="vertex", frame="file")
+    clean, result, face_energy = energies.clean, energies.result, energies.dne
     vertices = clean.vertices / clean.scale + clean.center
-    energy = dne(Mesh(vertices, clean.faces, path=mesh.path), preset="molar")
-    face_energy = energy.energy * energy.area
     signed = np.where(result.is_convex, result.local_energy, -result.local_energy)
     x, y, z = vertices.T
     i, j, k = clean.faces.T
@@ -111,7 +104,7 @@ def energy_figure(
     title = (
         f"{name}: ariaDNE (eps {bandwidth:g}, {distance}) {result.total:.6g} "
         f"(convex {result.convex:.6g}, concave {result.concave:.6g}); "
-        f"DNE (molaR) {energy.dne:.6g}"
+        f"DNE (molaR) {energies.dne_result.dne:.6g}"
     )
     figure = go.Figure(traces)
     figure.update_layout(
@@ -152,8 +145,7 @@ def write_page(figure, path, js: str = "inline", write_library: bool = True) -> 
     `write_library` False the caller provides that file)."""
     from plotly.offline import get_plotlyjs
 
-    if js not in JS_MODES:
-        raise ParameterError(f"unknown JavaScript mode {js!r}; choose one of {', '.join(JS_MODES)}")
+    check_choice("JavaScript mode", js, JS_MODES)
     path = Path(path)
     # A fixed element id (plotly draws a random one): the same figure, the same bytes.
     html = figure.to_html(

@@ -3,11 +3,9 @@
 import pandas as pd
 import yaml
 
-from dnekit import ariadne, clean_mesh, load_mesh, plots, tables
-from dnekit.dne import dne as dne_of
-from dnekit.dne import dne_options
+from dnekit import load_mesh, plots, tables
+from dnekit.energies import face_energies
 from dnekit.jobs import workflow_job
-from dnekit.mesh import Mesh
 from dnekit.sheet import read_specimen_table
 
 with workflow_job(snakemake, "figures"):
@@ -33,13 +31,11 @@ with workflow_job(snakemake, "figures"):
     plots.claims_panel(pd.read_csv(inputs.claims), out.claims)
     plots.robustness_heatmap(tables.robustness_wide(pd.read_csv(inputs.robustness)), out.robustness)
 
-    clean = clean_mesh(load_mesh(inputs.mesh), warn_components=False)
-    (result,) = ariadne(clean, 0.08, snakemake.params.distance)
-    energy = dne_of(Mesh(clean.vertices, clean.faces), dne_options("molar", boundary="none"))
+    energies = face_energies(load_mesh(inputs.mesh), 0.08, snakemake.params.distance)
     plots.energy_render(
-        clean.vertices,
-        clean.faces,
-        result.local_energy[clean.faces].mean(axis=1),
-        energy.energy * energy.area,
+        energies.clean.vertices,
+        energies.clean.faces,
+        energies.ariadne,
+        energies.dne,
         out.energy_render,
     )
