@@ -873,8 +873,7 @@ def run() -> None:
 
     Once the output is flushed and the exit handlers have run, that teardown only frees
     memory the operating system takes back anyway, object by object; with numba's type
-    registries loaded it takes about 0.15 s, a tenth of a short command (measured on
-    signdne_high, Euclidean, six bandwidths: 1.08-1.24 s against 1.23-1.32 s).
+    registries loaded it takes about a tenth of a short command (docs/performance.md).
     An exception leaves by the normal way, with its traceback.
     """
     code = main()

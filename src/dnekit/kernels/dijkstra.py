@@ -196,9 +196,8 @@ def dijkstra_scratch(n, indptr, indices, n_buckets):
     distances. A vertex's entries come from its relaxations, so there are at most as many as
     directed edges, plus the source's."""
     # Vertex numbers are unsigned: numba then skips its test for a negative (wrapped-around)
-    # index at every array access, about a fifth of the Dijkstra's time (signdne_high,
-    # roofline_ariadne.py: 42 ns against 52 ns a settled vertex). Entry links keep -1 as
-    # their end, so stay signed.
+    # index at every array access, about a fifth of the Dijkstra's time
+    # (roofline_ariadne.py). Entry links keep -1 as their end, so stay signed.
     largest_degree = np.max(indptr[1:] - indptr[:-1]) if n > 0 else 0
     return DijkstraScratch(
         np.full(n, np.inf),

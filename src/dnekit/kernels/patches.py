@@ -310,8 +310,7 @@ def _geodesic_patches(
         )
         if n_window < 0:
             # In the patch's own work arrays, not new ones as long as the mesh for every
-            # refused patch (128,018-face surface at eps 0.003, nearly every patch refused:
-            # 1.02 s against 1.24 s on one thread, the same bits).
+            # refused patch (at tiny bandwidths nearly every patch is refused).
             _sources_by_dijkstra(
                 start,
                 start + count,
