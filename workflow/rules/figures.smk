@@ -60,6 +60,7 @@ rule plotly_js:
         from dnekit.writing import write_atomically
 
         write_atomically(Path(output[0]), get_plotlyjs().encode())
+        Path(log[0]).write_text(f"{output[0]} written\n")
 
 
 rule view:

@@ -15,6 +15,7 @@ rule specimen_table:
         from dnekit.writing import write_atomically
 
         write_atomically(Path(output[0]), specimen_tsv().encode())
+        Path(log[0]).write_text(f"{output[0]}: {len(SPECIMENS)} specimens\n")
 
 
 rule tables:
