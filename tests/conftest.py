@@ -56,3 +56,9 @@ def small_study(tmp_path_factory):
     done = snakemake(folder, "--cores", "2")
     assert done.returncode == 0, done.stderr[-3000:]
     return folder
+
+
+# tests/plugins holds modules that register metrics and experiments on import, for the
+# workflow to load (config `plugins`); collecting them (--doctest-modules) would register
+# them in the test process itself.
+collect_ignore = ["plugins"]
