@@ -39,26 +39,27 @@ def run_study(commit: str, folder: Path) -> tuple[float, float]:
         capture_output=True,
     )
     env = {**os.environ, "PYTHONPATH": str(folder / "src")}
+    log = folder / "bench_study.log"  # a file, not a pipe: Snakemake writes a lot
     start = time.perf_counter()
-    process = subprocess.Popen(
-        [sys.executable, "-m", "snakemake", "--cores", "2"],
-        cwd=folder,
-        env=env,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    parent, peak = psutil.Process(process.pid), 0
-    while process.poll() is None:
-        try:
-            tree = [parent, *parent.children(recursive=True)]
-            peak = max(peak, sum(p.memory_info().rss for p in tree if p.is_running()))
-        except psutil.Error:
-            pass
-        time.sleep(0.2)
+    with open(log, "w") as stream:
+        process = subprocess.Popen(
+            [sys.executable, "-m", "snakemake", "--cores", "2"],
+            cwd=folder,
+            env=env,
+            stdout=stream,
+            stderr=subprocess.STDOUT,
+        )
+        parent, peak = psutil.Process(process.pid), 0
+        while process.poll() is None:
+            try:
+                tree = [parent, *parent.children(recursive=True)]
+                peak = max(peak, sum(p.memory_info().rss for p in tree if p.is_running()))
+            except psutil.Error:
+                pass
+            time.sleep(0.2)
     seconds = time.perf_counter() - start
     if process.returncode != 0:
-        raise SystemExit(f"{commit}: the study failed\n{process.stderr.read()[-3000:]}")
+        raise SystemExit(f"{commit}: the study failed\n{log.read_text()[-3000:]}")
     return seconds, peak / 2**20
 
 
