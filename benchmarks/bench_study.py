@@ -75,6 +75,27 @@ def tables(folder: Path) -> dict[str, bytes]:
     return out
 
 
+def largest_difference(first: bytes, second: bytes) -> float:
+    """The largest relative difference between two CSV tables' numbers (inf when their
+    shapes or text columns differ)."""
+    import io
+
+    import numpy as np
+    import pandas as pd
+
+    a, b = pd.read_csv(io.BytesIO(first)), pd.read_csv(io.BytesIO(second))
+    if a.shape != b.shape or list(a.columns) != list(b.columns):
+        return float("inf")
+    numbers = a.select_dtypes("number").columns
+    if not a.drop(columns=numbers).equals(b.drop(columns=numbers)):
+        return float("inf")
+    x, y = a[numbers].to_numpy(float), b[numbers].to_numpy(float)
+    scale = np.maximum(np.abs(x), np.abs(y))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        relative = np.where(scale > 0, np.abs(x - y) / scale, 0.0)
+    return float(np.nanmax(relative)) if relative.size else 0.0
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--baseline", default="HEAD~1")
@@ -107,6 +128,10 @@ def main() -> None:
         differ = sorted(name for name in base if name in new and base[name] != new[name])
         print(f"byte-identical tables: {len(same)} of {len(base)}")
         print(f"differing: {', '.join(differ) or 'none'}")
+        for name in (n for n in differ if n.endswith(".csv")):
+            print(
+                f"  {name}: largest relative difference {largest_difference(base[name], new[name]):.3g}"
+            )
         print(f"only in the candidate: {', '.join(sorted(set(new) - set(base))) or 'none'}")
 
 
