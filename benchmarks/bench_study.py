@@ -129,9 +129,8 @@ def main() -> None:
         print(f"byte-identical tables: {len(same)} of {len(base)}")
         print(f"differing: {', '.join(differ) or 'none'}")
         for name in (n for n in differ if n.endswith(".csv")):
-            print(
-                f"  {name}: largest relative difference {largest_difference(base[name], new[name]):.3g}"
-            )
+            difference = largest_difference(base[name], new[name])
+            print(f"  {name}: largest relative difference {difference:.3g}")
         print(f"only in the candidate: {', '.join(sorted(set(new) - set(base))) or 'none'}")
 
 
