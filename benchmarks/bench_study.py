@@ -96,6 +96,17 @@ def largest_difference(first: bytes, second: bytes) -> float:
     return float(np.nanmax(relative)) if relative.size else 0.0
 
 
+def job_seconds(folder: Path) -> dict[str, float]:
+    """Each rule's job seconds summed over its jobs (rules with a benchmark file)."""
+    import pandas as pd
+
+    totals = {}
+    for rule in sorted((folder / "results" / "benchmarks").glob("*")):
+        files = list(rule.glob("*.tsv"))
+        totals[rule.name] = float(sum(pd.read_csv(f, sep="\t").s.iloc[0] for f in files))
+    return totals
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--baseline", default="HEAD~1")
@@ -106,12 +117,13 @@ def main() -> None:
         f"Python {platform.python_version()}"
     )
     with tempfile.TemporaryDirectory(prefix="dnekit_bench_study_") as scratch:
-        results = {}
+        results, jobs = {}, {}
         try:
             for label, commit in (("baseline", args.baseline), ("candidate", args.candidate)):
                 folder = Path(scratch) / label
                 seconds, peak = run_study(commit, folder)
                 results[label] = tables(folder)
+                jobs[label] = job_seconds(folder)
                 print(
                     f"{label} {commit}: {seconds:.0f} s ({seconds / 60:.2f} min), "
                     f"peak {peak:.0f} MB"
@@ -123,6 +135,12 @@ def main() -> None:
                     cwd=ROOT,
                     capture_output=True,
                 )
+        print("job seconds by rule (sum over its jobs, Snakemake's benchmark files):")
+        for rule in sorted(set(jobs["baseline"]) | set(jobs["candidate"])):
+            print(
+                f"  {rule}: {jobs['baseline'].get(rule, float('nan')):.1f} / "
+                f"{jobs['candidate'].get(rule, float('nan')):.1f}"
+            )
         base, new = results["baseline"], results["candidate"]
         same = sorted(name for name in base if base[name] == new.get(name))
         differ = sorted(name for name in base if name in new and base[name] != new[name])
