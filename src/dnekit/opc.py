@@ -148,6 +148,11 @@ def patches_per_bin(
     """Patches counted in each of the 8 bins: groups of edge-connected faces of one bin
     with at least `min_faces` faces or, when `min_area` > 0 (molaR's `minimum_area`), with
     an area above `min_area` times the total of `face_areas`."""
+    return _patches(bins, pairs, min_faces, preset, face_areas, min_area)[0]
+
+
+def _patches(bins, pairs, min_faces, preset, face_areas, min_area):
+    """(patches counted per bin, whether each face belongs to a counted patch)."""
     same = (bins[pairs[:, 0]] == bins[pairs[:, 1]]) & (bins[pairs[:, 0]] >= 0)
     linked = pairs[same]
     n = len(bins)
@@ -168,7 +173,8 @@ def patches_per_bin(
         counted = sizes >= max(min_faces, 1)
     patch_bin = np.full(labels.max() + 1, -1)
     patch_bin[labels[member]] = bins[member]
-    return np.bincount(patch_bin[counted & (patch_bin >= 0)], minlength=N_BINS)
+    kept = counted & (patch_bin >= 0)
+    return np.bincount(patch_bin[kept], minlength=N_BINS), member & kept[labels]
 
 
 def _checked_cross_products(mesh: Mesh) -> np.ndarray:
@@ -223,12 +229,16 @@ def _bins_at(preset: str, cross: np.ndarray, degrees: float) -> np.ndarray:
     return opc_bins(_turned_normals(cross, degrees), preset)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class OPCResult:
-    """OPC at one orientation and the patches counted in each of the 8 bins."""
+    """OPC at one orientation, the patches counted in each of the 8 bins, and per face its
+    bin (-1: none, a face with no direction) and whether it lies in a counted patch (what
+    molaR's `OPC3d` colours)."""
 
     opc: int
     per_bin: tuple[int, ...]
+    face_bins: np.ndarray | None = None
+    counted_faces: np.ndarray | None = None
 
 
 def opc_count(
@@ -272,7 +282,7 @@ def opc_count(
         bins = opc_bins(_morphotester_normals(vertices, mesh.faces), preset)
     else:
         bins = _bins_at(preset, cross, rotation)
-    counts = patches_per_bin(
+    counts, counted_faces = _patches(
         bins,
         edge_adjacent_face_pairs(mesh.faces),
         min_faces,
@@ -280,7 +290,12 @@ def opc_count(
         0.5 * np.linalg.norm(cross, axis=1),
         min_area,
     )
-    return OPCResult(opc=int(counts.sum()), per_bin=tuple(int(c) for c in counts))
+    return OPCResult(
+        opc=int(counts.sum()),
+        per_bin=tuple(int(c) for c in counts),
+        face_bins=bins,
+        counted_faces=counted_faces,
+    )
 
 
 def opcr(

@@ -38,7 +38,17 @@ OPC_PRESETS = {
     "doolkit": {"min_faces": 3},
 }
 # `dnekit view`: the colourings a page offers, and where plotly's JavaScript goes.
-VIEW_METRICS = ("ariadne", "dne")
+VIEW_METRICS = (
+    "ariadne",
+    "dne",
+    "convex",
+    "dne_discarded",
+    "opc",
+    "slope",
+    "arc",
+    "footprint",
+    "cervix",
+)
 JS_MODES = ("inline", "shared")
 
 

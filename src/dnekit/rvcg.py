@@ -33,6 +33,20 @@ def rvcg_read(mesh: Mesh) -> Mesh:
     >>> cleaned.faces.tolist(), len(cleaned.vertices)
     ([[0, 1, 2]], 3)
     """
+    return rvcg_read_indexed(mesh)[0]
+
+
+def rvcg_read_indexed(mesh: Mesh) -> tuple[Mesh, np.ndarray, np.ndarray]:
+    """`rvcg_read`, with the input's number of each vertex and each face it keeps (so that
+    per-face values of the mesh as read can be drawn on the mesh as given).
+
+    Examples
+    --------
+    >>> V = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 0, 0]])
+    >>> _, vertices, faces = rvcg_read_indexed(Mesh(V, np.array([[0, 3, 2], [0, 1, 2]])))
+    >>> vertices.tolist(), faces.tolist()
+    ([0, 1, 2], [0])
+    """
     vertices = single_precision(mesh.vertices)
     # Merge every vertex into the first one at its position.
     _, first, inverse = np.unique(vertices, axis=0, return_index=True, return_inverse=True)
@@ -44,8 +58,10 @@ def rvcg_read(mesh: Mesh) -> Mesh:
     faces = faces[distinct]
     _, kept = np.unique(np.sort(faces, axis=1), axis=0, return_index=True)
     faces = faces[np.sort(kept)]
+    face_index = np.flatnonzero(distinct)[np.sort(kept)]
     used = np.zeros(len(vertices), dtype=bool)
     used[faces.ravel()] = True
     renumber = np.cumsum(used) - 1
     normals = None if mesh.normals is None else mesh.normals[used]
-    return Mesh(vertices[used], renumber[faces], normals, mesh.path, mesh.n_triangulated)
+    read = Mesh(vertices[used], renumber[faces], normals, mesh.path, mesh.n_triangulated)
+    return read, np.flatnonzero(used), face_index

@@ -1,24 +1,225 @@
-"""An interactive 3D page of a specimen coloured by its local energy (plotly's Mesh3d).
+"""An interactive 3D page of a specimen: what each metric counted, on the mesh (plotly).
 
-The page shows the cleaned mesh in the file's units with three colourings, switched by
-buttons: ariaDNE's local energy per vertex, DNE's energy per face (e x area, molaR's
-defaults, excluded faces at zero) and ariaDNE's signed energy (convex positive, concave
-negative). Hovering shows the value under the pointer; the title gives the totals. The
-page works offline: plotly's JavaScript is either embedded (one self-contained file, about
-5 MB) or written once beside the pages as ``plotly.min.js`` and shared by all of them.
+The page shows the mesh as the file gives it, in the file's units, with one layer at a time
+chosen from a menu (`LAYERS`, computed by `dnekit.layers`): ariaDNE's local energy per
+vertex and its convex / concave split; DNE's energy per face (e x area, molaR's defaults)
+and the faces DNE left out, coloured by why; OPC's patches in their eight direction
+colours; molaR's slope and ARC per face; RFI's footprint outline under the crown; the
+cervical margin and the crown's up direction that ``--orient cervix`` uses. Each layer has
+its legend (colour bar or categories with their counts) and the title gives its totals;
+hovering shows the value under the pointer and the file's vertex number. The page works
+offline: plotly's JavaScript is either embedded (one self-contained file, about 5 MB) or
+written once beside the pages as ``plotly.min.js`` and shared by all of them.
 """
 
 from __future__ import annotations
 
+import base64
 from pathlib import Path
 
 import numpy as np
 
-from .energies import face_energies
+from .layers import DISCARD_REASONS, NOT_IN_A_PATCH, MeshLayers, mesh_layers
 from .mesh import Mesh
-from .presets import JS_MODES, check_choice
-from .presets import VIEW_METRICS as METRICS
+from .presets import JS_MODES, VIEW_METRICS, check_choice
 from .writing import write_atomically
+
+GREY, RED = "#bfbfbf", "#c0392b"
+# Categories: kept, boundary, ill-conditioned, degenerate, outlier, dropped on reading.
+DISCARD_COLOURS = ("#d9d9d9", "#1f77b4", "#9467bd", "#8c564b", "#d62728", "#ff7f0e")
+# OPC's eight direction bins (molaR's 45-degree sectors from 0), then "not in a patch".
+OPC_COLOURS = (
+    "#e41a1c",
+    "#ff7f00",
+    "#ffd92f",
+    "#4daf4a",
+    "#00bcd4",
+    "#377eb8",
+    "#984ea3",
+    "#f781bf",
+    "#d9d9d9",
+)
+# The menu's entries, in order: `--metric` names the one shown first.
+LAYERS = dict(
+    zip(
+        VIEW_METRICS,
+        (
+            "ariaDNE",
+            "DNE",
+            "convex / concave",
+            "DNE discarded",
+            "OPC patches",
+            "slope",
+            "ARC",
+            "RFI footprint",
+            "cervical margin",
+        ),
+        strict=True,
+    )
+)
+
+
+def _typed(values: np.ndarray) -> dict:
+    """A plotly typed-array spec (base64), which plotly.js decodes wherever data goes, also
+    in a menu's restyle arguments: a tenth of the size of the same numbers as text."""
+    array = np.ascontiguousarray(values)
+    dtype = {"float64": "f8", "float32": "f4", "int8": "i1", "int32": "i4"}[array.dtype.name]
+    return {"dtype": dtype, "bdata": base64.b64encode(array.tobytes()).decode("ascii")}
+
+
+def _stepped(colours) -> list:
+    """A colour scale of flat steps, one per category 0, 1, ..."""
+    n = len(colours)
+    return [stop for k, c in enumerate(colours) for stop in ([k / n, c], [(k + 1) / n, c])]
+
+
+def _layer_styles(layers: MeshLayers, name: str) -> dict:
+    """For every layer: the mesh's colouring (intensity, mode, scale, legend, hover) and
+    the title that gives its totals."""
+    discard = layers.discard_counts()
+    opc_labels = [
+        f"{45 * k}-{45 * (k + 1)}°: {n} patches" for k, n in enumerate(layers.opc_per_bin)
+    ]
+    n_outside = int((layers.opc_faces == NOT_IN_A_PATCH).sum())
+    removed = (
+        f" ({layers.n_removed_vertices} vertices removed by ariaDNE's cleaning drawn at 0)"
+        if layers.n_removed_vertices
+        else ""
+    )
+    aria = (
+        f"ariaDNE (eps {layers.bandwidth:g}, {layers.distance}) {layers.ariadne_total:.6g} "
+        f"(convex {layers.ariadne_convex:.6g}, concave {layers.ariadne_concave:.6g})"
+    )
+    plain = {
+        "intensity": np.zeros(len(layers.vertices)),
+        "intensitymode": "vertex",
+        "colorscale": [[0, GREY], [1, GREY]],
+        "showscale": False,
+        "hovertemplate": "vertex %{customdata}<extra></extra>",
+    }
+    up = layers.crown_up
+    return {
+        "ariadne": (
+            {
+                "intensity": layers.local_energy,
+                "intensitymode": "vertex",
+                "colorscale": [[0, GREY], [1, RED]],
+                "colorbar": "local energy",
+                "hovertemplate": "vertex %{customdata}<br>ariaDNE local energy "
+                "%{intensity:.6g}<extra></extra>",
+            },
+            f"{name}: {aria}{removed}",
+        ),
+        "dne": (
+            {
+                "intensity": layers.dne_energy,
+                "intensitymode": "cell",
+                "colorscale": [[0, GREY], [1, RED]],
+                "colorbar": "e x area",
+                "hovertemplate": "DNE e x area %{intensity:.6g}<extra></extra>",
+            },
+            f"{name}: DNE (molaR's defaults) {layers.dne_total:.6g}; left-out faces at 0",
+        ),
+        "convex": (
+            {
+                "intensity": layers.signed_energy,
+                "intensitymode": "vertex",
+                "colorscale": "RdBu_r",
+                "cmid": 0.0,
+                "colorbar": "convex + / concave -",
+                "hovertemplate": "vertex %{customdata}<br>signed ariaDNE energy "
+                "%{intensity:.6g}<br>(convex > 0, concave < 0)<extra></extra>",
+            },
+            f"{name}: ariaDNE's convex / concave split: convex {layers.ariadne_convex:.6g}, "
+            f"concave {layers.ariadne_concave:.6g}",
+        ),
+        "dne_discarded": (
+            {
+                "intensity": layers.dne_discard,
+                "intensitymode": "cell",
+                "colorscale": _stepped(DISCARD_COLOURS),
+                "cmin": -0.5,
+                "cmax": len(DISCARD_COLOURS) - 0.5,
+                "colorbar": "why left out",
+                "ticks": [f"{reason} ({discard[reason]})" for reason in DISCARD_REASONS.values()],
+                "hovertemplate": "reason %{intensity}<extra></extra>",
+            },
+            f"{name}: faces DNE left out: "
+            + ", ".join(f"{n} {reason}" for reason, n in discard.items() if reason != "kept"),
+        ),
+        "opc": (
+            {
+                "intensity": layers.opc_faces,
+                "intensitymode": "cell",
+                "colorscale": _stepped(OPC_COLOURS),
+                "cmin": -0.5,
+                "cmax": len(OPC_COLOURS) - 0.5,
+                "colorbar": "direction (molaR's bins)",
+                "ticks": [*opc_labels, f"not in a counted patch ({n_outside} faces)"],
+                "hovertemplate": "bin %{intensity}<extra></extra>",
+            },
+            f"{name}: OPC (molaR's defaults) {layers.opc_total} patches",
+        ),
+        "slope": (
+            {
+                "intensity": layers.face_slopes,
+                "intensitymode": "cell",
+                "colorscale": "Viridis",
+                "colorbar": "slope (degrees)",
+                "hovertemplate": "slope %{intensity:.0f}°<extra></extra>",
+            },
+            f"{name}: slope (molaR) {layers.slope_total:.6g}°",
+        ),
+        "arc": (
+            {
+                "intensity": layers.face_arc,
+                "intensitymode": "cell",
+                "colorscale": "RdBu_r",
+                "cmid": 0.0,
+                "colorbar": "ARC",
+                "hovertemplate": "ARC %{intensity:.4g}<extra></extra>",
+            },
+            f"{name}: ARC (molaR) {layers.arc_total:.6g}",
+        ),
+        "footprint": (
+            plain,
+            f"{name}: RFI {layers.rfi_total:.6g}: 3D area "
+            f"{layers.area_3d:.6g}, 2D area {layers.area_2d:.6g} (the footprint "
+            "outline in XY, drawn under the crown)",
+        ),
+        "cervix": (
+            plain,
+            f"{name}: "
+            + (
+                f"cervical margin of {len(layers.margin)} vertices; crown up "
+                f"({up[0]:.3f}, {up[1]:.3f}, {up[2]:.3f})"
+                if up is not None
+                else "a closed surface: no cervical margin"
+            ),
+        ),
+    }
+
+
+def _restyle(style: dict) -> dict:
+    """The Mesh3d attributes of one layer's colouring, for a trace or a menu entry."""
+    values = np.asarray(style["intensity"])
+    if values.dtype.kind == "f":
+        values = np.nan_to_num(values, nan=0.0)
+    ticks = style.get("ticks")
+    colorbar = {"title": {"text": style.get("colorbar", "")}}
+    if ticks:
+        colorbar.update(tickvals=list(range(len(ticks))), ticktext=ticks)
+    return {
+        "intensity": values,
+        "intensitymode": style["intensitymode"],
+        "colorscale": style["colorscale"],
+        "cmin": style.get("cmin"),
+        "cmax": style.get("cmax"),
+        "cmid": style.get("cmid"),
+        "showscale": style.get("showscale", True),
+        "colorbar": colorbar,
+        "hovertemplate": style["hovertemplate"],
+    }
 
 
 def energy_figure(
@@ -28,115 +229,129 @@ def energy_figure(
     metric: str = "ariadne",
     workers: int = 1,
 ):
-    """A plotly figure of the mesh coloured by local energy, `metric` shown first.
+    """A plotly figure of the mesh with every layer (`LAYERS`), `metric` shown first.
 
-    Returns the figure and the values it carries: a dict with the cleaned mesh's vertices
-    (file units), faces, the file's index of each vertex, ariaDNE's per-vertex local
-    energy and curvature, and DNE's per-face energy.
+    Returns the figure and its `dnekit.layers.MeshLayers` (the values it carries).
     """
     import plotly.graph_objects as go
 
-    check_choice("metric", metric, METRICS)
-    energies = face_energies(mesh, bandwidth, distance, workers, boundary="vertex", frame="file")
-    clean, result, face_energy = energies.clean, energies.result, energies.dne
-    vertices = clean.vertices / clean.scale + clean.center
-    signed = np.where(result.is_convex, result.local_energy, -result.local_energy)
-    x, y, z = vertices.T
-    i, j, k = clean.faces.T
-    vertex_number = clean.vertex_index
-    common = {
-        "x": x,
-        "y": y,
-        "z": z,
-        "i": i,
-        "j": j,
-        "k": k,
-        "flatshading": False,
-        "lighting": {"ambient": 0.5, "diffuse": 0.7, "specular": 0.1},
-    }
-    traces = [
-        go.Mesh3d(
-            **common,
-            intensity=result.local_energy,
-            intensitymode="vertex",
-            colorscale=[[0, "#bfbfbf"], [1, "#c0392b"]],
-            name="ariaDNE",
-            customdata=vertex_number,
-            hovertemplate="vertex %{customdata}<br>ariaDNE local energy "
-            "%{intensity:.6g}<extra></extra>",
-            colorbar={"title": {"text": "local energy"}},
-        ),
-        go.Mesh3d(
-            **common,
-            intensity=face_energy,
-            intensitymode="cell",
-            colorscale=[[0, "#bfbfbf"], [1, "#c0392b"]],
-            name="DNE",
-            hovertemplate="DNE e x area %{intensity:.6g}<extra></extra>",
-            colorbar={"title": {"text": "e x area"}},
-        ),
-        go.Mesh3d(
-            **common,
-            intensity=signed,
-            intensitymode="vertex",
-            cmid=0.0,
-            colorscale="RdBu_r",
-            name="convex / concave",
-            customdata=vertex_number,
-            hovertemplate="vertex %{customdata}<br>signed ariaDNE energy "
-            "%{intensity:.6g}<br>(convex > 0, concave < 0)"
-            "<extra></extra>",
-            colorbar={"title": {"text": "convex + / concave -"}},
-        ),
-    ]
-    first = 0 if metric == "ariadne" else 1
-    for number, trace in enumerate(traces):
-        trace.visible = number == first
-    buttons = [
-        {
-            "label": label,
-            "method": "update",
-            "args": [{"visible": [n == number for n in range(len(traces))]}],
-        }
-        for number, label in enumerate(("ariaDNE", "DNE", "convex / concave"))
-    ]
+    check_choice("metric", metric, VIEW_METRICS)
+    layers = mesh_layers(mesh, bandwidth, distance, workers)
     name = Path(mesh.path).name if mesh.path else "mesh"
-    title = (
-        f"{name}: ariaDNE (eps {bandwidth:g}, {distance}) {result.total:.6g} "
-        f"(convex {result.convex:.6g}, concave {result.concave:.6g}); "
-        f"DNE (molaR) {energies.dne_result.dne:.6g}"
+    styles = _layer_styles(layers, name)
+    x, y, z = layers.vertices.T
+    first = _restyle(styles[metric][0])
+    surface = go.Mesh3d(
+        x=x,
+        y=y,
+        z=z,
+        i=layers.faces[:, 0],
+        j=layers.faces[:, 1],
+        k=layers.faces[:, 2],
+        customdata=np.arange(len(x)),
+        flatshading=False,
+        name="mesh",
+        lighting={"ambient": 0.5, "diffuse": 0.7, "specular": 0.1},
+        **first,
     )
-    figure = go.Figure(traces)
+    # The overlays: the footprint outline at the crown's lowest level, the cervical margin
+    # and the crown's up direction from the margin's centre.
+    base = float(z.min())
+    segments = [
+        np.array([[s[0], s[1], base], [s[2], s[3], base], [np.nan] * 3])
+        for s in layers.footprint.reshape(-1, 4)
+    ]
+    outline = np.vstack(segments) if segments else np.empty((0, 3))
+    footprint = go.Scatter3d(
+        x=outline[:, 0],
+        y=outline[:, 1],
+        z=outline[:, 2],
+        mode="lines",
+        line={"color": "#08519c", "width": 4},
+        name="footprint outline",
+        visible=metric == "footprint",
+        hoverinfo="skip",
+    )
+    overlays = [footprint]
+    if layers.margin is not None:
+        loop = layers.vertices[np.r_[layers.margin, layers.margin[:1]]]
+        reach = 0.5 * float(np.ptp(layers.vertices, axis=0).max())
+        # From the crown's highest point along its up direction, so that it is not hidden.
+        top = float(((layers.vertices - layers.margin_centre) @ layers.crown_up).max())
+        start = layers.margin_centre + top * layers.crown_up
+        arrow = np.vstack([start, start + reach * layers.crown_up])
+        overlays += [
+            go.Scatter3d(
+                x=loop[:, 0],
+                y=loop[:, 1],
+                z=loop[:, 2],
+                mode="lines",
+                line={"color": "#08519c", "width": 5},
+                name="cervical margin",
+                visible=metric == "cervix",
+                hoverinfo="skip",
+            ),
+            go.Scatter3d(
+                x=arrow[:, 0],
+                y=arrow[:, 1],
+                z=arrow[:, 2],
+                mode="lines+markers",
+                line={"color": "#d62728", "width": 6},
+                marker={"size": 3},
+                name="crown up",
+                visible=metric == "cervix",
+                hoverinfo="skip",
+            ),
+        ]
+    owner = {"footprint": [0], "cervix": [1, 2]}  # which overlays each layer shows
+    entries = []
+    for key, label in LAYERS.items():
+        style, title = styles[key]
+        colouring = _restyle(style)
+        colouring["intensity"] = _typed(colouring["intensity"])
+        shown = [True] + [n in owner.get(key, []) for n in range(len(overlays))]
+        update = {
+            attribute: [value] + [None] * len(overlays) for attribute, value in colouring.items()
+        }
+        update["visible"] = shown
+        entries.append(
+            {"label": label, "method": "update", "args": [update, {"title.text": title}]}
+        )
+    figure = go.Figure([surface, *overlays])
     figure.update_layout(
-        title={"text": title, "font": {"size": 13}},
+        title={
+            "text": styles[metric][1],
+            "font": {"size": 13},
+            "x": 0.01,
+            "xanchor": "left",
+            "y": 0.985,
+            "yanchor": "top",
+            "yref": "container",
+        },
+        # The menu below the title, never over it.
         updatemenus=[
             {
-                "type": "buttons",
-                "direction": "right",
-                "x": 0,
-                "y": 1.06,
+                "type": "dropdown",
+                "direction": "down",
+                "x": 0.01,
                 "xanchor": "left",
-                "buttons": buttons,
-                "active": first,
+                "y": 1.0,
+                "yanchor": "bottom",
+                "buttons": entries,
+                "active": list(LAYERS).index(metric),
+                "showactive": True,
             }
         ],
+        showlegend=False,
         scene={
             "aspectmode": "data",
             "xaxis": {"visible": False},
             "yaxis": {"visible": False},
             "zaxis": {"visible": False},
         },
-        margin={"l": 0, "r": 0, "t": 60, "b": 0},
+        margin={"l": 0, "r": 0, "t": 90, "b": 0},
     )
-    values = {
-        "vertices": vertices,
-        "faces": clean.faces,
-        "vertex_index": vertex_number,
-        "local_energy": result.local_energy,
-        "curvature": result.curvature,
-        "face_energy": face_energy,
-    }
-    return figure, values
+    return figure, layers
 
 
 def write_page(figure, path, js: str = "inline", write_library: bool = True) -> Path:

@@ -20,33 +20,16 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
-PACKAGES = ("slurmctld", "slurmd", "slurm-client", "munge")
-PROGRAMS = ("slurmctld", "slurmd", "sbatch", "srun", "squeue", "scancel", "sinfo", "munged")
+from debian_packages import Unavailable  # noqa: F401 (the cluster test catches it from here)
+from debian_packages import ensure_installed as ensure_debian_packages
 
-
-class Unavailable(RuntimeError):
-    """This machine cannot run the cluster (no root, no apt, no packages); the reason."""
+PACKAGES = ["slurmctld", "slurmd", "slurm-client", "munge"]
+PROGRAMS = ["slurmctld", "slurmd", "sbatch", "srun", "squeue", "scancel", "sinfo", "munged"]
 
 
 def ensure_installed() -> None:
     """Install the four Debian packages where a program of theirs is missing."""
-    if all(shutil.which(program) for program in PROGRAMS):
-        return
-    if os.geteuid() != 0:
-        raise Unavailable("SLURM is not installed and installing it needs root")
-    if shutil.which("apt-get") is None:
-        raise Unavailable("SLURM is not installed and this machine has no apt-get")
-    environment = {**os.environ, "DEBIAN_FRONTEND": "noninteractive"}
-    install = ["apt-get", "install", "-y", "-q", "--no-install-recommends", *PACKAGES]
-    done = subprocess.run(install, capture_output=True, text=True, env=environment)
-    if done.returncode != 0:
-        # A fresh machine may have no package lists yet.
-        subprocess.run(["apt-get", "update", "-q"], capture_output=True, env=environment)
-        done = subprocess.run(install, capture_output=True, text=True, env=environment)
-    if done.returncode != 0 or not all(shutil.which(program) for program in PROGRAMS):
-        raise Unavailable(
-            "apt-get could not install " + " ".join(PACKAGES) + ": " + done.stderr.strip()[-500:]
-        )
+    ensure_debian_packages(PACKAGES, PROGRAMS)
 
 
 def _free_port() -> int:

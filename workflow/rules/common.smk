@@ -180,3 +180,17 @@ def config_hash():
     from dnekit.summary import config_hash as digest
 
     return digest(config)
+
+
+def write_logged(path, payload, log):
+    """Write a rule's one output atomically and say so in its log."""
+    from dnekit.writing import write_atomically
+
+    write_atomically(Path(path), payload)
+    Path(log).write_text(f"{path}: {len(payload)} bytes written\n")
+
+
+def plotly_javascript():
+    from plotly.offline import get_plotlyjs
+
+    return get_plotlyjs().encode()

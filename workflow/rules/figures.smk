@@ -56,11 +56,7 @@ rule plotly_js:
         mem_mb=500,
         runtime=5,
     run:
-        from plotly.offline import get_plotlyjs
-        from dnekit.writing import write_atomically
-
-        write_atomically(Path(output[0]), get_plotlyjs().encode())
-        Path(log[0]).write_text(f"{output[0]} written\n")
+        write_logged(output[0], plotly_javascript(), log[0])
 
 
 rule view:

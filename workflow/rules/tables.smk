@@ -12,10 +12,7 @@ rule specimen_table:
     params:
         digest=specimen_digest(),
     run:
-        from dnekit.writing import write_atomically
-
-        write_atomically(Path(output[0]), specimen_tsv().encode())
-        Path(log[0]).write_text(f"{output[0]}: {len(SPECIMENS)} specimens\n")
+        write_logged(output[0], specimen_tsv().encode(), log[0])
 
 
 rule tables:
