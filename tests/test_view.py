@@ -121,6 +121,7 @@ def test_page_holds_the_mesh_and_the_per_vertex_values(page):
         "footprint outline",
         "cervical margin",
         "crown up",
+        "margin plane",
     ]
     mesh = load_mesh(data_mesh("molar_Tooth.ply"))
     clean = clean_mesh(mesh, warn_components=False)
@@ -147,12 +148,12 @@ def test_page_holds_the_mesh_and_the_per_vertex_values(page):
         (total,) = list(csv.DictReader(stream))
     assert f"{float(total['ariadne']):.6g}" in html
     # Only the first layer's overlays (none) are shown; the title is the first layer's.
-    assert [t.get("visible", True) for t in traces] == [True, False, False, False]
+    assert [t.get("visible", True) for t in traces] == [True, False, False, False, False]
     # Each menu entry shows its own overlays and no other.
     shown = {e["label"]: e["args"][0]["visible"] for e in entries}
-    assert shown["RFI footprint"] == [True, True, False, False]
-    assert shown["cervical margin"] == [True, False, True, True]
-    assert shown["DNE discarded"] == [True, False, False, False]
+    assert shown["RFI footprint"] == [True, True, False, False, False]
+    assert shown["cervical margin"] == [True, False, True, True, True]
+    assert shown["DNE discarded"] == [True, False, False, False, False]
 
 
 @pytest.mark.parametrize("name", data_mesh_names())

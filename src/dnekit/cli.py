@@ -26,6 +26,8 @@ from .metrics import number as _number
 from .presets import (
     DECIMATION_METHODS,
     JS_MODES,
+    MAP_LAYERS,
+    MAP_VIEWS,
     NOISE_FRAMES,
     OPC_PRESETS,
     ORIENTATIONS,
@@ -168,6 +170,46 @@ def _parser() -> argparse.ArgumentParser:
     _opcr_options(opcr)
     _orient_option(opcr)
     opcr.set_defaults(run=_run_opcr)
+
+    maps = commands.add_parser(
+        "map",
+        help="a still map of one layer for papers (PNG, SVG or PDF)",
+        description="Render one layer of `dnekit view` (what a metric counted) as a still "
+        "picture: a camera preset or given angles, an orthographic camera, a colour bar with "
+        "units or categories with counts, a scale bar in the file's units; the same bytes "
+        "for the same input.",
+    )
+    maps.add_argument("mesh", type=Path, metavar="MESH")
+    maps.add_argument("--output", "-o", type=Path, required=True, help="FILE.png, .svg or .pdf")
+    maps.add_argument("--metric", choices=MAP_LAYERS, default=MAP_LAYERS[0], help="the layer")
+    maps.add_argument("--view", choices=tuple(MAP_VIEWS), default="occlusal")
+    maps.add_argument(
+        "--angles",
+        nargs=2,
+        type=real,
+        metavar=("ELEVATION", "AZIMUTH"),
+        help="the camera's elevation and azimuth in degrees, instead of --view",
+    )
+    maps.add_argument("--log", action="store_true", help="a logarithmic colour scale")
+    maps.add_argument("--dpi", type=_at_least_one, default=300)
+    maps.add_argument("--units", default="mm", help="the file's units, for the scale bar")
+    maps.add_argument(
+        "--bandwidth",
+        "-e",
+        type=real,
+        default=PAPER_BANDWIDTH,
+        metavar="E",
+        help=f"ariaDNE bandwidth (default {PAPER_BANDWIDTH:g})",
+    )
+    maps.add_argument("--distance", choices=DISTANCES, default=DISTANCES[0])
+    maps.add_argument(
+        "--orient",
+        choices=ORIENTATIONS,
+        default="cervix",
+        help="cervix (default): turn the crown by its cervical margin first, so that the views "
+        "are occlusal and from the sides; none: as it lies",
+    )
+    maps.set_defaults(run=_run_map)
 
     view = commands.add_parser(
         "view",
@@ -809,6 +851,29 @@ def _run_view(args) -> int:
     )
     write_page(figure, args.output, args.js)
     print(f"{args.output}: page of {args.mesh}", file=sys.stderr)
+    return 0
+
+
+def _run_map(args) -> int:
+    from .formats import load_mesh
+    from .maps import map_of
+
+    angles = None if args.angles is None else tuple(args.angles)
+    map_of(
+        load_mesh(args.mesh),
+        args.metric,
+        args.output,
+        args.orient,
+        args.bandwidth,
+        args.distance,
+        _available_cores(),
+        view=args.view,
+        angles=angles,
+        log=args.log,
+        dpi=args.dpi,
+        units=args.units,
+    )
+    print(f"{args.output}: map of {args.mesh} ({args.metric})", file=sys.stderr)
     return 0
 
 

@@ -50,6 +50,18 @@ VIEW_METRICS = (
     "cervix",
 )
 JS_MODES = ("inline", "shared")
+# `dnekit map`: the layers a still map can show, and its camera presets as (elevation,
+# azimuth) in degrees. With `--orient cervix` the occlusal plane is XY and the margin's long
+# axis X, so the two sides across that axis are the buccal and lingual views; which of them
+# is buccal depends on the tooth, which dnekit cannot tell: "buccal" looks from -Y.
+MAP_LAYERS = ("ariadne", "dne", "convex", "dne_discarded", "opc", "slope", "arc")
+MAP_VIEWS = {
+    "occlusal": (90.0, -90.0),
+    "buccal": (0.0, -90.0),
+    "lingual": (0.0, 90.0),
+    "mesial": (0.0, 180.0),
+    "distal": (0.0, 0.0),
+}
 
 
 def check_choice(name: str, value: str, valid: Iterable[str]) -> None:

@@ -222,6 +222,37 @@ def _restyle(style: dict) -> dict:
     }
 
 
+def _plane(layers: MeshLayers, reach: float, visible: bool):
+    """The plane `--orient cervix` fits to the margin: a translucent square about the
+    margin's centre."""
+    import plotly.graph_objects as go
+
+    up = layers.crown_up
+    first = np.cross(up, [1.0, 0, 0] if abs(up[0]) < 0.9 else [0, 1.0, 0])
+    first /= np.linalg.norm(first)
+    second = np.cross(up, first)
+    corners = np.array(
+        [
+            layers.margin_centre + reach * (a * first + b * second)
+            for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1))
+        ]
+    )
+    return go.Mesh3d(
+        x=corners[:, 0],
+        y=corners[:, 1],
+        z=corners[:, 2],
+        i=[0, 0],
+        j=[1, 2],
+        k=[2, 3],
+        color="#6baed6",
+        opacity=0.35,
+        name="margin plane",
+        visible=visible,
+        hoverinfo="skip",
+        showscale=False,
+    )
+
+
 def energy_figure(
     mesh: Mesh,
     bandwidth: float = 0.08,
@@ -302,8 +333,15 @@ def energy_figure(
                 visible=metric == "cervix",
                 hoverinfo="skip",
             ),
+            _plane(layers, reach, visible=metric == "cervix"),
         ]
-    owner = {"footprint": [0], "cervix": [1, 2]}  # which overlays each layer shows
+    owner = {"footprint": [0], "cervix": [1, 2, 3]}  # which overlays each layer shows
+    # The footprint is seen from above, as RFI projects it.
+    views = {
+        "footprint": {
+            "scene.camera": {"eye": {"x": 0, "y": 0, "z": 2.2}, "up": {"x": 0, "y": 1, "z": 0}}
+        }
+    }
     entries = []
     for key, label in LAYERS.items():
         style, title = styles[key]
@@ -315,7 +353,11 @@ def energy_figure(
         }
         update["visible"] = shown
         entries.append(
-            {"label": label, "method": "update", "args": [update, {"title.text": title}]}
+            {
+                "label": label,
+                "method": "update",
+                "args": [update, {"title.text": title, **views.get(key, {})}],
+            }
         )
     figure = go.Figure([surface, *overlays])
     figure.update_layout(
