@@ -205,3 +205,17 @@ def test_view_refuses_a_page_that_is_not_html(tmp_path, capsys):
     mesh = data_mesh("signdne_low.ply")
     assert main(["view", str(mesh), "-o", str(tmp_path / "a.png")]) == 1
     assert "name it .html" in capsys.readouterr().err
+
+
+def test_a_closed_surface_has_every_layer_but_the_footprint_and_the_margin(tmp_path):
+    from dnekit import Mesh
+    from dnekit.formats import save_ply
+    from dnekit.shapes import icosphere
+
+    save_ply(tmp_path / "ball.ply", Mesh(*icosphere(2)))
+    assert main(["view", str(tmp_path / "ball.ply"), "-o", str(tmp_path / "ball.html")]) == 0
+    html = (tmp_path / "ball.html").read_text()
+    assert "a closed surface has no footprint" in html
+    assert "a closed surface: no cervical margin" in html
+    # Only the footprint outline (empty) beside the mesh: no margin, arrow or plane.
+    assert [t["name"] for t in plotted_traces(html)] == ["mesh", "footprint outline"]

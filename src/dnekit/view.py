@@ -185,7 +185,10 @@ def _layer_styles(layers: MeshLayers, name: str) -> dict:
             plain,
             f"{name}: RFI {layers.rfi_total:.6g}: 3D area "
             f"{layers.area_3d:.6g}, 2D area {layers.area_2d:.6g} (the footprint "
-            "outline in XY, drawn under the crown)",
+            "outline in XY, drawn under the crown)"
+            if np.isfinite(layers.area_2d)
+            else f"{name}: a closed surface has no footprint: RFI compares an open crown "
+            "surface with it",
         ),
         "cervix": (
             plain,
