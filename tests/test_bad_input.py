@@ -4,6 +4,7 @@ Each test asserts the exit status, the single message line, and which files exis
 """
 
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -762,3 +763,70 @@ def test_a_file_name_that_is_not_utf8_is_kept_as_its_bytes(tmp_path):
     out = tmp_path / "out.csv"
     assert main(["dne", str(mesh), "--output", str(out)]) == 0
     assert b"bad\xff.ply," in out.read_bytes()
+
+
+def _sparse(path, head: bytes, size: int):
+    """A file of `size` bytes that starts with `head` and takes no disk (a hole)."""
+    with open(path, "wb") as stream:
+        stream.write(head)
+        stream.truncate(size)
+    return path
+
+
+@pytest.mark.parametrize(
+    "name, head, problem",
+    [
+        (
+            "zeros.ply",
+            b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+            b"property float y\nproperty float z\nelement face 1\n"
+            b"property list uchar int vertex_indices\nend_header\n",
+            "more than the 3 vertex, 1 face its header declares can take",
+        ),
+        (
+            "zeros_ascii.ply",
+            b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+            b"property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+            b"end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+            "more than the 3 vertex, 1 face its header declares can take",
+        ),
+        ("no_end.ply", b"ply\nformat ascii 1.0\ncomment " + b"x" * 100, "no end_header line"),
+        (
+            "zeros.off",
+            b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+            "more than its 3 vertices and 1 faces can take",
+        ),
+        ("zeros.stl", b"\0" * 80 + (1).to_bytes(4, "little"), "declares 1 triangles"),
+    ],
+)
+def test_a_body_far_longer_than_its_header_is_refused_before_it_is_read(
+    tmp_path, name, head, problem
+):
+    """2 GB behind a 3-vertex header (a hole in the file, so it costs no disk): refused from
+    the header and the file's size in well under a second, never read into memory."""
+    import resource
+
+    path = _sparse(tmp_path / name, head, 2 * 2**30)
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    start = time.perf_counter()
+    with pytest.raises(MeshReadError, match=re.escape(problem)) as error:
+        load_mesh(path)
+    assert time.perf_counter() - start < 1.0
+    assert str(path) in str(error.value)
+    grown_kb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before
+    assert grown_kb < 100_000  # far from the 2 GB a read would take
+
+
+def test_directories_fifos_and_devices_are_refused_by_what_they_are(tmp_path):
+    (tmp_path / "folder.ply").mkdir()
+    os.mkfifo(tmp_path / "pipe.ply")  # opening it would block: it is never opened
+    (tmp_path / "zero.stl").symlink_to("/dev/zero")
+    for name, kind in (
+        ("folder.ply", "directory"),
+        ("pipe.ply", "FIFO"),
+        ("zero.stl", "character device"),
+    ):
+        with pytest.raises(MeshReadError, match=f"{name}: is a {kind}, not a mesh file"):
+            load_mesh(tmp_path / name)
+    with pytest.raises(MeshReadError, match="gone.ply: no such file"):
+        load_mesh(tmp_path / "gone.ply")

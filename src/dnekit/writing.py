@@ -32,7 +32,7 @@ def write_all_atomically(outputs: list[tuple[Path, bytes]]) -> None:
             path = Path(path)
             target = Path(os.path.realpath(path)) if path.is_symlink() else path
             try:
-                kind = _file_kind(target)
+                kind = file_kind(target)
                 if kind in ("character device", "FIFO"):
                     staged.append((path, target, None, payload))
                     continue
@@ -66,7 +66,7 @@ def write_all_atomically(outputs: list[tuple[Path, bytes]]) -> None:
             _remove(temporary)
 
 
-def _file_kind(path: Path) -> str | None:
+def file_kind(path: Path) -> str | None:
     """None for a regular file or nothing at all, else what is there ("directory",
     "character device", "FIFO", ...)."""
     try:

@@ -13,6 +13,7 @@ many there were.
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -66,12 +67,7 @@ def load_mesh(path, round_to_declared: bool = False) -> Mesh:
             + ", ".join(READERS),
             path,
         )
-    if not path.is_file():
-        raise MeshReadError("no such file" if not path.exists() else "not a file", path)
-    try:
-        data = path.read_bytes()
-    except OSError as error:
-        raise MeshReadError(f"cannot read the file ({error.strerror})", path) from error
+    data = _read_checked(path, suffix)
     reader = READERS[suffix]
     try:
         vertices, polygons, normals = reader(data, round_to_declared)
@@ -81,6 +77,37 @@ def load_mesh(path, round_to_declared: bool = False) -> Mesh:
     except (ValueError, IndexError, UnicodeDecodeError, OverflowError) as error:
         raise MeshReadError(f"malformed {suffix[1:].upper()} file ({error})", path) from None
     return _checked_mesh(vertices, faces, normals, path, n_triangulated)
+
+
+# The bytes read before the rest: enough for any header. A body far longer than its header
+# allows is refused from them and the file's size, before the rest is read.
+HEAD_BYTES = 1 << 20
+# File suffix -> (head, size) -> an error message, or None: what a format's header says of
+# the file's size (OBJ declares nothing).
+SIZE_CHECKS = {".ply": ply.size_problem, ".off": off.size_problem, ".stl": stl.size_problem}
+
+
+def _read_checked(path: Path, suffix: str) -> bytes:
+    """The file's bytes, once it is known to be a regular file whose size its header allows
+    (a directory, FIFO or device is refused by what it is, and never opened)."""
+    from ..writing import file_kind
+
+    if not path.exists():
+        raise MeshReadError("no such file", path)
+    kind = file_kind(path)
+    if kind is not None:
+        raise MeshReadError(f"is a {kind}, not a mesh file", path)
+    try:
+        with open(path, "rb") as stream:
+            size = os.fstat(stream.fileno()).st_size
+            head = stream.read(HEAD_BYTES)
+            check = SIZE_CHECKS.get(suffix)
+            problem = check(head, size) if check else None
+            if problem:
+                raise MeshReadError(problem, path)
+            return head + stream.read()
+    except OSError as error:
+        raise MeshReadError(f"cannot read the file ({error.strerror})", path) from error
 
 
 def save_ply(path, mesh: Mesh) -> None:

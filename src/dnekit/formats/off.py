@@ -35,3 +35,27 @@ def read(data: bytes, round_to_declared: bool):
         polygons.append([int(w) for w in words[1 : 1 + corners]])
     normals = table[:, 3:6] if has_normals else None
     return table[:, :3], polygons, normals
+
+
+def size_problem(head: bytes, size: int) -> str | None:
+    """Why a file of `size` bytes cannot be the OFF its first bytes declare (far longer than
+    its vertex and face counts allow: at most 16 values a vertex line, 65,535 corners and
+    four colour values a face, 64 bytes a value), or None."""
+    words = []
+    for line in head[:65536].decode("utf-8", errors="replace").splitlines():
+        words += line.split("#", 1)[0].split()
+        if len(words) >= 3:
+            break
+    if not words or not words[0].endswith("OFF"):
+        return None
+    try:
+        n_vertices, n_faces = int(words[1]), int(words[2])
+    except (IndexError, ValueError):
+        return None
+    largest = 65536 + 64 * (16 * n_vertices + (1 + 65_535 + 4) * n_faces)
+    if size > largest:
+        return (
+            f"the file is {size:,} bytes, more than its {n_vertices:,} vertices and "
+            f"{n_faces:,} faces can take ({largest:,} bytes at most): padded or corrupt"
+        )
+    return None

@@ -299,3 +299,47 @@ def write(path, mesh: Mesh) -> None:
         path,
         ("\n".join(header) + "\n").encode("ascii") + vertex_block.tobytes() + face_block.tobytes(),
     )
+
+
+# What a header allows a file's size to be, checked before the body is read: a list may
+# hold at most this many entries (a face of 65,535 corners), an ascii value at most this
+# many bytes with its separator.
+MAX_LIST_LENGTH = 65_535
+ASCII_VALUE_BYTES = 64
+
+
+def size_problem(head: bytes, size: int) -> str | None:
+    """Why a file of `size` bytes cannot be the PLY its first bytes `head` declare (longer
+    than every element the header declares can take), or None."""
+    head = head.removeprefix(b"\xef\xbb\xbf")
+    if not head.startswith(b"ply"):
+        return None  # the reader says what is wrong
+    try:
+        file_format, elements, body_start = _parse_ply_header(head)
+    except MeshReadError:
+        if len(head) < size:  # the header runs past the first bytes: no PLY header does
+            return f"PLY header has no end_header line in its first {len(head):,} bytes"
+        return None
+    largest = body_start + 4096  # slack for trailing blank lines
+    for element in elements:
+        row = 0
+        for _, count_type, value_type in element["properties"]:
+            if count_type is None:
+                row += (
+                    ASCII_VALUE_BYTES if file_format == "ascii" else np.dtype(value_type).itemsize
+                )
+                continue
+            counts = np.iinfo(np.dtype(count_type))
+            entries = min(int(counts.max), MAX_LIST_LENGTH)
+            if file_format == "ascii":
+                row += (1 + entries) * ASCII_VALUE_BYTES
+            else:
+                row += np.dtype(count_type).itemsize + entries * np.dtype(value_type).itemsize
+        largest += element["count"] * row
+    if size > largest:
+        declared = ", ".join(f"{e['count']:,} {e['name']}" for e in elements)
+        return (
+            f"the file is {size:,} bytes, more than the {declared} its header declares "
+            f"can take ({largest:,} bytes at most): padded or corrupt"
+        )
+    return None

@@ -41,3 +41,18 @@ def read(data: bytes, round_to_declared: bool):
     rank = np.empty_like(order)
     rank[order] = np.arange(len(order))
     return unique[order], rank[inverse.reshape(-1)].reshape(-1, 3), None
+
+
+def size_problem(head: bytes, size: int) -> str | None:
+    """Why a file of `size` bytes can be neither a binary STL (its size must be 84 bytes and
+    50 a triangle) nor an ascii one, from its first bytes, or None."""
+    if head.lstrip().startswith(b"solid") and _looks_like_text(head):
+        return None
+    if size >= 84:
+        declared = int(np.frombuffer(head, "<u4", 1, 80)[0])
+        if size != 84 + 50 * declared:
+            return (
+                f"binary STL of {size:,} bytes, but its header declares {declared:,} "
+                f"triangles ({84 + 50 * declared:,} bytes): truncated or padded"
+            )
+    return None
