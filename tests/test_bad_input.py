@@ -17,7 +17,7 @@ import pytest
 from conftest import data_mesh
 from dnekit import load_mesh
 from dnekit.cli import main, per_vertex_names
-from dnekit.errors import MeshReadError
+from dnekit.errors import MeshError, MeshReadError
 
 PLY_TRIANGLE = (
     "ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\n"
@@ -236,7 +236,13 @@ def test_opcr_of_a_mesh_without_usable_normals_is_an_error_not_a_hang(tmp_path, 
     mesh = load_mesh(data_mesh("signdne_low.ply"))
     write_off(path, mesh.vertices * 1e-150, mesh.faces)
     assert main(["opcr", str(path)]) == 1
-    one_error(capsys, "tiny.off", "no face has a usable normal")
+    # Refused when read, before any work (once it was an endless loop in OPCR).
+    one_error(capsys, "tiny.off", "below 1e-75, where areas and curvatures underflow: rescale")
+    from dnekit import Mesh
+    from dnekit.opc import opcr
+
+    with pytest.raises(MeshError, match="no face has a usable normal"):
+        opcr(Mesh(mesh.vertices * 1e-170, mesh.faces))
 
 
 def test_rfi_far_from_the_origin_and_huge(tmp_path):
@@ -830,3 +836,68 @@ def test_directories_fifos_and_devices_are_refused_by_what_they_are(tmp_path):
             load_mesh(tmp_path / name)
     with pytest.raises(MeshReadError, match="gone.ply: no such file"):
         load_mesh(tmp_path / "gone.ply")
+
+
+SCALE_METRICS = "ariadne,dne,rfi,opcr,slope,arc"
+
+
+def test_every_metric_is_scale_consistent_or_a_clear_refusal(tmp_path):
+    """The tooth at random scales from 1e-300 to 1e300: each command either gives the
+    values it gives at scale 1 (every metric here is scale-invariant) or refuses with one
+    line that names the file and says to rescale; never a traceback, a hang or a silent
+    wrong value."""
+    from dnekit import Mesh
+    from dnekit.formats import save_ply
+
+    tooth = load_mesh(data_mesh("signdne_low.ply"))
+    rng = np.random.default_rng(7)
+    # ... and coordinates of 1.5e308 (which once hung np.linalg.svd beyond Ctrl-C).
+    near_the_top = np.log10(1.5e308 / np.abs(tooth.vertices).max())
+    exponents = [0, -20, 20, *np.sort(rng.uniform(-300, 300, 7)), -300, 300, near_the_top]
+
+    def measured(scale):
+        path = tmp_path / f"tooth_{scale:.3e}.ply"
+        save_ply(path, Mesh(tooth.vertices * scale, tooth.faces))
+        out = tmp_path / "out.csv"
+        out.unlink(missing_ok=True)
+        done = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "dnekit.cli",
+                "metrics",
+                str(path),
+                "--metrics",
+                SCALE_METRICS,
+                "--output",
+                str(out),
+            ],
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+        return path, done, out
+
+    _, done, out = measured(1.0)
+    assert done.returncode == 0, done.stderr
+    header, reference = out.read_text().splitlines()
+    names = header.split(",")
+    columns = [
+        k
+        for k, name in enumerate(names)
+        if name in ("ariadne_0.08", "dne", "rfi", "opcr", "slope", "arc")
+    ]
+    expected = np.array(reference.split(","))[columns].astype(float)
+    refused = consistent = 0
+    for exponent in exponents[1:]:
+        path, done, out = measured(10.0**exponent)
+        if done.returncode == 0:
+            values = np.array(out.read_text().splitlines()[1].split(","))[columns].astype(float)
+            np.testing.assert_allclose(values, expected, rtol=1e-6, err_msg=f"scale 1e{exponent:g}")
+            consistent += 1
+        else:
+            refused += 1
+            lines = [line for line in done.stderr.splitlines() if line.startswith("dnekit: error")]
+            assert len(lines) == 1 and path.name in lines[0] and "rescale" in lines[0], done.stderr
+            assert "Traceback" not in done.stderr and not out.exists()
+    assert refused >= 3 and consistent >= 2  # 1e-300, 1e300, 1.5e308; 1e-20, 1e20

@@ -114,8 +114,9 @@ def test_unit_area_noise_is_scaled_back_to_file_units():
     delta = noisy.vertices - vertices
     assert np.abs(delta).max() <= 0.03 + 1e-12
     assert np.abs(delta).max() > 0.025
-    with pytest.raises(ParameterError, match="must not be negative"):
-        add_uniform_noise(Mesh(vertices, faces), -1, seed=1)
+    for amplitude in (-1, np.inf, np.nan):
+        with pytest.raises(ParameterError, match="must be a finite number >= 0"):
+            add_uniform_noise(Mesh(vertices, faces), amplitude, seed=1)
 
 
 def roughness(mesh):

@@ -284,8 +284,8 @@ def add_uniform_noise(mesh: Mesh, amplitude: float, seed: int, frame: str = "uni
     True
     """
     check_choice("noise frame", frame, NOISE_FRAMES)
-    if not amplitude >= 0:
-        raise ParameterError(f"noise amplitude must not be negative, got {amplitude}")
+    if not (np.isfinite(amplitude) and amplitude >= 0):
+        raise ParameterError(f"noise amplitude must be a finite number >= 0, got {amplitude}")
     noise = np.random.default_rng(seed).uniform(-amplitude, amplitude, mesh.vertices.shape)
     if frame == "raw":
         return Mesh(mesh.vertices + noise, mesh.faces.copy(), None, mesh.path)

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .errors import MeshError
 from .mesh import Mesh
 
 
@@ -20,6 +21,29 @@ def single_precision(vertices: np.ndarray) -> np.ndarray:
     """Coordinates rounded to single precision, as VCGlib holds them (back in float64)."""
     with np.errstate(over="ignore"):
         return vertices.astype(np.float32).astype(np.float64)
+
+
+# Below this extent single precision keeps too few digits of a crown's shape (float32's
+# smallest normal number is 1.2e-38): molaR's and doolkit's values are then noise.
+SMALLEST_SINGLE_EXTENT = 1e-30
+
+
+def _check_single_precision(mesh: Mesh, rounded: np.ndarray) -> None:
+    """Refuse coordinates that single precision, which Rvcg (and so molaR and doolkit) holds
+    them in, cannot represent."""
+    if not np.isfinite(rounded).all():
+        raise MeshError(
+            "coordinates beyond single precision (3.4e38), which Rvcg and so molaR and "
+            "doolkit use: rescale the mesh (to mm, say)",
+            mesh.path,
+        )
+    if np.ptp(rounded, axis=0).max() < SMALLEST_SINGLE_EXTENT:
+        raise MeshError(
+            f"the mesh spans less than {SMALLEST_SINGLE_EXTENT:g}, too small for single "
+            "precision, which Rvcg and so molaR and doolkit use: rescale the mesh (to mm, "
+            "say)",
+            mesh.path,
+        )
 
 
 def rvcg_read(mesh: Mesh) -> Mesh:
@@ -48,6 +72,7 @@ def rvcg_read_indexed(mesh: Mesh) -> tuple[Mesh, np.ndarray, np.ndarray]:
     ([0, 1, 2], [0])
     """
     vertices = single_precision(mesh.vertices)
+    _check_single_precision(mesh, vertices)
     # Merge every vertex into the first one at its position.
     _, first, inverse = np.unique(vertices, axis=0, return_index=True, return_inverse=True)
     survivor = first[inverse.reshape(-1)]

@@ -116,6 +116,30 @@ def save_ply(path, mesh: Mesh) -> None:
     ply.write(path, mesh)
 
 
+# Coordinates dnekit computes with in double precision: areas (length^2) and the products
+# of areas that curvature and its cancellations take (length^4) stay far from overflow and
+# underflow for magnitudes up to 1e75 and extents down to 1e-75. No scan is near either.
+LARGEST_COORDINATE = 1e75
+SMALLEST_EXTENT = 1e-75
+
+
+def _check_scale(vertices: np.ndarray, path) -> None:
+    largest = float(np.abs(vertices).max()) if len(vertices) else 0.0
+    if largest > LARGEST_COORDINATE:
+        raise InvalidCoordinatesError(
+            f"coordinates reach {largest:.3g}, beyond {LARGEST_COORDINATE:g}, where areas and "
+            "curvatures overflow: rescale the mesh (to mm, say)",
+            path,
+        )
+    extent = float(np.ptp(vertices, axis=0).max()) if len(vertices) else 0.0
+    if 0 < extent < SMALLEST_EXTENT:
+        raise InvalidCoordinatesError(
+            f"the mesh spans only {extent:.3g}, below {SMALLEST_EXTENT:g}, where areas and "
+            "curvatures underflow: rescale the mesh (to mm, say)",
+            path,
+        )
+
+
 def _checked_mesh(vertices, faces, normals, path, n_triangulated) -> Mesh:
     vertices = np.ascontiguousarray(vertices, dtype=np.float64).reshape(-1, 3)
     if len(faces) == 0:
@@ -129,6 +153,7 @@ def _checked_mesh(vertices, faces, normals, path, n_triangulated) -> Mesh:
             f"{int(bad.sum())} vertices have NaN or infinite coordinates (first: vertex {first})",
             path,
         )
+    _check_scale(vertices, path)
     out_of_range = faces[(faces < 0) | (faces >= len(vertices))]
     if len(out_of_range):
         raise MeshReadError(
