@@ -901,3 +901,37 @@ def test_every_metric_is_scale_consistent_or_a_clear_refusal(tmp_path):
             assert len(lines) == 1 and path.name in lines[0] and "rescale" in lines[0], done.stderr
             assert "Traceback" not in done.stderr and not out.exists()
     assert refused >= 3 and consistent >= 2  # 1e-300, 1e300, 1.5e308; 1e-20, 1e20
+
+
+def test_flipped_faces_are_refused_by_count_and_prep_orient_repairs_them(tmp_path, capsys):
+    """10 % of a real tooth's faces flipped once moved DNE by +76 % with no warning, and a
+    grid with every other face flipped crashed rfi and opcr: now every command refuses the
+    mesh in one line that counts the conflicts and names the repair, which restores the
+    tooth's own values."""
+    from dnekit import Mesh
+    from dnekit.dne import dne
+    from dnekit.formats import save_ply
+
+    tooth = load_mesh(data_mesh("signdne_low.ply"))
+    faces = tooth.faces.copy()
+    flipped = np.random.default_rng(3).choice(len(faces), len(faces) // 10, replace=False)
+    faces[flipped] = faces[flipped][:, ::-1]
+    save_ply(tmp_path / "flipped.ply", Mesh(tooth.vertices, faces))
+    for command in ("dne", "rfi", "opcr", "ariadne", "metrics"):
+        assert main([command, str(tmp_path / "flipped.ply")]) == 1
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and "flipped.ply: inconsistent winding" in err[0], err
+        assert "dnekit prep orient" in err[0]
+    out = tmp_path / "fixed.ply"
+    assert main(["prep", "orient", str(tmp_path / "flipped.ply"), str(out)]) == 0
+    assert f"{len(flipped)} faces turned" in capsys.readouterr().err
+    assert dne(load_mesh(out)).dne == pytest.approx(dne(tooth).dne, rel=1e-12)
+    # A grid with every other face flipped: refused, never an IndexError.
+    from dnekit.shapes import grid
+
+    vertices, grid_faces = grid(6)
+    grid_faces[::2] = grid_faces[::2, ::-1]
+    save_ply(tmp_path / "checker.ply", Mesh(vertices, grid_faces))
+    for command in ("rfi", "opcr"):
+        assert main([command, str(tmp_path / "checker.ply")]) == 1
+        assert "inconsistent winding" in capsys.readouterr().err

@@ -284,6 +284,12 @@ def _parser() -> argparse.ArgumentParser:
     remesh_methods = tuple(m for m in REMESH_METHODS if m != "correspondence")
     remesh.add_argument("--method", choices=remesh_methods, default=remesh_methods[0])
     remesh.set_defaults(run=_run_prep, operation="remesh")
+    orient = operations.add_parser(
+        "orient",
+        parents=[io_arguments],
+        help="wind every face like its neighbours (a mesh with flipped faces)",
+    )
+    orient.set_defaults(run=_run_prep, operation="orient")
 
     synth = commands.add_parser("synth", help="synthetic specimens (labelled synthetic)")
     kinds = synth.add_subparsers(title="kinds")
@@ -821,8 +827,11 @@ def _run_prep(args) -> int:
 
     if args.output.suffix.lower() != ".ply":
         raise ParameterError(f"{args.output}: prep writes binary PLY; name the output .ply")
-    mesh = load_mesh(args.input)
-    if args.operation == "decimate":
+    mesh = load_mesh(args.input, check_winding=args.operation != "orient")
+    if args.operation == "orient":
+        result, turned = prep.orient_coherently(mesh)
+        print(f"{args.input}: {_count(turned, 'face', 'faces')} turned", file=sys.stderr)
+    elif args.operation == "decimate":
         result = prep.decimate(mesh, args.faces, args.method)
     elif args.operation == "smooth":
         result = prep.smooth(mesh, args.method, args.iterations, args.step)

@@ -246,3 +246,33 @@ def drop_unreferenced(
     index = np.full(len(vertices), -1, dtype=np.int64)
     index[used] = np.arange(len(used))
     return vertices[used], index[faces], used
+
+
+def winding_conflicts(faces: np.ndarray) -> int:
+    """How many edges two distinct faces traverse in the same direction: each is a face
+    wound against its neighbour (flipped), which turns its normal inside out. Repeated and
+    degenerate faces do not count (they are duplicates, not flips).
+
+    Examples
+    --------
+    >>> winding_conflicts(np.array([[0, 1, 2], [2, 1, 3]]))    # consistent
+    0
+    >>> winding_conflicts(np.array([[0, 1, 2], [1, 2, 3]]))    # the second one flipped
+    1
+    """
+    faces = np.asarray(faces)
+    distinct = (
+        (faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 2] != faces[:, 0])
+    )
+    faces = faces[distinct].astype(np.int64)
+    if len(faces) == 0:
+        return 0
+    # Repeated faces (the same three corners in any order) are kept once.
+    corners = np.sort(faces, axis=1)
+    order = np.lexsort(corners.T[::-1])
+    new = np.r_[True, (np.diff(corners[order], axis=0) != 0).any(axis=1)]
+    faces = faces[np.sort(order[new])]
+    # One key per directed edge (tail * n + head: exact for n < 3e9 vertices).
+    n = int(faces.max()) + 1
+    keys = np.sort(faces.ravel() * n + faces[:, [1, 2, 0]].ravel())
+    return int(len(np.unique(keys[1:][keys[1:] == keys[:-1]])))

@@ -497,3 +497,40 @@ def _poisson_remesh(mesh: Mesh, seed: int) -> Mesh:
     if result.n_faces == 0:
         raise PrepError("ball pivoting reconstructed no surface", mesh.path)
     return result
+
+
+def orient_coherently(mesh: Mesh) -> tuple[Mesh, int]:
+    """The mesh with every face wound like its neighbours (libigl's breadth-first
+    orientation, component by component), and how many faces were turned. Each component
+    keeps the winding most of its faces had, so a mesh with a few flipped faces gets those
+    few turned back, not the others.
+
+    Examples
+    --------
+    >>> from dnekit.shapes import grid
+    >>> V, F = grid(3)
+    >>> F[::3] = F[::3, ::-1]                  # every third face flipped
+    >>> fixed, turned = orient_coherently(Mesh(V, F))
+    >>> turned == len(F[::3]), bool((fixed.faces == grid(3)[1]).all())
+    (True, True)
+    """
+    import igl
+
+    faces = np.ascontiguousarray(mesh.faces, dtype=np.int64)
+    oriented, components = igl.bfs_orient(faces)
+    changed = (oriented != faces).any(axis=1)
+    for component in np.unique(components):
+        members = components == component
+        if changed[members].sum() > members.sum() / 2:  # keep the majority's winding
+            oriented[members] = oriented[members][:, ::-1]
+    # A turned face may come out as a rotation of the original corners: compare windings.
+    turned = _winding_differs(faces, oriented)
+    return Mesh(mesh.vertices.copy(), oriented, None, mesh.path), int(turned.sum())
+
+
+def _winding_differs(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Whether each face of b is wound the other way round from the same face of a."""
+    same = np.zeros(len(a), dtype=bool)
+    for shift in range(3):
+        same |= (np.roll(a, shift, axis=1) == b).all(axis=1)
+    return ~same

@@ -24,6 +24,7 @@ from ..errors import (
     NoFacesError,
     UnsupportedFormatError,
 )
+from ..geometry import winding_conflicts
 from ..mesh import Mesh
 from . import obj, off, ply, stl
 
@@ -32,7 +33,7 @@ READERS = {".ply": ply.read, ".obj": obj.read, ".stl": stl.read, ".off": off.rea
 SUPPORTED_FORMATS = tuple(READERS)
 
 
-def load_mesh(path, round_to_declared: bool = False) -> Mesh:
+def load_mesh(path, round_to_declared: bool = False, check_winding: bool = True) -> Mesh:
     """Read a triangle mesh from a PLY, OBJ, STL or OFF file.
 
     Parameters
@@ -41,6 +42,9 @@ def load_mesh(path, round_to_declared: bool = False) -> Mesh:
     round_to_declared : bool
         Round text coordinates to the type the PLY header declares (MeshLab's behaviour)
         instead of reading them at the precision of the text.
+    check_winding : bool
+        Refuse a mesh whose faces are wound inconsistently (`dnekit.geometry.winding_conflicts`);
+        only `dnekit prep orient`, which repairs them, reads such a mesh.
 
     Returns
     -------
@@ -76,7 +80,7 @@ def load_mesh(path, round_to_declared: bool = False) -> Mesh:
         raise MeshReadError(error.problem, path) from None
     except (ValueError, IndexError, UnicodeDecodeError, OverflowError) as error:
         raise MeshReadError(f"malformed {suffix[1:].upper()} file ({error})", path) from None
-    return _checked_mesh(vertices, faces, normals, path, n_triangulated)
+    return _checked_mesh(vertices, faces, normals, path, n_triangulated, check_winding)
 
 
 # The bytes read before the rest: enough for any header. A body far longer than its header
@@ -140,7 +144,7 @@ def _check_scale(vertices: np.ndarray, path) -> None:
         )
 
 
-def _checked_mesh(vertices, faces, normals, path, n_triangulated) -> Mesh:
+def _checked_mesh(vertices, faces, normals, path, n_triangulated, check_winding=True) -> Mesh:
     vertices = np.ascontiguousarray(vertices, dtype=np.float64).reshape(-1, 3)
     if len(faces) == 0:
         raise NoFacesError(
@@ -159,6 +163,15 @@ def _checked_mesh(vertices, faces, normals, path, n_triangulated) -> Mesh:
         raise MeshReadError(
             f"a face refers to vertex {int(out_of_range[0])} but the file has "
             f"{len(vertices)} vertices",
+            path,
+        )
+    conflicts = winding_conflicts(faces) if check_winding else 0
+    if conflicts:
+        raise MeshReadError(
+            f"inconsistent winding: {conflicts} edges are traversed the same way by the two "
+            "faces on them (faces flipped against their neighbours, which turns their normals "
+            "inside out and every normal-based metric wrong); `dnekit prep orient IN OUT` "
+            "orients them coherently",
             path,
         )
     if normals is not None:
