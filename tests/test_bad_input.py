@@ -935,3 +935,48 @@ def test_flipped_faces_are_refused_by_count_and_prep_orient_repairs_them(tmp_pat
     for command in ("rfi", "opcr"):
         assert main([command, str(tmp_path / "checker.ply")]) == 1
         assert "inconsistent winding" in capsys.readouterr().err
+
+
+def test_synth_molars_refuses_a_file_target_before_any_work(tmp_path, capsys):
+    target = tmp_path / "taken"
+    target.write_text("not a folder")
+    start = time.perf_counter()
+    assert main(["synth", "molars", str(target), "--seed", "1", "--individuals", "1"]) == 1
+    assert time.perf_counter() - start < 2  # not after making 7 molars of 60,000 faces
+    one_error(capsys, "taken", "is a file, not a folder to write the sample in")
+    assert target.read_text() == "not a folder"
+
+
+def test_synth_molars_on_a_full_disk_leaves_nothing(tmp_path, capsys):
+    """A real full disk: a 1 MB tmpfs mounted by the test (root), unmounted after."""
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    mounted = subprocess.run(
+        ["mount", "-t", "tmpfs", "-o", "size=1m", "tmpfs", str(disk)],
+        capture_output=True,
+        text=True,
+    )
+    if mounted.returncode != 0:
+        pytest.skip(f"cannot mount a small tmpfs here: {mounted.stderr.strip()}")
+    try:
+        out = disk / "sample"
+        assert (
+            main(
+                [
+                    "synth",
+                    "molars",
+                    str(out),
+                    "--seed",
+                    "1",
+                    "--individuals",
+                    "1",
+                    "--faces",
+                    "20000",
+                ]
+            )
+            == 1
+        )
+        one_error(capsys, "sample", "No space left on device")
+        assert list(disk.iterdir()) == []  # no molar, no sheet, no folder
+    finally:
+        subprocess.run(["umount", str(disk)], check=True)

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import csv
 import io
+import shutil
+import tempfile
 from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
 
@@ -17,11 +19,11 @@ import numpy as np
 from scipy.spatial import Delaunay
 
 from .errors import ParameterError
-from .formats import save_ply
+from .formats import ply
 from .geometry import drop_unreferenced, rotation_about_z, vertex_normals
 from .mesh import Mesh
 from .presets import check_choice
-from .writing import write_atomically
+from .writing import write_all_atomically
 
 # The four main cusps on the unit disc of the footprint, and a fifth (distal) one.
 CUSP_POSITIONS = ((0.42, 0.42), (0.42, -0.42), (-0.42, 0.42), (-0.42, -0.42), (-0.62, 0.0))
@@ -434,6 +436,40 @@ def synthetic_sample(
     if individuals < 1:
         raise ParameterError(f"individuals must be at least 1, got {individuals}")
     out_dir = Path(out_dir)
+    created = _writable_folder(out_dir)  # before the work, not after it
+    try:
+        return _write_sample(out_dir, seed, individuals, n_faces, roughness)
+    except BaseException:
+        if created:  # leave no empty folder behind either
+            shutil.rmtree(out_dir, ignore_errors=True)
+        raise
+
+
+def _writable_folder(folder: Path) -> bool:
+    """Make sure files can be written in `folder` (making it if need be); whether it was
+    made here."""
+    from .writing import file_kind
+
+    kind = file_kind(folder)
+    if kind not in (None, "directory"):
+        raise ParameterError(f"{folder}: is a {kind}, not a folder to write the sample in")
+    if folder.exists() and not folder.is_dir():
+        raise ParameterError(f"{folder}: is a file, not a folder to write the sample in")
+    created = not folder.exists()
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as error:
+        if created:
+            shutil.rmtree(folder, ignore_errors=True)
+        raise ParameterError(
+            f"{folder}: cannot write the sample there ({error.strerror})"
+        ) from None
+    return created
+
+
+def _write_sample(out_dir, seed, individuals, n_faces, roughness) -> Path:
     rows, meshes = [], {}
     # Every molar is made before any is written: a molar that cannot be made at this face
     # count stops the whole sample, with its name, and leaves no part of it behind.
@@ -458,8 +494,6 @@ def synthetic_sample(
                     **asdict(shape),
                 }
             )
-    for specimen, mesh in meshes.items():
-        save_ply(out_dir / f"{specimen}.ply", mesh)
     buffer = io.StringIO()
     writer = csv.DictWriter(
         buffer,
@@ -470,5 +504,9 @@ def synthetic_sample(
     writer.writeheader()
     writer.writerows(rows)
     sheet = out_dir / "synthetic_specimens.tsv"
-    write_atomically(sheet, buffer.getvalue().encode())
+    # Every molar and the sheet, all or none (a full disk leaves no part of the sample).
+    write_all_atomically(
+        [(out_dir / f"{specimen}.ply", ply.encode(mesh)) for specimen, mesh in meshes.items()]
+        + [(sheet, buffer.getvalue().encode())]
+    )
     return sheet

@@ -270,7 +270,11 @@ def write(path, mesh: Mesh) -> None:
     The file appears complete or not at all: it is written to a temporary file beside the
     target and renamed.
     """
-    path = Path(path)
+    write_atomically(Path(path), encode(mesh))
+
+
+def encode(mesh: Mesh) -> bytes:
+    """The bytes of the binary little-endian PLY that `write` writes."""
     vertices = np.ascontiguousarray(mesh.vertices, dtype="<f8")
     has_normals = mesh.normals is not None
     header = [
@@ -295,9 +299,8 @@ def write(path, mesh: Mesh) -> None:
     face_block = np.empty(mesh.n_faces, dtype=[("n", "u1"), ("v", "<i4", (3,))])
     face_block["n"] = 3
     face_block["v"] = mesh.faces
-    write_atomically(
-        path,
-        ("\n".join(header) + "\n").encode("ascii") + vertex_block.tobytes() + face_block.tobytes(),
+    return (
+        ("\n".join(header) + "\n").encode("ascii") + vertex_block.tobytes() + face_block.tobytes()
     )
 
 
