@@ -8,6 +8,14 @@ min_version("8.0")
 configfile: "config/config.yaml"
 
 
+from dnekit.settings import check_settings
+
+# Every problem of the settings at once, each with where it is; then the defaults filled in.
+check_settings(
+    config,
+    "workflow/schemas/config.schema.yaml",
+    "the configuration (config/config.yaml with any --config or --configfile)",
+)
 validate(config, "workflow/schemas/config.schema.yaml")
 
 

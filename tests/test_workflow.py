@@ -555,3 +555,18 @@ def test_real_specimens_from_the_sample_sheet_run_end_to_end(tmp_path):
 
 def summary_text(folder):
     return (folder / "results" / "summary.md").read_text()
+
+
+def test_every_problem_of_the_configuration_is_reported_at_once(tmp_path):
+    copy_workflow(tmp_path)
+    config = tmp_path / "config" / "config.yaml"
+    settings = yaml.safe_load(config.read_text())
+    settings["experiments"]["noise"]["replicates"] = -1
+    settings["distance"] = "manhattan"
+    config.write_text(yaml.safe_dump(settings))
+    done = snakemake(tmp_path, "-n")
+    assert done.returncode != 0
+    text = done.stdout + done.stderr
+    assert "the configuration (config/config.yaml" in text and "2 problems" in text, text[-2000:]
+    assert "distance: 'manhattan' is not one of ['geodesic', 'euclidean']" in text
+    assert "experiments.noise.replicates: -1 is less than the minimum of" in text

@@ -169,7 +169,11 @@ TABLES = [f"results/{name}.{ext}" for name in TABLE_NAMES for ext in ("csv", "md
 
 PAPER_VALUES = config.get("paper_values", "config/paper_values.yaml")
 with open(PAPER_VALUES) as stream:
-    validate(yaml.safe_load(stream), "../schemas/paper_values.schema.yaml")
+    check_settings(
+        yaml.safe_load(stream),
+        "workflow/schemas/paper_values.schema.yaml",
+        PAPER_VALUES,
+    )
 
 
 def raw_mesh(wildcards):
