@@ -1,7 +1,9 @@
 """The energy of every face, for maps of the mesh: ariaDNE's (the mean of the face's three
 vertices' local energies, ariaDNE being defined on vertices) and DNE's (e × area, molaR's
-defaults but for the boundary discard chosen). The boundary-face experiment, the study's
-energy render and `dnekit view` all draw on it.
+defaults but for the boundary discard chosen), both on ariaDNE's cleaned mesh. The
+boundary-face experiment and the study's energy render draw on it; `dnekit view` and
+`dnekit map` show instead what each command counts on the mesh as the file gives it
+(`dnekit.layers`).
 """
 
 from __future__ import annotations

@@ -37,7 +37,8 @@ OPC_PRESETS = {
     "morphotester": {"min_faces": 5},
     "doolkit": {"min_faces": 3},
 }
-# `dnekit view`: the colourings a page offers, and where plotly's JavaScript goes.
+# `dnekit view`: the layers a page offers (`--metric` names the first shown), and where
+# plotly's JavaScript goes.
 VIEW_METRICS = (
     "ariadne",
     "dne",
