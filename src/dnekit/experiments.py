@@ -574,20 +574,22 @@ def rows_table(rows: list[dict]) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=METRIC_COLUMNS)
 
 
+def _rows(experiment, *arguments) -> dict[str, pd.DataFrame]:
+    """An experiment's rows as its one output."""
+    return {"rows": rows_table(experiment(*arguments))}
+
+
 def _triangle_count(mesh, specimen_id, settings, context):
-    return {
-        "rows": rows_table(
-            triangle_count(
-                mesh,
-                specimen_id,
-                settings["levels"],
-                settings["bandwidths"],
-                context.distance,
-                context.workers,
-                context.orient,
-            )
-        )
-    }
+    return _rows(
+        triangle_count,
+        mesh,
+        specimen_id,
+        settings["levels"],
+        settings["bandwidths"],
+        context.distance,
+        context.workers,
+        context.orient,
+    )
 
 
 def _remeshing(mesh, specimen_id, settings, context):
@@ -618,55 +620,46 @@ def _remeshing(mesh, specimen_id, settings, context):
 
 
 def _noise(mesh, specimen_id, settings, context):
-    return {
-        "rows": rows_table(
-            noise(
-                mesh,
-                specimen_id,
-                settings["replicates"],
-                context.seed,
-                settings["amplitude"],
-                settings["frame"],
-                settings["bandwidths"],
-                context.distance,
-                context.workers,
-                context.orient,
-            )
-        )
-    }
+    return _rows(
+        noise,
+        mesh,
+        specimen_id,
+        settings["replicates"],
+        context.seed,
+        settings["amplitude"],
+        settings["frame"],
+        settings["bandwidths"],
+        context.distance,
+        context.workers,
+        context.orient,
+    )
 
 
 def _smoothing(mesh, specimen_id, settings, context):
-    return {
-        "rows": rows_table(
-            smoothing(
-                mesh,
-                specimen_id,
-                settings["protocols"],
-                settings["bandwidth"],
-                context.distance,
-                context.workers,
-                context.orient,
-            )
-        )
-    }
+    return _rows(
+        smoothing,
+        mesh,
+        specimen_id,
+        settings["protocols"],
+        settings["bandwidth"],
+        context.distance,
+        context.workers,
+        context.orient,
+    )
 
 
 def _smoothing_series(mesh, specimen_id, settings, context):
-    return {
-        "rows": rows_table(
-            smoothing_series(
-                mesh,
-                specimen_id,
-                settings,
-                settings["iterations"],
-                settings["bandwidth"],
-                context.distance,
-                context.workers,
-                context.orient,
-            )
-        )
-    }
+    return _rows(
+        smoothing_series,
+        mesh,
+        specimen_id,
+        settings,
+        settings["iterations"],
+        settings["bandwidth"],
+        context.distance,
+        context.workers,
+        context.orient,
+    )
 
 
 def _boundary_energy(mesh, specimen_id, settings, context):
@@ -678,28 +671,21 @@ def _boundary_energy(mesh, specimen_id, settings, context):
 
 
 def _diet(mesh, specimen_id, settings, context):
-    return {
-        "rows": rows_table(
-            diet(
-                mesh,
-                specimen_id,
-                context.bandwidths,
-                context.distance,
-                context.workers,
-                context.orient,
-            )
-        )
-    }
+    return _rows(
+        diet,
+        mesh,
+        specimen_id,
+        context.bandwidths,
+        context.distance,
+        context.workers,
+        context.orient,
+    )
 
 
 def _eps_profile(mesh, specimen_id, settings, context):
-    return {
-        "rows": rows_table(
-            eps_profile(
-                mesh, specimen_id, settings["bandwidths"], context.distance, context.workers
-            )
-        )
-    }
+    return _rows(
+        eps_profile, mesh, specimen_id, settings["bandwidths"], context.distance, context.workers
+    )
 
 
 register(Experiment("triangle_count", _triangle_count, "triangle count", cv=True, reads="raw"))
