@@ -219,3 +219,16 @@ def test_a_closed_surface_has_every_layer_but_the_footprint_and_the_margin(tmp_p
     assert "a closed surface: no cervical margin" in html
     # Only the footprint outline (empty) beside the mesh: no margin, arrow or plane.
     assert [t["name"] for t in plotted_traces(html)] == ["mesh", "footprint outline"]
+
+
+def test_a_file_name_is_text_in_the_title_never_markup(tmp_path):
+    from dnekit import Mesh
+    from dnekit.formats import save_ply
+    from dnekit.shapes import hemisphere
+
+    hostile = tmp_path / "<a href=javascript:alert(1)>x<b>.ply"
+    save_ply(hostile, Mesh(*hemisphere(8, 16)))
+    assert main(["view", str(hostile), "-o", str(tmp_path / "page.html")]) == 0
+    page = (tmp_path / "page.html").read_text()
+    assert "&lt;a href=javascript:alert(1)&gt;x&lt;b&gt;.ply" in page
+    assert "<a href=javascript" not in page

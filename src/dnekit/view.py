@@ -15,6 +15,7 @@ written once beside the pages as ``plotly.min.js`` and shared by all of them.
 from __future__ import annotations
 
 import base64
+import html
 from pathlib import Path
 
 import numpy as np
@@ -271,7 +272,8 @@ def energy_figure(
 
     check_choice("metric", metric, VIEW_METRICS)
     layers = mesh_layers(mesh, bandwidth, distance, workers)
-    name = Path(mesh.path).name if mesh.path else "mesh"
+    # plotly draws a subset of HTML in titles (links, styles): a file's name is text.
+    name = html.escape(Path(mesh.path).name) if mesh.path else "mesh"
     styles = _layer_styles(layers, name)
     x, y, z = layers.vertices.T
     first = _restyle(styles[metric][0])
@@ -408,7 +410,7 @@ def write_page(figure, path, js: str = "inline", write_library: bool = True) -> 
     check_choice("JavaScript mode", js, JS_MODES)
     path = Path(path)
     # A fixed element id (plotly draws a random one): the same figure, the same bytes.
-    html = figure.to_html(
+    page = figure.to_html(
         include_plotlyjs=True if js == "inline" else "plotly.min.js",
         full_html=True,
         config={"displaylogo": False},
@@ -419,5 +421,5 @@ def write_page(figure, path, js: str = "inline", write_library: bool = True) -> 
         script = get_plotlyjs().encode()
         if not library.is_file() or library.read_bytes() != script:
             write_atomically(library, script)
-    write_atomically(path, html.encode())
+    write_atomically(path, page.encode())
     return path
