@@ -30,6 +30,14 @@ def test_the_report_and_a_specimen_page_open_cleanly(browser, small_study):  # n
         visit.page.screenshot(path=str(ARTEFACTS / "report.png"))
         assert "claims" in visit.page.content()
         assert visit.errors == [] and visit.requests == []
+        # Nothing injected: no element with an inline event handler or a javascript: link
+        # (a sample sheet's text once reached the report unescaped through rule params).
+        injected = visit.page.evaluate(
+            """() => Array.from(document.querySelectorAll('*')).filter(e =>
+                Array.from(e.attributes).some(a => a.name.startsWith('on') ||
+                    /^\\s*javascript:/i.test(a.value))).length"""
+        )
+        assert injected == 0
     finally:
         visit.close()
     page = sorted((small_study / "results" / "views").glob("*.html"))[0]
