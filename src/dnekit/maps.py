@@ -9,8 +9,8 @@ logarithmic colour scale.
 Renderer: matplotlib's mplot3d. It is already a dependency, draws without a display or a
 GPU (its Agg backend), writes all three formats from one figure (SVG with its text kept as
 text, for editing), and with its metadata fixed writes identical bytes for identical input;
-a 10,000-face crown takes about two seconds as a whole command (docs/performance.md, with
-the command that measures it). Its painter's algorithm sorts whole faces by depth, which on
+its time on a 10,000-face crown is in docs/performance.md, with the command that
+measures it. Its painter's algorithm sorts whole faces by depth, which on
 a crown's fine mesh seen from outside is indistinguishable from a depth buffer in these
 views. The alternatives were not installed, for what their packages need: PyPI's VTK
 (pyvista) renders off-screen only through an X server or a GPU's EGL (its OSMesa builds are
@@ -25,12 +25,11 @@ from pathlib import Path
 import numpy as np
 
 from .errors import ParameterError
-from .layers import DISCARD_REASONS, NOT_IN_A_PATCH, MeshLayers
+from .layers import NOT_IN_A_PATCH, MeshLayers
 from .mesh import Mesh
 from .presets import MAP_LAYERS, MAP_VIEWS, ORIENTATIONS, check_choice
 
 FORMATS = (".png", ".svg", ".pdf")
-VIEWS = MAP_VIEWS
 UNITS = {
     "ariadne": "ariaDNE local energy (per vertex, unitless)",
     "dne": "DNE e x area (unitless)",
@@ -76,8 +75,8 @@ def checked_request(
             f"a map is written as {', '.join(FORMATS)}, not {Path(path).suffix!r}", path
         )
     if angles is None:
-        check_choice("view", view, VIEWS)
-        angles = VIEWS[view]
+        check_choice("view", view, MAP_VIEWS)
+        angles = MAP_VIEWS[view]
     elevation, azimuth = (float(a) for a in angles)
     if not (np.isfinite(elevation) and np.isfinite(azimuth) and dpi >= 10):
         raise ParameterError(f"angles must be finite and dpi at least 10, got {angles}, {dpi}")
@@ -97,7 +96,7 @@ def render_map(
 ) -> Path:
     """Write `layer` as a still picture at `path` (its suffix chooses the format).
 
-    `view` is a camera preset (`VIEWS`) or None with `angles` (elevation, azimuth in
+    `view` is a camera preset (`MAP_VIEWS`) or None with `angles` (elevation, azimuth in
     degrees); `log` draws the colours on a logarithmic scale (positive values only: the
     others are drawn in grey); `units` names the file's units on the scale bar.
     """
@@ -169,10 +168,7 @@ def render_map(
     bar_axis = figure.colorbar(mappable, ax=axis, shrink=0.7, pad=0.02)
     if categorical:
         if layer == "dne_discarded":
-            counts = [int((layers.dne_discard == code).sum()) for code in DISCARD_REASONS]
-            ticks = [
-                f"{name} ({n})" for name, n in zip(DISCARD_REASONS.values(), counts, strict=True)
-            ]
+            ticks = [f"{name} ({n})" for name, n in layers.discard_counts().items()]
         else:
             ticks = [f"{45 * k}-{45 * (k + 1)}°: {n}" for k, n in enumerate(layers.opc_per_bin)]
             ticks.append(f"not in a patch ({int((layers.opc_faces == NOT_IN_A_PATCH).sum())})")
