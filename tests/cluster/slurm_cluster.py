@@ -1,15 +1,21 @@
-"""A real one-node SLURM cluster on localhost, for the scale-out test and its benchmark.
+"""A real one-node SLURM cluster on localhost, for the scale-out tests and their benchmark.
 
 Debian's packages (slurmctld, slurmd, slurm-client, munge; Slurm 22.05) are installed with
 apt where they are missing. Everything the cluster writes (its configuration, munge key
 and socket, state, spool, logs, pid files) lives in one temporary folder, and it listens on
 ports chosen free at start, so it neither reads nor disturbs a system's own SLURM or munge.
 Exactly the daemons started here are stopped, by the pids their pid files hold.
+
+With `accounting=True` the cluster is as most sites run theirs: slurmdbd (Debian's
+`slurmdbd`) keeps the job records in a MariaDB server (`mariadb-server`) that is started
+here on its own data folder, socket and port, so `sacct` answers, with an account
+`dnekit` that root may charge. A system's own MariaDB, if one runs, is never touched.
 """
 
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import signal
 import socket
@@ -25,11 +31,17 @@ from debian_packages import ensure_installed as ensure_debian_packages
 
 PACKAGES = ["slurmctld", "slurmd", "slurm-client", "munge"]
 PROGRAMS = ["slurmctld", "slurmd", "sbatch", "srun", "squeue", "scancel", "sinfo", "munged"]
+ACCOUNTING_PACKAGES = ["slurmdbd", "mariadb-server", "mariadb-client"]
+ACCOUNTING_PROGRAMS = ["slurmdbd", "mariadbd", "mariadb-install-db", "mariadb", "sacctmgr"]
+# The account the accounting cluster's jobs are charged to.
+ACCOUNT = "dnekit"
 
 
-def ensure_installed() -> None:
-    """Install the four Debian packages where a program of theirs is missing."""
+def ensure_installed(accounting: bool = False) -> None:
+    """Install the Debian packages where a program of theirs is missing."""
     ensure_debian_packages(PACKAGES, PROGRAMS)
+    if accounting:
+        ensure_debian_packages(ACCOUNTING_PACKAGES, ACCOUNTING_PROGRAMS)
 
 
 def _free_port() -> int:
@@ -86,7 +98,7 @@ class Cluster:
         return path.read_text(errors="replace") if path.exists() else ""
 
 
-def _write_configuration(folder: Path) -> Path:
+def _write_configuration(folder: Path, accounting_port: int | None) -> Path:
     node = _node_line()
     name = node.split()[0].split("=", 1)[1]
     conf = folder / "slurm.conf"
@@ -112,16 +124,33 @@ def _write_configuration(folder: Path) -> Path:
                 "TaskPlugin=task/none",
                 "SelectType=select/cons_tres",
                 "SelectTypeParameters=CR_Core_Memory",
-                # No slurmdbd: sacct cannot answer, so the executor asks squeue, which sees a job
-                # until MinJobAge after it ends.
-                "AccountingStorageType=accounting_storage/none",
-                "JobAcctGatherType=jobacct_gather/none",
-                "MinJobAge=600",
+                *(
+                    [
+                        # No slurmdbd: sacct cannot answer, so the executor asks squeue, which
+                        # sees a job until MinJobAge after it ends.
+                        "AccountingStorageType=accounting_storage/none",
+                        "JobAcctGatherType=jobacct_gather/none",
+                        "MinJobAge=600",
+                    ]
+                    if accounting_port is None
+                    else [
+                        "AccountingStorageType=accounting_storage/slurmdbd",
+                        "AccountingStorageHost=127.0.0.1",
+                        f"AccountingStoragePort={accounting_port}",
+                        # Messages to slurmdbd are signed by the munged whose socket this
+                        # names (AuthInfo above is for the other daemons).
+                        f"AccountingStoragePass={folder}/munge/munge.socket",
+                        # Jobs must name an account that exists, as at most sites.
+                        "AccountingStorageEnforce=associations",
+                        "JobAcctGatherType=jobacct_gather/linux",
+                        "JobAcctGatherFrequency=5",
+                    ]
+                ),
                 "MpiDefault=none",
                 "ReturnToService=2",
                 "SchedulerType=sched/backfill",
                 "SlurmctldTimeout=30",
-                "SlurmdTimeout=30",
+                f"SlurmdTimeout={30 if accounting_port is None else 10}",
                 node + " State=UNKNOWN",
                 f"PartitionName=normal Nodes={name} Default=YES MaxTime=INFINITE State=UP",
                 "",
@@ -141,7 +170,8 @@ def _wait_for(condition, seconds: float, what: str, cluster: Cluster | None = No
         ""
         if cluster is None
         else "\n".join(
-            f"--- {daemon}.log\n{cluster.log(daemon)[-2000:]}" for daemon in ("slurmctld", "slurmd")
+            f"--- {daemon}.log\n{cluster.log(daemon)[-2000:]}"
+            for daemon in ("slurmctld", "slurmd", "slurmdbd", "mariadbd")
         )
     )
     raise RuntimeError(f"timed out after {seconds:.0f} s waiting for {what}\n{logs}")
@@ -177,10 +207,168 @@ def _stop(pid: int, seconds: float = 15) -> None:
         os.kill(pid, signal.SIGKILL)
 
 
+def _write_database_configuration(folder: Path, database_port: int) -> tuple[Path, int]:
+    """slurmdbd.conf beside slurm.conf (where slurmdbd looks), for the database at the port."""
+    dbd_port = _free_port()
+    conf = folder / "slurmdbd.conf"
+    conf.write_text(
+        "\n".join(
+            [
+                "AuthType=auth/munge",
+                f"AuthInfo=socket={folder}/munge/munge.socket",
+                "DbdHost=localhost",
+                "DbdAddr=127.0.0.1",
+                f"DbdPort={dbd_port}",
+                "SlurmUser=root",
+                f"PidFile={folder}/slurmdbd.pid",
+                f"LogFile={folder}/slurmdbd.log",
+                "StorageType=accounting_storage/mysql",
+                "StorageHost=127.0.0.1",
+                f"StoragePort={database_port}",
+                "StorageUser=slurm",
+                f"StoragePass={DATABASE_PASSWORD}",
+                "StorageLoc=slurm_acct_db",
+                "",
+            ]
+        )
+    )
+    # slurmdbd refuses a configuration (it holds a password) that others may read.
+    conf.chmod(0o600)
+    return conf, dbd_port
+
+
+# The database user slurmdbd logs in as; the server listens on 127.0.0.1 only and lives as
+# long as the test.
+DATABASE_PASSWORD = "dnekit-test"
+
+
+def _start_database(cluster: Cluster, port: int) -> None:
+    """A MariaDB server of our own: its data folder, socket, port; a user for slurmdbd."""
+    folder = cluster.folder
+    data = folder / "database"
+    socket_path = folder / "database.socket"
+    install = subprocess.run(
+        [
+            "mariadb-install-db",
+            "--no-defaults",
+            f"--datadir={data}",
+            "--user=root",
+            "--skip-test-db",
+            "--auth-root-authentication-method=socket",
+        ],
+        capture_output=True,
+        text=True,
+    )
+    if install.returncode != 0:
+        raise RuntimeError(f"mariadb-install-db failed: {install.stderr.strip()[-1000:]}")
+    # mariadbd stays in the foreground; its pid is the process started here.
+    log = (folder / "mariadbd.log").open("w")
+    server = subprocess.Popen(
+        [
+            "mariadbd",
+            "--no-defaults",
+            f"--datadir={data}",
+            f"--socket={socket_path}",
+            f"--port={port}",
+            "--bind-address=127.0.0.1",
+            f"--pid-file={folder}/mariadbd.pid",
+            "--user=root",
+            # slurmdbd's advice for its tables (it warns below these).
+            "--innodb-buffer-pool-size=128M",
+            "--innodb-lock-wait-timeout=900",
+        ],
+        stdout=log,
+        stderr=subprocess.STDOUT,
+        start_new_session=True,
+    )
+    log.close()
+    cluster.pids["mariadbd"] = server.pid
+    client = ["mariadb", "--no-defaults", f"--socket={socket_path}", "--user=root"]
+
+    def answers() -> bool:
+        if server.poll() is not None:
+            raise RuntimeError(f"mariadbd ended: {cluster.log('mariadbd')[-2000:]}")
+        return subprocess.run([*client, "-e", "SELECT 1"], capture_output=True).returncode == 0
+
+    _wait_for(answers, 60, "the database to answer", cluster)
+    statements = (
+        f"CREATE USER 'slurm'@'127.0.0.1' IDENTIFIED BY '{DATABASE_PASSWORD}';"
+        "GRANT ALL ON slurm_acct_db.* TO 'slurm'@'127.0.0.1';"
+    )
+    subprocess.run([*client, "-e", statements], check=True, capture_output=True)
+
+
+def _start_daemon(cluster: Cluster, name: str, command: list[str], pid_file: Path) -> None:
+    """Start a daemon that forks into the background and writes its pid file."""
+    started = subprocess.run(command, capture_output=True, text=True, env=cluster.environment)
+    if started.returncode != 0:
+        raise RuntimeError(f"{name} did not start: {started.stderr.strip()}")
+    _wait_for(lambda: _read_pid(pid_file) is not None, 20, f"{name}'s pid file", cluster)
+    cluster.pids[name] = _read_pid(pid_file)
+
+
+def start_slurmd(cluster: Cluster) -> None:
+    """(Re)start the node's slurmd, as after a node's repair."""
+    pid_file = cluster.folder / "slurmd.pid"
+    pid_file.unlink(missing_ok=True)
+    _start_daemon(cluster, "slurmd", ["slurmd", "-f", str(cluster.folder / "slurm.conf")], pid_file)
+
+
+def node_state(cluster: Cluster) -> str:
+    """The node's state as sinfo gives it (idle, mixed, down*, ...)."""
+    return cluster.command("sinfo", "--noheader", "--format=%T", check=False).strip()
+
+
+def job_processes(job_id: str) -> list[int]:
+    """Pids of the processes running inside SLURM job `job_id` (from their environment)."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            environment = (entry / "environ").read_bytes().split(b"\0")
+        except OSError:
+            continue
+        if f"SLURM_JOB_ID={job_id}".encode() in environment:
+            found.append(int(entry.name))
+    return found
+
+
+def _step_daemons(job_ids: set[str]) -> list[int]:
+    """Pids of the slurmstepd processes (they detach from slurmd) of these jobs."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            step = re.match(rb"slurmstepd: \[(\d+)\.", (entry / "cmdline").read_bytes())
+        except OSError:
+            continue
+        if step and step.group(1).decode() in job_ids:
+            found.append(int(entry.name))
+    return found
+
+
+def fail_node(cluster: Cluster) -> list[str]:
+    """Fail the node as a power cut would: slurmd and every process of the running jobs are
+    killed at once (no job reports its end). Returns the ids of the jobs that were running."""
+    running = {job["jobid"] for job in cluster.jobs() if job["state"] == "RUNNING"}
+    os.kill(cluster.pids["slurmd"], signal.SIGKILL)
+    for pid in _step_daemons(running):
+        os.kill(pid, signal.SIGKILL)
+    for job_id in running:
+        for pid in job_processes(job_id):
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+    return sorted(running)
+
+
 @contextmanager
-def one_node_cluster():
+def one_node_cluster(accounting: bool = False):
     """Install (where needed), start, yield a Cluster, and stop exactly its daemons."""
-    ensure_installed()
+    ensure_installed(accounting)
     # munged wants every folder above its socket searchable by all and none writable by
     # others, so the folder is made by hand (a pytest tmp_path is private to root).
     folder = Path(tempfile.mkdtemp(prefix="dnekit-slurm-"))
@@ -190,7 +378,11 @@ def one_node_cluster():
     key = folder / "munge" / "munge.key"
     key.write_bytes(os.urandom(128))
     key.chmod(0o600)
-    conf = _write_configuration(folder)
+    database_port = _free_port()
+    dbd_port = None
+    if accounting:
+        _, dbd_port = _write_database_configuration(folder, database_port)
+    conf = _write_configuration(folder, dbd_port)
     environment = {**os.environ, "SLURM_CONF": str(conf)}
     for variable in [
         name
@@ -208,8 +400,10 @@ def one_node_cluster():
     environment["PATH"] = f"{folder / 'bin'}{os.pathsep}{environment.get('PATH', '')}"
     node = conf.read_text().split("\nNodeName=", 1)[1].split()[0]
     cluster = Cluster(folder, environment, node)
-    daemons = {
-        "munged": (
+    try:
+        _start_daemon(
+            cluster,
+            "munged",
             [
                 "munged",
                 f"--socket={folder}/munge/munge.socket",
@@ -219,29 +413,36 @@ def one_node_cluster():
                 f"--key-file={key}",
             ],
             folder / "munged.pid",
-        ),
-        "slurmctld": (["slurmctld", "-f", str(conf), "-i"], folder / "slurmctld.pid"),
-        "slurmd": (["slurmd", "-f", str(conf)], folder / "slurmd.pid"),
-    }
-    try:
-        for name, (command, pid_file) in daemons.items():
-            # Each daemon forks into the background and writes its pid file.
-            started = subprocess.run(command, capture_output=True, text=True, env=environment)
-            if started.returncode != 0:
-                raise RuntimeError(f"{name} did not start: {started.stderr.strip()}")
-            _wait_for(
-                lambda pid_file=pid_file: _read_pid(pid_file) is not None,
-                20,
-                f"{name}'s pid file",
-                cluster,
-            )
-            cluster.pids[name] = _read_pid(pid_file)
+        )
+        if accounting:
+            _start_database(cluster, database_port)
+            _start_daemon(cluster, "slurmdbd", ["slurmdbd"], folder / "slurmdbd.pid")
+            # The cluster, an account and root's association with it, before the controller
+            # starts (slurmdbd may take a moment to accept its first client).
+            refusals = []
 
-        def node_idle() -> bool:
-            state = cluster.command("sinfo", "--noheader", "--format=%T", check=False)
-            return state.strip() == "idle"
+            def cluster_added() -> bool:
+                added = subprocess.run(
+                    ["sacctmgr", "--immediate", "add", "cluster", "dnekit-test"],
+                    capture_output=True,
+                    text=True,
+                    env=environment,
+                )
+                refusals.append(added.stderr.strip() or added.stdout.strip())
+                return added.returncode == 0
 
-        _wait_for(node_idle, 60, "the node to be idle", cluster)
+            try:
+                _wait_for(cluster_added, 30, "slurmdbd to accept the cluster", cluster)
+            except RuntimeError as error:
+                raise RuntimeError(f"sacctmgr: {refusals[-1]}\n{error}") from None
+            cluster.command("sacctmgr", "--immediate", "add", "account", ACCOUNT)
+            cluster.command("sacctmgr", "--immediate", "add", "user", "root", f"account={ACCOUNT}")
+        _start_daemon(
+            cluster, "slurmctld", ["slurmctld", "-f", str(conf), "-i"], folder / "slurmctld.pid"
+        )
+        start_slurmd(cluster)
+
+        _wait_for(lambda: node_state(cluster) == "idle", 60, "the node to be idle", cluster)
         yield cluster
     finally:
         # Jobs first (only this cluster's: the clients talk to our controller), so no job

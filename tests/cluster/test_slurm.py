@@ -2,9 +2,18 @@
 
 Marked `cluster`: `./run pytest -m "not cluster"` leaves it out. Skips, with the reason,
 where the cluster cannot be had (no root, no apt, packages not installable, no executor).
-Two jobs are made to fail while the study runs: one is cancelled with scancel, the
-process of another is killed; the run must name both with their SLURM logs and leave no
-output of theirs, and the rerun must complete with tables byte-identical to `--cores 2`.
+Two clusters, each for one test:
+
+- without accounting (status from squeue, no accounts): two jobs are made to fail while the
+  study runs, one cancelled with scancel, the process of another killed; the run must name
+  both with their SLURM logs and leave no output of theirs;
+- with accounting (slurmdbd on MariaDB; the profile unchanged, so status from sacct, and
+  the account the documentation says to give): the node fails during the run (slurmd and
+  every job process killed at once) and comes back once the controller has marked it
+  down; the run must report the node failure and the jobs' NODE_FAIL state must be the
+  cluster's own record.
+
+Either way the rerun must complete with tables byte-identical to `--cores 2`.
 """
 
 from __future__ import annotations
@@ -20,7 +29,15 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from slurm_cluster import Unavailable, one_node_cluster  # noqa: E402
+from slurm_cluster import (  # noqa: E402
+    ACCOUNT,
+    Unavailable,
+    fail_node,
+    job_processes,
+    node_state,
+    one_node_cluster,
+    start_slurmd,
+)
 
 from test_workflow import copy_workflow  # noqa: E402
 
@@ -50,21 +67,6 @@ def tables(folder: Path) -> dict[str, bytes]:
         for path in sorted((folder / "results").glob("*.csv"))
         + sorted((folder / "results").glob("*.md"))
     }
-
-
-def job_processes(job_id: str) -> list[int]:
-    """Pids of the processes running inside SLURM job `job_id` (from their environment)."""
-    found = []
-    for entry in Path("/proc").iterdir():
-        if not entry.name.isdigit():
-            continue
-        try:
-            environment = (entry / "environ").read_bytes().split(b"\0")
-        except OSError:
-            continue
-        if f"SLURM_JOB_ID={job_id}".encode() in environment:
-            found.append(int(entry.name))
-    return found
 
 
 def script_process(job_id: str) -> int | None:
@@ -125,13 +127,13 @@ def snakemake(folder: Path, environment: dict, *arguments: str) -> subprocess.Co
     )
 
 
-@pytest.fixture(scope="module")
-def cluster():
+def started_cluster(accounting: bool):
+    """A one-node cluster for one test, skipped with the reason where it cannot be had."""
     try:
         import snakemake_executor_plugin_slurm  # noqa: F401
     except ImportError:
         pytest.skip("snakemake-executor-plugin-slurm is not installed")
-    context = one_node_cluster()
+    context = one_node_cluster(accounting=accounting)
     try:
         started = context.__enter__()
     except Unavailable as reason:
@@ -146,6 +148,18 @@ def cluster():
                 not Path(f"/proc/{pid}").exists()
                 or Path(f"/proc/{pid}/stat").read_text().split()[2] == "Z"
             ), name
+
+
+@pytest.fixture
+def cluster():
+    """Without accounting: squeue answers."""
+    yield from started_cluster(accounting=False)
+
+
+@pytest.fixture
+def accounting_cluster():
+    """With slurmdbd on MariaDB, as most sites run it: sacct answers, accounts are enforced."""
+    yield from started_cluster(accounting=True)
 
 
 def test_study_on_slurm_survives_faults_and_matches_the_local_run(cluster, small_study, tmp_path):
@@ -189,6 +203,96 @@ def test_study_on_slurm_survives_faults_and_matches_the_local_run(cluster, small
     second = snakemake(
         remote, cluster.environment, "--workflow-profile", PROFILE, *CLUSTER_ARGUMENTS
     )
+    assert second.returncode == 0, second.stderr[-3000:]
+    ours, theirs = tables(remote), tables(local)
+    assert len(ours) > 30 and sorted(ours) == sorted(theirs)
+    for name in theirs:
+        assert ours[name] == theirs[name], name
+
+
+class NodeFailure(threading.Thread):
+    """Fails the node while a job of `rule` runs, waits until the controller has marked it
+    down, and brings it back (a repaired node), as happens on a real cluster."""
+
+    def __init__(self, cluster, rule: str):
+        super().__init__(daemon=True)
+        self.cluster, self.rule = cluster, rule
+        self.failed_jobs: list[str] = []
+        self.marked_down = False
+        self.stop = threading.Event()
+
+    def run(self) -> None:
+        while not self.stop.is_set() and not self.failed_jobs:
+            running = [job for job in self.cluster.jobs() if job["state"] == "RUNNING"]
+            if any(job["comment"].startswith(f"rule_{self.rule}_") for job in running):
+                self.failed_jobs = fail_node(self.cluster)
+            time.sleep(0.2)
+        if not self.failed_jobs:
+            return
+        # SlurmdTimeout is 10 s on this cluster: the controller marks the node down and
+        # its jobs NODE_FAIL within about half a minute.
+        deadline = time.monotonic() + 120
+        while not self.stop.is_set() and time.monotonic() < deadline:
+            if node_state(self.cluster).startswith("down"):
+                self.marked_down = True
+                break
+            time.sleep(0.5)
+        start_slurmd(self.cluster)
+
+
+def sacct_states(cluster, job_ids: list[str]) -> dict[str, str]:
+    out = cluster.command(
+        "sacct", "-X", "--noheader", "--parsable2", "--format=JobID,State", "-j", ",".join(job_ids)
+    )
+    return dict(line.split("|", 1) for line in out.splitlines())
+
+
+def test_study_on_an_accounting_cluster_survives_a_node_failure(
+    accounting_cluster, small_study, tmp_path
+):
+    """The profile as it is (status from sacct, one retry, no SLURM requeue) with the account
+    the docs say to give; the node fails during the run; the run reports the jobs' node
+    failure (its resubmission, excluding the failed and only node, cannot be placed); once the
+    node is back, a rerun completes the same tables."""
+    cluster, local, remote = accounting_cluster, small_study, tmp_path / "slurm"
+    remote.mkdir()
+    copy_workflow(remote)
+    arguments = [
+        "--workflow-profile",
+        PROFILE,
+        "--default-resources",
+        f"slurm_account={ACCOUNT}",
+        # The small study's jobs take seconds: an earlier first check than the profile's.
+        "--slurm-init-seconds-before-status-checks",
+        "2",
+        "--configfile",
+        "config/config.yaml",
+    ]
+    failure = NodeFailure(cluster, KILLED_RULE)
+    failure.start()
+    first = snakemake(remote, cluster.environment, *arguments)
+    failure.stop.set()
+    failure.join()
+    log = first.stderr
+    assert failure.failed_jobs and failure.marked_down, log[-3000:]
+    assert first.returncode != 0, log[-3000:]
+    # The cluster's own record of the jobs, which the executor read through sacct; no job
+    # was requeued by SLURM behind the executor's back.
+    states = sacct_states(cluster, failure.failed_jobs)
+    assert set(states.values()) == {"NODE_FAIL"}, (states, log[-3000:])
+    reported = [
+        job
+        for job in failure.failed_jobs
+        if f"SLURM-job '{job}' failed due to a node failure" in log
+    ]
+    assert reported, log[-3000:]
+    assert not (remote / "results" / "summary.md").exists()
+    # Every job charged to the account given.
+    accounts = cluster.command("sacct", "-X", "--noheader", "--parsable2", "--format=Account")
+    assert set(accounts.split()) == {ACCOUNT}
+
+    # The node is back: the rerun completes only what is missing.
+    second = snakemake(remote, cluster.environment, *arguments)
     assert second.returncode == 0, second.stderr[-3000:]
     ours, theirs = tables(remote), tables(local)
     assert len(ours) > 30 and sorted(ours) == sorted(theirs)

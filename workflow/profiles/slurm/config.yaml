@@ -40,6 +40,11 @@ rerun-incomplete: true
 # A job killed by the cluster (node failure, preemption) is submitted once more; a job
 # that fails on its input fails again, with its log.
 retries: 1
+# After a node failure the executor reports the job (NODE_FAIL) and resubmits it once,
+# excluding the failed node. SLURM's own requeue (JobRequeue=1, its default) would rerun the
+# same job as well, after the executor had given up on it (tested: it then ran beside the
+# resubmission and after the workflow had ended); the executor alone decides.
+slurm-no-requeue: true
 # Output files on a shared file system appear on the submitting host with a delay.
 latency-wait: 60
 # No job arrays: on the CI study they did not cut the overhead (308 s against 288 s without,
