@@ -39,10 +39,12 @@ from threadpoolctl import threadpool_limits
 
 from .clean import CleanMesh, clean_mesh
 from .distances import DISTANCES, spatial_order, upper_distance_blocks
+from .engine_costs import describe, estimate, transform_share
 from .errors import ParameterError
+from .gauss_transform import PADDING_TOLERANCE, gauss_moment_sums
 from .geometry import edge_graph, vertex_areas, vertex_normals
 from .mesh import Mesh
-from .presets import check_choice
+from .presets import ARIADNE_ENGINES, check_choice
 
 DEFAULT_BANDWIDTHS = (0.02, 0.04, 0.06, 0.08, 0.10, 0.12)
 DEFAULT_TOLERANCE = 1e-16
@@ -55,7 +57,7 @@ MAX_BLOCK = 96
 MIN_BANDWIDTH = 1e-6
 # Below this many vertices, starting worker processes costs more than it saves.
 PARALLEL_MIN_VERTICES = 3000
-ENGINES = ("compiled", "numpy")
+ENGINES = ARIADNE_ENGINES
 # The compiled Euclidean scan takes sources, and skips candidates, by blocks of this many
 # consecutive (spatially ordered) vertices, each with its bounding sphere.
 EUCLIDEAN_BLOCK = 32
@@ -102,7 +104,8 @@ def ariadne(
     tolerance: float = DEFAULT_TOLERANCE,
     block_size: int | None = None,
     workers: int = 1,
-    engine: str = "compiled",
+    engine: str = "auto",
+    max_seconds: float | None = None,
 ) -> tuple[AriadneResult, ...]:
     """ariaDNE of a mesh for one or several bandwidths.
 
@@ -120,13 +123,23 @@ def ariadne(
     block_size : int, optional
         NumPy engine only: query vertices per block (memory use grows with it).
     workers : int
-        Threads (compiled engine) or processes (NumPy engine) sharing the pair work.
-    engine : "compiled" or "numpy"
-        "compiled" (the default) runs the numba kernels of `dnekit.kernels`: a bounded
-        Dijkstra or a block-culled scan per vertex that accumulates every bandwidth's
-        moments as it goes. "numpy" is the readable reference they are tested against:
-        dense blocks of distances (scipy's Dijkstra or cdist) weighed with NumPy. Both
-        give the same values to about 1e-13.
+        Threads (direct and nufft engines) or processes (NumPy engine) sharing the work.
+    engine : "auto", "direct", "numpy" or "nufft"
+        "direct" runs the numba kernels of `dnekit.kernels`: a bounded Dijkstra or a
+        block-culled scan per vertex that accumulates every bandwidth's moments as it goes.
+        "numpy" is the readable reference they are tested against: dense blocks of
+        distances (scipy's Dijkstra or cdist) weighed with NumPy; the two agree to about
+        1e-13. "nufft" (Euclidean only, no cut_thresh) computes the moments as Gauss
+        transforms (`dnekit.gauss_transform`): every vertex's curvature within 1e-9 of the
+        direct engine's, in O(n log n). "auto" (the default) takes the direct engine for
+        geodesic distances, and for Euclidean ones splits the bandwidths between the direct
+        and the nufft engines where the cost model of `dnekit.engine_costs` expects that to
+        be faster.
+    max_seconds : float, optional
+        Refuse (ParameterError, with the estimate) before any pair work where the cost
+        model of `dnekit.engine_costs` expects the run to take longer (the command line's
+        `--max-seconds`). The geodesic estimate counts the pairs of the Euclidean ball, an
+        upper bound.
 
     Returns
     -------
@@ -143,13 +156,24 @@ def ariadne(
     """
     bandwidths = [float(b) for b in np.atleast_1d(bandwidths)]
     _check_parameters(mesh, bandwidths, distance, cut_thresh, tolerance, workers, engine)
+    if max_seconds is not None and not max_seconds > 0:
+        raise ParameterError(f"max_seconds must be a positive number, got {max_seconds}")
     clean = mesh if isinstance(mesh, CleanMesh) else clean_mesh(mesh)
 
     vertices, faces = clean.vertices, clean.faces
     normals = vertex_normals(vertices, faces)
     areas = vertex_areas(vertices, faces)
     sums = _weighted_sums(
-        vertices, faces, bandwidths, distance, cut_thresh, tolerance, block_size, workers, engine
+        vertices,
+        faces,
+        bandwidths,
+        distance,
+        cut_thresh,
+        tolerance,
+        block_size,
+        workers,
+        engine,
+        budget=None if max_seconds is None else (max_seconds, clean.path or "<array mesh>"),
     )
 
     n = len(vertices)
@@ -209,6 +233,11 @@ def _check_parameters(mesh, bandwidths, distance, cut_thresh, tolerance, workers
                 "frame)"
             )
     check_choice("distance", distance, DISTANCES)
+    if engine == "nufft" and distance != "euclidean":
+        raise ParameterError(
+            "engine 'nufft' computes Euclidean ariaDNE only (geodesic distances are graph "
+            "distances, not a convolution): use engine 'direct' or 'auto'"
+        )
     if not 0 <= cut_thresh < 1:
         raise ParameterError(f"cut_thresh must be in [0, 1), got {cut_thresh}")
     if not 0 <= tolerance < 1:
@@ -223,7 +252,16 @@ _UPPER = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))
 
 
 def _weighted_sums(
-    vertices, faces, bandwidths, distance, cut_thresh, tolerance, block_size, workers, engine
+    vertices,
+    faces,
+    bandwidths,
+    distance,
+    cut_thresh,
+    tolerance,
+    block_size,
+    workers,
+    engine,
+    budget=None,
 ):
     """Per bandwidth, per vertex i: sum_j w_ij times [1, p, the six products p_a p_b] with
     p = x_j - x_i, as an (n_bandwidths, n, 10) array.
@@ -235,19 +273,75 @@ def _weighted_sums(
     rank[order] = np.arange(len(order))
     ordered, ordered_faces = vertices[order], rank[faces]
     threshold = max(cut_thresh, tolerance)
-    kernels = _kernels() if engine == "compiled" else None
-    if kernels is not None:
-        sums = _compiled_sums(
-            kernels, ordered, ordered_faces, bandwidths, distance, threshold, workers
+    by_transform = _transform_bandwidths(
+        ordered, bandwidths, distance, cut_thresh, tolerance, workers, engine
+    )
+    if budget is not None:
+        _check_budget(ordered, bandwidths, distance, by_transform, workers, *budget)
+    sums = np.empty((len(bandwidths), len(vertices), 10))
+    direct = [k for k in range(len(bandwidths)) if k not in by_transform]
+    if by_transform:
+        sums[by_transform] = gauss_moment_sums(
+            ordered, [bandwidths[k] for k in by_transform], workers
         )
-    else:
-        sums = _numpy_sums(
-            ordered, ordered_faces, bandwidths, distance, threshold, block_size, workers
-        )
-    # Both engines leave the query vertex itself (weight 1, offset 0) out and add it here:
-    # its moments, taken from a block centre and moved back, would only add rounding error.
-    sums[:, :, 0] += 1.0
+    if direct:
+        chosen = [bandwidths[k] for k in direct]
+        kernels = _kernels() if engine != "numpy" else None
+        if kernels is not None:
+            pairs = _compiled_sums(
+                kernels, ordered, ordered_faces, chosen, distance, threshold, workers
+            )
+        else:
+            pairs = _numpy_sums(
+                ordered, ordered_faces, chosen, distance, threshold, block_size, workers
+            )
+        # Both engines leave the query vertex itself (weight 1, offset 0) out and add it
+        # here: its moments, taken from a block centre and moved back, would only add
+        # rounding error.
+        pairs[:, :, 0] += 1.0
+        sums[direct] = pairs
     return sums[:, rank]
+
+
+def _check_budget(vertices, bandwidths, distance, by_transform, workers, max_seconds, name):
+    expected = estimate(vertices, bandwidths, distance, by_transform, workers)
+    if expected.seconds > max_seconds:
+        engines = (
+            "the Gauss transform"
+            if len(by_transform) == len(bandwidths)
+            else (
+                "the direct engine"
+                if not by_transform
+                else "the direct engine and the Gauss transform"
+            )
+        )
+        raise ParameterError(
+            f"{name}: ariaDNE ({distance}, {len(vertices):,} vertices, bandwidths "
+            f"{', '.join(f'{b:g}' for b in bandwidths)}; {engines}, {workers} thread(s)) "
+            f"would take {describe(expected)} by the cost model, more than --max-seconds "
+            f"{max_seconds:g}: raise --max-seconds to run it, or decimate the mesh first "
+            "(dnekit prep decimate --method staged)"
+        )
+
+
+def _transform_bandwidths(vertices, bandwidths, distance, cut_thresh, tolerance, workers, engine):
+    """Indices of the bandwidths whose moments the Gauss transform computes."""
+    if engine in ("direct", "numpy") or distance != "euclidean":
+        return []
+    # The transform keeps every weight: it equals the direct engine's truncated sums only
+    # where those drop no more than weights below 1e-16.
+    exact = cut_thresh == 0 and tolerance <= PADDING_TOLERANCE
+    if engine == "nufft":
+        if not exact:
+            raise ParameterError(
+                "engine 'nufft' keeps every weight: it needs cut_thresh 0 and a tolerance "
+                f"of at most {PADDING_TOLERANCE:g} (got {cut_thresh:g} and {tolerance:g}); "
+                "use engine 'direct'"
+            )
+        return list(range(len(bandwidths)))
+    if not exact:
+        return []
+    return transform_share(vertices, bandwidths, workers)
 
 
 def _kernels():

@@ -24,6 +24,8 @@ from .errors import DnekitError
 from .metrics import METRICS, RFI_PRESETS, Metric
 from .metrics import number as _number
 from .presets import (
+    ARIADNE_ENGINES,
+    ARIADNE_MAX_SECONDS,
     DECIMATION_METHODS,
     JS_MODES,
     MAP_LAYERS,
@@ -382,6 +384,21 @@ def _ariadne_options(parser):
         help="weights below this are dropped (default 1e-16; 0 = none)",
     )
     parser.add_argument(
+        "--engine",
+        choices=ARIADNE_ENGINES,
+        default=ARIADNE_ENGINES[0],
+        help="auto (default): the faster of direct and nufft per bandwidth, by a cost "
+        "model; direct: the compiled kernels; numpy: the reference; nufft: Gauss "
+        "transforms, Euclidean only, within 1e-9 of direct",
+    )
+    parser.add_argument(
+        "--max-seconds",
+        type=real,
+        default=ARIADNE_MAX_SECONDS,
+        help="refuse, with the estimate, an ariaDNE run expected to take longer "
+        f"(default {ARIADNE_MAX_SECONDS:g}; inf: no limit)",
+    )
+    parser.add_argument(
         "--workers",
         "--jobs",
         "-j",
@@ -658,6 +675,8 @@ def _ariadne_results(args, path):
         cut_thresh=args.cut_thresh,
         tolerance=tolerance,
         workers=args.workers,
+        engine=args.engine,
+        max_seconds=args.max_seconds,
     )
 
 

@@ -106,6 +106,8 @@ def _ariadne_columns(mesh, options):
         cut_thresh=getattr(options, "cut_thresh", 0.0),
         tolerance=DEFAULT_TOLERANCE if tolerance is None else tolerance,
         workers=getattr(options, "workers", 1),
+        engine=getattr(options, "engine", "auto"),
+        max_seconds=getattr(options, "max_seconds", None),
     ):
         label = number(result.bandwidth)
         row[f"ariadne_{label}"] = number(result.total)

@@ -16,10 +16,18 @@ from .errors import ParameterError
 # The paper's bandwidth: the default of `dnekit view`, of `dnekit ariadne --bandwidth`, and
 # the ariaDNE that the robustness ratios are taken to.
 PAPER_BANDWIDTH = 0.08
+# ariaDNE's engines (dnekit.ariadne): auto chooses; direct = the compiled kernels; numpy =
+# the readable reference; nufft = Gauss transforms (Euclidean only).
+ARIADNE_ENGINES = ("auto", "direct", "numpy", "nufft")
+# The command line refuses an ariaDNE run the cost model expects to take longer (seconds).
+ARIADNE_MAX_SECONDS = 900.0
 # How the orientation-dependent metrics find the occlusal plane (`dnekit.orient`).
 ORIENTATIONS = ("cervix", "none")
 # Mesh preparation (`dnekit.prep`).
-DECIMATION_METHODS = ("quadric", "fast")
+DECIMATION_METHODS = ("quadric", "fast", "staged")
+# Staged decimation: fast-simplification down to this many times the target, then MeshLab's
+# quadric to the target (measured: benchmarks/bench_staged.py, docs/performance.md).
+STAGED_INTERMEDIATE_FACTOR = 8
 SMOOTHING_METHODS = (
     "hc_laplacian",
     "laplacian",
