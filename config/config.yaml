@@ -14,6 +14,10 @@ specimens:
 
 prepare:
   analysis_faces: 10000   # every specimen is cleaned and decimated to this many faces
+  # Raw scans above this many faces: fast-simplification first, then MeshLab's quadric (10x
+  # quicker at 2M faces, but the metrics move by more than 1 %: docs/performance.md). null:
+  # MeshLab's quadric alone, as the paper.
+  staged_above_faces: null
 
 distance: geodesic
 plugins: []               # modules registering metrics or experiments of one's own (docs)

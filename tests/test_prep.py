@@ -49,11 +49,71 @@ def test_fast_decimation_is_within_half_a_percent(tooth):
         assert abs(decimate(tooth, target, "fast").n_faces - target) <= 0.005 * target
 
 
+def test_staged_decimation_is_the_quadric_alone_below_the_intermediate_size(tooth):
+    """A mesh not above factor x target faces goes straight to MeshLab's quadric: the same
+    mesh, bit for bit."""
+    staged = decimate(tooth, 2000, "staged", intermediate_factor=8)
+    quadric = decimate(tooth, 2000, "quadric")
+    np.testing.assert_array_equal(staged.vertices, quadric.vertices)
+    np.testing.assert_array_equal(staged.faces, quadric.faces)
+
+
+def test_staged_decimation_of_a_dense_surface_keeps_the_quadrics_surface_quality():
+    """A 128,000-face surface (signdne_normal Loop-subdivided twice) to 2,000 faces through
+    16,000 (fast-simplification, border kept) and then the quadric: the quadric's face
+    count, an open manifold surface with the whole border kept as the quadric keeps it, no
+    face turned against the dense surface, and as close to it (Hausdorff) as the quadric's
+    result. Its metrics are not the quadric's to 1 % (docs/performance.md: no decimation
+    path is; the quadric's own result moves by more under a 1e-5 noise)."""
+    import pymeshlab
+    from scipy.spatial import cKDTree
+
+    from dnekit.geometry import face_normals
+
+    meshes = pymeshlab.MeshSet()
+    meshes.load_new_mesh(str(data_mesh("signdne_normal.ply")))
+    meshes.meshing_surface_subdivision_loop(iterations=2, threshold=pymeshlab.PercentageValue(0))
+    dense = Mesh(meshes.current_mesh().vertex_matrix(), meshes.current_mesh().face_matrix())
+    staged = decimate(dense, 2000, "staged", intermediate_factor=8)
+    quadric = decimate(dense, 2000, "quadric")
+    assert staged.n_faces == quadric.n_faces == 2000
+    assert edge_face_counts(staged.faces).max() <= 2
+    assert len(boundary_edges(staged.faces)) == len(boundary_edges(dense.faces))
+    tree = cKDTree(dense.vertices[dense.faces].mean(axis=1))
+    _, nearest = tree.query(staged.vertices[staged.faces].mean(axis=1))
+    agreement = (
+        face_normals(staged.vertices, staged.faces)
+        * face_normals(dense.vertices, dense.faces)[nearest]
+    ).sum(axis=1)
+    assert agreement.min() > 0.5
+    assert hausdorff_distance(staged, dense) <= 1.25 * hausdorff_distance(quadric, dense)
+
+
+def test_the_configuration_names_when_the_workflow_decimates_in_stages():
+    from pathlib import Path
+
+    import yaml
+
+    from dnekit.settings import check_settings
+
+    schema = Path(__file__).resolve().parents[1] / "workflow" / "schemas" / "config.schema.yaml"
+    config = yaml.safe_load((schema.parents[2] / "config" / "config.yaml").read_text())
+    assert config["prepare"]["staged_above_faces"] is None  # the paper's quadric alone
+    for value in (None, 500_000):
+        config["prepare"]["staged_above_faces"] = value
+        check_settings(config, schema, "config.yaml")
+    config["prepare"]["staged_above_faces"] = 10
+    with pytest.raises(ParameterError, match="staged_above_faces"):
+        check_settings(config, schema, "config.yaml")
+
+
 def test_decimation_rejects_bad_targets(tooth):
     with pytest.raises(ParameterError, match="molar_Tooth.ply: target of 9999 faces"):
         decimate(tooth, 9999)
-    with pytest.raises(ParameterError, match="choose one of quadric, fast"):
+    with pytest.raises(ParameterError, match="choose one of quadric, fast, staged"):
         decimate(tooth, 100, "clustering")
+    with pytest.raises(ParameterError, match="intermediate factor must be above 1"):
+        decimate(tooth, 100, "staged", intermediate_factor=1)
 
 
 @pytest.mark.parametrize("method", ["isotropic", "poisson"])

@@ -7,6 +7,8 @@ filter, the mesh and MeshLab's message.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import splu
@@ -19,6 +21,7 @@ from .presets import (
     NOISE_FRAMES,
     REMESH_METHODS,
     SMOOTHING_METHODS,
+    STAGED_INTERMEDIATE_FACTOR,
     check_choice,
 )
 
@@ -59,12 +62,16 @@ def _current(meshset, like: Mesh) -> Mesh:
     )
 
 
-def decimate(mesh: Mesh, n_faces: int, method: str = "quadric") -> Mesh:
+def decimate(
+    mesh: Mesh, n_faces: int, method: str = "quadric", intermediate_factor: float | None = None
+) -> Mesh:
     """Simplify a mesh to `n_faces` triangles.
 
     `quadric` is MeshLab's quadric edge collapse, preserving boundary, topology and
     normals, with optimal placement and planar simplification; `fast` is
-    fast-simplification's quadric decimation.
+    fast-simplification's quadric decimation; `staged` (for raw scans) is `fast` down to
+    `intermediate_factor` times the target (default STAGED_INTERMEDIATE_FACTOR) and then
+    `quadric` to the target, or `quadric` alone where the mesh is not that much larger.
 
     Examples
     --------
@@ -78,15 +85,17 @@ def decimate(mesh: Mesh, n_faces: int, method: str = "quadric") -> Mesh:
             f"{mesh.name}: target of {n_faces} faces must be at least 4 and "
             f"below the current {mesh.n_faces}"
         )
+    if method == "staged":
+        factor = STAGED_INTERMEDIATE_FACTOR if intermediate_factor is None else intermediate_factor
+        if not (factor > 1 and math.isfinite(factor)):
+            raise ParameterError(f"intermediate factor must be above 1, got {factor}")
+        intermediate = int(round(factor * n_faces))
+        if mesh.n_faces > intermediate:
+            # The border kept as MeshLab's quadric keeps it (preserveboundary below).
+            mesh = _fast_simplification(mesh, intermediate, preserve_border=True)
+        return decimate(mesh, n_faces, "quadric") if mesh.n_faces > n_faces else mesh
     if method == "fast":
-        import fast_simplification
-
-        vertices, faces = fast_simplification.simplify(
-            mesh.vertices.astype(np.float32),
-            mesh.faces.astype(np.int32),
-            target_reduction=1 - n_faces / mesh.n_faces,
-        )
-        return Mesh(vertices.astype(np.float64), faces.astype(np.int64), None, mesh.path)
+        return _fast_simplification(mesh, n_faces)
     meshset = _meshlab(mesh)
     _apply(
         meshset,
@@ -103,6 +112,37 @@ def decimate(mesh: Mesh, n_faces: int, method: str = "quadric") -> Mesh:
     )
     _apply(meshset, mesh, "meshing_remove_unreferenced_vertices")
     return _current(meshset, mesh)
+
+
+def preparation_method(n_faces: int, staged_above_faces: int | None) -> str:
+    """The decimation the workflow's prepare rule uses for a specimen of `n_faces` faces
+    (config `prepare.staged_above_faces`; None: the quadric alone, as in the paper).
+
+    Examples
+    --------
+    >>> preparation_method(2_000_000, 500_000), preparation_method(60_000, 500_000)
+    ('staged', 'quadric')
+    >>> preparation_method(2_000_000, None)
+    'quadric'
+    """
+    if staged_above_faces is not None and n_faces > staged_above_faces:
+        return "staged"
+    return "quadric"
+
+
+def _fast_simplification(mesh: Mesh, n_faces: int, preserve_border: bool = False) -> Mesh:
+    import fast_simplification
+
+    # fast-simplification works in float32: vertices are taken about their centre, so the
+    # rounding is that of the mesh's size, not of its position.
+    centre = (mesh.vertices.min(axis=0) + mesh.vertices.max(axis=0)) / 2
+    vertices, faces = fast_simplification.simplify(
+        (mesh.vertices - centre).astype(np.float32),
+        mesh.faces.astype(np.int32),
+        target_reduction=1 - n_faces / mesh.n_faces,
+        preserve_border=preserve_border,
+    )
+    return Mesh(vertices.astype(np.float64) + centre, faces.astype(np.int64), None, mesh.path)
 
 
 def smooth(

@@ -13,5 +13,6 @@ rule prepare:
         runtime=10,
     params:
         analysis_faces=config["prepare"]["analysis_faces"],
+        staged_above_faces=config["prepare"].get("staged_above_faces"),
     script:
         "../scripts/prepare.py"

@@ -41,6 +41,13 @@ properties:
     required: [analysis_faces]
     properties:
       analysis_faces: {type: integer, minimum: 500}
+      staged_above_faces:
+        type: [integer, "null"]
+        minimum: 1000
+        description: >-
+          specimens with more faces than this are decimated by fast-simplification to 8 times
+          analysis_faces first, then MeshLab's quadric (dnekit prep decimate --method staged);
+          null: MeshLab's quadric alone for every specimen
   distance: {type: string, enum: [geodesic, euclidean]}
   paper_values:
     type: string

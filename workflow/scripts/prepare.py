@@ -2,7 +2,7 @@
 
 from dnekit import Mesh, clean_mesh, load_mesh, save_ply
 from dnekit.jobs import workflow_job
-from dnekit.prep import decimate
+from dnekit.prep import decimate, preparation_method
 
 with workflow_job(snakemake, f"specimen {snakemake.wildcards.specimen}") as log:
     mesh = load_mesh(snakemake.input[0])
@@ -10,12 +10,14 @@ with workflow_job(snakemake, f"specimen {snakemake.wildcards.specimen}") as log:
     # Back to the file's units: the experiments scale to unit area themselves.
     cleaned = Mesh(clean.vertices / clean.scale + clean.center, clean.faces, path=mesh.path)
     target = snakemake.params.analysis_faces
-    prepared = decimate(cleaned, target) if cleaned.n_faces > target else cleaned
+    method = preparation_method(cleaned.n_faces, snakemake.params.staged_above_faces)
+    prepared = decimate(cleaned, target, method) if cleaned.n_faces > target else cleaned
     log.info(
-        "%s: %d faces read, %d after cleaning, %d prepared",
+        "%s: %d faces read, %d after cleaning, %d prepared (%s decimation)",
         mesh.path,
         mesh.n_faces,
         cleaned.n_faces,
         prepared.n_faces,
+        method,
     )
     save_ply(snakemake.output[0], prepared)
