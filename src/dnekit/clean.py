@@ -18,6 +18,7 @@ from .errors import EmptyMeshError
 from .geometry import (
     connected_components,
     face_cross_products,
+    first_occurrences,
     unit_area_frame,
     vertex_face_counts,
 )
@@ -90,8 +91,7 @@ def clean_mesh(mesh: Mesh, warn_components: bool = True) -> CleanMesh:
     referenced[faces.reshape(-1)] = True
     keep = np.flatnonzero(referenced)
 
-    sorted_corners = np.sort(faces, axis=1)
-    _, first = np.unique(sorted_corners, axis=0, return_index=True)
+    first, _ = first_occurrences(np.sort(faces, axis=1))
     n_duplicate = len(faces) - len(first)
     faces = faces[np.sort(first)]
 

@@ -39,6 +39,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .geometry import first_occurrences
+
 NUFFT_TOLERANCE = 1e-13
 SPECTRUM_CUTOFF = 1e-16
 # The direct engine drops weights below this; the padding keeps periodic images as far.
@@ -162,8 +164,8 @@ def reach_clusters(vertices: np.ndarray, radius: float) -> list[np.ndarray]:
     from scipy.sparse.csgraph import connected_components
 
     cells = np.floor((vertices - vertices.min(axis=0)) / radius).astype(np.int64)
-    occupied, cell_of = np.unique(cells, axis=0, return_inverse=True)
-    cell_of = cell_of.ravel()
+    first, cell_of = first_occurrences(cells)
+    occupied = cells[first]
     # Cells are keyed by their coordinates packed in one integer (sorted, so searchable).
     span = occupied.max(axis=0) + 3
     keys = (occupied[:, 0] * span[1] + occupied[:, 1]) * span[2] + occupied[:, 2]

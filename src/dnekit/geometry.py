@@ -90,8 +90,25 @@ def _edge_keys(faces: np.ndarray) -> tuple[np.ndarray, int]:
 def edges(faces: np.ndarray) -> np.ndarray:
     """The unique undirected edges, as (k, 2) rows with the smaller index first, sorted."""
     keys, width = _edge_keys(faces)
-    unique = np.unique(keys)
+    unique, _ = sorted_unique_counts(keys)
     return np.column_stack([unique // width, unique % width])
+
+
+def sorted_unique_counts(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct integer keys, sorted, and how often each occurs: np.unique's result by a
+    sort and a comparison (its hash table is several times slower on the millions of keys
+    of a raw scan).
+
+    Examples
+    --------
+    >>> [a.tolist() for a in sorted_unique_counts(np.array([5, 1, 5, 3, 5]))]
+    [[1, 3, 5], [1, 1, 3]]
+    """
+    if len(keys) == 0:
+        return keys, np.zeros(0, dtype=np.int64)
+    keys = np.sort(keys)
+    starts = np.flatnonzero(np.concatenate([[True], keys[1:] != keys[:-1]]))
+    return keys[starts], np.diff(np.append(starts, len(keys)))
 
 
 def edge_graph(vertices: np.ndarray, faces: np.ndarray) -> sp.csr_matrix:
@@ -110,10 +127,34 @@ def edge_graph(vertices: np.ndarray, faces: np.ndarray) -> sp.csr_matrix:
     return graph
 
 
+def first_occurrences(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For the distinct rows in lexicographic order, the index of each one's first
+    occurrence, and for every row the number of its distinct row: what np.unique(rows,
+    axis=0, return_index=True, return_inverse=True) gives after the unique rows, by one
+    stable lexicographic sort (np.unique is several times slower on a raw scan's rows).
+
+    Examples
+    --------
+    >>> rows = np.array([[1, 2, 3], [0, 1, 2], [1, 2, 3], [0, 1, 4]])
+    >>> [a.tolist() for a in first_occurrences(rows)]
+    [[1, 3, 0], [2, 0, 2, 1]]
+    """
+    if len(rows) == 0:
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    # Stable: each row's first occurrence comes first among its equals.
+    order = np.lexsort(rows.T[::-1])
+    ordered = rows[order]
+    starts = np.ones(len(rows), dtype=bool)
+    starts[1:] = (ordered[1:] != ordered[:-1]).any(axis=1)
+    inverse = np.empty(len(rows), dtype=np.int64)
+    inverse[order] = np.cumsum(starts) - 1
+    return order[starts], inverse
+
+
 def boundary_edges(faces: np.ndarray) -> np.ndarray:
     """Edges that belong to exactly one face, as (k, 2) rows with the smaller index first."""
     keys, width = _edge_keys(faces)
-    unique, counts = np.unique(keys, return_counts=True)
+    unique, counts = sorted_unique_counts(keys)
     single = unique[counts == 1]
     return np.column_stack([single // width, single % width])
 

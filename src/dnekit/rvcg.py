@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import MeshError
+from .geometry import first_occurrences
 from .mesh import Mesh
 
 
@@ -74,14 +75,14 @@ def rvcg_read_indexed(mesh: Mesh) -> tuple[Mesh, np.ndarray, np.ndarray]:
     vertices = single_precision(mesh.vertices)
     _check_single_precision(mesh, vertices)
     # Merge every vertex into the first one at its position.
-    _, first, inverse = np.unique(vertices, axis=0, return_index=True, return_inverse=True)
-    survivor = first[inverse.reshape(-1)]
+    first, inverse = first_occurrences(vertices)
+    survivor = first[inverse]
     faces = survivor[mesh.faces]
     distinct = (
         (faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 2] != faces[:, 0])
     )
     faces = faces[distinct]
-    _, kept = np.unique(np.sort(faces, axis=1), axis=0, return_index=True)
+    kept, _ = first_occurrences(np.sort(faces, axis=1))
     faces = faces[np.sort(kept)]
     face_index = np.flatnonzero(distinct)[np.sort(kept)]
     used = np.zeros(len(vertices), dtype=bool)
