@@ -63,7 +63,7 @@ def main() -> None:
             for name in arguments.meshes:
                 mesh = str(MESHES / name)
                 for label, command in COMMANDS.items():
-                    full = [sys.executable, "-m", "dnekit.cli", *command, mesh]
+                    full = [sys.executable, "-m", "dnekit.cli", command[0], mesh, *command[1:]]
                     times = {"ours": [], "baseline": []}
                     for env in (ours, theirs):
                         seconds(full, env)

@@ -35,21 +35,32 @@ SPREAD_SECONDS = 2.4e-6
 FFT_SECONDS = 1.55e-9
 # FINUFFT's fine grid is twice the modes per axis at tolerances below 1e-9.
 UPSAMPLING = 2.0
-# Vertices sampled to count neighbours within a radius.
+# Vertices sampled to count neighbours within a radius, and distances computed at once.
 SAMPLED_VERTICES = 64
+COUNT_ENTRIES = 16_000_000
 # Complex channels of each type-2 transform (ten real sums, two to a channel).
 CHANNELS = 5
 
 
 def neighbour_counts(vertices: np.ndarray, radii: Sequence[float]) -> np.ndarray:
     """Mean number of vertices within each radius of a vertex, from an even sample of them
-    (vertices in spatial order make it an even sample of the surface)."""
-    from scipy.spatial import cKDTree
-
+    (vertices in spatial order make it an even sample of the surface). Distances to every
+    vertex, a few sampled vertices at a time: no spatial index to build or import (scipy's
+    k-d tree would cost a fresh command 0.1 s, more than the count on a 10,000-face tooth)."""
     n = len(vertices)
     sample = vertices[np.linspace(0, n - 1, min(n, SAMPLED_VERTICES)).astype(np.int64)]
-    tree = cKDTree(vertices)
-    return np.array([tree.query_ball_point(sample, r, return_length=True).mean() for r in radii])
+    # |x - c|^2 = |x|^2 - 2 x.c + |c|^2: one matrix product a chunk (the rounding, about
+    # 1e-16 of the unit-area surface's size squared, is nothing to a count).
+    norms = np.einsum("ij,ij->i", vertices, vertices)
+    counts = np.zeros(len(radii))
+    at_once = max(1, COUNT_ENTRIES // max(n, 1))
+    for start in range(0, len(sample), at_once):
+        chunk = sample[start : start + at_once]
+        squared = norms[None, :] - 2.0 * (chunk @ vertices.T)
+        squared += np.einsum("ij,ij->i", chunk, chunk)[:, None]
+        for k, radius in enumerate(radii):
+            counts[k] += np.count_nonzero(squared <= radius * radius)
+    return counts / len(sample)
 
 
 def direct_seconds(n: int, neighbours: np.ndarray, distance: str = "euclidean") -> float:
