@@ -304,17 +304,11 @@ def _weighted_sums(
 
 
 def _check_budget(vertices, bandwidths, distance, by_transform, workers, max_seconds, name):
+    """Refuse, with the model's estimate, a run expected to take longer than max_seconds."""
     expected = estimate(vertices, bandwidths, distance, by_transform, workers)
     if expected.seconds > max_seconds:
-        engines = (
-            "the Gauss transform"
-            if len(by_transform) == len(bandwidths)
-            else (
-                "the direct engine"
-                if not by_transform
-                else "the direct engine and the Gauss transform"
-            )
-        )
+        names = ["the direct engine"] if len(by_transform) < len(bandwidths) else []
+        engines = " and ".join(names + ["the Gauss transform"] * bool(by_transform))
         raise ParameterError(
             f"{name}: ariaDNE ({distance}, {len(vertices):,} vertices, bandwidths "
             f"{', '.join(f'{b:g}' for b in bandwidths)}; {engines}, {workers} thread(s)) "

@@ -168,5 +168,5 @@ def describe(estimate_: Estimate) -> str:
     elif seconds >= 60:
         time_ = f"{seconds / 60:.0f} min"
     else:
-        time_ = f"{seconds:.0f} s"
+        time_ = f"{seconds:.2g} s" if seconds < 10 else f"{seconds:.0f} s"
     return f"about {time_} and {estimate_.bytes / 1e9:.1f} GB"
