@@ -29,7 +29,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
 from dnekit import engine_costs  # noqa: E402
-from dnekit.ariadne import DEFAULT_BANDWIDTHS, _weighted_sums, ariadne  # noqa: E402
+from dnekit.ariadne import DEFAULT_BANDWIDTHS, DEFAULT_TOLERANCE, _weighted_sums, ariadne  # noqa: E402
 from dnekit.clean import clean_mesh  # noqa: E402
 from dnekit.distances import spatial_order  # noqa: E402
 from dnekit.formats import load_mesh  # noqa: E402
@@ -57,6 +57,22 @@ def seconds(function, *arguments, **options) -> float:
     start = time.perf_counter()
     function(*arguments, **options)
     return time.perf_counter() - start
+
+
+def sums_seconds(clean, bandwidth: float, engine: str) -> float:
+    """Seconds of one engine's weighted sums alone (Euclidean, one core, default tolerance)."""
+    return seconds(
+        _weighted_sums,
+        clean.vertices,
+        clean.faces,
+        [bandwidth],
+        "euclidean",
+        0.0,
+        DEFAULT_TOLERANCE,
+        None,
+        1,
+        engine,
+    )
 
 
 def geodesic_constant(paths: list[Path], largest: int) -> None:
@@ -122,33 +138,11 @@ def main() -> None:
         for k, bandwidth in enumerate(DEFAULT_BANDWIDTHS):
             direct_text = "direct      --  "
             if n <= arguments.largest_direct:
-                took = seconds(
-                    _weighted_sums,
-                    clean.vertices,
-                    clean.faces,
-                    [bandwidth],
-                    "euclidean",
-                    0.0,
-                    1e-16,
-                    None,
-                    1,
-                    "direct",
-                )
+                took = sums_seconds(clean, bandwidth, "direct")
                 work = n * 2 * neighbours[k]
                 direct_rows.append((path.name, n, bandwidth, work, took))
                 direct_text = f"direct {took:7.2f} s"
-            took = seconds(
-                _weighted_sums,
-                clean.vertices,
-                clean.faces,
-                [bandwidth],
-                "euclidean",
-                0.0,
-                1e-16,
-                None,
-                1,
-                "nufft",
-            )
+            took = sums_seconds(clean, bandwidth, "nufft")
             spread, fft = engine_costs.transform_work(n, extent, [bandwidth])
             transform_rows.append((path.name, n, bandwidth, spread, fft, took))
             print(
