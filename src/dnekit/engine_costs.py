@@ -45,8 +45,8 @@ CHANNELS = 5
 def neighbour_counts(vertices: np.ndarray, radii: Sequence[float]) -> np.ndarray:
     """Mean number of vertices within each radius of a vertex, from an even sample of them
     (vertices in spatial order make it an even sample of the surface). Distances to every
-    vertex, a few sampled vertices at a time: no spatial index to build or import (scipy's
-    k-d tree would cost a fresh command 0.1 s, more than the count on a 10,000-face tooth)."""
+    vertex, a few sampled vertices at a time: no spatial index to build or import (importing
+    scipy's k-d tree costs a fresh command more than the count itself on a study tooth)."""
     n = len(vertices)
     sample = vertices[np.linspace(0, n - 1, min(n, SAMPLED_VERTICES)).astype(np.int64)]
     # |x - c|^2 = |x|^2 - 2 x.c + |c|^2: one matrix product a chunk (the rounding, about

@@ -13,7 +13,7 @@ evaluates the ten results at the vertices (two real channels packed in one compl
 log n) work in place of the direct engine's pairs. The vertex itself (weight 1, offset 0) is
 included, as in the direct engines' result. Taking the moments as kernels, not as moments
 of the coordinates about one centre moved to each vertex afterwards, avoids a cancellation
-that grows as (size / eps)^2 (tried first: 1e-9 relative errors at eps 0.02).
+that grows as (size / eps)^2 (tried first; its errors are in docs/performance.md).
 
 Choices that decide the agreement with the direct engine:
 
