@@ -20,6 +20,8 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -42,6 +44,26 @@ def seconds(command: list[str], env: dict) -> float:
     return time.perf_counter() - start
 
 
+@contextmanager
+def baseline_environment(ref: str) -> Iterator[dict]:
+    """The environment of a process that imports the package of commit `ref` (checked out
+    with `git worktree` for the duration, its `src` first on PYTHONPATH)."""
+    with tempfile.TemporaryDirectory() as folder:
+        tree = Path(folder) / "baseline"
+        subprocess.run(
+            ["git", "worktree", "add", "--detach", str(tree), ref],
+            cwd=ROOT,
+            check=True,
+            capture_output=True,
+        )
+        try:
+            yield {**os.environ, "PYTHONPATH": str(tree / "src")}
+        finally:
+            subprocess.run(
+                ["git", "worktree", "remove", "--force", str(tree)], cwd=ROOT, capture_output=True
+            )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("meshes", nargs="*", default=DEFAULT_MESHES)
@@ -49,37 +71,24 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5)
     arguments = parser.parse_args()
     print(f"# {platform.node()} {platform.machine()}, {os.cpu_count()} cores")
-    with tempfile.TemporaryDirectory() as folder:
-        tree = Path(folder) / "baseline"
-        subprocess.run(
-            ["git", "worktree", "add", "--detach", str(tree), arguments.baseline],
-            cwd=ROOT,
-            check=True,
-            capture_output=True,
-        )
-        try:
-            ours = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
-            theirs = {**os.environ, "PYTHONPATH": str(tree / "src")}
-            for name in arguments.meshes:
-                mesh = str(MESHES / name)
-                for label, command in COMMANDS.items():
-                    full = [sys.executable, "-m", "dnekit.cli", command[0], mesh, *command[1:]]
-                    times = {"ours": [], "baseline": []}
-                    for env in (ours, theirs):
-                        seconds(full, env)
-                    for _ in range(arguments.repeats):
-                        times["ours"].append(seconds(full, ours))
-                        times["baseline"].append(seconds(full, theirs))
-                    best, base = min(times["ours"]), min(times["baseline"])
-                    print(
-                        f"{name:28s} {label:40s} {best:6.2f} s, baseline {base:6.2f} s "
-                        f"({best / base:.2f}x)",
-                        flush=True,
-                    )
-        finally:
-            subprocess.run(
-                ["git", "worktree", "remove", "--force", str(tree)], cwd=ROOT, capture_output=True
-            )
+    ours = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
+    with baseline_environment(arguments.baseline) as theirs:
+        for name in arguments.meshes:
+            mesh = str(MESHES / name)
+            for label, command in COMMANDS.items():
+                full = [sys.executable, "-m", "dnekit.cli", command[0], mesh, *command[1:]]
+                times = {"ours": [], "baseline": []}
+                for env in (ours, theirs):
+                    seconds(full, env)
+                for _ in range(arguments.repeats):
+                    times["ours"].append(seconds(full, ours))
+                    times["baseline"].append(seconds(full, theirs))
+                best, base = min(times["ours"]), min(times["baseline"])
+                print(
+                    f"{name:28s} {label:40s} {best:6.2f} s, baseline {base:6.2f} s "
+                    f"({best / base:.2f}x)",
+                    flush=True,
+                )
 
 
 if __name__ == "__main__":

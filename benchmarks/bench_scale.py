@@ -3,6 +3,7 @@
 Run from the repository root, after `./run true` has built the environment:
 
     ./run python benchmarks/bench_scale.py [--sizes 128k 512k 2M] [--limit SECONDS]
+        [--only COMMAND ...] [--baseline REF]
 
 Builds the surfaces itself (the shared `signdne_normal` tooth Loop-subdivided 2, 3 and 4
 times by MeshLab: 127,984, 511,936 and 2,047,744 faces) and runs each command as a user
@@ -11,6 +12,9 @@ would (`dnekit ...` in a fresh process, reading and cleaning included) under
 runs beside the Gauss transform where the cost model expects it within `--limit` seconds;
 beyond, the model's refusal (with its estimate) is printed instead, as is the geodesic
 engine's. Both ariaDNE engines use the machine's cores (`--workers`, default all).
+`--only` keeps the lines whose command (first word: prep, dne, rfi, opcr, ariadne, metrics,
+or a metric-suite command) is named; `--baseline REF` runs each command with commit REF's
+package too, just before this tree's.
 """
 
 from __future__ import annotations
@@ -21,21 +25,35 @@ import platform
 import subprocess
 import sys
 import tempfile
+from contextlib import ExitStack
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
+from bench_commands import baseline_environment  # noqa: E402
 from bench_engines import subdivided  # noqa: E402
 
 SIZES = {"128k": 2, "512k": 3, "2M": 4}
+# The metric suite's own commands, and its metrics in one `dnekit metrics` row.
+SUITE_COMMANDS = [
+    "opc",
+    "slope",
+    "arc",
+    "angularity",
+    "inclination",
+    "elevation",
+    "relief-rate",
+    "shape-indices",
+]
+SUITE_METRICS = ["dne", "rfi", "opcr", "gamma", *(n.replace("-", "_") for n in SUITE_COMMANDS)]
 DNEKIT = [sys.executable, "-m", "dnekit"]
 
 
-def run(command: list[str], limit: float) -> str:
+def run(command: list[str], limit: float, env: dict | None = None) -> str:
     """'12.3 s, 0.45 GB', or the command's refusal or failure, one line."""
     timed = ["/usr/bin/time", "-f", "TIME %e %M", *command]
-    done = subprocess.run(timed, capture_output=True, text=True, timeout=limit * 4 + 600)
+    done = subprocess.run(timed, capture_output=True, text=True, timeout=limit * 4 + 600, env=env)
     lines = done.stderr.strip().splitlines()
     seconds, kilobytes = lines[-1].split()[1:3]
     if done.returncode != 0:
@@ -48,11 +66,24 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--sizes", nargs="+", default=list(SIZES), choices=list(SIZES))
     parser.add_argument("--limit", type=float, default=900.0)
+    parser.add_argument("--only", nargs="+")
+    parser.add_argument("--baseline")
     arguments = parser.parse_args()
+    with ExitStack() as stack:
+        baseline = (
+            stack.enter_context(baseline_environment(arguments.baseline))
+            if arguments.baseline
+            else None
+        )
+        measure(arguments, baseline)
+
+
+def measure(arguments: argparse.Namespace, baseline: dict | None) -> None:
     machine = f"{platform.node()} {platform.machine()}, {os.cpu_count()} cores"
     print(f"# {machine}, Python {platform.python_version()}")
     folder = Path(tempfile.mkdtemp(prefix="dnekit-bench-scale-"))
     budget = ["--max-seconds", str(arguments.limit)]
+    ours = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
     for size in arguments.sizes:
         mesh = str(subdivided(SIZES[size], folder))
         out = str(folder / "out.csv")
@@ -78,6 +109,17 @@ def main() -> None:
             "dne": ["dne", mesh, "--output", out],
             "rfi": ["rfi", mesh, "--output", out],
             "opcr": ["opcr", mesh, "--output", out],
+            "rfi --orient cervix": ["rfi", mesh, "--orient", "cervix", "--output", out],
+            "opcr --orient cervix": ["opcr", mesh, "--orient", "cervix", "--output", out],
+            **{name: [name, mesh, "--output", out] for name in SUITE_COMMANDS},
+            "metrics (every metric but ariaDNE)": [
+                "metrics",
+                mesh,
+                "--metrics",
+                ",".join(SUITE_METRICS),
+                "--output",
+                out,
+            ],
             "ariadne euclidean 0.08 --engine direct": [
                 "ariadne",
                 mesh,
@@ -156,7 +198,11 @@ def main() -> None:
         }
         print(f"\n## {size} ({Path(mesh).name})", flush=True)
         for name, command in commands.items():
-            print(f"{name:52s} {run(DNEKIT + command, arguments.limit)}", flush=True)
+            if arguments.only and name.split()[0] not in arguments.only:
+                continue
+            if baseline is not None:
+                print(f"{name:52s} baseline {run(DNEKIT + command, arguments.limit, baseline)}")
+            print(f"{name:52s} {run(DNEKIT + command, arguments.limit, ours)}", flush=True)
 
 
 if __name__ == "__main__":

@@ -1,11 +1,15 @@
 import numpy as np
 import pytest
 
+from conftest import data_mesh, data_mesh_names
+from dnekit import load_mesh
 from dnekit.geometry import (
     boundary_vertices,
+    edge_face_groups,
     edge_graph,
     face_areas,
     face_normals,
+    longest_boundary_loop,
     vertex_areas,
     vertex_normals,
 )
@@ -41,3 +45,53 @@ def test_boundary_and_edge_graph():
     graph = edge_graph(vertices, faces)
     assert graph.nnz == 2 * 16
     assert graph[0, 1] == 0.5
+
+
+def _igl_loop(faces):
+    import igl
+
+    return np.asarray(igl.boundary_loop(np.ascontiguousarray(faces, dtype=np.int64)))
+
+
+@pytest.mark.parametrize("name", data_mesh_names())
+def test_longest_boundary_loop_is_igls_on_every_test_mesh(name):
+    # The vertices in igl's order: the orientation's centroid and fitted plane are sums
+    # over them, so the order decides their last bits (and the study's oriented tables).
+    faces = load_mesh(data_mesh(name)).faces
+    assert np.array_equal(longest_boundary_loop(faces), _igl_loop(faces))
+
+
+def test_longest_boundary_loop_with_holes_ties_and_pinched_boundaries():
+    _, faces = grid(12)
+    rng = np.random.default_rng(3)
+    # Holes of one square each (two faces out): several loops, some equally long.
+    holes = faces[~np.isin(np.arange(len(faces)) // 2, [20, 45, 70, 100])]
+    loops = longest_boundary_loop(holes)
+    assert len(loops) == 4 * 12 and np.array_equal(loops, _igl_loop(holes))
+    # Two sheets of one size, the second's vertices numbered first: igl takes the loop
+    # of the smaller vertex.
+    n = faces.max() + 1
+    twins = np.vstack([faces + n, faces])
+    assert longest_boundary_loop(twins)[0] == 0
+    assert np.array_equal(longest_boundary_loop(twins), _igl_loop(twins))
+    # Faces removed at random pinch the boundary at vertices (two loops meet): igl's own
+    # walk decides there; the result must still be igl's, in any face order.
+    for _ in range(50):
+        kept = faces[rng.random(len(faces)) > rng.uniform(0.02, 0.3)]
+        kept = kept[rng.permutation(len(kept))]
+        assert np.array_equal(longest_boundary_loop(kept), _igl_loop(kept))
+    # A closed surface has none.
+    assert len(longest_boundary_loop(icosphere(1)[1])) == 0
+
+
+def test_edge_face_groups_pair_every_incidence():
+    _, faces = icosphere(2)
+    edges, owners, starts = edge_face_groups(faces)
+    sizes = np.diff(np.append(starts, len(owners)))
+    assert (sizes == 2).all() and len(owners) == 3 * len(faces)
+    for k in (0, len(edges) // 2, len(edges) - 1):
+        group = owners[starts[k] : starts[k] + 2]
+        assert all(set(edges[k]) <= set(faces[face]) for face in group)
+    usable = np.arange(len(faces)) % 2 == 0
+    _, kept, _ = edge_face_groups(faces, usable)
+    assert set(kept) == set(np.flatnonzero(usable))

@@ -73,6 +73,19 @@ def test_outline_of_folded_and_layered_surfaces():
     )
 
 
+def test_bounding_box_pairs_are_every_point_in_every_box():
+    # What the STRtree's envelope test gave before its predicate, in blocks of any size.
+    rng = np.random.default_rng(5)
+    corners = rng.random((500, 3, 2))
+    points = np.vstack([rng.random((40, 2)), corners[:10, 0]])  # some exactly on corners
+    lower, upper = corners.min(axis=1), corners.max(axis=1)
+    inside = (points[None] >= lower[:, None]) & (points[None] <= upper[:, None])
+    expected = set(zip(*np.nonzero(inside.all(axis=2)), strict=True))
+    for block in (7, 500, 1 << 18):
+        found = rfi_module._bounding_box_pairs(corners, points, block=block)
+        assert set(zip(*found, strict=True)) == expected
+
+
 MORPHOTESTER = conformance_rows("morphotester_expected_morphoresults.txt")
 
 

@@ -44,6 +44,7 @@ from .geometry import (
     face_areas,
     face_cross_products,
     face_normals,
+    longest_boundary_loop,
     unit_area_frame,
     vertex_face_sums,
 )
@@ -214,7 +215,7 @@ def disk_map(vertices: np.ndarray, faces: np.ndarray, method: str = "stretch") -
     import igl
 
     check_choice("disk map", method, MAP_METHODS)
-    boundary = igl.boundary_loop(np.ascontiguousarray(faces, dtype=np.int64))
+    boundary = longest_boundary_loop(faces)
     circle = igl.map_vertices_to_circle(
         np.asfortranarray(vertices), np.ascontiguousarray(boundary, dtype=np.int32)
     )

@@ -151,6 +151,90 @@ def first_occurrences(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return order[starts], inverse
 
 
+def edge_face_groups(
+    faces: np.ndarray, usable: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every edge with the faces around it, by one sort of integer edge keys.
+
+    Parameters
+    ----------
+    faces : (m, 3) int array
+    usable : optional (m,) bool mask; the other faces are left out
+
+    Returns
+    -------
+    edges : (k, 2) int array, the distinct edges, smaller index first, sorted
+    owners : the face of every edge-face incidence, grouped by edge in `edges`' order
+    starts : (k,) int array, where each edge's group begins in `owners`
+
+    Examples
+    --------
+    >>> edges, owners, starts = edge_face_groups(np.array([[0, 1, 2], [2, 1, 3]]))
+    >>> edges[1].tolist(), owners[starts[1]:starts[2]].tolist()   # the shared edge 1-2
+    ([1, 2], [0, 1])
+    """
+    keys, width = _edge_keys(faces)
+    owners = np.tile(np.arange(len(faces)), 3)
+    if usable is not None:
+        keys, owners = keys[usable[owners]], owners[usable[owners]]
+    order = np.argsort(keys, kind="stable")
+    keys, owners = keys[order], owners[order]
+    starts = np.flatnonzero(np.concatenate([[True], keys[1:] != keys[:-1]]))
+    distinct = keys[starts]
+    return np.column_stack([distinct // width, distinct % width]), owners, starts
+
+
+def longest_boundary_loop(faces: np.ndarray) -> np.ndarray:
+    """Vertex indices of the boundary loop with the most vertices, in libigl's order
+    (`igl.boundary_loop`: from the loop's smallest vertex, along the faces' winding; the
+    first of equally long loops by that vertex); empty without a boundary.
+
+    Where every boundary vertex has one boundary edge in and one out, each loop is a
+    cycle of the successor map and is found from it (igl builds the whole face adjacency,
+    2 s on a raw scan); other boundaries are left to libigl.
+
+    Examples
+    --------
+    >>> from dnekit.shapes import grid
+    >>> V, F = grid(3)
+    >>> longest_boundary_loop(F).tolist()
+    [0, 1, 2, 3, 7, 11, 15, 14, 13, 12, 8, 4]
+    """
+    faces = np.asarray(faces, dtype=np.int64)
+    tails = faces.ravel()
+    heads = faces[:, [1, 2, 0]].ravel()
+    width = int(faces.max()) + 1 if faces.size else 1
+    keys = np.minimum(tails, heads) * width + np.maximum(tails, heads)
+    unique, counts = sorted_unique_counts(keys)
+    singles = unique[counts == 1]
+    if len(singles) == 0:
+        return np.zeros(0, dtype=np.int64)
+    # Few keys are boundary ones: a binary search is cheaper than np.isin's sort.
+    found = singles[np.minimum(np.searchsorted(singles, keys), len(singles) - 1)] == keys
+    tails, heads = tails[found], heads[found]
+    vertices = np.unique(tails)
+    simple = len(vertices) == len(tails) and np.array_equal(vertices, np.unique(heads))
+    if not simple or (tails == heads).any():
+        import igl
+
+        return np.asarray(igl.boundary_loop(np.ascontiguousarray(faces)), dtype=np.int64)
+    successor = np.full(width, -1, dtype=np.int64)
+    successor[tails] = heads
+    position = np.searchsorted(vertices, successor[vertices])
+    n = len(vertices)
+    cycles = sp.csr_matrix((np.ones(n), (np.arange(n), position)), shape=(n, n))
+    # Labels follow the smallest vertex of each loop, as igl's discovery does.
+    _, labels = sp.csgraph.connected_components(cycles, directed=False)
+    sizes = np.bincount(labels)
+    start = int(vertices[np.flatnonzero(labels == sizes.argmax())[0]])
+    loop = np.empty(int(sizes.max()), dtype=np.int64)
+    vertex = start
+    for k in range(len(loop)):
+        loop[k] = vertex
+        vertex = successor[vertex]
+    return loop
+
+
 def boundary_edges(faces: np.ndarray) -> np.ndarray:
     """Edges that belong to exactly one face, as (k, 2) rows with the smaller index first."""
     keys, width = _edge_keys(faces)

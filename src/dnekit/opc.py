@@ -31,7 +31,12 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
 from .errors import MeshError, ParameterError
-from .geometry import face_cross_products, rotation_about_z
+from .geometry import (
+    edge_face_groups,
+    face_cross_products,
+    rotation_about_z,
+    sorted_unique_counts,
+)
 from .mesh import Mesh
 from .presets import OPC_PRESETS, check_choice
 
@@ -113,22 +118,20 @@ def _fill_like_molar(bins: np.ndarray) -> np.ndarray:
 def edge_adjacent_face_pairs(faces: np.ndarray) -> np.ndarray:
     """Pairs of faces that share an edge, as (k, 2) rows; faces around a non-manifold edge
     are all paired."""
-    corners = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
-    edges = np.sort(corners, axis=1)
-    owner = np.tile(np.arange(len(faces)), 3)
-    order = np.lexsort((owner, edges[:, 1], edges[:, 0]))
-    edges, owner = edges[order], owner[order]
-    starts = np.flatnonzero(np.r_[True, (np.diff(edges, axis=0) != 0).any(axis=1)])
-    sizes = np.diff(np.r_[starts, len(edges)])
+    _, owners, starts = edge_face_groups(faces)
+    sizes = np.diff(np.append(starts, len(owners)))
     pairs = []
     for size in np.unique(sizes[sizes > 1]):
-        groups = owner[(starts[sizes == size])[:, None] + np.arange(size)]
+        groups = owners[starts[sizes == size][:, None] + np.arange(size)]
         for a in range(size):
             for b in range(a + 1, size):
                 pairs.append(groups[:, [a, b]])
     if not pairs:
         return np.empty((0, 2), dtype=np.int64)
-    return np.unique(np.sort(np.concatenate(pairs), axis=1), axis=0)
+    pairs = np.concatenate(pairs)
+    # Sorted, distinct (smaller, larger) rows: faces sharing two edges are paired once.
+    keys, _ = sorted_unique_counts(pairs.min(axis=1) * len(faces) + pairs.max(axis=1))
+    return np.column_stack([keys // len(faces), keys % len(faces)])
 
 
 def opc(bins: np.ndarray, pairs: np.ndarray, min_faces: int, preset: str = "molar") -> int:

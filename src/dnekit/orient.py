@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import MeshError
-from .geometry import boundary_edges, rotation_about_z
+from .geometry import longest_boundary_loop, rotation_about_z
 from .mesh import Mesh
 
 
@@ -45,16 +45,14 @@ def cervical_margin(mesh: Mesh) -> np.ndarray:
     MeshError
         When the mesh has no boundary (a closed surface has no margin to orient by).
     """
-    pairs = boundary_edges(mesh.faces)
-    if len(pairs) == 0:
+    loop = longest_boundary_loop(mesh.faces)
+    if len(loop) == 0:
         raise MeshError(
             "the mesh has no boundary: a closed surface has no cervical margin "
             "to orient by (use --orient none)",
             mesh.path,
         )
-    import igl
-
-    return igl.boundary_loop(np.ascontiguousarray(mesh.faces, dtype=np.int64))
+    return loop
 
 
 def crown_normal(mesh: Mesh, margin: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -112,7 +110,8 @@ def cervix_orientation(mesh: Mesh) -> Orientation:
 def faces_down(mesh: Mesh) -> bool:
     """Whether an open crown faces -Z as it lies (its crown side of the margin is below);
     False for a closed mesh, which has no margin to judge by."""
-    if len(boundary_edges(mesh.faces)) == 0:
+    margin = longest_boundary_loop(mesh.faces)
+    if len(margin) == 0:
         return False
-    normal, _ = crown_normal(mesh)
+    normal, _ = crown_normal(mesh, margin)
     return bool(normal[2] < 0)

@@ -14,7 +14,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import MeshError, ParameterError
-from .geometry import boundary_edges, face_cross_products, molar_centroid_size
+from .geometry import (
+    boundary_edges,
+    edge_face_groups,
+    face_cross_products,
+    molar_centroid_size,
+)
 from .mesh import Mesh
 from .presets import check_choice
 
@@ -118,19 +123,13 @@ def outline_edges(faces: np.ndarray, signed_areas: np.ndarray) -> np.ndarray:
     >>> len(outline_edges(F, _signed_projected_areas(V, F)))   # the square's 8 sides
     8
     """
-    usable = signed_areas != 0
-    sides = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
-    owner = np.tile(np.arange(len(faces)), 3)
-    sides, owner = np.sort(sides[usable[owner]], axis=1), owner[usable[owner]]
-    order = np.lexsort((sides[:, 1], sides[:, 0]))
-    sides, owner = sides[order], owner[order]
-    starts = np.r_[True, (np.diff(sides, axis=0) != 0).any(axis=1)]
-    edge = np.cumsum(starts) - 1
-    faces_per_edge = np.bincount(edge)
-    facing_up = np.bincount(edge, weights=(signed_areas[owner] > 0).astype(float))
+    edges, owners, starts = edge_face_groups(faces, signed_areas != 0)
+    if len(owners) == 0:
+        return edges
+    faces_per_edge = np.diff(np.append(starts, len(owners)))
+    facing_up = np.add.reduceat((signed_areas[owners] > 0).astype(np.int64), starts)
     folded = (facing_up > 0) & (facing_up < faces_per_edge)
-    outline = (faces_per_edge == 1) | (faces_per_edge > 2) | folded
-    return sides[np.flatnonzero(starts)[outline]]
+    return edges[(faces_per_edge == 1) | (faces_per_edge > 2) | folded]
 
 
 def _outline_area(corners, edges, vertices, centre, extent, faces) -> float:
@@ -143,13 +142,38 @@ def _outline_area(corners, edges, vertices, centre, extent, faces) -> float:
     cells = shapely.get_parts(shapely.polygonize(shapely.get_parts(cut)))
     if len(cells) == 0:
         return 0.0
-    triangles = shapely.STRtree(shapely.polygons(corners))
     # A point inside a cell lies in the surface's projection exactly when the whole cell
     # does: the union's boundary is made of outline edges only.
-    hits = triangles.query(shapely.point_on_surface(cells), predicate="intersects")
+    inside = shapely.point_on_surface(cells)
+    triangle, cell = _bounding_box_pairs(corners, shapely.get_coordinates(inside))
+    hits = shapely.intersects(shapely.polygons(corners[triangle]), inside[cell])
     covered = np.zeros(len(cells), dtype=bool)
-    covered[hits[0]] = True
+    covered[cell[hits]] = True
     return float(shapely.area(cells[covered]).sum())
+
+
+def _bounding_box_pairs(
+    corners: np.ndarray, points: np.ndarray, block: int = 1 << 18
+) -> tuple[np.ndarray, np.ndarray]:
+    """(triangle, point) index pairs with the point in the triangle's bounding box, edges
+    included (what an STRtree query tests before its predicate): the few cells' points are
+    sorted by x and each block of triangles finds its range of them by binary search, far
+    cheaper than a tree of millions of triangles."""
+    order = np.argsort(points[:, 0], kind="stable")
+    x = points[order, 0]
+    found = []
+    for start in range(0, len(corners), block):
+        lower = corners[start : start + block].min(axis=1)
+        upper = corners[start : start + block].max(axis=1)
+        first = np.searchsorted(x, lower[:, 0], side="left")
+        counts = np.searchsorted(x, upper[:, 0], side="right") - first
+        triangle = np.repeat(np.arange(len(lower)), counts)
+        within = np.arange(len(triangle)) - np.repeat(np.cumsum(counts) - counts, counts)
+        point = order[np.repeat(first, counts) + within]
+        y = points[point, 1]
+        keep = (y >= lower[triangle, 1]) & (y <= upper[triangle, 1])
+        found.append((triangle[keep] + start, point[keep]))
+    return tuple(np.concatenate(parts) for parts in zip(*found, strict=True))
 
 
 def _union_area(corners: np.ndarray, workers: int) -> float:
