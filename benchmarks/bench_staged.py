@@ -2,7 +2,8 @@
 
 Run from the repository root, after `./run true` has built the environment:
 
-    ./run python benchmarks/bench_staged.py [--factors 2 4 8 16] [--levels 2] [MESH ...]
+    ./run python benchmarks/bench_staged.py [--factors 2 4 8 16] [--levels 2] [--seeds 5]
+        [MESH ...]
 
 Each mesh (default: four of the shared teeth) is Loop-subdivided `--levels` times (MeshLab's
 filter; 16 times the faces at 2 levels) to stand in for a raw scan, and a synthetic molar of
@@ -14,7 +15,14 @@ registered metric with its default preset (ariaDNE geodesic at the six default b
 is computed on each result; printed: the time of each decimation (one core) and the
 largest relative differences of metrics from the quadric-only result. For scale, the same
 for the quadric alone of the mesh moved by a uniform noise of 1e-5 of its size (0.1 um on a
-10 mm tooth): how far MeshLab's own result moves under a change no scanner resolves. With
+10 mm tooth): how far MeshLab's own result moves under a change no scanner resolves.
+
+That movement is also the yardstick: the quadric of the mesh moved by `--seeds` such noises
+gives each metric's spread (the root mean square of their relative differences from the
+quadric of the mesh as it is), and each result is printed as its differences in units of
+that spread (z), the largest and the median over the metrics. A control (the quadric of
+the mesh moved by one more noise, not among those) shows the z of a result that differs
+from the quadric's only as much as the quadric differs from itself. With
 `--scan` the 2,047,744-face surface of issue 24 (signdne_normal subdivided four times) is
 decimated by the quadric alone and by staged with the default factor, timed side by side.
 """
@@ -77,17 +85,39 @@ def metric_values(mesh: Mesh) -> dict[str, float]:
     }
 
 
-def largest_difference(values: dict, reference: dict) -> tuple[float, str]:
+def relative_differences(values: dict, reference: dict) -> dict[str, float]:
+    return {
+        name: abs(values[name] - expected) / abs(expected)
+        for name, expected in reference.items()
+        if np.isfinite(expected) and expected != 0
+    }
+
+
+def largest(differences: dict) -> tuple[float, str]:
     """The largest relative difference and the three largest, named."""
-    differences = sorted(
-        (
-            (abs(values[name] - expected) / abs(expected), name)
-            for name, expected in reference.items()
-            if np.isfinite(expected) and expected != 0
-        ),
-        reverse=True,
-    )
-    return differences[0][0], ", ".join(f"{name} {d:.1%}" for d, name in differences[:3])
+    ranked = sorted(((d, name) for name, d in differences.items()), reverse=True)
+    return ranked[0][0], ", ".join(f"{name} {d:.1%}" for d, name in ranked[:3])
+
+
+def quadric_of_moved(raw: Mesh, seed: int) -> dict[str, float]:
+    """The metrics of the quadric of the mesh moved by a uniform noise of 1e-5 of its size."""
+    size = np.ptp(raw.vertices, axis=0).max()
+    noise = np.random.default_rng(seed).uniform(-1e-5, 1e-5, raw.vertices.shape) * size
+    return metric_values(decimate(Mesh(raw.vertices + noise, raw.faces), TARGET, "quadric"))
+
+
+def noise_spread(raw: Mesh, reference: dict, seeds: list[int]) -> dict[str, float]:
+    """Each metric's root-mean-square relative difference from `reference` over the
+    quadrics of the mesh moved by one noise per seed."""
+    runs = [relative_differences(quadric_of_moved(raw, seed), reference) for seed in seeds]
+    return {name: float(np.sqrt(np.mean([run[name] ** 2 for run in runs]))) for name in runs[0]}
+
+
+def in_spreads(differences: dict, spread: dict) -> str:
+    """'z largest 2.1 (arc), median 0.7': differences in units of the quadric's spread."""
+    z = {name: d / spread[name] for name, d in differences.items() if spread.get(name, 0) > 0}
+    worst = max(z, key=z.get)
+    return f"z largest {z[worst]:.1f} ({worst}), median {np.median(list(z.values())):.1f}"
 
 
 def synthetic_scan(n_faces: int) -> Mesh:
@@ -107,6 +137,7 @@ def main() -> None:
     parser.add_argument("--levels", type=int, default=2)
     parser.add_argument("--scan", action="store_true")
     parser.add_argument("--synthetic", type=int, default=300_000)
+    parser.add_argument("--seeds", type=int, default=5)
     arguments = parser.parse_args()
     print(f"# {platform.node()} {platform.machine()}, Python {platform.python_version()}, 1 core")
     print(f"# decimation to {TARGET} faces; metric difference from MeshLab's quadric alone")
@@ -119,22 +150,29 @@ def main() -> None:
         reference_mesh, took = timed(decimate, raw, TARGET, "quadric")
         reference = metric_values(reference_mesh)
         print(f"{name} ({raw.n_faces} faces): quadric {took:.1f} s", flush=True)
-        size = np.ptp(raw.vertices, axis=0).max()
-        noise = np.random.default_rng(0).uniform(-1e-5, 1e-5, raw.vertices.shape) * size
-        moved = decimate(Mesh(raw.vertices + noise, raw.faces), TARGET, "quadric")
-        _, which = largest_difference(metric_values(moved), reference)
-        print(f"  quadric of the mesh moved by 1e-5 of its size: {which}", flush=True)
+        spread = noise_spread(raw, reference, list(range(1, arguments.seeds + 1)))
+        control = relative_differences(quadric_of_moved(raw, 0), reference)
+        _, which = largest(control)
+        print(
+            f"  quadric of the mesh moved by 1e-5 of its size: {which}; "
+            f"{in_spreads(control, spread)}",
+            flush=True,
+        )
         for factor in arguments.factors:
             staged, took = timed(decimate, raw, TARGET, "staged", factor)
-            difference, which = largest_difference(metric_values(staged), reference)
+            differences = relative_differences(metric_values(staged), reference)
+            difference, which = largest(differences)
             worst_by_factor[factor] = max(worst_by_factor[factor], difference)
             between = int(factor * TARGET)
             print(
-                f"  staged x{factor:g} ({between} faces between): {took:.1f} s; {which}", flush=True
+                f"  staged x{factor:g} ({between} faces between): {took:.1f} s; {which}; "
+                f"{in_spreads(differences, spread)}",
+                flush=True,
             )
         fast, took = timed(decimate, raw, TARGET, "fast")
-        _, which = largest_difference(metric_values(fast), reference)
-        print(f"  fast alone: {took:.1f} s; {which}", flush=True)
+        differences = relative_differences(metric_values(fast), reference)
+        _, which = largest(differences)
+        print(f"  fast alone: {took:.1f} s; {which}; {in_spreads(differences, spread)}", flush=True)
     print("# largest difference over the meshes, per factor:")
     for factor, worst in worst_by_factor.items():
         print(f"  x{factor:g}: {worst:.2%}")

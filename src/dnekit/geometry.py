@@ -170,7 +170,7 @@ def edge_face_groups(
     Examples
     --------
     >>> edges, owners, starts = edge_face_groups(np.array([[0, 1, 2], [2, 1, 3]]))
-    >>> edges[1].tolist(), owners[starts[1]:starts[2]].tolist()   # the shared edge 1-2
+    >>> edges[2].tolist(), sorted(owners[starts[2]:starts[3]].tolist())   # the shared edge
     ([1, 2], [0, 1])
     """
     keys, width = _edge_keys(faces)
