@@ -272,6 +272,43 @@ def test_a_failing_filter_names_filter_mesh_and_message():
         _apply(_meshlab(mesh), mesh, "meshing_decimation_quadric_edge_collapse", nosuchparameter=1)
 
 
+def test_prep_command_takes_the_staged_intermediate_factor(tmp_path, capsys):
+    source = str(data_mesh("molar_Tooth.ply"))
+    staged = [
+        [
+            "prep",
+            "decimate",
+            source,
+            str(tmp_path / f"{f}.ply"),
+            "--faces",
+            "1000",
+            "--method",
+            "staged",
+            "--intermediate-factor",
+            f,
+        ]
+        for f in ("2", "20")
+    ]
+    assert main(staged[0]) == 0 and main(staged[1]) == 0
+    # x20 of 1,000 is above the tooth's 10,000 faces: the quadric alone, as the library says.
+    quadric = decimate(load_mesh(source), 1000, "quadric")
+    np.testing.assert_array_equal(load_mesh(tmp_path / "20.ply").faces, quadric.faces)
+    assert not np.array_equal(load_mesh(tmp_path / "2.ply").vertices, quadric.vertices)
+    out = tmp_path / "q.ply"
+    command = [
+        "prep",
+        "decimate",
+        source,
+        str(out),
+        "--faces",
+        "1000",
+        "--intermediate-factor",
+        "4",
+    ]
+    assert main(command) == 1 and not out.exists()
+    assert "applies to --method staged only" in capsys.readouterr().err
+
+
 def test_prep_command_writes_binary_ply_and_never_overwrites(tmp_path):
     source = str(data_mesh("signdne_low.ply"))
     out = tmp_path / "small.ply"

@@ -36,6 +36,7 @@ from .presets import (
     PAPER_BANDWIDTH,
     REMESH_METHODS,
     SMOOTHING_METHODS,
+    STAGED_INTERMEDIATE_FACTOR,
     VIEW_METRICS,
     real,
 )
@@ -259,6 +260,14 @@ def _parser() -> argparse.ArgumentParser:
     )
     decimate.add_argument("--faces", type=int, required=True)
     decimate.add_argument("--method", choices=DECIMATION_METHODS, default=DECIMATION_METHODS[0])
+    decimate.add_argument(
+        "--intermediate-factor",
+        type=float,
+        metavar="F",
+        help=f"staged only: fast-simplification down to F times --faces, then the quadric "
+        f"(default {STAGED_INTERMEDIATE_FACTOR:g}; larger is closer to the quadric alone "
+        "and slower, docs/performance.md)",
+    )
     decimate.set_defaults(run=_run_prep, operation="decimate")
     smooth = operations.add_parser("smooth", parents=[io_arguments], help="smooth")
     smooth.add_argument(
@@ -851,7 +860,9 @@ def _run_prep(args) -> int:
         result, turned = prep.orient_coherently(mesh)
         print(f"{args.input}: {_count(turned, 'face', 'faces')} turned", file=sys.stderr)
     elif args.operation == "decimate":
-        result = prep.decimate(mesh, args.faces, args.method)
+        if args.intermediate_factor is not None and args.method != "staged":
+            raise ParameterError("--intermediate-factor applies to --method staged only")
+        result = prep.decimate(mesh, args.faces, args.method, args.intermediate_factor)
     elif args.operation == "smooth":
         result = prep.smooth(mesh, args.method, args.iterations, args.step)
     elif args.operation == "noise":
