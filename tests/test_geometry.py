@@ -80,6 +80,12 @@ def test_longest_boundary_loop_with_holes_ties_and_pinched_boundaries():
         kept = faces[rng.random(len(faces)) > rng.uniform(0.02, 0.3)]
         kept = kept[rng.permutation(len(kept))]
         assert np.array_equal(longest_boundary_loop(kept), _igl_loop(kept))
+    # A fin (a third face on an interior edge) and a flap (two faces there): libigl's
+    # pairing of the faces around a non-manifold edge decides, so libigl walks.
+    edge = faces[40][:2]
+    for extra in ([[edge[1], edge[0], n]], [[edge[1], edge[0], n], [edge[0], edge[1], n + 1]]):
+        finned = np.vstack([faces, extra])
+        assert np.array_equal(longest_boundary_loop(finned), _igl_loop(finned))
     # A closed surface has none.
     assert len(longest_boundary_loop(icosphere(1)[1])) == 0
 

@@ -189,9 +189,9 @@ def longest_boundary_loop(faces: np.ndarray) -> np.ndarray:
     (`igl.boundary_loop`: from the loop's smallest vertex, along the faces' winding; the
     first of equally long loops by that vertex); empty without a boundary.
 
-    Where every boundary vertex has one boundary edge in and one out, each loop is a
-    cycle of the successor map and is found from it (igl builds the whole face adjacency,
-    2 s on a raw scan); other boundaries are left to libigl.
+    Where every boundary vertex has one boundary edge in and one out, and no edge has more
+    than two faces, each loop is a cycle of the successor map and is found from it (igl
+    builds the whole face adjacency, 2 s on a raw scan); other meshes are left to libigl.
 
     Examples
     --------
@@ -214,7 +214,7 @@ def longest_boundary_loop(faces: np.ndarray) -> np.ndarray:
     tails, heads = tails[found], heads[found]
     vertices = np.unique(tails)
     simple = len(vertices) == len(tails) and np.array_equal(vertices, np.unique(heads))
-    if not simple or (tails == heads).any():
+    if not simple or (tails == heads).any() or counts.max() > 2:
         import igl
 
         return np.asarray(igl.boundary_loop(np.ascontiguousarray(faces)), dtype=np.int64)
