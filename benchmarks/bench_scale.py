@@ -33,20 +33,13 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from bench_commands import baseline_environment  # noqa: E402
 from bench_engines import subdivided  # noqa: E402
+from dnekit.metrics import METRICS  # noqa: E402
 
 SIZES = {"128k": 2, "512k": 3, "2M": 4}
-# The metric suite's own commands, and its metrics in one `dnekit metrics` row.
-SUITE_COMMANDS = [
-    "opc",
-    "slope",
-    "arc",
-    "angularity",
-    "inclination",
-    "elevation",
-    "relief-rate",
-    "shape-indices",
-]
-SUITE_METRICS = ["dne", "rfi", "opcr", "gamma", *(n.replace("-", "_") for n in SUITE_COMMANDS)]
+# Every registered metric but ariaDNE (timed on its own above) in one `dnekit metrics` row,
+# and the metric suite's own commands.
+SUITE_METRICS = [name for name in METRICS if name != "ariadne"]
+SUITE_COMMANDS = "opc slope arc angularity inclination elevation relief-rate shape-indices".split()
 DNEKIT = [sys.executable, "-m", "dnekit"]
 
 
