@@ -73,17 +73,33 @@ def test_outline_of_folded_and_layered_surfaces():
     )
 
 
-def test_bounding_box_pairs_are_every_point_in_every_box():
-    # What the STRtree's envelope test gave before its predicate, in blocks of any size.
+@pytest.mark.parametrize("block", [7, 1 << 22])
+def test_bounding_box_pairs_are_every_point_in_every_box(block, monkeypatch):
+    # What the STRtree's envelope test gave before its predicate, in runs of any size.
+    monkeypatch.setattr(rfi_module, "BLOCK_PAIRS", block)
     rng = np.random.default_rng(5)
-    corners = rng.random((500, 3, 2))
-    points = np.vstack([rng.random((40, 2)), corners[:10, 0]])  # some exactly on corners
+    corners = rng.random((500, 1, 2)) + 0.1 * rng.random((500, 3, 2))
+    points = np.vstack([rng.random((3, 2)), corners[:2, 0]])  # some exactly on corners
     lower, upper = corners.min(axis=1), corners.max(axis=1)
     inside = (points[None] >= lower[:, None]) & (points[None] <= upper[:, None])
     expected = set(zip(*np.nonzero(inside.all(axis=2)), strict=True))
-    for block in (7, 500, 1 << 18):
-        found = rfi_module._bounding_box_pairs(corners, points, block=block)
-        assert set(zip(*found, strict=True)) == expected
+    found = rfi_module._bounding_box_pairs(corners, points)
+    assert len(expected) > 5 and set(zip(*found, strict=True)) == expected
+    # Many points in many boxes: the tree's turn.
+    assert rfi_module._bounding_box_pairs(corners, rng.random((4000, 2))) is None
+
+
+def test_the_tree_search_of_covered_cells_gives_the_same_area(monkeypatch):
+    vertices, faces = grid(20)
+    x = vertices[:, 0]
+    vertices[:, 0] = np.where(x < 0.6, x, 1.2 - x)  # a fold: cells on both sides
+    vertices[:, 2] = np.where(x < 0.6, 0.0, 0.1 * (x - 0.6))
+    double = np.vstack([vertices, vertices + [0.3, 0.2, 1.0]])
+    both = np.vstack([faces, faces + len(vertices)])
+    searched = projected_area(double, both)
+    monkeypatch.setattr(rfi_module, "MAX_BOX_PAIRS_PER_TRIANGLE", -1)
+    assert projected_area(double, both) == searched
+    assert searched == pytest.approx(projected_area(double, both, method="triangles"), rel=1e-12)
 
 
 MORPHOTESTER = conformance_rows("morphotester_expected_morphoresults.txt")

@@ -145,34 +145,50 @@ def _outline_area(corners, edges, vertices, centre, extent, faces) -> float:
     # A point inside a cell lies in the surface's projection exactly when the whole cell
     # does: the union's boundary is made of outline edges only.
     inside = shapely.point_on_surface(cells)
-    triangle, cell = _bounding_box_pairs(corners, shapely.get_coordinates(inside))
-    hits = shapely.intersects(shapely.polygons(corners[triangle]), inside[cell])
+    pairs = _bounding_box_pairs(corners, shapely.get_coordinates(inside))
+    if pairs is None:
+        hits = shapely.STRtree(shapely.polygons(corners)).query(inside, predicate="intersects")[0]
+    else:
+        triangle, cell = pairs
+        hits = cell[shapely.intersects(shapely.polygons(corners[triangle]), inside[cell])]
     covered = np.zeros(len(cells), dtype=bool)
-    covered[cell[hits]] = True
+    covered[hits] = True
     return float(shapely.area(cells[covered]).sum())
 
 
-def _bounding_box_pairs(
-    corners: np.ndarray, points: np.ndarray, block: int = 1 << 18
-) -> tuple[np.ndarray, np.ndarray]:
+# Above this many (triangle, point) candidates a triangle, on average, building an STRtree
+# of the triangles is the cheaper search (many cells spread over the footprint: a much
+# folded surface; measured in docs/performance.md); candidates are made this many at a time.
+MAX_BOX_PAIRS_PER_TRIANGLE = 64
+BLOCK_PAIRS = 1 << 22
+
+
+def _bounding_box_pairs(corners: np.ndarray, points: np.ndarray):
     """(triangle, point) index pairs with the point in the triangle's bounding box, edges
-    included (what an STRtree query tests before its predicate): the few cells' points are
-    sorted by x and each block of triangles finds its range of them by binary search, far
-    cheaper than a tree of millions of triangles."""
+    included (what an STRtree query tests before its predicate), or None where there would
+    be more than MAX_BOX_PAIRS_PER_TRIANGLE a triangle. The points (one a cell: from one
+    to a few thousand) are sorted by x and each triangle finds its range of them by binary
+    search: far cheaper than building a tree of millions of triangles."""
     order = np.argsort(points[:, 0], kind="stable")
     x = points[order, 0]
+    lower, upper = corners.min(axis=1), corners.max(axis=1)
+    first = np.searchsorted(x, lower[:, 0], side="left")
+    counts = np.searchsorted(x, upper[:, 0], side="right") - first
+    total = int(counts.sum())
+    if total > MAX_BOX_PAIRS_PER_TRIANGLE * len(corners):
+        return None
+    # Triangles in runs of about BLOCK_PAIRS candidates: the memory stays bounded.
+    ends = np.searchsorted(np.cumsum(counts), np.arange(BLOCK_PAIRS, total, BLOCK_PAIRS))
+    bounds = np.unique(np.concatenate([[0], ends, [len(corners)]]))
     found = []
-    for start in range(0, len(corners), block):
-        lower = corners[start : start + block].min(axis=1)
-        upper = corners[start : start + block].max(axis=1)
-        first = np.searchsorted(x, lower[:, 0], side="left")
-        counts = np.searchsorted(x, upper[:, 0], side="right") - first
-        triangle = np.repeat(np.arange(len(lower)), counts)
-        within = np.arange(len(triangle)) - np.repeat(np.cumsum(counts) - counts, counts)
-        point = order[np.repeat(first, counts) + within]
+    for start, stop in zip(bounds[:-1], bounds[1:], strict=True):
+        run = counts[start:stop]
+        triangle = np.repeat(np.arange(start, stop), run)
+        within = np.arange(len(triangle)) - np.repeat(np.cumsum(run) - run, run)
+        point = order[np.repeat(first[start:stop], run) + within]
         y = points[point, 1]
         keep = (y >= lower[triangle, 1]) & (y <= upper[triangle, 1])
-        found.append((triangle[keep] + start, point[keep]))
+        found.append((triangle[keep], point[keep]))
     return tuple(np.concatenate(parts) for parts in zip(*found, strict=True))
 
 
