@@ -25,11 +25,14 @@ the mesh moved by one more noise, not among those) shows the z of a result that 
 from the quadric's only as much as the quadric differs from itself. With
 `--scan` the 2,047,744-face surface of issue 24 (signdne_normal subdivided four times) is
 decimated by the quadric alone and by staged with the default factor, timed side by side.
+`--agg A ...` repeats the staged decimations with fast-simplification's aggressiveness at
+each value (7 is its default; lower is slower and said to be more careful).
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
 import platform
 import sys
 import tempfile
@@ -43,6 +46,7 @@ sys.path.insert(0, str(ROOT / "src"))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from bench_engines import subdivided  # noqa: E402
+from dnekit import prep  # noqa: E402
 from dnekit.ariadne import DEFAULT_BANDWIDTHS  # noqa: E402
 from dnekit.formats import load_mesh  # noqa: E402
 from dnekit.mesh import Mesh  # noqa: E402
@@ -120,6 +124,16 @@ def in_spreads(differences: dict, spread: dict) -> str:
     return f"z largest {z[worst]:.1f} ({worst}), median {np.median(list(z.values())):.1f}"
 
 
+def staged_with(agg: float, raw: Mesh, factor: float) -> Mesh:
+    """The staged decimation with fast-simplification's aggressiveness `agg`."""
+    default = prep._fast_simplification
+    prep._fast_simplification = functools.partial(default, agg=agg)
+    try:
+        return decimate(raw, TARGET, "staged", factor)
+    finally:
+        prep._fast_simplification = default
+
+
 def synthetic_scan(n_faces: int) -> Mesh:
     from dnekit import synthetic
 
@@ -138,6 +152,7 @@ def main() -> None:
     parser.add_argument("--scan", action="store_true")
     parser.add_argument("--synthetic", type=int, default=300_000)
     parser.add_argument("--seeds", type=int, default=5)
+    parser.add_argument("--agg", type=float, nargs="+", default=[7.0])
     arguments = parser.parse_args()
     print(f"# {platform.node()} {platform.machine()}, Python {platform.python_version()}, 1 core")
     print(f"# decimation to {TARGET} faces; metric difference from MeshLab's quadric alone")
@@ -158,24 +173,26 @@ def main() -> None:
             f"{in_spreads(control, spread)}",
             flush=True,
         )
-        for factor in arguments.factors:
-            staged, took = timed(decimate, raw, TARGET, "staged", factor)
+        for agg, factor in [(agg, factor) for agg in arguments.agg for factor in arguments.factors]:
+            staged, took = timed(staged_with, agg, raw, factor)
             differences = relative_differences(metric_values(staged), reference)
             difference, which = largest(differences)
-            worst_by_factor[factor] = max(worst_by_factor[factor], difference)
+            if agg == 7:
+                worst_by_factor[factor] = max(worst_by_factor[factor], difference)
             between = int(factor * TARGET)
             print(
-                f"  staged x{factor:g} ({between} faces between): {took:.1f} s; {which}; "
-                f"{in_spreads(differences, spread)}",
+                f"  staged x{factor:g} ({between} faces between), agg {agg:g}: {took:.1f} s; "
+                f"{which}; {in_spreads(differences, spread)}",
                 flush=True,
             )
         fast, took = timed(decimate, raw, TARGET, "fast")
         differences = relative_differences(metric_values(fast), reference)
         _, which = largest(differences)
         print(f"  fast alone: {took:.1f} s; {which}; {in_spreads(differences, spread)}", flush=True)
-    print("# largest difference over the meshes, per factor:")
-    for factor, worst in worst_by_factor.items():
-        print(f"  x{factor:g}: {worst:.2%}")
+    if 7 in arguments.agg:
+        print("# largest difference over the meshes, per factor (agg 7):")
+        for factor, worst in worst_by_factor.items():
+            print(f"  x{factor:g}: {worst:.2%}")
     if arguments.scan:
         folder = Path(tempfile.mkdtemp(prefix="dnekit-bench-staged-"))
         scan = load_mesh(subdivided(4, folder))

@@ -130,7 +130,11 @@ def preparation_method(n_faces: int, staged_above_faces: int | None) -> str:
     return "quadric"
 
 
-def _fast_simplification(mesh: Mesh, n_faces: int, preserve_border: bool = False) -> Mesh:
+def _fast_simplification(
+    mesh: Mesh, n_faces: int, preserve_border: bool = False, agg: float = 7.0
+) -> Mesh:
+    """fast-simplification's decimation; `agg` its aggressiveness (7, its default: lower
+    is slower; benchmarks/bench_staged.py --agg measures whether it brings staged closer)."""
     import fast_simplification
 
     # fast-simplification works in float32: vertices are taken about their centre, so the
@@ -141,6 +145,7 @@ def _fast_simplification(mesh: Mesh, n_faces: int, preserve_border: bool = False
         mesh.faces.astype(np.int32),
         target_reduction=1 - n_faces / mesh.n_faces,
         preserve_border=preserve_border,
+        agg=agg,
     )
     return Mesh(vertices.astype(np.float64) + centre, faces.astype(np.int64), None, mesh.path)
 
