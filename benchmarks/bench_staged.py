@@ -26,7 +26,7 @@ from the quadric's only as much as the quadric differs from itself. With
 `--scan` the 2,047,744-face surface of issue 24 (signdne_normal subdivided four times) is
 decimated by the quadric alone and by staged with the default factor, timed side by side.
 `--agg A ...` repeats the staged decimations with fast-simplification's aggressiveness at
-each value (7 is its default; lower is slower and said to be more careful).
+each value (7, `prep.FAST_SIMPLIFICATION_AGG`, is its default; lower is slower).
 """
 
 from __future__ import annotations
@@ -152,7 +152,7 @@ def main() -> None:
     parser.add_argument("--scan", action="store_true")
     parser.add_argument("--synthetic", type=int, default=300_000)
     parser.add_argument("--seeds", type=int, default=5)
-    parser.add_argument("--agg", type=float, nargs="+", default=[7.0])
+    parser.add_argument("--agg", type=float, nargs="+", default=[prep.FAST_SIMPLIFICATION_AGG])
     arguments = parser.parse_args()
     print(f"# {platform.node()} {platform.machine()}, Python {platform.python_version()}, 1 core")
     print(f"# decimation to {TARGET} faces; metric difference from MeshLab's quadric alone")
@@ -177,7 +177,7 @@ def main() -> None:
             staged, took = timed(staged_with, agg, raw, factor)
             differences = relative_differences(metric_values(staged), reference)
             difference, which = largest(differences)
-            if agg == 7:
+            if agg == prep.FAST_SIMPLIFICATION_AGG:
                 worst_by_factor[factor] = max(worst_by_factor[factor], difference)
             between = int(factor * TARGET)
             print(
@@ -189,8 +189,10 @@ def main() -> None:
         differences = relative_differences(metric_values(fast), reference)
         _, which = largest(differences)
         print(f"  fast alone: {took:.1f} s; {which}; {in_spreads(differences, spread)}", flush=True)
-    if 7 in arguments.agg:
-        print("# largest difference over the meshes, per factor (agg 7):")
+    if prep.FAST_SIMPLIFICATION_AGG in arguments.agg:
+        print(
+            "# largest difference over the meshes, per factor (fast-simplification's default agg):"
+        )
         for factor, worst in worst_by_factor.items():
             print(f"  x{factor:g}: {worst:.2%}")
     if arguments.scan:

@@ -130,11 +130,15 @@ def preparation_method(n_faces: int, staged_above_faces: int | None) -> str:
     return "quadric"
 
 
+# fast-simplification's own default aggressiveness (lower is slower; bench_staged.py --agg
+# measures whether it brings the staged decimation closer to the quadric's).
+FAST_SIMPLIFICATION_AGG = 7.0
+
+
 def _fast_simplification(
-    mesh: Mesh, n_faces: int, preserve_border: bool = False, agg: float = 7.0
+    mesh: Mesh, n_faces: int, preserve_border: bool = False, agg: float = FAST_SIMPLIFICATION_AGG
 ) -> Mesh:
-    """fast-simplification's decimation; `agg` its aggressiveness (7, its default: lower
-    is slower; benchmarks/bench_staged.py --agg measures whether it brings staged closer)."""
+    """fast-simplification's decimation, `agg` its aggressiveness."""
     import fast_simplification
 
     # fast-simplification works in float32: vertices are taken about their centre, so the
