@@ -100,13 +100,13 @@ def main() -> None:
         f"OPCR, 8 rotations (molar preset): {seconds * 1000:.1f} ms (target <= 300 ms), "
         f"OPCR {result.opcr}"
     )
-    pairs = dnekit.opc.edge_adjacent_face_pairs(tooth.faces)
+    adjacency = dnekit.opc.face_adjacency(tooth.faces)
     cross = np.cross(
         tooth.vertices[tooth.faces[:, 1]] - tooth.vertices[tooth.faces[:, 0]],
         tooth.vertices[tooth.faces[:, 2]] - tooth.vertices[tooth.faces[:, 0]],
     )
     bins = opc_bins(cross / np.linalg.norm(cross, axis=1, keepdims=True), "molar")
-    fast, value = best_of(lambda: opc(bins, pairs, 3))
+    fast, value = best_of(lambda: opc(bins, adjacency, 3))
     slow, literal = best_of(lambda: literal_opc(tooth), repeats=1)
     print(
         f"  one OPC {fast * 1000:.1f} ms vs literal breadth-first loop {slow * 1000:.0f} ms "

@@ -903,11 +903,11 @@ def test_every_metric_is_scale_consistent_or_a_clear_refusal(tmp_path):
     assert refused >= 3 and consistent >= 2  # 1e-300, 1e300, 1.5e308; 1e-20, 1e20
 
 
-def test_flipped_faces_are_refused_by_count_and_prep_orient_repairs_them(tmp_path, capsys):
+def test_flipped_faces_are_refused_by_count_and_prep_repair_repairs_them(tmp_path, capsys):
     """10 % of a real tooth's faces flipped once moved DNE by +76 % with no warning, and a
     grid with every other face flipped crashed rfi and opcr: now every command refuses the
     mesh in one line that counts the conflicts and names the repair, which restores the
-    tooth's own values."""
+    tooth's own values (as `prep orient` does)."""
     from dnekit import Mesh
     from dnekit.dne import dne
     from dnekit.formats import save_ply
@@ -921,11 +921,12 @@ def test_flipped_faces_are_refused_by_count_and_prep_orient_repairs_them(tmp_pat
         assert main([command, str(tmp_path / "flipped.ply")]) == 1
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and "flipped.ply: inconsistent winding" in err[0], err
-        assert "dnekit prep orient" in err[0]
-    out = tmp_path / "fixed.ply"
-    assert main(["prep", "orient", str(tmp_path / "flipped.ply"), str(out)]) == 0
-    assert f"{len(flipped)} faces turned" in capsys.readouterr().err
-    assert dne(load_mesh(out)).dne == pytest.approx(dne(tooth).dne, rel=1e-12)
+        assert f"({len(flipped)} faces are flipped" in err[0] and "dnekit prep repair" in err[0]
+    for operation, said in (("repair", "flipped faces turned back"), ("orient", "faces turned")):
+        out = tmp_path / f"{operation}.ply"
+        assert main(["prep", operation, str(tmp_path / "flipped.ply"), str(out)]) == 0
+        assert f"{len(flipped)} {said}" in capsys.readouterr().err
+        assert dne(load_mesh(out)).dne == pytest.approx(dne(tooth).dne, rel=1e-12)
     # A grid with every other face flipped: refused, never an IndexError.
     from dnekit.shapes import grid
 

@@ -3,7 +3,14 @@ import pytest
 
 from conftest import conformance_rows, data_mesh
 from dnekit import Mesh, MeshError, ParameterError, load_mesh
-from dnekit.opc import edge_adjacent_face_pairs, opc, opc_bins, opc_count, opcr
+from dnekit.opc import (
+    edge_adjacent_face_pairs,
+    face_adjacency,
+    opc,
+    opc_bins,
+    opc_count,
+    opcr,
+)
 from dnekit.shapes import grid, icosphere
 
 
@@ -37,16 +44,14 @@ def test_bins_follow_each_programs_convention():
 
 def test_patches_are_joined_through_edges_only():
     _, faces = grid(4)
-    pairs = edge_adjacent_face_pairs(faces)
-    assert len(pairs) == 40  # a 4 x 4 grid has 56 edges, 16 of them on the boundary
-    assert opc(np.zeros(len(faces), dtype=np.int64), pairs, 1) == 1
+    assert len(edge_adjacent_face_pairs(faces)) == 40  # 56 edges, 16 on the boundary
+    assert opc(np.zeros(len(faces), dtype=np.int64), face_adjacency(faces), 1) == 1
     # Two faces of one bin meeting only at a corner are two patches of one face for
     # molaR, and no patch at all for MorphoTester (no same-bin neighbour).
     bowtie = np.array([[0, 1, 2], [0, 3, 4]])
-    pairs = edge_adjacent_face_pairs(bowtie)
-    assert len(pairs) == 0
-    assert opc(np.array([2, 2]), pairs, 1, "molar") == 2
-    assert opc(np.array([2, 2]), pairs, 1, "morphotester") == 0
+    assert len(edge_adjacent_face_pairs(bowtie)) == 0
+    assert opc(np.array([2, 2]), face_adjacency(bowtie), 1, "molar") == 2
+    assert opc(np.array([2, 2]), face_adjacency(bowtie), 1, "morphotester") == 0
 
 
 def test_sphere_patch_count_is_rotation_stable():

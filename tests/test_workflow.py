@@ -273,7 +273,9 @@ def test_key_values_match_the_golden_values(studies):
             if value is None or math.isnan(value):
                 assert math.isnan(found), (column, metric)
             else:
-                assert found == pytest.approx(value, rel=1e-6), (column, metric)
+                # Exactly: the study's tables are the same bits on every processor
+                # (docs/testing.md, "The same tables on every processor").
+                assert found == value, (column, metric)
 
 
 def test_figures_and_report(studies):

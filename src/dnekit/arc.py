@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import libm
 from .errors import MeshError, ParameterError
 from .geometry import (
     boundary_faces,
@@ -51,7 +52,7 @@ def _vcg_angle(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     product = np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1)
     with np.errstate(invalid="ignore", divide="ignore"):
         cosine = np.clip((a * b).sum(axis=1) / product, -1.0, 1.0)
-    return np.where(product == 0, -1.0, np.arccos(cosine))
+    return np.where(product == 0, -1.0, libm.arccos(cosine))
 
 
 def vcg_mean_curvature(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -86,7 +87,7 @@ def _vcg_curvature_and_area(
     angle1 = np.abs(_vcg_angle(p0 - p1, e12))
     angle2 = np.pi - (angle0 + angle1)
     with np.errstate(divide="ignore", invalid="ignore"):
-        cot0, cot1, cot2 = 1 / np.tan(angle0), 1 / np.tan(angle1), 1 / np.tan(angle2)
+        cot0, cot1, cot2 = 1 / libm.tan(angle0), 1 / libm.tan(angle1), 1 / libm.tan(angle2)
     s01, s12, s20 = ((e * e).sum(axis=1) for e in (e01, e12, e20))
     double_area = np.linalg.norm(np.cross(e01, p2 - p0), axis=1)
     acute = (angle0 < np.pi / 2) & (angle1 < np.pi / 2) & (angle2 < np.pi / 2)

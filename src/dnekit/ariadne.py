@@ -39,6 +39,7 @@ from threadpoolctl import threadpool_limits
 
 from .clean import CleanMesh, clean_mesh
 from .distances import DISTANCES, spatial_order, upper_distance_blocks
+from .eigen import eigen_decomposition
 from .engine_costs import describe, estimate, transform_share
 from .errors import ParameterError
 from .gauss_transform import PADDING_TOLERANCE, gauss_moment_sums
@@ -180,7 +181,7 @@ def ariadne(
     curvature = np.empty((len(bandwidths), n))
     chosen = np.empty((len(bandwidths), n, 3))
     side = np.empty((len(bandwidths), n))
-    # NumPy's eigen-decompositions release the GIL: the bandwidths share the threads.
+    # The eigen-decompositions release the GIL: the bandwidths share the threads.
     threads = min(workers, len(bandwidths))
     if threads > 1:
         with ThreadPoolExecutor(threads) as pool:
@@ -527,7 +528,8 @@ def _curvature(sums: np.ndarray, vertex_normal: np.ndarray):
     covariance = np.stack(
         [np.stack([xx, xy, xz], -1), np.stack([xy, yy, yz], -1), np.stack([xz, yz, zz], -1)], -2
     )
-    eigenvalues, eigenvectors = np.linalg.eigh(covariance)
+    # Jacobi rotations, not LAPACK's eigh: the same bits on every processor (dnekit.eigen).
+    eigenvalues, eigenvectors = eigen_decomposition(covariance)
     with np.errstate(invalid="ignore", divide="ignore"):
         curvature_all = eigenvalues / eigenvalues.sum(axis=1, keepdims=True)
     # The reference picks, among the six vectors +v_k and -v_k, the one nearest to the

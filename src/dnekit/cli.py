@@ -248,7 +248,9 @@ def _parser() -> argparse.ArgumentParser:
     )
     view.set_defaults(run=_run_view)
 
-    prep = commands.add_parser("prep", help="mesh preparation: decimate, smooth, noise, remesh")
+    prep = commands.add_parser(
+        "prep", help="mesh preparation: decimate, smooth, noise, remesh, repair"
+    )
     operations = prep.add_subparsers(title="operations")
     io_arguments = argparse.ArgumentParser(add_help=False)
     io_arguments.add_argument("input", type=Path, metavar="IN")
@@ -301,6 +303,13 @@ def _parser() -> argparse.ArgumentParser:
         help="wind every face like its neighbours (a mesh with flipped faces)",
     )
     orient.set_defaults(run=_run_prep, operation="orient")
+    repair = operations.add_parser(
+        "repair",
+        parents=[io_arguments],
+        help="repair what can be repaired: flipped, duplicate and degenerate faces, "
+        "non-manifold edges and vertices, unreferenced vertices (prints what it changed)",
+    )
+    repair.set_defaults(run=_run_prep, operation="repair")
 
     synth = commands.add_parser("synth", help="synthetic specimens (labelled synthetic)")
     kinds = synth.add_subparsers(title="kinds")
@@ -855,10 +864,19 @@ def _run_prep(args) -> int:
 
     if args.output.suffix.lower() != ".ply":
         raise ParameterError(f"{args.output}: prep writes binary PLY; name the output .ply")
-    mesh = load_mesh(args.input, check_winding=args.operation != "orient")
+    mesh = load_mesh(args.input, check_winding=args.operation not in ("orient", "repair"))
     if args.operation == "orient":
         result, turned = prep.orient_coherently(mesh)
         print(f"{args.input}: {_count(turned, 'face', 'faces')} turned", file=sys.stderr)
+    elif args.operation == "repair":
+        from .repair import repair
+
+        result, report = repair(mesh)
+        changes = report.changes()
+        print(
+            f"{args.input}: {'; '.join(changes) if changes else 'nothing to repair'}",
+            file=sys.stderr,
+        )
     elif args.operation == "decimate":
         if args.intermediate_factor is not None and args.method != "staged":
             raise ParameterError("--intermediate-factor applies to --method staged only")

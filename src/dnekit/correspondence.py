@@ -29,12 +29,13 @@ surface, and triangles as uneven as the correspondence makes them.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.linalg import spsolve
 
+from .eigen import eigen_decomposition
 from .errors import MeshError
 from .geometry import (
     boundary_edges,
@@ -45,9 +46,11 @@ from .geometry import (
     face_cross_products,
     face_normals,
     longest_boundary_loop,
+    matrix_product,
     unit_area_frame,
     vertex_face_sums,
 )
+from .linear import solve_symmetric
 from .mesh import Mesh
 from .presets import check_choice
 
@@ -148,15 +151,16 @@ def _weighted_embedding(
     """Tutte's embedding with positive weights: every interior vertex at the weighted mean
     of its neighbours, the boundary fixed on the circle. With positive weights and a convex
     boundary no triangle folds (Tutte; Floater 1997), whatever the weights."""
+    # Row i, sum_j a_ij w_j (x_i - x_j) = 0, is in y = w x the row of a symmetric matrix:
+    # (sum_j a_ij w_j / w_i) y_i - sum_j a_ij y_j = 0, positive definite on the interior
+    # (a symmetric M-matrix), which libigl solves with the same bits on every processor.
     n = adjacency.shape[0]
-    weights = adjacency.copy()
-    weights.data = neighbour_weights[weights.indices]
-    laplacian = (sp.diags(np.asarray(weights.sum(axis=1)).ravel()) - weights).tocsr()
-    interior = np.setdiff1d(np.arange(n), boundary)
-    uv = np.zeros((n, 2))
+    symmetric = sp.diags((adjacency @ neighbour_weights) / neighbour_weights) - adjacency
+    scaled = solve_symmetric(
+        symmetric, np.zeros((n, 2)), boundary, neighbour_weights[boundary, None] * circle
+    )
+    uv = scaled / neighbour_weights[:, None]
     uv[boundary] = circle
-    rhs = -laplacian[interior][:, boundary] @ circle
-    uv[interior] = spsolve(laplacian[interior][:, interior].tocsc(), rhs).reshape(-1, 2)
     return uv
 
 
@@ -324,7 +328,7 @@ def _turned(uv: np.ndarray, degrees: float, reflected: bool) -> np.ndarray:
     v = -uv[:, 1] if reflected else uv[:, 1]
     turn = np.radians(degrees)
     return np.column_stack(
-        [u * np.cos(turn) - v * np.sin(turn), u * np.sin(turn) + v * np.cos(turn)]
+        [u * math.cos(turn) - v * math.sin(turn), u * math.sin(turn) + v * math.cos(turn)]
     )
 
 
@@ -332,7 +336,12 @@ def _misfit(source: np.ndarray, target: np.ndarray) -> float:
     """Orthogonal Procrustes misfit (rotation or reflection, scale, translation), 0..1."""
     x = source - source.mean(axis=0)
     y = target - target.mean(axis=0)
-    singular = np.linalg.svd(x.T @ y, compute_uv=False)
+    # The singular values of x^T y, the square roots of the eigenvalues of its Gram matrix,
+    # by products and a decomposition whose bits do not depend on the processor (BLAS's
+    # and LAPACK's do: dnekit.eigen).
+    cross = matrix_product(x.T, y)
+    values, _ = eigen_decomposition(matrix_product(cross.T, cross)[None])
+    singular = np.sqrt(np.maximum(values[0], 0.0))
     return float(1 - singular.sum() ** 2 / ((x * x).sum() * (y * y).sum()))
 
 

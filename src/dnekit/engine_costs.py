@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .gauss_transform import padding, transform_grids
+from .geometry import rows_times
 
 # Seconds per pair visit of the direct Euclidean kernel (one core).
 DIRECT_PAIR_SECONDS = 1.8e-9
@@ -49,14 +50,16 @@ def neighbour_counts(vertices: np.ndarray, radii: Sequence[float]) -> np.ndarray
     scipy's k-d tree costs a fresh command more than the count itself on a study tooth)."""
     n = len(vertices)
     sample = vertices[np.linspace(0, n - 1, min(n, SAMPLED_VERTICES)).astype(np.int64)]
-    # |x - c|^2 = |x|^2 - 2 x.c + |c|^2: one matrix product a chunk (the rounding, about
-    # 1e-16 of the unit-area surface's size squared, is nothing to a count).
+    # |x - c|^2 = |x|^2 - 2 x.c + |c|^2 (the rounding, about 1e-16 of the unit-area
+    # surface's size squared, is nothing to a count), the products summed in a fixed order
+    # (geometry.rows_times: a BLAS product's last bits, which can move a count and so the
+    # engine chosen, depend on the processor).
     norms = np.einsum("ij,ij->i", vertices, vertices)
     counts = np.zeros(len(radii))
     at_once = max(1, COUNT_ENTRIES // max(n, 1))
     for start in range(0, len(sample), at_once):
         chunk = sample[start : start + at_once]
-        squared = norms[None, :] - 2.0 * (chunk @ vertices.T)
+        squared = norms[None, :] - 2.0 * rows_times(chunk, vertices)
         squared += np.einsum("ij,ij->i", chunk, chunk)[:, None]
         for k, radius in enumerate(radii):
             counts[k] += np.count_nonzero(squared <= radius * radius)

@@ -26,7 +26,7 @@ import pandas as pd
 from .ariadne import ariadne
 from .dne import dne
 from .errors import ParameterError
-from .geometry import boundary_edges, boundary_vertices
+from .geometry import boundary_edges, boundary_vertices, norm
 from .mesh import Mesh
 from .metrics import METRICS, study_values
 from .prep import add_uniform_noise, decimate, hausdorff_distance, remesh, smooth
@@ -209,7 +209,7 @@ def correspondence_remeshing(
         0,
         measure(mesh, bandwidths, distance, workers=workers, orient=orient),
     )
-    diagonal = float(np.linalg.norm(np.ptp(mesh.vertices, axis=0)))
+    diagonal = norm(np.ptp(mesh.vertices, axis=0))
     transfers = []
     for replicate, donor_id in enumerate(sorted(donors), start=1):
         moved = transfer(donors[donor_id], target)

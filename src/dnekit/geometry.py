@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import scipy.sparse as sp
 
@@ -324,15 +326,59 @@ def unit_extent(vertices: np.ndarray) -> tuple[np.ndarray, float]:
 
 def rotation_about_z(angle: float) -> np.ndarray:
     """The 3 × 3 matrix turning points by `angle` radians about the z axis (counter-clockwise
-    seen from +z); points turn as ``vertices @ R.T``.
+    seen from +z); points turn as ``rows_times(vertices, R)``.
 
     Examples
     --------
-    >>> np.round(np.array([[1.0, 0, 0]]) @ rotation_about_z(np.pi / 2).T, 12).tolist()
+    >>> np.round(rows_times(np.array([[1.0, 0, 0]]), rotation_about_z(np.pi / 2)), 12).tolist()
     [[0.0, 1.0, 0.0]]
     """
-    c, s = np.cos(angle), np.sin(angle)
+    c, s = math.cos(angle), math.sin(angle)
     return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+
+
+def rows_times(rows: np.ndarray, matrix: np.ndarray) -> np.ndarray:
+    """``rows @ matrix.T`` (each row, as a column vector, multiplied by `matrix`), every
+    entry summed in the order of the columns.
+
+    NumPy hands ``@`` to OpenBLAS, whose kernels, chosen by the processor, add the products
+    in different orders (and fuse some of them): the same product differs in the last bits
+    between machines. Here each entry is sum_k rows[:, k] * matrix[:, k], added in turn.
+
+    Examples
+    --------
+    >>> rows_times(np.array([[1.0, 2.0]]), np.array([[1.0, 0.0], [3.0, 4.0], [0.5, 0.5]]))
+    array([[ 1. , 11. ,  1.5]])
+    """
+    rows = np.asarray(rows, dtype=np.float64)
+    matrix = np.asarray(matrix, dtype=np.float64)
+    out = rows[:, :1] * matrix[:, 0]
+    for k in range(1, rows.shape[1]):
+        out = out + rows[:, k : k + 1] * matrix[:, k]
+    return out
+
+
+def matrix_product(first: np.ndarray, second: np.ndarray) -> np.ndarray:
+    """``first @ second`` for small matrices, every entry summed in a fixed order (see
+    `rows_times`).
+
+    Examples
+    --------
+    >>> matrix_product(np.array([[1.0, 2.0]]), np.array([[3.0], [4.0]])).tolist()
+    [[11.0]]
+    """
+    return rows_times(first, np.asarray(second, dtype=np.float64).T)
+
+
+def dot(first: np.ndarray, second: np.ndarray) -> float:
+    """The dot product of two vectors by NumPy's own summation (``first @ second`` and a
+    1-d np.linalg.norm go through BLAS; see `rows_times`)."""
+    return float(np.multiply(np.ravel(first), np.ravel(second)).sum())
+
+
+def norm(vector: np.ndarray) -> float:
+    """The Euclidean length of one vector, summed in turn (see `dot`)."""
+    return math.sqrt(dot(vector, vector))
 
 
 def unit_area_frame(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, float]:
@@ -371,33 +417,3 @@ def drop_unreferenced(
     index = np.full(len(vertices), -1, dtype=np.int64)
     index[used] = np.arange(len(used))
     return vertices[used], index[faces], used
-
-
-def winding_conflicts(faces: np.ndarray) -> int:
-    """How many edges two distinct faces traverse in the same direction: each is a face
-    wound against its neighbour (flipped), which turns its normal inside out. Repeated and
-    degenerate faces do not count (they are duplicates, not flips).
-
-    Examples
-    --------
-    >>> winding_conflicts(np.array([[0, 1, 2], [2, 1, 3]]))    # consistent
-    0
-    >>> winding_conflicts(np.array([[0, 1, 2], [1, 2, 3]]))    # the second one flipped
-    1
-    """
-    faces = np.asarray(faces)
-    distinct = (
-        (faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 2] != faces[:, 0])
-    )
-    faces = faces[distinct].astype(np.int64)
-    if len(faces) == 0:
-        return 0
-    # Repeated faces (the same three corners in any order) are kept once.
-    corners = np.sort(faces, axis=1)
-    order = np.lexsort(corners.T[::-1])
-    new = np.r_[True, (np.diff(corners[order], axis=0) != 0).any(axis=1)]
-    faces = faces[np.sort(order[new])]
-    # One key per directed edge (tail * n + head: exact for n < 3e9 vertices).
-    n = int(faces.max()) + 1
-    keys = np.sort(faces.ravel() * n + faces[:, [1, 2, 0]].ravel())
-    return int(len(np.unique(keys[1:][keys[1:] == keys[:-1]])))

@@ -24,17 +24,21 @@ surface's area (`minimum_area`, which then replaces `minimum_faces`).
 
 from __future__ import annotations
 
+import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
+from . import libm
 from .errors import MeshError, ParameterError
 from .geometry import (
     edge_face_groups,
     face_cross_products,
     rotation_about_z,
+    rows_times,
     sorted_unique_counts,
 )
 from .mesh import Mesh
@@ -70,12 +74,12 @@ def opc_bins(normals: np.ndarray, preset: str = "molar", rotation: float = 0.0) 
     if preset == "molar":
         breaks = np.linspace(-np.pi, np.pi, 9)
         with np.errstate(invalid="ignore"):
-            angle = np.arctan2(y, x)
+            angle = libm.arctan2(y, x)
         # R's .bincode with right-closed intervals: bin k holds (break k, break k+1].
         bins = np.searchsorted(breaks, angle, side="left") - 1
         bins[(bins < 0) | (bins > 7) | np.isnan(angle)] = -1
         return _fill_like_molar(bins)
-    degrees = np.degrees(np.arctan2(y, x))
+    degrees = np.degrees(libm.arctan2(y, x))
     degrees = np.where(degrees < 0, degrees + 360, degrees)
     bins = (((degrees + 22.5) % 360) // 45).astype(np.int64)
     bins[x == 0] = -1
@@ -86,7 +90,7 @@ def _doolkit_bins(x: np.ndarray, y: np.ndarray, rotation: float) -> np.ndarray:
     """doolkit's bins: bin k holds bearings in [45 k + rotation, 45 (k + 1) + rotation),
     the last one wrapping past 360 degrees."""
     with np.errstate(invalid="ignore"):
-        bearing = np.degrees(np.mod(np.arctan2(x, y), 2 * np.pi))
+        bearing = np.degrees(np.mod(libm.arctan2(x, y), 2 * np.pi))
     width = 360 / N_BINS
     bins = np.full(len(x), -1, dtype=np.int64)
     for k in range(N_BINS):
@@ -116,48 +120,126 @@ def _fill_like_molar(bins: np.ndarray) -> np.ndarray:
 
 
 def edge_adjacent_face_pairs(faces: np.ndarray) -> np.ndarray:
-    """Pairs of faces that share an edge, as (k, 2) rows; faces around a non-manifold edge
-    are all paired."""
+    """Pairs of faces that share an edge, as (k, 2) rows, smaller face first, sorted; every
+    two faces around a non-manifold edge are a pair (MorphoTester's rule)."""
+    adjacency = face_adjacency(faces)
+    groups = _non_manifold_pairs(adjacency)
+    return _distinct_pairs(np.concatenate([adjacency.pairs, groups[:, :2]]), len(faces))
+
+
+@dataclass(frozen=True)
+class FaceAdjacency:
+    """Faces that share an edge: `pairs`, the two faces of every manifold edge (smaller
+    face first, sorted, each pair once), and `around`, the faces of every non-manifold edge
+    (three or more faces), grouped by edge as `edge_of` numbers them."""
+
+    pairs: np.ndarray
+    around: np.ndarray
+    edge_of: np.ndarray
+
+
+def face_adjacency(faces: np.ndarray) -> FaceAdjacency:
+    """The `FaceAdjacency` of a mesh's faces.
+
+    Examples
+    --------
+    >>> fin = face_adjacency(np.array([[0, 1, 2], [1, 0, 3], [0, 1, 4], [2, 1, 5]]))
+    >>> fin.pairs.tolist(), fin.around.tolist()     # edge 1-2 is manifold, 0-1 is not
+    ([[0, 3]], [0, 1, 2])
+    """
     _, owners, starts = edge_face_groups(faces)
     sizes = np.diff(np.append(starts, len(owners)))
-    pairs = []
-    for size in np.unique(sizes[sizes > 1]):
-        groups = owners[starts[sizes == size][:, None] + np.arange(size)]
+    pairs = owners[starts[sizes == 2][:, None] + np.arange(2)]
+    wide = sizes > 2
+    around = owners[np.repeat(wide, sizes)]
+    edge_of = np.repeat(np.arange(int(wide.sum())), sizes[wide])
+    return FaceAdjacency(_distinct_pairs(pairs, len(faces)), around, edge_of)
+
+
+def _distinct_pairs(pairs: np.ndarray, n_faces: int) -> np.ndarray:
+    """Sorted, distinct (smaller, larger) rows: faces sharing two edges are paired once."""
+    if len(pairs) == 0:
+        return np.empty((0, 2), dtype=np.int64)
+    keys, _ = sorted_unique_counts(pairs.min(axis=1) * n_faces + pairs.max(axis=1))
+    return np.column_stack([keys // n_faces, keys % n_faces])
+
+
+def _non_manifold_pairs(adjacency: FaceAdjacency) -> np.ndarray:
+    """Every two faces around one non-manifold edge, as rows (face, face, edge)."""
+    around, edge_of = adjacency.around, adjacency.edge_of
+    if len(around) == 0:
+        return np.zeros((0, 3), dtype=np.int64)
+    starts = np.flatnonzero(np.r_[True, edge_of[1:] != edge_of[:-1]])
+    sizes = np.diff(np.append(starts, len(around)))
+    rows = []
+    for size in np.unique(sizes):
+        first = starts[sizes == size]
         for a in range(size):
             for b in range(a + 1, size):
-                pairs.append(groups[:, [a, b]])
-    if not pairs:
-        return np.empty((0, 2), dtype=np.int64)
-    pairs = np.concatenate(pairs)
-    # Sorted, distinct (smaller, larger) rows: faces sharing two edges are paired once.
-    keys, _ = sorted_unique_counts(pairs.min(axis=1) * len(faces) + pairs.max(axis=1))
-    return np.column_stack([keys // len(faces), keys % len(faces)])
+                rows.append(np.column_stack([around[first + a], around[first + b], edge_of[first]]))
+    return np.concatenate(rows)
 
 
-def opc(bins: np.ndarray, pairs: np.ndarray, min_faces: int, preset: str = "molar") -> int:
-    """Number of patches of at least `min_faces` faces, given each face's bin and the pairs
-    of edge-adjacent faces."""
-    return int(patches_per_bin(bins, pairs, min_faces, preset).sum())
+def linked_pairs(bins: np.ndarray, adjacency: FaceAdjacency, preset: str = "molar") -> np.ndarray:
+    """The pairs of faces of one bin that a patch joins across an edge.
+
+    Across a manifold edge, its two faces when they share a bin. Across a non-manifold
+    edge (three or more faces) the programs differ: molaR groups each bin's faces by edge
+    and joins two faces only where exactly two of that bin lie on the edge (three or more
+    of one bin join none of them); MorphoTester joins every two faces of a bin that share
+    the edge's two vertices; doolkit pairs the edge's half-edges two by two in the order
+    Rvcg lists them, which on such an edge joins faces that share no edge (its OPC then
+    differs from molaR's by a factor of three on a real molar); for it dnekit joins every
+    two faces of a bin, as MorphoTester, and `opc_count` and `opcr` warn.
+
+    Examples
+    --------
+    >>> fold = face_adjacency(np.array([[0, 1, 2], [1, 0, 3], [0, 1, 4], [1, 0, 5]]))
+    >>> linked_pairs(np.array([6, 6, 6, 2]), fold, "molar").tolist()   # three of bin 6
+    []
+    >>> linked_pairs(np.array([6, 6, 6, 2]), fold, "morphotester").tolist()
+    [[0, 1], [0, 2], [1, 2]]
+    """
+    pairs = adjacency.pairs
+    same = (bins[pairs[:, 0]] == bins[pairs[:, 1]]) & (bins[pairs[:, 0]] >= 0)
+    linked = [pairs[same]]
+    wide = _non_manifold_pairs(adjacency)
+    if len(wide):
+        a, b, edge = wide.T
+        together = (bins[a] == bins[b]) & (bins[a] >= 0)
+        if preset == "molar":
+            # How many faces of each bin lie on each non-manifold edge.
+            keys = adjacency.edge_of * (N_BINS + 1) + (bins[adjacency.around] + 1)
+            distinct, counts = sorted_unique_counts(keys)
+            on_edge = counts[np.searchsorted(distinct, edge * (N_BINS + 1) + bins[a] + 1)]
+            together &= on_edge == 2
+        linked.append(wide[together][:, :2])
+    return _distinct_pairs(np.concatenate(linked), len(bins))
+
+
+def opc(bins: np.ndarray, adjacency: FaceAdjacency, min_faces: int, preset: str = "molar") -> int:
+    """Number of patches of at least `min_faces` faces, given each face's bin and which
+    faces share an edge (`face_adjacency`)."""
+    return int(patches_per_bin(bins, adjacency, min_faces, preset).sum())
 
 
 def patches_per_bin(
     bins: np.ndarray,
-    pairs: np.ndarray,
+    adjacency: FaceAdjacency,
     min_faces: int,
     preset: str = "molar",
     face_areas: np.ndarray | None = None,
     min_area: float = 0.0,
 ) -> np.ndarray:
     """Patches counted in each of the 8 bins: groups of edge-connected faces of one bin
-    with at least `min_faces` faces or, when `min_area` > 0 (molaR's `minimum_area`), with
-    an area above `min_area` times the total of `face_areas`."""
-    return _patches(bins, pairs, min_faces, preset, face_areas, min_area)[0]
+    (`linked_pairs`) with at least `min_faces` faces or, when `min_area` > 0 (molaR's
+    `minimum_area`), with an area above `min_area` times the total of `face_areas`."""
+    return _patches(bins, adjacency, min_faces, preset, face_areas, min_area)[0]
 
 
-def _patches(bins, pairs, min_faces, preset, face_areas, min_area):
+def _patches(bins, adjacency, min_faces, preset, face_areas, min_area):
     """(patches counted per bin, whether each face belongs to a counted patch)."""
-    same = (bins[pairs[:, 0]] == bins[pairs[:, 1]]) & (bins[pairs[:, 0]] >= 0)
-    linked = pairs[same]
+    linked = linked_pairs(bins, adjacency, preset)
     n = len(bins)
     graph = sp.coo_matrix((np.ones(len(linked)), (linked[:, 0], linked[:, 1])), shape=(n, n))
     _, labels = connected_components(graph, directed=False)
@@ -178,6 +260,20 @@ def _patches(bins, pairs, min_faces, preset, face_areas, min_area):
     patch_bin[labels[member]] = bins[member]
     kept = counted & (patch_bin >= 0)
     return np.bincount(patch_bin[kept], minlength=N_BINS), member & kept[labels]
+
+
+def _adjacency(mesh: Mesh, preset: str) -> FaceAdjacency:
+    """The mesh's `face_adjacency`, with doolkit's warning where it has non-manifold
+    edges (see `linked_pairs`)."""
+    adjacency = face_adjacency(mesh.faces)
+    if preset == "doolkit" and len(adjacency.around):
+        warnings.warn(
+            f"{mesh.name}: {int(adjacency.edge_of.max()) + 1} non-manifold edges: doolkit "
+            "pairs their faces otherwise (its half-edges two by two), so its own OPC would "
+            "differ; dnekit joins every two faces of a bin on such an edge",
+            stacklevel=3,
+        )
+    return adjacency
 
 
 def _checked_cross_products(mesh: Mesh) -> np.ndarray:
@@ -212,9 +308,8 @@ def _turned_normals(cross: np.ndarray, degrees: float) -> np.ndarray:
         normals = cross / np.linalg.norm(cross, axis=1, keepdims=True)
     turn = np.radians(degrees)
     x, y = normals[:, 0], normals[:, 1]
-    return np.column_stack(
-        [x * np.cos(turn) - y * np.sin(turn), x * np.sin(turn) + y * np.cos(turn), normals[:, 2]]
-    )
+    c, s = math.cos(turn), math.sin(turn)
+    return np.column_stack([x * c - y * s, x * s + y * c, normals[:, 2]])
 
 
 def _morphotester_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -281,13 +376,13 @@ def opc_count(
     if preset == "morphotester":
         turn = np.radians(rotation)
         spin = rotation_about_z(turn)
-        vertices = (mesh.vertices - mesh.vertices.mean(axis=0)) @ spin.T
+        vertices = rows_times(mesh.vertices - mesh.vertices.mean(axis=0), spin)
         bins = opc_bins(_morphotester_normals(vertices, mesh.faces), preset)
     else:
         bins = _bins_at(preset, cross, rotation)
     counts, counted_faces = _patches(
         bins,
-        edge_adjacent_face_pairs(mesh.faces),
+        _adjacency(mesh, preset),
         min_faces,
         preset,
         0.5 * np.linalg.norm(cross, axis=1),
@@ -330,7 +425,7 @@ def opcr(
             f"the rotation step must be a number of degrees in (0, 360], got {step_degrees}"
         )
     cross = _checked_cross_products(mesh)
-    pairs = edge_adjacent_face_pairs(mesh.faces)
+    adjacency = _adjacency(mesh, preset)
     runs = []
     vertices = mesh.vertices - mesh.vertices.mean(axis=0)
     for step in range(steps):
@@ -340,10 +435,10 @@ def opcr(
                 # MorphoTester turns the vertices by one step at a time.
                 turn = np.radians(step_degrees)
                 rotation = rotation_about_z(turn)
-                vertices = vertices @ rotation.T
+                vertices = rows_times(vertices, rotation)
             bins = opc_bins(_morphotester_normals(vertices, mesh.faces), preset)
         else:
             bins = _bins_at(preset, cross, degrees)
-        runs.append((degrees, opc(bins, pairs, min_faces, preset)))
+        runs.append((degrees, opc(bins, adjacency, min_faces, preset)))
     mean = float(np.mean([count for _, count in runs]))
     return OPCRResult(opcr=round(mean, 2) if preset == "molar" else mean, runs=tuple(runs))

@@ -10,12 +10,21 @@ along it), so that the result does not depend on how the input was turned.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from .eigen import symmetric_eigen
 from .errors import MeshError
-from .geometry import longest_boundary_loop, rotation_about_z
+from .geometry import (
+    dot,
+    longest_boundary_loop,
+    matrix_product,
+    norm,
+    rotation_about_z,
+    rows_times,
+)
 from .mesh import Mesh
 
 
@@ -29,7 +38,7 @@ class Orientation:
 
     def apply(self, mesh: Mesh) -> Mesh:
         """The mesh turned into the occlusal frame."""
-        vertices = (mesh.vertices - self.centre) @ self.rotation.T + self.centre
+        vertices = rows_times(mesh.vertices - self.centre, self.rotation) + self.centre
         return Mesh(vertices, mesh.faces, None, mesh.path, mesh.n_triangulated)
 
     def text(self) -> str:
@@ -60,23 +69,43 @@ def crown_normal(mesh: Mesh, margin: np.ndarray | None = None) -> tuple[np.ndarr
     given), pointing to the crown's side, and the margin's centroid."""
     points = mesh.vertices[cervical_margin(mesh) if margin is None else margin]
     centre = points.mean(axis=0)
-    _, _, axes = np.linalg.svd(points - centre, full_matrices=False)
-    normal = axes[2]
-    if ((mesh.vertices - centre) @ normal).mean() < 0:
+    normal = principal_axes(points - centre)[2]
+    if rows_times(mesh.vertices - centre, normal[None]).mean() < 0:
         normal = -normal
     return normal, centre
+
+
+def principal_axes(offsets: np.ndarray) -> np.ndarray:
+    """The unit principal axes of points given as offsets from their centre, as rows, by
+    decreasing spread: the right singular vectors of `offsets`, from the eigenvectors of
+    their scatter matrix (dnekit.eigen, whose bits do not depend on the processor, unlike
+    LAPACK's SVD). Signs are arbitrary.
+
+    Examples
+    --------
+    >>> offsets = np.array([[-2.0, 0, 0], [2, 0, 0], [0, -1, 0], [0, 1, 0]])
+    >>> np.abs(principal_axes(offsets)).tolist()
+    [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+    """
+    k = offsets.shape[1]
+    scatter = np.zeros((3, 3))
+    for i in range(k):
+        for j in range(i, k):
+            scatter[i, j] = scatter[j, i] = float((offsets[:, i] * offsets[:, j]).sum())
+    _, vectors = symmetric_eigen(scatter[None])
+    return vectors[0][:k, ::-1][:, :k].T
 
 
 def _turn_onto_z(normal: np.ndarray) -> np.ndarray:
     """The rotation taking `normal` to +Z by the shortest turn (Rodrigues)."""
     z = np.array([0.0, 0.0, 1.0])
     axis = np.cross(normal, z)
-    sine, cosine = np.linalg.norm(axis), float(normal @ z)
+    sine, cosine = norm(axis), dot(normal, z)
     if sine < 1e-15:
         return np.eye(3) if cosine > 0 else np.diag([1.0, -1.0, -1.0])
     axis = axis / sine
     cross = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-    return np.eye(3) + sine * cross + (1 - cosine) * cross @ cross
+    return np.eye(3) + sine * cross + (1 - cosine) * matrix_product(cross, cross)
 
 
 def cervix_orientation(mesh: Mesh) -> Orientation:
@@ -96,15 +125,15 @@ def cervix_orientation(mesh: Mesh) -> Orientation:
     loop = cervical_margin(mesh)
     normal, centre = crown_normal(mesh, loop)
     tilt = _turn_onto_z(normal)
-    margin = (mesh.vertices[loop] - centre) @ tilt.T
+    margin = rows_times(mesh.vertices[loop] - centre, tilt)
     flat = margin[:, :2] - margin[:, :2].mean(axis=0)
-    _, _, axes = np.linalg.svd(flat, full_matrices=False)
-    long_axis = axes[0]
-    if ((flat @ long_axis) ** 3).sum() < 0:
+    long_axis = principal_axes(flat)[0]
+    along = rows_times(flat, long_axis[None])
+    if (along * along * along).sum() < 0:
         long_axis = -long_axis
-    angle = -np.arctan2(long_axis[1], long_axis[0])
+    angle = -math.atan2(long_axis[1], long_axis[0])
     spin = rotation_about_z(angle)
-    return Orientation(rotation=spin @ tilt, centre=centre, crown_normal=normal)
+    return Orientation(rotation=matrix_product(spin, tilt), centre=centre, crown_normal=normal)
 
 
 def faces_down(mesh: Mesh) -> bool:

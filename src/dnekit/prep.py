@@ -11,10 +11,10 @@ import math
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.linalg import splu
 
 from .errors import MeshError, ParameterError
 from .geometry import boundary_vertices, edges, face_areas, face_cross_products, unit_area_frame
+from .linear import solve_symmetric
 from .mesh import Mesh
 from .presets import (
     DECIMATION_METHODS,
@@ -297,10 +297,11 @@ def _implicit_fairing_morphotester(mesh: Mesh, iterations: int, step: float) -> 
     # the two edges at that corner: an interior edge gets cot alpha + cot beta, unhalved.
     weights = 2 * _cotangent_weights_of(mesh, mesh.vertices, "implicit fairing")
     laplacian = weights - sp.diags(np.asarray(weights.sum(axis=1)).ravel())
-    factor = splu((sp.eye(mesh.n_vertices) - step * laplacian).tocsc())
+    system = sp.eye(mesh.n_vertices) - step * laplacian
     vertices = mesh.vertices.copy()
     for _ in range(iterations):
-        vertices = factor.solve(vertices)
+        # Obtuse triangles give negative cotangents: not always positive definite.
+        vertices = solve_symmetric(system, vertices, positive_definite=False)
     return _finite(Mesh(vertices, mesh.faces.copy(), None, mesh.path), "implicit fairing")
 
 
@@ -311,10 +312,17 @@ def _implicit_fairing_normalized(mesh: Mesh, iterations: int, step: float) -> Me
     for _ in range(iterations):
         weights = _cotangent_weights_of(mesh, vertices, "implicit fairing")
         total = np.asarray(weights.sum(axis=1)).ravel()
-        laplacian = sp.diags(1 / np.where(total != 0, total, 1)) @ weights - sp.eye(n)
-        laplacian = sp.diags((~fixed).astype(float)) @ laplacian
-        system = (sp.eye(n) - step * laplacian).tocsc()
-        vertices = splu(system).solve(vertices)
+        # A moving row, x_i - step (sum_j w_ij x_j / t_i - x_i) = x_old_i (t_i the row's
+        # total weight, 1 where that is 0), times t_i: a symmetric system.
+        total = np.where(total != 0, total, 1.0)
+        system = sp.diags(total * (1 + step)) - step * weights
+        vertices = solve_symmetric(
+            system,
+            total[:, None] * vertices,
+            np.flatnonzero(fixed),
+            vertices[fixed],
+            positive_definite=False,
+        )
     return _finite(Mesh(vertices, mesh.faces.copy(), None, mesh.path), "implicit fairing")
 
 
@@ -549,10 +557,15 @@ def _poisson_remesh(mesh: Mesh, seed: int) -> Mesh:
 
 
 def orient_coherently(mesh: Mesh) -> tuple[Mesh, int]:
-    """The mesh with every face wound like its neighbours (libigl's breadth-first
-    orientation, component by component), and how many faces were turned. Each component
+    """The mesh with every face wound like its neighbours across manifold edges
+    (`dnekit.topology.coherent_orientation`), and how many faces were turned. Each sheet
     keeps the winding most of its faces had, so a mesh with a few flipped faces gets those
     few turned back, not the others.
+
+    Raises
+    ------
+    MeshError
+        When the surface is not orientable (a Möbius strip): no winding is consistent.
 
     Examples
     --------
@@ -563,23 +576,11 @@ def orient_coherently(mesh: Mesh) -> tuple[Mesh, int]:
     >>> turned == len(F[::3]), bool((fixed.faces == grid(3)[1]).all())
     (True, True)
     """
-    import igl
+    from .topology import NOT_ORIENTABLE, coherent_orientation
 
-    faces = np.ascontiguousarray(mesh.faces, dtype=np.int64)
-    oriented, components = igl.bfs_orient(faces)
-    changed = (oriented != faces).any(axis=1)
-    for component in np.unique(components):
-        members = components == component
-        if changed[members].sum() > members.sum() / 2:  # keep the majority's winding
-            oriented[members] = oriented[members][:, ::-1]
-    # A turned face may come out as a rotation of the original corners: compare windings.
-    turned = _winding_differs(faces, oriented)
-    return Mesh(mesh.vertices.copy(), oriented, None, mesh.path), int(turned.sum())
-
-
-def _winding_differs(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Whether each face of b is wound the other way round from the same face of a."""
-    same = np.zeros(len(a), dtype=bool)
-    for shift in range(3):
-        same |= (np.roll(a, shift, axis=1) == b).all(axis=1)
-    return ~same
+    turn, orientable = coherent_orientation(mesh.faces)
+    if not orientable:
+        raise MeshError(NOT_ORIENTABLE, mesh.path)
+    faces = mesh.faces.copy()
+    faces[turn] = faces[turn][:, ::-1]
+    return Mesh(mesh.vertices.copy(), faces, None, mesh.path), int(turn.sum())

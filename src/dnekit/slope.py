@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import libm
 from .errors import MeshError
 from .geometry import face_cross_products, normalize_rows, unit_extent, vertex_face_sums
 from .mesh import Mesh
@@ -62,7 +63,7 @@ def horizontal_angle(normals: np.ndarray) -> np.ndarray:
     horizontal = np.hypot(normals[:, 0], normals[:, 1])
     with np.errstate(invalid="ignore", divide="ignore"):
         ratio = np.minimum(horizontal / np.linalg.norm(normals, axis=1), 1.0)
-    return np.degrees(np.arccos(ratio))
+    return np.degrees(libm.arccos(ratio))
 
 
 def is_inverted(normals: np.ndarray, areas: np.ndarray) -> bool:
@@ -71,7 +72,7 @@ def is_inverted(normals: np.ndarray, areas: np.ndarray) -> bool:
     asin(n_z) ('Surface is likely Inverted' when their mean is below 0); molaR 6.0's slopes
     are acos(n_z), 0 to 180, so its own test can no longer fire."""
     usable = areas > 0
-    angle = np.degrees(np.arccos(np.clip(normals[usable, 2], -1.0, 1.0)))
+    angle = np.degrees(libm.arccos(np.clip(normals[usable, 2], -1.0, 1.0)))
     return bool((angle * areas[usable]).sum() / areas[usable].sum() > 90)
 
 
@@ -101,7 +102,7 @@ def slope(mesh: Mesh, preset: str = "molar") -> SlopeResult:
     normals, areas = _unit_face_normals(mesh)
     usable = areas > 0
     if preset == "molar":
-        face_slopes = np.round(np.degrees(np.arccos(np.clip(normals[:, 2], -1.0, 1.0))))
+        face_slopes = np.round(np.degrees(libm.arccos(np.clip(normals[:, 2], -1.0, 1.0))))
         value = float((face_slopes[usable] * areas[usable]).sum() / areas[usable].sum())
     else:
         face_slopes = 90.0 - horizontal_angle(normals)

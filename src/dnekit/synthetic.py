@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import csv
 import io
+import math
 import shutil
 import tempfile
 from dataclasses import asdict, dataclass, fields, replace
@@ -18,9 +19,10 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial import Delaunay
 
+from . import libm
 from .errors import ParameterError
 from .formats import ply
-from .geometry import drop_unreferenced, rotation_about_z, vertex_normals
+from .geometry import drop_unreferenced, rotation_about_z, rows_times, vertex_normals
 from .mesh import Mesh
 from .presets import check_choice
 from .writing import write_all_atomically
@@ -77,7 +79,7 @@ def sin_surface(n_points: int = 2000, seed: int = 0, construction: str = "litera
         faces = _upward(xy, triangles)
     else:
         faces = _upward(xy, Delaunay(xy).simplices.astype(np.int64))
-    z = 0.3 * np.sin(2 * xy[:, 0]) * np.sin(2 * xy[:, 1])
+    z = 0.3 * libm.sin(2 * xy[:, 0]) * libm.sin(2 * xy[:, 1])
     name = "synthetic_sin_surface" + ("" if construction == "literal" else f"_{construction}")
     return Mesh(np.column_stack([xy, z]), faces, path=name)
 
@@ -156,7 +158,7 @@ def _crown_height(u, v, params: MolarParameters, cusps) -> np.ndarray:
     for cu, cv in cusps:
         distance = np.hypot(u - cu, v - cv) / params.cusp_width
         # A small offset keeps the apex smooth however sharp the cusp.
-        peaks.append(np.exp(-np.power(distance**2 + 0.01, params.cusp_sharpness / 2)))
+        peaks.append(libm.exp(-libm.power(distance**2 + 0.01, params.cusp_sharpness / 2)))
         height = height + params.cusp_height * peaks[-1]
     for i, j in CREST_PAIRS:
         (ui, vi), (uj, vj) = cusps[i], cusps[j]
@@ -165,14 +167,14 @@ def _crown_height(u, v, params: MolarParameters, cusps) -> np.ndarray:
         )
         off = np.hypot(u - (ui + along * (uj - ui)), v - (vi + along * (vj - vi)))
         height = height + (
-            params.crest_height * params.cusp_height * np.exp(-((off / params.crest_width) ** 2))
+            params.crest_height * params.cusp_height * libm.exp(-((off / params.crest_width) ** 2))
         )
     radius = np.hypot(u, v)
-    basin = np.exp(-((radius / 0.4) ** 2))
+    basin = libm.exp(-((radius / 0.4) ** 2))
     height = height - params.basin_depth * basin
     if params.crenulation_amplitude > 0:
         waves = params.crenulation_waves * np.pi
-        ridges = np.sin(waves * u) * np.sin(waves * 0.8 * v + 0.3 * np.sin(waves * 0.3 * u))
+        ridges = libm.sin(waves * u) * libm.sin(waves * 0.8 * v + 0.3 * libm.sin(waves * 0.3 * u))
         height = height + params.crenulation_amplitude * ridges * basin
     return height * (scale / 2.0)
 
@@ -182,7 +184,7 @@ def _wall(rho: np.ndarray) -> np.ndarray:
     table smoothly and meets the margin steeply, with a finite slope that keeps the rings
     of vertices apart)."""
     t = np.clip((rho - WALL_START) / (1 - WALL_START), 0, 1)
-    return 1 - t**3
+    return 1 - t * t * t
 
 
 @dataclass(frozen=True)
@@ -228,7 +230,7 @@ def roughness_field(
     """
     frequencies = rng.normal(0.0, 1.0 / roughness.correlation_length, (ROUGHNESS_MODES, 3))
     phases = rng.uniform(0.0, 2 * np.pi, ROUGHNESS_MODES)
-    waves = np.cos(points @ frequencies.T + phases)
+    waves = libm.cos(rows_times(points, frequencies) + phases)
     return roughness.amplitude * np.sqrt(2.0 / ROUGHNESS_MODES) * waves.sum(axis=1)
 
 
@@ -286,15 +288,15 @@ def synthetic_molar(
     for ring in rings:
         count = max(6, int(round(2 * np.pi * mean_radius * ring / spacing)))
         angle = rng.uniform(0, 2 * np.pi) + np.arange(count) * 2 * np.pi / count
-        u.append(ring * np.cos(angle))
-        v.append(ring * np.sin(angle))
+        u.append(ring * libm.cos(angle))
+        v.append(ring * libm.sin(angle))
     u, v = np.concatenate(u), np.concatenate(v)
     # Triangulate in "unrolled" polar coordinates (arc length along the profile, angle):
     # there the rings are evenly spaced on the steep wall too, so Delaunay's triangles are
     # near-equilateral on the crown itself, not only in the XY plane.
     radius = np.interp(np.hypot(u, v), rho, arc)
-    theta = np.arctan2(v, u)
-    unrolled = np.column_stack([radius * np.cos(theta), radius * np.sin(theta)])
+    theta = libm.arctan2(v, u)
+    unrolled = np.column_stack([radius * libm.cos(theta), radius * libm.sin(theta)])
     faces = _upward(unrolled, Delaunay(unrolled).simplices.astype(np.int64))
     z = _wall(np.hypot(u, v)) * _crown_height(u, v, params, cusps)
     vertices = np.column_stack([scale * u, scale * params.width_ratio * v, z])
@@ -304,7 +306,7 @@ def synthetic_molar(
     if place:
         turn = rng.uniform(0, 2 * np.pi)
         rotation = rotation_about_z(turn)
-        vertices = vertices @ rotation.T + rng.uniform(-10, 10, 3)
+        vertices = rows_times(vertices, rotation) + rng.uniform(-10, 10, 3)
     return Mesh(vertices, faces, path="synthetic_molar")
 
 
@@ -410,7 +412,7 @@ _VARYING = (
 def individual(params: MolarParameters, rng: np.random.Generator) -> MolarParameters:
     """One individual drawn around a genus's parameters."""
     changes = {
-        name: getattr(params, name) * float(np.exp(rng.normal(0, INDIVIDUAL_SPREAD)))
+        name: getattr(params, name) * math.exp(rng.normal(0, INDIVIDUAL_SPREAD))
         for name in _VARYING
     }
     return replace(params, **changes)

@@ -85,26 +85,55 @@ def coefficients_of_variation(metrics: pd.DataFrame, experiment: str) -> pd.Data
     return pd.DataFrame(out)
 
 
+def one_way_anova(values, groups) -> dict[str, float]:
+    """The classic one-way ANOVA (equal variances): F, its p-value (scipy's F
+    distribution), and the degrees of freedom between and within the groups.
+
+    Computed from each group's sum and sum of squared deviations, each added by NumPy in
+    a fixed order: statsmodels' OLS and `anova_oneway` reach the same numbers through BLAS
+    products, whose last bits depend on the processor (docs/testing.md, "The same tables on
+    every processor").
+
+    Examples
+    --------
+    >>> result = one_way_anova([1.0, 2.0, 3.0, 5.0, 6.0, 7.0], list("aaabbb"))
+    >>> round(result["F"], 12), result["df_between"], result["df_within"]
+    (24.0, 1.0, 4.0)
+    """
+    from scipy.stats import f as f_distribution
+
+    values = np.asarray(values, dtype=np.float64)
+    groups = np.asarray(groups)
+    names = np.unique(groups)
+    members = [values[groups == name] for name in names]
+    grand = values.sum() / len(values)
+    shifts = [m.sum() / len(m) - grand for m in members]
+    between = sum(len(m) * shift * shift for m, shift in zip(members, shifts, strict=True))
+    within = sum(float(np.square(m - m.sum() / len(m)).sum()) for m in members)
+    df_between, df_within = len(names) - 1.0, len(values) - float(len(names))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        statistic = (between / df_between) / (within / df_within)
+    return {
+        "F": float(statistic),
+        "p": float(f_distribution.sf(statistic, df_between, df_within)),
+        "df_between": df_between,
+        "df_within": df_within,
+    }
+
+
 def anova_and_tukey(values: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
     """One-way ANOVA of each metric on diet, and Tukey HSD p-values for the diet pairs laid
     out as the paper's Table 3 (rows Fo-Fr, Fo-H, Fo-I, Fr-H, Fr-I, H-I; one column per
-    metric). `values` has columns diet, metric_label, value."""
-    import statsmodels.formula.api as smf
-    from statsmodels.stats.anova import anova_lm
+    metric). `values` has columns diet, metric_label, value.
+
+    The ANOVA is `one_way_anova` (the F and p of statsmodels' OLS fit of value ~ C(diet) and
+    `anova_lm`, to about 1e-15 (tested), whose last bits depend on the processor); Tukey's
+    HSD is statsmodels' `pairwise_tukeyhsd`."""
     from statsmodels.stats.multicomp import pairwise_tukeyhsd
 
     anova_rows, tukey = [], {}
     for label, group in values.groupby("metric_label", sort=True):
-        table = anova_lm(smf.ols("value ~ C(diet)", data=group).fit())
-        anova_rows.append(
-            {
-                "metric": label,
-                "F": table["F"].iloc[0],
-                "p": table["PR(>F)"].iloc[0],
-                "df_between": table["df"].iloc[0],
-                "df_within": table["df"].iloc[1],
-            }
-        )
+        anova_rows.append({"metric": label, **one_way_anova(group.value, group.diet)})
         result = pairwise_tukeyhsd(group.value.to_numpy(), group.diet.to_numpy())
         names = result.groupsunique
         pairs = [(names[i], names[j]) for i in range(len(names)) for j in range(i + 1, len(names))]

@@ -14,6 +14,7 @@ many there were.
 from __future__ import annotations
 
 import os
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -24,8 +25,14 @@ from ..errors import (
     NoFacesError,
     UnsupportedFormatError,
 )
-from ..geometry import winding_conflicts
 from ..mesh import Mesh
+from ..topology import (
+    NOT_ORIENTABLE,
+    coherent_orientation,
+    edge_problems,
+    flipped_faces_message,
+    non_manifold_message,
+)
 from . import obj, off, ply, stl
 
 # File suffix -> reader(data, round_to_declared) -> (vertices, polygons, normals or None).
@@ -43,8 +50,10 @@ def load_mesh(path, round_to_declared: bool = False, check_winding: bool = True)
         Round text coordinates to the type the PLY header declares (MeshLab's behaviour)
         instead of reading them at the precision of the text.
     check_winding : bool
-        Refuse a mesh whose faces are wound inconsistently (`dnekit.geometry.winding_conflicts`);
-        only `dnekit prep orient`, which repairs them, reads such a mesh.
+        Refuse a mesh whose faces are wound inconsistently across manifold edges, or that
+        cannot be oriented at all, and warn of non-manifold edges (`dnekit.topology`); only
+        `dnekit check` and `dnekit prep repair`/`orient`, which diagnose and repair them,
+        read without.
 
     Returns
     -------
@@ -165,18 +174,25 @@ def _checked_mesh(vertices, faces, normals, path, n_triangulated, check_winding=
             f"{len(vertices)} vertices",
             path,
         )
-    conflicts = winding_conflicts(faces) if check_winding else 0
-    if conflicts:
-        raise MeshReadError(
-            f"inconsistent winding: {conflicts} edges are traversed the same way by the two "
-            "faces on them (faces flipped against their neighbours, which turns their normals "
-            "inside out and every normal-based metric wrong); `dnekit prep orient IN OUT` "
-            "orients them coherently",
-            path,
-        )
+    if check_winding:
+        _check_topology(faces, path)
     if normals is not None:
         normals = np.ascontiguousarray(normals, dtype=np.float64).reshape(-1, 3)
     return Mesh(vertices, faces, normals, str(path), n_triangulated)
+
+
+def _check_topology(faces: np.ndarray, path) -> None:
+    """Refuse flipped faces (with how to turn them back) and a surface that cannot be
+    oriented; warn, in one line, of non-manifold edges, which are measured
+    (`dnekit.topology`)."""
+    conflicts, non_manifold = edge_problems(faces)
+    if conflicts:
+        turn, orientable = coherent_orientation(faces)
+        if not orientable:
+            raise MeshReadError(NOT_ORIENTABLE, path)
+        raise MeshReadError(flipped_faces_message(conflicts, int(turn.sum())), path)
+    if non_manifold:
+        warnings.warn(f"{path}: {non_manifold_message(non_manifold)}", stacklevel=4)
 
 
 def _triangulate(polygons) -> tuple[np.ndarray, int]:

@@ -110,25 +110,43 @@ def _lanes_below(typing_context, d, start, before):
     return types.int64(d, types.intp, before), codegen
 
 
+@intrinsic
+def _fma(typing_context, a, b, c):
+    """a * b + c rounded once (llvm.fma: the processor's fused multiply-add, or the C
+    library's fma where it has none), so that the result never depends on whether the
+    compiler fuses: the same bits on every processor."""
+
+    def codegen(context, builder, signature, arguments):
+        double = ir.DoubleType()
+        fma = cgutils.get_or_insert_function(
+            builder.module, ir.FunctionType(double, [double] * 3), "llvm.fma.f64"
+        )
+        return builder.call(fma, arguments)
+
+    return types.float64(types.float64, types.float64, types.float64), codegen
+
+
 @njit(inline="always")
 def _exp(x):
-    """exp(x) for _EXP_FLOOR <= x <= 0, branch-free (vectorizable)."""
-    k = np.floor(x * _LOG2E + 0.5)
-    r = (x - k * _LN2_HI) - k * _LN2_LO
+    """exp(x) for _EXP_FLOOR <= x <= 0, branch-free (vectorizable); every multiply-add
+    fused (`_fma`), as in `_weights_at`."""
+    k = np.floor(_fma(x, _LOG2E, 0.5))
+    r = _fma(-k, _LN2_HI, x)
+    r = _fma(-k, _LN2_LO, r)
     p = _TAYLOR[13]
-    p = p * r + _TAYLOR[12]
-    p = p * r + _TAYLOR[11]
-    p = p * r + _TAYLOR[10]
-    p = p * r + _TAYLOR[9]
-    p = p * r + _TAYLOR[8]
-    p = p * r + _TAYLOR[7]
-    p = p * r + _TAYLOR[6]
-    p = p * r + _TAYLOR[5]
-    p = p * r + _TAYLOR[4]
-    p = p * r + _TAYLOR[3]
-    p = p * r + _TAYLOR[2]
-    p = p * r + 1.0
-    p = p * r + 1.0
+    p = _fma(p, r, _TAYLOR[12])
+    p = _fma(p, r, _TAYLOR[11])
+    p = _fma(p, r, _TAYLOR[10])
+    p = _fma(p, r, _TAYLOR[9])
+    p = _fma(p, r, _TAYLOR[8])
+    p = _fma(p, r, _TAYLOR[7])
+    p = _fma(p, r, _TAYLOR[6])
+    p = _fma(p, r, _TAYLOR[5])
+    p = _fma(p, r, _TAYLOR[4])
+    p = _fma(p, r, _TAYLOR[3])
+    p = _fma(p, r, _TAYLOR[2])
+    p = _fma(p, r, 1.0)
+    p = _fma(p, r, 1.0)
     return p * _power_of_two(np.int64(k))
 
 
@@ -144,19 +162,20 @@ def _weights_at(typing_context, squared, start, coefficient, floor, out):
     Written in LLVM's vector instructions because LLVM's cost model vectorizes the loop of
     `_exp` only four doubles wide on this kind of processor, where eight (one AVX-512
     register) take a third less time (0.61 against 0.91 ns a weight); on a processor with
-    narrower registers LLVM splits the vector. The operations are those the compiler makes
-    of `_exp` with contraction (the same multiply-adds), so the weights are the same bits.
+    narrower registers LLVM splits the vector. The operations are those of `_exp`, every
+    multiply-add fused (llvm.fma), so the weights are the same bits as `_exp`'s and the
+    same on every processor.
     """
 
     def codegen(context, builder, signature, arguments):
         vector = ir.VectorType(ir.DoubleType(), WEIGHT_WIDTH)
         integers = ir.VectorType(ir.IntType(64), WEIGHT_WIDTH)
-        # fmuladd: fused where the processor has a fused multiply-add, as contraction does
-        # in the scalar `_exp` (llvm.fma would be a slow library call where it has none).
+        # Always fused (on a processor without a fused multiply-add, a call of the C
+        # library's fma: slower, the same bits).
         fma = cgutils.get_or_insert_function(
             builder.module,
             ir.FunctionType(vector, [vector] * 3),
-            f"llvm.fmuladd.v{WEIGHT_WIDTH}f64",
+            f"llvm.fma.v{WEIGHT_WIDTH}f64",
         )
         floor_of = cgutils.get_or_insert_function(
             builder.module, ir.FunctionType(vector, [vector]), f"llvm.floor.v{WEIGHT_WIDTH}f64"
@@ -195,8 +214,7 @@ def _weights_at(typing_context, squared, start, coefficient, floor, out):
     return types.void(squared, types.intp, types.float64, types.float64, out), codegen
 
 
-# "contract" lets the compiler fuse multiply-adds (each then rounds once: more exact).
-@njit(cache=True, nogil=True, fastmath={"contract"})
+@njit(cache=True, nogil=True)
 def _weights(squared, count, coefficient, log_threshold, out):
     """out[t] = exp(-squared[t] * coefficient) where that exceeds the threshold, else 0."""
     floor = max(log_threshold, _EXP_FLOOR)
@@ -209,12 +227,89 @@ def _weights(squared, count, coefficient, log_threshold, out):
         out[t] = _exp(exponent if kept else floor) if kept else 0.0
 
 
-# Reassociation lets the compiler keep several partial sums per moment (vectorized).
-@njit(cache=True, nogil=True, fastmath={"reassoc", "contract", "nsz"})
+# The moments are summed this many elements at a time, one partial sum per lane.
+MOMENT_WIDTH = 8
+# Each moment's term: the weight, or a product (first factor, second factor) of the
+# weighted offsets wx, wy, wz and the offsets x, y, z (see `_moments`).
+_MOMENT_TERMS = (
+    "w",
+    "wx",
+    "wy",
+    "wz",
+    ("wx", "x"),
+    ("wx", "y"),
+    ("wx", "z"),
+    ("wy", "y"),
+    ("wy", "z"),
+    ("wz", "z"),
+)
+
+
+@intrinsic
+def _moment_lanes(typing_context, weights, px, py, pz, count, out):
+    """out[0:10] = the moments of the first count - count % MOMENT_WIDTH elements (see
+    `_moments`): element t goes to the partial sum of lane t % MOMENT_WIDTH, the lanes are
+    added in a fixed tree at the end, and every product is fused into its sum (llvm.fma).
+
+    So the order of every addition is fixed, whatever the processor: compiled with
+    reassociation, LLVM would choose the number of partial sums by the width of the
+    processor's registers, and the sums would differ in the last bits between machines.
+    """
+
+    def codegen(context, builder, signature, arguments):
+        vector = ir.VectorType(ir.DoubleType(), MOMENT_WIDTH)
+        index_type = context.get_value_type(types.intp)
+        fma = cgutils.get_or_insert_function(
+            builder.module,
+            ir.FunctionType(vector, [vector] * 3),
+            f"llvm.fma.v{MOMENT_WIDTH}f64",
+        )
+        zero = ir.Constant(vector, [0.0] * MOMENT_WIDTH)
+        partial = [cgutils.alloca_once_value(builder, zero) for _ in _MOMENT_TERMS]
+        chunks = builder.sdiv(arguments[4], ir.Constant(index_type, MOMENT_WIDTH))
+        with cgutils.for_range(builder, chunks) as loop:
+            start = builder.mul(loop.index, ir.Constant(index_type, MOMENT_WIDTH))
+            value = {
+                name: builder.load(
+                    _lanes_at(
+                        context, builder, signature.args[k], arguments[k], start, MOMENT_WIDTH
+                    ),
+                    align=8,
+                )
+                for k, name in enumerate(("w", "x", "y", "z"))
+            }
+            for name in ("x", "y", "z"):
+                value["w" + name] = builder.fmul(value["w"], value[name])
+            for term, sums in zip(_MOMENT_TERMS, partial, strict=True):
+                old = builder.load(sums)
+                if isinstance(term, tuple):
+                    new = builder.call(fma, [value[term[0]], value[term[1]], old])
+                else:
+                    new = builder.fadd(old, value[term])
+                builder.store(new, sums)
+        out = context.make_array(signature.args[5])(context, builder, arguments[5]).data
+        for m, sums in enumerate(partial):
+            lanes = builder.load(sums)
+            level = [
+                builder.extract_element(lanes, ir.Constant(ir.IntType(32), lane))
+                for lane in range(MOMENT_WIDTH)
+            ]
+            while len(level) > 1:  # lane k + half onto lane k, halving: a fixed tree
+                half = len(level) // 2
+                level = [builder.fadd(level[k], level[k + half]) for k in range(half)]
+            builder.store(level[0], builder.gep(out, [ir.Constant(index_type, m)]))
+        return context.get_dummy_value()
+
+    return types.void(weights, px, py, pz, types.intp, out), codegen
+
+
+@njit(cache=True, nogil=True)
 def _moments(weights, px, py, pz, count, out):
-    """out[0:10] = sum over t < count of weights[t] * [1, p, p_a p_b], p = (px, py, pz)[t]."""
-    s0 = s1 = s2 = s3 = s4 = s5 = s6 = s7 = s8 = s9 = 0.0
-    for t in range(count):
+    """out[0:10] = sum over t < count of weights[t] * [1, p, p_a p_b], p = (px, py, pz)[t],
+    summed in a fixed order (`_moment_lanes`, then the last count % MOMENT_WIDTH elements
+    in turn): the same bits on every processor."""
+    _moment_lanes(weights, px, py, pz, count, out)
+    for t in range(count - count % MOMENT_WIDTH, count):
         w = weights[t]
         x = px[t]
         y = py[t]
@@ -222,26 +317,16 @@ def _moments(weights, px, py, pz, count, out):
         wx = w * x
         wy = w * y
         wz = w * z
-        s0 += w
-        s1 += wx
-        s2 += wy
-        s3 += wz
-        s4 += wx * x
-        s5 += wx * y
-        s6 += wx * z
-        s7 += wy * y
-        s8 += wy * z
-        s9 += wz * z
-    out[0] = s0
-    out[1] = s1
-    out[2] = s2
-    out[3] = s3
-    out[4] = s4
-    out[5] = s5
-    out[6] = s6
-    out[7] = s7
-    out[8] = s8
-    out[9] = s9
+        out[0] += w
+        out[1] += wx
+        out[2] += wy
+        out[3] += wz
+        out[4] = _fma(wx, x, out[4])
+        out[5] = _fma(wx, y, out[5])
+        out[6] = _fma(wx, z, out[6])
+        out[7] = _fma(wy, y, out[7])
+        out[8] = _fma(wy, z, out[8])
+        out[9] = _fma(wz, z, out[9])
 
 
 @njit(cache=True, nogil=True)
