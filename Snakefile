@@ -30,6 +30,7 @@ include: "workflow/rules/figures.smk"
 # On a cluster these take seconds and run in the submitting Snakemake, not as jobs.
 localrules:
     all,
+    specimen_checks,
     plotly_js,
     specimen_table,
     tables,
@@ -39,6 +40,7 @@ localrules:
 rule all:
     input:
         TABLES,
+        "results/specimen_checks.csv",
         "results/summary.md",
         expand("results/figures/{name}.png", name=FIGURES),
         expand("results/views/{specimen}.html", specimen=SPECIMENS.specimen_id),

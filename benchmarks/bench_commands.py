@@ -5,10 +5,10 @@ Run from the repository root, after `./run true` has built the environment:
     ./run python benchmarks/bench_commands.py --baseline REF [--repeats 5]
 
 Each command (`dnekit ariadne` geodesic and Euclidean at the six default bandwidths, `dne`,
-`rfi`, `opcr`, `metrics --metrics all --orient cervix`) runs on every given mesh in a fresh
-process, alternately with this tree's package and the baseline's (checked out with `git
-worktree`, its `src` first on PYTHONPATH), after one warm-up run of each (numba's cache);
-printed: the best of `--repeats` for each, and the ratio.
+`rfi`, `opcr`, `slope`, `arc`, `metrics --metrics all --orient cervix`) runs on every given
+mesh in a fresh process, alternately with this tree's package and the baseline's (checked
+out with `git worktree`, its `src` first on PYTHONPATH), after one warm-up run of each
+(numba's cache); printed: the best of `--repeats` for each, and the ratio.
 """
 
 from __future__ import annotations
@@ -34,6 +34,8 @@ COMMANDS = {
     "dne": ["dne"],
     "rfi": ["rfi"],
     "opcr": ["opcr"],
+    "slope": ["slope"],
+    "arc": ["arc"],
     "metrics --metrics all --orient cervix": ["metrics", "--metrics", "all", "--orient", "cervix"],
 }
 

@@ -39,6 +39,26 @@ SPECIMEN, DONOR = "synthetic_alouatta_01", "synthetic_chiropotes_01"
 TOLERANCES = {"statistics/predictions": 1e-10}
 
 
+def narrowed_environment(numba_cache: Path | None = None) -> dict[str, str]:
+    """The environment of an older processor: every SIMD target NumPy dispatches to on this
+    machine switched off, OpenBLAS's Prescott kernels (SSE3, no fused multiply-add) and,
+    given a cache folder for the kernels it compiles, numba's generic x86-64."""
+    import os
+
+    import numpy._core._multiarray_umath as umath
+
+    found = [name for name in umath.__cpu_dispatch__ if umath.__cpu_features__.get(name)]
+    environment = {
+        **os.environ,
+        "NPY_DISABLE_CPU_FEATURES": " ".join(found),
+        "OPENBLAS_CORETYPE": "Prescott",
+    }
+    if numba_cache is not None:
+        # Kernels compiled for the generic processor stay out of the package's cache.
+        environment.update(NUMBA_CPU_NAME="generic", NUMBA_CACHE_DIR=str(numba_cache))
+    return environment
+
+
 def digest(value) -> str:
     """sha256 of a mesh's arrays, a table's CSV at 17 digits, or an array's bytes."""
     if isinstance(value, pd.DataFrame):

@@ -23,27 +23,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from determinism_probe import TOLERANCES
+from determinism_probe import TOLERANCES, narrowed_environment
 
 pytestmark = pytest.mark.slow
 
 PROBE = Path(__file__).resolve().parent / "determinism_probe.py"
-
-
-def narrowed_environment(numba_cache: Path) -> dict[str, str]:
-    """The environment of an older processor: every SIMD target NumPy dispatches to on this
-    machine switched off, OpenBLAS's Prescott kernels, numba's generic x86-64."""
-    import numpy._core._multiarray_umath as umath
-
-    found = [name for name in umath.__cpu_dispatch__ if umath.__cpu_features__.get(name)]
-    return {
-        **os.environ,
-        "NPY_DISABLE_CPU_FEATURES": " ".join(found),
-        "OPENBLAS_CORETYPE": "Prescott",
-        "NUMBA_CPU_NAME": "generic",
-        # Kernels compiled for the generic processor stay out of the package's cache.
-        "NUMBA_CACHE_DIR": str(numba_cache),
-    }
 
 
 def probe(environment: dict[str, str]) -> dict:

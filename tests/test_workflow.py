@@ -92,6 +92,8 @@ def test_tables_are_written_and_byte_identical(studies):
             "diet_inference.csv",
             "robustness.csv",
             "diet_accuracy_by_metric.csv",
+            "specimen_checks.csv",
+            "excluded_specimens.csv",
         ]
     )
     for name in names:
@@ -305,7 +307,7 @@ def test_figures_and_report(studies):
     done = snakemake(folder, "--report", "results/report.html")
     assert done.returncode == 0, done.stderr[-2000:]
     report = (folder / "results" / "report.html").read_text(errors="ignore")
-    for name in ("energy_render.png", "table1_paper.png", "claims.png"):
+    for name in ("energy_render.png", "table1_paper.png", "claims.png", "excluded_specimens.csv"):
         assert name in report
     assert "results/views/SPECIMEN.html" in report
 
@@ -431,48 +433,91 @@ BAD_FILES = {
 }
 
 
-# The studies of their own below need not wait for the worker of the shared study (and of
-# the cluster test): another worker takes them.
-@pytest.mark.xdist_group("workflow_own_studies")
-@pytest.mark.parametrize("kind", sorted(BAD_FILES))
-def test_a_bad_specimen_fails_alone_with_keep_going(tmp_path, kind):
+def damaged_specimens(folder: Path) -> dict[str, str]:
+    """Specimens a real collection brings, written into `folder`: {specimen id: the problem
+    the study's check must name}, and a pinched fold (non-manifold: measured, no problem)."""
+    import damaged
     from dnekit import save_ply
-    from dnekit.synthetic import GENERA, synthetic_molar
 
-    text, problem = BAD_FILES[kind]
-    copy_workflow(tmp_path)
-    save_ply(tmp_path / "good.ply", synthetic_molar(GENERA["synthetic_ateles"][1], 12_000, 1))
-    (tmp_path / "broken.ply").write_text(text)
-    (tmp_path / "config" / "specimens.tsv").write_text(
-        "specimen_id\tpath\tgenus\tdiet\n"
-        "good\tgood.ply\tAteles\tfrugivore\n"
-        "bad\tbroken.ply\tPithecia\thard-object\n"
+    for name, (text, _) in BAD_FILES.items():
+        (folder / f"{name}.ply").write_text(text)
+    save_ply(folder / "flipped.ply", damaged.flipped_tooth(0.05)[0])
+    save_ply(folder / "mobius.ply", damaged.mobius())
+    save_ply(folder / "folded.ply", damaged.folded_tooth())
+    return {
+        **{name: problem for name, (_, problem) in BAD_FILES.items()},
+        "flipped": "or set prepare.repair: true",
+        "mobius": "the surface is not orientable",
+    }
+
+
+def write_sheet(folder: Path, rows: list[str]) -> None:
+    (folder / "config" / "specimens.tsv").write_text(
+        "specimen_id\tpath\tgenus\tdiet\n" + "\n".join(rows) + "\n"
     )
+
+
+def sheet_rows(folder: Path, ids) -> list[str]:
+    genera = ["Alouatta", "Ateles", "Pithecia", "Saimiri", "Cebus", "Aotus"]
+    return [
+        f"{name}\t{folder / (name + '.ply')}\t{genera[k % len(genera)]}\tfrugivore"
+        for k, name in enumerate(ids)
+    ]
+
+
+@pytest.mark.xdist_group("workflow_own_studies")
+def test_a_study_with_broken_specimens_stops_before_any_job_naming_every_one(tmp_path):
+    """Under specimens.on_problem: stop (the default) one step reads every mesh of the sheet
+    before any preparation and names every problem of every specimen at once."""
+    copy_workflow(tmp_path)
+    problems = damaged_specimens(tmp_path)
+    write_sheet(tmp_path, sheet_rows(tmp_path, [*problems, "folded"]))
     config = tmp_path / "config" / "config.yaml"
     config.write_text(config.read_text().replace("use: synthetic", "use: real"))
-    done = snakemake(
-        tmp_path,
-        "--cores",
-        "2",
-        "--keep-going",
-        "results/experiments/diet/good.csv",
-        "results/experiments/diet/bad.csv",
-        "results/metrics.csv",
-    )
+    done = snakemake(tmp_path, "--cores", "2")
     assert done.returncode != 0
-    assert (tmp_path / "results" / "experiments" / "diet" / "good.csv").is_file()
-    assert not (tmp_path / "results" / "experiments" / "diet" / "bad.csv").exists()
-    assert not (tmp_path / "resources" / "prepared" / "bad.ply").exists()
-    # No aggregate is built from part of the sample.
-    assert not (tmp_path / "results" / "metrics.csv").exists()
-    # Each failed job of the bad specimen (prepare, and triangle count, which reads the raw
-    # file) says which specimen, which file and what is wrong.
-    messages = [
-        line for line in (done.stdout + done.stderr).splitlines() if line.startswith("specimen bad")
-    ]
-    assert messages
-    for message in messages:
-        assert "broken.ply: " in message and problem in message, message
+    text = done.stdout + done.stderr
+    assert f"{len(problems)} of {len(problems) + 1} specimens cannot be used" in text, text[-3000:]
+    for specimen, problem in problems.items():
+        line = next(line for line in text.splitlines() if line.startswith(f"  {specimen} ("))
+        assert problem in line, line
+    assert "folded (" not in text  # non-manifold: measured, with a warning
+    assert "specimens.on_problem: exclude" in text
+    # Nothing ran: no preparation, no result.
+    assert not (tmp_path / "resources" / "prepared").exists()
+    assert not (tmp_path / "results").exists()
+
+
+@pytest.mark.xdist_group("workflow_own_studies")
+def test_prepare_repair_repairs_each_specimen_first_and_records_it(tmp_path):
+    """With prepare.repair, flipped faces are no problem for the check: every specimen is
+    repaired first, every experiment reads the repair, and the changes are recorded."""
+    import damaged
+    from dnekit import load_mesh, save_ply
+    from dnekit.dne import dne
+
+    copy_workflow(tmp_path)
+    flipped, count = damaged.flipped_tooth(0.05)
+    save_ply(tmp_path / "flipped.ply", flipped)
+    save_ply(tmp_path / "tooth.ply", damaged.tooth())
+    save_ply(tmp_path / "folded.ply", damaged.folded_tooth())
+    write_sheet(tmp_path, sheet_rows(tmp_path, ["flipped", "tooth", "folded"]))
+    config = tmp_path / "config" / "config.yaml"
+    settings = yaml.safe_load(config.read_text())
+    settings["specimens"]["use"] = "real"
+    settings["prepare"]["repair"] = True
+    config.write_text(yaml.safe_dump(settings))
+    prepared = [f"resources/prepared/{name}.ply" for name in ("flipped", "tooth")]
+    done = snakemake(tmp_path, "--cores", "2", "results/specimen_checks.csv", *prepared)
+    assert done.returncode == 0, done.stderr[-3000:]
+    checks = pd.read_csv(tmp_path / "results" / "specimen_checks.csv").set_index("specimen_id")
+    assert checks.loc["flipped", "repairs"] == f"{count:,} flipped faces turned back"
+    assert checks.loc["folded", "repairs"].startswith("1 non-manifold edge split")
+    assert checks.loc["tooth", "repairs"] == "nothing to repair"
+    assert (checks.status == "used").all() and checks.loc["flipped", "measurable"] == 0
+    # The flipped tooth, repaired and prepared, is the tooth prepared.
+    first, second = (load_mesh(tmp_path / path) for path in prepared)
+    assert dne(first).dne == pytest.approx(dne(second).dne, rel=1e-9)
 
 
 REAL_SPECIMENS = {  # file of tests/data/meshes: (genus, diet)
@@ -494,14 +539,16 @@ def test_real_specimens_from_the_sample_sheet_run_end_to_end(tmp_path):
         for name, (genus, diet) in REAL_SPECIMENS.items()
     ]
     copy_workflow(tmp_path)
-    (tmp_path / "config" / "specimens.tsv").write_text(
-        "specimen_id\tpath\tgenus\tdiet\n" + "\n".join(rows) + "\n"
-    )
+    # A real collection's broken files beside them, left out (specimens.on_problem:
+    # exclude) and listed with their reasons; every table is built from the six teeth.
+    problems = damaged_specimens(tmp_path)
+    write_sheet(tmp_path, rows + sheet_rows(tmp_path, problems))
     config = tmp_path / "config" / "config.yaml"
     # With a plugin of one's own (tests/plugins): a metric and an experiment registered on
     # import reach every table, with no other change to the workflow.
     settings = yaml.safe_load(config.read_text())
     settings["specimens"]["use"] = "real"
+    settings["specimens"]["on_problem"] = "exclude"
     settings["plugins"] = ["dnekit_example_plugin"]
     settings["experiments"]["scaling"] = {"factors": [1.0, 3.0], "bandwidths": [0.08]}
     config.write_text(yaml.safe_dump(settings))
@@ -553,6 +600,21 @@ def test_real_specimens_from_the_sample_sheet_run_end_to_end(tmp_path):
     assert profile.groupby("specimen_id").size().eq(5).all()
     assert "molar_Tooth" in summary_text(tmp_path)
     assert "real specimens from config/specimens.tsv" in summary_text(tmp_path)
+
+    def text_table(name):  # a specimen may be called "nan"
+        return pd.read_csv(results / name, dtype=str, keep_default_na=False)
+
+    excluded = text_table("excluded_specimens.csv").set_index("specimen_id")
+    assert set(excluded.index) == set(problems)
+    for specimen, problem in problems.items():
+        assert problem in excluded.loc[specimen, "problems"]
+    checks = text_table("specimen_checks.csv").set_index("specimen_id")
+    assert len(checks) == 6 + len(problems)
+    assert set(checks.index[checks.status == "excluded"]) == set(problems)
+    assert (checks.loc[checks.status == "used", "measurable"] == "1").all()
+    summary = summary_text(tmp_path)
+    assert f"**{len(problems)} specimens of the sample sheet are left out**" in summary
+    assert summary.index("left out") < summary.index("## Robustness of every metric")
 
 
 def summary_text(folder):

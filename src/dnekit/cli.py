@@ -111,6 +111,19 @@ def _parser() -> argparse.ArgumentParser:
         help="on a bad file, report it and still write the other files' rows",
     )
 
+    check = commands.add_parser(
+        "check",
+        help="what each mesh file is, before measuring: topology, size, metrics that apply",
+        description="One CSV row per file: whether it can be measured (and if not, why), its "
+        "pieces, boundary loops, non-manifold edges and vertices, flipped, duplicate and "
+        "degenerate faces, what molaR's reading drops, which way its crown faces, its size "
+        "and likely unit, and whether each metric applies; a readable summary on standard "
+        "error. Exit status 0 when every file can be measured, 1 otherwise.",
+    )
+    check.add_argument("meshes", nargs="+", metavar="MESH", help="PLY, OBJ, STL or OFF files")
+    check.add_argument("--output", "-o", type=Path, help="CSV file (default: standard output)")
+    check.set_defaults(run=_run_check)
+
     aria = commands.add_parser(
         "ariadne",
         parents=[common],
@@ -698,6 +711,15 @@ def _ariadne_results(args, path):
     )
 
 
+def _run_check(args) -> int:
+    from .check import check_file, measurable, summary_lines
+
+    rows = [check_file(path) for path in args.meshes]
+    write_csv(args.output, rows)
+    print("\n".join(summary_lines(rows)), file=sys.stderr)
+    return 0 if all(measurable(row) for row in rows) else 1
+
+
 def _run_ariadne(args) -> int:
     per_vertex = {}
 
@@ -740,14 +762,15 @@ def _load(path, metric: Metric, args):
     return _read(path, metric.reads_as_rvcg(args))
 
 
-def _read(path, as_rvcg: bool):
-    """The mesh of a file, read as Rvcg reads it for molaR's and doolkit's presets."""
+def _read(path, as_rvcg: bool, loaded=None):
+    """The mesh of a file (or the file's mesh `loaded` already), read as Rvcg reads it for
+    molaR's and doolkit's presets: Rvcg's single precision also rounds what the file
+    declares in single precision, so one reading serves both."""
     from .formats import load_mesh
     from .rvcg import rvcg_read
 
-    if as_rvcg:
-        return rvcg_read(load_mesh(path, round_to_declared=True))
-    return load_mesh(path)
+    mesh = load_mesh(path) if loaded is None else loaded
+    return rvcg_read(mesh) if as_rvcg else mesh
 
 
 def _run_dne(args) -> int:
@@ -787,11 +810,34 @@ def _preset_column(metric: Metric, args) -> dict:
 
 
 def _metric_row(metric: Metric, args, path) -> dict:
+    from .errors import MeshError
+
     mesh = _load(path, metric, args)
+    reason = metric.not_applicable(_is_closed(mesh), getattr(args, "orient", "none"))
+    if reason is not None:
+        raise MeshError(reason, mesh.path)
     if not metric.needs_orientation:
         return metric.columns(mesh, args)
     upright, orientation = _oriented(args, mesh)
     return {**metric.columns(upright, args), **orientation}
+
+
+def _is_closed(mesh) -> bool:
+    from .geometry import boundary_edges
+
+    return len(boundary_edges(mesh.faces)) == 0
+
+
+def _empty_columns(metric: Metric, args) -> dict:
+    """A metric's columns with no values, for a mesh it does not apply to: the columns it
+    gives on a small dome (an open hemisphere) with the same options."""
+    from .mesh import Mesh
+    from .shapes import hemisphere
+
+    columns = metric.columns(Mesh(*hemisphere(8, 24), path="<dome>"), args)
+    if metric.needs_orientation:
+        columns.update(orient=getattr(args, "orient", "none"), rotation="")
+    return dict.fromkeys(columns, "")
 
 
 def _run_metric(args) -> int:
@@ -838,13 +884,19 @@ def _run_metrics(args) -> int:
 
     def rows_for(path):
         row = {"file": path}
-        meshes, upright = {}, {}
+        meshes, upright, skipped = {}, {}, {}
+        loaded = None
         for metric in chosen:
             rounded = metric.reads_as_rvcg(args)
             if rounded not in meshes:
-                meshes[rounded] = _read(path, rounded)
+                loaded = loaded or _read(path, False)
+                meshes[rounded] = _read(path, rounded, loaded)
             mesh = meshes[rounded]
-            if metric.needs_orientation:
+            reason = metric.not_applicable(_is_closed(mesh), args.orient)
+            if reason is not None:
+                skipped.setdefault(reason, []).append(metric.name)
+                row.update({k: v for k, v in _empty_columns(metric, args).items() if k not in row})
+            elif metric.needs_orientation:
                 if rounded not in upright:
                     upright[rounded] = _oriented(args, mesh)
                 mesh, orientation = upright[rounded]
@@ -852,6 +904,12 @@ def _run_metrics(args) -> int:
                 row.update(orientation)
             else:
                 row.update(metric.columns(mesh, args))
+        if skipped:
+            warnings.warn(
+                f"{path}: not measured (left empty): "
+                + "; ".join(f"{', '.join(names)}: {reason}" for reason, names in skipped.items()),
+                stacklevel=2,
+            )
         return [row]
 
     return _run_table(args, rows_for)

@@ -72,20 +72,22 @@ def measure(
     its default preset: ariaDNE at each bandwidth, the others with no bandwidth (NaN), the
     orientation-dependent ones on the crown turned `upright`.
 
-    A closed surface has no cervical margin to turn it by and no occlusal footprint: its
-    orientation-dependent metrics are left out, with a warning.
+    The metrics that do not apply to a closed surface (`Metric.not_applicable`: with the
+    cervix orientation, every orientation-dependent one) are left out, with a warning.
     """
-    oriented = None
-    if len(boundary_edges(mesh.faces)):
-        oriented = upright(mesh, orient)
-    else:
-        left_out = [name for name, metric in METRICS.items() if metric.needs_orientation]
+    closed = len(boundary_edges(mesh.faces)) == 0
+    reasons = {name: metric.not_applicable(closed, orient) for name, metric in METRICS.items()}
+    left_out = [name for name, reason in reasons.items() if reason is not None]
+    if left_out:
         warnings.warn(
-            f"{mesh.name}: a closed surface has no cervical margin or occlusal "
-            f"footprint; {', '.join(left_out)} are left out",
+            f"{mesh.name}: a closed surface: {', '.join(left_out)} are left out "
+            f"({'; '.join(sorted({reasons[name] for name in left_out}))})",
             stacklevel=2,
         )
-    return study_values(mesh, oriented, bandwidths, distance=distance, workers=workers)
+    # A closed surface has no margin to turn it by; with orient none it is measured as it lies.
+    oriented = None if closed and orient == "cervix" else upright(mesh, orient)
+    names = [name for name in METRICS if name not in left_out]
+    return study_values(mesh, oriented, bandwidths, names, distance=distance, workers=workers)
 
 
 def variant_rows(specimen_id, experiment, variant, replicate, measured) -> list[dict]:
@@ -530,6 +532,9 @@ class Experiment:
     specimens: Callable[[pd.DataFrame, dict], list[str]] = every_specimen
     uses_donors: bool = False  # given other specimens' prepared meshes (re-meshing)
     runtime_minutes: int = 60  # a cluster job's time limit
+    # (check row of `dnekit.check`, settings) -> why this specimen cannot be used, or None:
+    # what the study's check of every specimen asks before any job (`dnekit.sheet_check`).
+    requires: Callable[[dict, dict], str | None] | None = None
 
     @property
     def settings_key(self) -> str:
@@ -688,7 +693,41 @@ def _eps_profile(mesh, specimen_id, settings, context):
     )
 
 
-register(Experiment("triangle_count", _triangle_count, "triangle count", cv=True, reads="raw"))
+def _enough_faces(check: dict, settings: dict) -> str | None:
+    """Two triangle-count levels at or below the mesh's faces (see `triangle_count`)."""
+    levels = settings["levels"]
+    if sum(level <= int(check["faces"]) for level in levels) < 2:
+        return (
+            f"{int(check['faces']):,} faces leave fewer than two of the triangle-count "
+            f"levels {list(levels)} at or below them"
+        )
+    return None
+
+
+def _one_open_piece(check: dict, settings: dict) -> str | None:
+    """Correspondence re-meshing maps the crown onto a disk: one piece with a margin."""
+    if settings.get("method") != "correspondence":
+        return None
+    if int(check["closed"]):
+        return "correspondence re-meshing needs an open crown with a cervical margin; it is closed"
+    if int(check["components"]) > 1:
+        return (
+            f"correspondence re-meshing needs one connected surface; it has "
+            f"{int(check['components'])} components"
+        )
+    return None
+
+
+register(
+    Experiment(
+        "triangle_count",
+        _triangle_count,
+        "triangle count",
+        cv=True,
+        reads="raw",
+        requires=_enough_faces,
+    )
+)
 register(
     Experiment(
         "remeshing",
@@ -698,6 +737,7 @@ register(
         outputs=("rows", "transfers"),
         uses_donors=True,
         runtime_minutes=240,
+        requires=_one_open_piece,
     )
 )
 register(Experiment("noise", _noise, "noise", cv=True, runtime_minutes=120))

@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
-import scipy.sparse as sp
+
+if TYPE_CHECKING:
+    import scipy.sparse as sp
 
 
 def face_cross_products(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -119,6 +122,8 @@ def edge_graph(vertices: np.ndarray, faces: np.ndarray) -> sp.csr_matrix:
     Edges of zero length (coincident vertices) are kept as explicit zeros, which
     scipy.sparse.csgraph treats as edges.
     """
+    import scipy.sparse as sp
+
     pairs = edges(faces)
     lengths = np.linalg.norm(vertices[pairs[:, 0]] - vertices[pairs[:, 1]], axis=1)
     n = len(vertices)
@@ -224,9 +229,8 @@ def longest_boundary_loop(faces: np.ndarray) -> np.ndarray:
     successor[tails] = heads
     position = np.searchsorted(vertices, successor[vertices])
     n = len(vertices)
-    cycles = sp.csr_matrix((np.ones(n), (np.arange(n), position)), shape=(n, n))
     # Labels follow the smallest vertex of each loop, as igl's discovery does.
-    _, labels = sp.csgraph.connected_components(cycles, directed=False)
+    _, labels = component_labels(n, np.arange(n), position)
     sizes = np.bincount(labels)
     start = int(vertices[np.flatnonzero(labels == sizes.argmax())[0]])
     loop = np.empty(int(sizes.max()), dtype=np.int64)
@@ -278,12 +282,47 @@ def boundary_faces(faces: np.ndarray, n_vertices: int, mode: str) -> np.ndarray:
 
 
 def connected_components(faces: np.ndarray, n_vertices: int) -> tuple[int, np.ndarray]:
-    """Number of edge-connected components and the component label of each vertex."""
+    """Number of edge-connected components and the component label of each vertex (an
+    unreferenced vertex is a component of its own)."""
     pairs = edges(faces)
-    graph = sp.csr_matrix(
-        (np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n_vertices, n_vertices)
-    )
-    return sp.csgraph.connected_components(graph, directed=False)
+    return component_labels(n_vertices, pairs[:, 0], pairs[:, 1])
+
+
+def component_labels(n: int, first: np.ndarray, second: np.ndarray) -> tuple[int, np.ndarray]:
+    """The connected components of the graph on nodes 0..n-1 with edges first[k]-second[k]:
+    their number and each node's label, components numbered by their smallest node (as
+    scipy's connected_components numbers them), by NumPy alone.
+
+    Union by hooking each root onto the smallest root an edge joins it to, then pointer
+    jumping until every node points at its root; edges already inside one component drop
+    out, so each round is cheaper than the last (scipy.sparse.csgraph costs a command 0.1 to
+    0.3 s to import, more than a 10,000-face mesh's whole check).
+
+    Examples
+    --------
+    >>> count, labels = component_labels(6, np.array([4, 1, 5]), np.array([2, 3, 3]))
+    >>> count, labels.tolist()
+    (3, [0, 1, 2, 1, 2, 1])
+    """
+    parent = np.arange(n)
+    first = np.asarray(first, dtype=np.int64)
+    second = np.asarray(second, dtype=np.int64)
+    while len(first):
+        a, b = parent[first], parent[second]
+        apart = a != b
+        if not apart.any():
+            break
+        first, second, a, b = first[apart], second[apart], a[apart], b[apart]
+        # Roots only: each root takes the smallest root it is joined to (the smallest, not
+        # any: otherwise a large component meeting many small ones would take one a round).
+        np.minimum.at(parent, np.maximum(a, b), np.minimum(a, b))
+        while True:
+            jumped = parent[parent]
+            if (jumped == parent).all():
+                break
+            parent = jumped
+    roots, labels = np.unique(parent, return_inverse=True)
+    return len(roots), labels
 
 
 def molar_centroid_size(vertices: np.ndarray) -> float:

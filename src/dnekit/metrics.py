@@ -68,6 +68,8 @@ class Metric:
         degenerate and duplicate faces dropped (`dnekit.rvcg.rvcg_read`)
     study_labels : the labels of the values `study` gives (the name by default; ariaDNE's
         are ``ariadne_<bandwidth>``), in the order the study's tables list them
+    open_surface_only : why the metric has no meaning on a closed surface, or None where it
+        has one (see `not_applicable`)
     """
 
     name: str
@@ -81,9 +83,32 @@ class Metric:
     per_face: bool = False
     reads_as_rvcg: Callable[[object], bool] = field(default=lambda options: True)
     study_labels: tuple[str, ...] = ()
+    open_surface_only: str | None = None
 
     def labels(self) -> tuple[str, ...]:
         return self.study_labels or (self.name,)
+
+    def not_applicable(self, closed: bool, orient: str = "cervix") -> str | None:
+        """Why the metric cannot be measured on a mesh that is `closed` (or not) with this
+        orientation (``cervix`` or ``none``), or None where it can.
+
+        Examples
+        --------
+        >>> METRICS["rfi"].not_applicable(closed=True, orient="none")[:40]
+        'RFI compares an open crown surface with '
+        >>> METRICS["slope"].not_applicable(closed=True, orient="none") is None
+        True
+        """
+        if not closed:
+            return None
+        if self.open_surface_only is not None:
+            return self.open_surface_only
+        if self.needs_orientation and orient == "cervix":
+            return (
+                "a closed surface has no cervical margin to orient by (--orient none measures "
+                "it as it lies)"
+            )
+        return None
 
 
 def defaults(metric: Metric) -> SimpleNamespace:
@@ -373,6 +398,10 @@ register(
         _rfi_columns,
         _study_from(_rfi_columns, ("rfi",)),
         needs_orientation=True,
+        open_surface_only=(
+            "RFI compares an open crown surface with its occlusal footprint; a closed "
+            "surface's footprint counts its underside"
+        ),
         reads_as_rvcg=lambda options: (
             (getattr(options, "rfi_preset", "exact") or "exact") == "molar"
         ),

@@ -88,6 +88,6 @@ def rvcg_read_indexed(mesh: Mesh) -> tuple[Mesh, np.ndarray, np.ndarray]:
     used = np.zeros(len(vertices), dtype=bool)
     used[faces.ravel()] = True
     renumber = np.cumsum(used) - 1
-    normals = None if mesh.normals is None else mesh.normals[used]
+    normals = None if mesh.normals is None else single_precision(mesh.normals[used])
     read = Mesh(vertices[used], renumber[faces], normals, mesh.path, mesh.n_triangulated)
     return read, np.flatnonzero(used), face_index

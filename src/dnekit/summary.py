@@ -149,6 +149,34 @@ def _transfers_paragraph(transfers: pd.DataFrame, method: str) -> str:
     )
 
 
+def _excluded_lines(excluded: pd.DataFrame | None) -> list[str]:
+    """The specimens left out, with their reasons (none: nothing)."""
+    if excluded is None or len(excluded) == 0:
+        return []
+    lines = [
+        f"**{len(excluded)} specimens of the sample sheet are left out** (specimens.on_problem: "
+        "exclude; results/excluded_specimens.csv): every table below is built without them.",
+        "",
+    ]
+    for row in excluded.itertuples(index=False):
+        lines.append(f"- {row.specimen_id} ({plain(row.path)}): {plain(row.problems)}")
+    return [*lines, ""]
+
+
+def plain(text: str) -> str:
+    r"""Text from a file name or a message shown as it is in Markdown: its markup escaped.
+
+    Examples
+    --------
+    >>> print(plain("a_b *c* <script>|`x`"))
+    a\_b \*c\* &lt;script&gt;\|\`x\`
+    """
+    text = str(text).replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+    for mark in "\\`*_[]|#":
+        text = text.replace(mark, "\\" + mark)
+    return text
+
+
 def summary_markdown(
     tables: dict[str, pd.DataFrame],
     findings: pd.DataFrame,
@@ -158,9 +186,11 @@ def summary_markdown(
     config: dict,
     diet: dict[str, pd.DataFrame],
     provenance_line: str,
+    excluded: pd.DataFrame | None = None,
 ) -> str:
     """The whole page. `tables` is `dnekit.tables.study_tables`'s; `diet` holds the rule
-    diet_inference's tables (chosen, accuracy, by_metric, predictions)."""
+    diet_inference's tables (chosen, accuracy, by_metric, predictions); `excluded` the
+    specimens of the sheet the study left out (specimen_id, path, problems), first."""
     from .tables import robustness_wide
 
     sources = sorted(set(specimens.source))
@@ -181,6 +211,7 @@ def summary_markdown(
         ),
         _counts_line(config, transfers),
         "",
+        *_excluded_lines(excluded),
         provenance_line,
         "",
         "## Robustness of every metric to mesh preparation",

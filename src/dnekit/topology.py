@@ -30,10 +30,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
-from scipy.sparse.csgraph import connected_components
 
-from .geometry import first_occurrences, sorted_unique_counts
+from .geometry import component_labels, first_occurrences, sorted_unique_counts
 
 # What reading refuses, and the one warning it gives (dnekit.formats.load_mesh).
 NOT_ORIENTABLE = (
@@ -51,6 +49,17 @@ def flipped_faces_message(conflicts: int, turned: int) -> str:
         "normals inside out and every normal-based metric wrong); `dnekit prep repair IN OUT` "
         "turns them back"
     )
+
+
+def winding_problem(faces: np.ndarray, conflicts: int) -> str | None:
+    """Why reading refuses a mesh with `conflicts` winding conflicts (None for none): its
+    flipped faces, with the repair, or that it cannot be oriented at all."""
+    if not conflicts:
+        return None
+    turn, orientable = coherent_orientation(faces)
+    if not orientable:
+        return NOT_ORIENTABLE
+    return flipped_faces_message(conflicts, int(turn.sum()))
 
 
 def non_manifold_message(count: int) -> str:
@@ -198,10 +207,7 @@ def coherent_orientation(faces: np.ndarray) -> tuple[np.ndarray, bool]:
     # Opposite directions: f and g agree as they are; the same direction: f as it is
     # agrees with g turned.
     flip = (incidences.forward[first] == incidences.forward[second]).astype(np.int64) * m
-    rows = np.r_[f, f + m]
-    columns = np.r_[g + flip, g + m - flip]
-    graph = sp.coo_matrix((np.ones(len(rows)), (rows, columns)), shape=(2 * m, 2 * m))
-    _, labels = connected_components(graph, directed=False)
+    _, labels = component_labels(2 * m, np.r_[f, f + m], np.r_[g + flip, g + m - flip])
     wound, turned = labels[:m], labels[m:]
     orientable = bool((wound != turned).all())
     # The faces that stay as they are in each state's set: the majority keeps its winding.
@@ -245,9 +251,7 @@ def _fan_owners(faces: np.ndarray, usable: np.ndarray, incidences: _Incidences) 
         small_first = incidences.forward[position]
         corners.append((np.where(small_first, tail, head), np.where(small_first, head, tail)))
     (a_small, a_large), (b_small, b_large) = corners
-    rows, columns = np.r_[a_small, a_large], np.r_[b_small, b_large]
-    graph = sp.coo_matrix((np.ones(len(rows)), (rows, columns)), shape=(3 * m, 3 * m))
-    _, labels = connected_components(graph, directed=False)
+    _, labels = component_labels(3 * m, np.r_[a_small, a_large], np.r_[b_small, b_large])
     corner_faces = np.flatnonzero(usable)
     vertex = faces[corner_faces].ravel()
     label = labels[(3 * corner_faces[:, None] + np.arange(3)).ravel()]

@@ -39,6 +39,7 @@ from slurm_cluster import (  # noqa: E402
     start_slurmd,
 )
 
+from determinism_probe import narrowed_environment  # noqa: E402
 from test_workflow import copy_workflow  # noqa: E402
 
 # The local run it is compared with is tests/test_workflow.py's study (conftest's
@@ -166,13 +167,22 @@ def test_study_on_slurm_survives_faults_and_matches_the_local_run(cluster, small
     local, remote = small_study, tmp_path / "slurm"
     remote.mkdir()
     copy_workflow(remote)
+    # Every job as on an older processor (NumPy's SIMD dispatch and OpenBLAS's kernels
+    # narrowed, as tests/test_determinism.py narrows them): the tables
+    # must still be the local run's, byte for byte (docs/testing.md, "The same tables on
+    # every processor").
+    older = narrowed_environment()
+    environment = {
+        **cluster.environment,
+        **{key: older[key] for key in ("NPY_DISABLE_CPU_FEATURES", "OPENBLAS_CORETYPE")},
+    }
 
     # First run: profile retries off, other jobs go on, two jobs made to fail.
     faults = FaultInjector(cluster)
     faults.start()
     first = snakemake(
         remote,
-        cluster.environment,
+        environment,
         "--workflow-profile",
         PROFILE,
         *CLUSTER_ARGUMENTS,
@@ -200,9 +210,7 @@ def test_study_on_slurm_survives_faults_and_matches_the_local_run(cluster, small
     assert not (remote / "results" / "summary.md").exists()
 
     # The rerun completes only what is missing.
-    second = snakemake(
-        remote, cluster.environment, "--workflow-profile", PROFILE, *CLUSTER_ARGUMENTS
-    )
+    second = snakemake(remote, environment, "--workflow-profile", PROFILE, *CLUSTER_ARGUMENTS)
     assert second.returncode == 0, second.stderr[-3000:]
     ours, theirs = tables(remote), tables(local)
     assert len(ours) > 30 and sorted(ours) == sorted(theirs)

@@ -8,6 +8,7 @@ from dnekit.experiments import EXPERIMENTS
 from dnekit.jobs import load_plugins
 from dnekit.sheet import read_sample_sheet
 from dnekit.synthetic import GENERA
+from snakemake.exceptions import WorkflowError
 
 # Modules that register metrics or experiments of one's own (config.yaml, plugins).
 load_plugins(config.get("plugins", []))
@@ -19,7 +20,7 @@ def synthetic_specimens():
         [
             {
                 "specimen_id": f"{genus}_{n:02d}",
-                "path": f"resources/synthetic/{genus}_{n:02d}.ply",
+                "path": f"{SYNTHETIC_FOLDER}{genus}_{n:02d}.ply",
                 "genus": genus,
                 "diet": diet,
                 "source": "synthetic",
@@ -56,8 +57,52 @@ def specimen_table():
     return table.set_index("specimen_id", drop=False)
 
 
-SPECIMENS = specimen_table()
-SPECIMEN_TABLE = "results/specimens.tsv"
+# Every specimen of the sheet is read before any job (dnekit.sheet_check): a problem stops
+# the study with every problem of every specimen at once (specimens.on_problem: stop), or
+# leaves those specimens out, listed with their reasons (exclude). The synthetic molars are
+# made by the workflow itself, and checked by rule specimen_checks once they are.
+ON_PROBLEM = config["specimens"].get("on_problem", "stop")
+REPAIR = config["prepare"].get("repair", False)
+CHECKS_FOLDER = Path("resources/checks")
+SYNTHETIC_FOLDER = "resources/synthetic/"
+
+
+def experiments_on(specimen, table):
+    """{experiment: settings} of the experiments that run on a specimen of this table."""
+    return {
+        name: experiment_settings(name)
+        for name, experiment in EXPERIMENTS.items()
+        if specimen in experiment.specimens(table, experiment_settings(name))
+    }
+
+
+def usable_specimens(table):
+    """The specimens the study can use, and the check rows of those it leaves out."""
+    from dnekit.sheet_check import check_specimens, problems_message
+
+    current, excluded = table, []
+    while True:
+        given = current[~current.path.str.startswith(SYNTHETIC_FOLDER)]
+        checks = check_specimens(
+            given,
+            lambda specimen: experiments_on(specimen, current),
+            repair=REPAIR,
+            cache=CHECKS_FOLDER / "cache.tsv",
+        )
+        bad = checks[checks.problems != ""]
+        if bad.empty:
+            break
+        if ON_PROBLEM == "stop":
+            raise WorkflowError(problems_message(checks, config["specimens"]["sheet"]))
+        excluded.append(bad)
+        current = current.drop(bad.specimen_id)
+        # First specimens of a genus or of the sheet may change: checked again.
+    if current.empty:
+        raise WorkflowError(
+            problems_message(pd.concat(excluded), config["specimens"]["sheet"])
+            + "\nno specimen is left for the study"
+        )
+    return current, pd.concat(excluded) if excluded else None
 
 
 def specimen_tsv():
@@ -73,6 +118,27 @@ def specimen_digest():
 def experiment_settings(name):
     """config["experiments"][...] of a registered experiment ({} where it has none)."""
     return config["experiments"].get(EXPERIMENTS[name].settings_key, {})
+
+
+SPECIMENS, EXCLUDED = usable_specimens(specimen_table())
+SPECIMEN_TABLE = "results/specimens.tsv"
+# The checks of the specimens left out, as a file that rule specimen_checks reads (written
+# only when they change, so that it reruns only then).
+EXCLUDED_TABLE = str(CHECKS_FOLDER / "excluded.tsv")
+
+
+def write_excluded():
+    from dnekit.writing import write_atomically
+
+    table = EXCLUDED if EXCLUDED is not None else pd.DataFrame(columns=["specimen_id"])
+    payload = table.to_csv(sep="\t", index=False).encode()
+    path = Path(EXCLUDED_TABLE)
+    if not path.is_file() or path.read_bytes() != payload:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write_atomically(path, payload)
+
+
+write_excluded()
 
 
 def experiment_specimens(name):
@@ -98,13 +164,21 @@ def every_experiment_output():
     }
 
 
+# What waits for the check of every specimen (rule specimen_checks): preparation and the
+# experiments that read the full mesh. Ancient: a change of another specimen's check does
+# not make them run again.
+CHECKED = ancient("results/specimen_checks.csv")
+
+
 def experiment_input(name):
     experiment = EXPERIMENTS[name]
     mesh = raw_mesh if experiment.reads == "raw" else "resources/prepared/{specimen}.ply"
+    checked = [CHECKED] if experiment.reads == "raw" else []
     if not experiment.uses_donors:
-        return {"mesh": mesh, "donors": []}
+        return {"mesh": mesh, "donors": [], "checked": checked}
     return {
         "mesh": mesh,
+        "checked": checked,
         "donors": lambda wildcards: expand(
             "resources/prepared/{donor}.ply", donor=remeshing_donors(wildcards.specimen)
         ),
@@ -176,8 +250,17 @@ with open(PAPER_VALUES) as stream:
     )
 
 
-def raw_mesh(wildcards):
+def given_mesh(wildcards):
+    """The specimen's file as the sheet gives it."""
     return SPECIMENS.loc[wildcards.specimen, "path"]
+
+
+def raw_mesh(wildcards):
+    """The specimen's full mesh as the study reads it: the file, or its repair
+    (prepare.repair)."""
+    if REPAIR:
+        return f"resources/repaired/{wildcards.specimen}.ply"
+    return given_mesh(wildcards)
 
 
 def config_hash():

@@ -32,6 +32,7 @@ rule tables:
         predictions="results/diet_inference.csv",
         chosen="results/eps_selection_chosen.csv",
         specimens=SPECIMEN_TABLE,
+        excluded="results/excluded_specimens.csv",
     output:
         TABLES,
         summary="results/summary.md",

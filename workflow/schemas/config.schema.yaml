@@ -24,6 +24,14 @@ properties:
     properties:
       use: {type: string, enum: [synthetic, real, both]}
       sheet: {type: string}
+      on_problem:
+        type: string
+        enum: [stop, exclude]
+        default: stop
+        description: >-
+          what a specimen the study cannot use does (every mesh of the sheet is read before
+          any job): stop the study with every problem of every specimen, or leave those
+          specimens out and list them (results/excluded_specimens.csv, summary.md)
       synthetic:
         type: object
         required: [individuals, faces]
@@ -41,6 +49,13 @@ properties:
     required: [analysis_faces]
     properties:
       analysis_faces: {type: integer, minimum: 500}
+      repair:
+        type: boolean
+        default: false
+        description: >-
+          repair every specimen's mesh first as `dnekit prep repair` does (flipped, duplicate
+          and degenerate faces, non-manifold edges and vertices); the changes are recorded in
+          results/specimen_checks.csv
       staged_above_faces:
         type: [integer, "null"]
         minimum: 1000

@@ -5,7 +5,7 @@ from dnekit.jobs import workflow_job
 from dnekit.prep import decimate, preparation_method
 
 with workflow_job(snakemake, f"specimen {snakemake.wildcards.specimen}") as log:
-    mesh = load_mesh(snakemake.input[0])
+    mesh = load_mesh(snakemake.input.mesh)
     clean = clean_mesh(mesh, warn_components=False)
     # Back to the file's units: the experiments scale to unit area themselves.
     cleaned = Mesh(clean.vertices / clean.scale + clean.center, clean.faces, path=mesh.path)

@@ -69,6 +69,7 @@ with workflow_job(snakemake, "tables") as log:
         snakemake.params.config,
         diet,
         summary.provenance(snakemake.params.config_hash),
+        pd.read_csv(inputs.excluded, dtype=str, keep_default_na=False),
     )
     out = {Path(path).name: Path(path) for path in snakemake.output}
     files = [(out["summary.md"], page.encode())]

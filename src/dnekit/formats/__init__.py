@@ -26,13 +26,7 @@ from ..errors import (
     UnsupportedFormatError,
 )
 from ..mesh import Mesh
-from ..topology import (
-    NOT_ORIENTABLE,
-    coherent_orientation,
-    edge_problems,
-    flipped_faces_message,
-    non_manifold_message,
-)
+from ..topology import edge_problems, non_manifold_message, winding_problem
 from . import obj, off, ply, stl
 
 # File suffix -> reader(data, round_to_declared) -> (vertices, polygons, normals or None).
@@ -186,11 +180,9 @@ def _check_topology(faces: np.ndarray, path) -> None:
     oriented; warn, in one line, of non-manifold edges, which are measured
     (`dnekit.topology`)."""
     conflicts, non_manifold = edge_problems(faces)
-    if conflicts:
-        turn, orientable = coherent_orientation(faces)
-        if not orientable:
-            raise MeshReadError(NOT_ORIENTABLE, path)
-        raise MeshReadError(flipped_faces_message(conflicts, int(turn.sum())), path)
+    problem = winding_problem(faces, conflicts)
+    if problem is not None:
+        raise MeshReadError(problem, path)
     if non_manifold:
         warnings.warn(f"{path}: {non_manifold_message(non_manifold)}", stacklevel=4)
 

@@ -1,0 +1,232 @@
+"""Topology diagnosed as it is (dnekit.topology), repaired where it can be (dnekit.repair),
+and every refusal's advice followed to a result.
+
+The damaged teeth are tests/damaged.py's: a pinched fold (four faces on one edge in two
+consistent pairs, as in real molars that were once refused as wound inconsistently), a
+bow-tie vertex, 5 % of the faces flipped, repeated faces, and a Möbius strip."""
+
+import numpy as np
+import pytest
+
+import damaged
+from dnekit import load_mesh
+from dnekit.cli import main
+from dnekit.dne import dne
+from dnekit.errors import MeshError, MeshReadError
+from dnekit.formats import save_ply
+from dnekit.geometry import boundary_faces, longest_boundary_loop
+from dnekit.opc import face_adjacency, linked_pairs, opcr
+from dnekit.repair import repair
+from dnekit.topology import coherent_orientation, non_manifold_vertices, topology
+
+
+def saved(tmp_path, mesh, name):
+    path = tmp_path / name
+    save_ply(path, mesh)
+    return path
+
+
+def test_a_pinched_fold_is_measured_with_one_warning_line(tmp_path, capsys):
+    folded = damaged.folded_tooth()
+    counts = topology(folded.faces)
+    assert (counts.non_manifold_edges, counts.inconsistent_edges, counts.orientable) == (
+        1,
+        0,
+        True,
+    )
+    path = saved(tmp_path, folded, "folded.ply")
+    with pytest.warns(UserWarning, match="1 non-manifold edges .*measured as the reference"):
+        load_mesh(path)
+    assert main(["metrics", str(path), "--metrics", "all", "--orient", "cervix"]) == 0
+    out, err = capsys.readouterr()
+    assert err.strip().splitlines() == [err.strip()]  # one line
+    assert "1 non-manifold edges (three or more faces on one edge)" in err
+    assert out.count("\n") == 2 and ",," not in out.splitlines()[1]  # every value measured
+    # prep orient, once advised for such teeth, has nothing to turn: it is not a flip.
+    assert main(["prep", "orient", str(path), str(tmp_path / "same.ply")]) == 0
+    assert "0 faces turned" in capsys.readouterr().err
+
+
+def test_faces_around_a_non_manifold_edge_are_linked_as_each_program_links_them():
+    folded = damaged.folded_tooth()
+    u, v, pair = damaged.interior_edge(damaged.tooth())
+    tent = np.array([folded.n_faces - 2, folded.n_faces - 1])
+    around = np.r_[pair, tent]
+    adjacency = face_adjacency(folded.faces)
+    assert sorted(adjacency.around.tolist()) == sorted(around.tolist())
+    bins = np.zeros(folded.n_faces, dtype=np.int64)
+    bins[around] = [3, 5, 3, 5]  # each bin twice on the edge: molaR joins each such pair
+    linked = {tuple(p) for p in linked_pairs(bins, adjacency, "molar").tolist()}
+    assert tuple(sorted((pair[0], tent[0]))) in linked
+    assert tuple(sorted((pair[1], tent[1]))) in linked
+    bins[around] = 3  # four of one bin: molaR joins none of them across the edge
+    molar = {tuple(p) for p in linked_pairs(bins, adjacency, "molar").tolist()}
+    everyone = {tuple(p) for p in linked_pairs(bins, adjacency, "morphotester").tolist()}
+    inside = {tuple(sorted((a, b))) for a in around for b in around if a < b}
+    assert not inside & molar and inside <= everyone
+    # doolkit's own pairing shifts on such an edge: dnekit says so and links as MorphoTester.
+    with pytest.warns(UserWarning, match="1 non-manifold edges: doolkit pairs their faces"):
+        opcr(folded, "doolkit")
+    # A non-manifold edge is no boundary edge (molaR's, DNE's and ARC's boundary faces):
+    # only the tent's own outer edges are, and the cervical margin stays the tooth's.
+    legs = boundary_faces(folded.faces, folded.n_vertices, "leg")
+    assert not legs[pair].any() and legs[tent].all()
+    assert np.array_equal(
+        longest_boundary_loop(folded.faces), longest_boundary_loop(damaged.tooth().faces)
+    )
+
+
+def test_a_bow_tie_vertex_is_counted_and_measured(tmp_path, capsys):
+    bowtie = damaged.bowtie_tooth()
+    u, _, _ = damaged.interior_edge(damaged.tooth())
+    assert non_manifold_vertices(bowtie.faces).tolist() == [u]
+    counts = topology(bowtie.faces)
+    assert (counts.non_manifold_vertices, counts.non_manifold_edges) == (1, 0)
+    path = saved(tmp_path, bowtie, "bowtie.ply")
+    assert main(["dne", str(path)]) == 0
+    capsys.readouterr()
+
+
+def test_a_mobius_strip_is_refused_as_not_orientable(tmp_path, capsys):
+    strip = damaged.mobius()
+    turn, orientable = coherent_orientation(strip.faces)
+    assert not orientable and topology(strip.faces).inconsistent_edges >= 1
+    path = saved(tmp_path, strip, "mobius.ply")
+    with pytest.raises(MeshReadError, match="mobius.ply: the surface is not orientable"):
+        load_mesh(path)
+    for command in (["dne", str(path)], ["prep", "repair", str(path), str(tmp_path / "o.ply")]):
+        assert main(command) == 1
+        err = capsys.readouterr().err
+        assert "not orientable" in err and "no repair can orient it" in err
+        assert "dnekit prep" not in err  # no advice that would not work
+    assert not (tmp_path / "o.ply").exists()
+
+
+def test_five_percent_flipped_faces_are_refused_and_repaired_to_the_tooths_values(tmp_path, capsys):
+    flipped, count = damaged.flipped_tooth(0.05)
+    path = saved(tmp_path, flipped, "flipped.ply")
+    with pytest.raises(MeshReadError, match=f"\\({count} faces are flipped.*dnekit prep repair"):
+        load_mesh(path)
+    assert main(["prep", "repair", str(path), str(tmp_path / "fixed.ply")]) == 0
+    assert f"{count} flipped faces turned back" in capsys.readouterr().err
+    fixed, tooth = load_mesh(tmp_path / "fixed.ply"), damaged.tooth()
+    assert np.array_equal(fixed.faces, tooth.faces)
+    assert dne(fixed).dne == pytest.approx(dne(tooth).dne, rel=1e-9)
+
+
+def test_repeated_faces_are_repaired_to_the_tooth_and_its_metrics():
+    from dnekit.rfi import rfi
+
+    repaired, report = repair(damaged.duplicated_tooth(40))
+    tooth = damaged.tooth()
+    assert report.changes() == ["40 duplicate faces removed"]
+    assert np.array_equal(repaired.faces, tooth.faces)
+    assert np.array_equal(repaired.vertices, tooth.vertices)
+    assert dne(repaired).dne == pytest.approx(dne(tooth).dne, rel=1e-9)
+    assert rfi(repaired).rfi == pytest.approx(rfi(tooth).rfi, rel=1e-9)
+    assert opcr(repaired).opcr == opcr(tooth).opcr
+
+
+def test_repair_splits_non_manifold_edges_and_vertices_and_keeps_every_face():
+    for mesh, words in (
+        (damaged.folded_tooth(), "1 non-manifold edge split"),
+        (damaged.bowtie_tooth(), "1 non-manifold vertex split"),
+    ):
+        repaired, report = repair(mesh)
+        assert words in report.changes()
+        assert repaired.n_faces == mesh.n_faces
+        counts = topology(repaired.faces)
+        assert counts.non_manifold_edges == counts.non_manifold_vertices == 0
+        assert report.added_vertices >= 1
+    clean, report = repair(damaged.tooth())
+    assert report.changes() == [] and np.array_equal(clean.faces, damaged.tooth().faces)
+    with pytest.raises(MeshError, match="not orientable"):
+        repair(damaged.mobius())
+
+
+def _closed(tmp_path):
+    return saved(tmp_path, damaged.sphere(), "sphere.ply")
+
+
+def _flipped(tmp_path):
+    return saved(tmp_path, damaged.flipped_tooth(0.05)[0], "flipped.ply")
+
+
+def _tooth(tmp_path):
+    return saved(tmp_path, damaged.tooth(), "tooth.ply")
+
+
+SMOOTH = ["prep", "smooth", "{mesh}", "{fixed}", "--method", "laplacian"]
+# Every refusal whose message advises something, the advice taken, and the command again:
+# (name, the mesh, the refused command, what its message advises, the advice as a command
+# or None where it changes an option, the command that must then succeed). {mesh} is the
+# file, {fixed} the advised command's output.
+REFUSALS = [
+    (
+        "flipped faces",
+        _flipped,
+        ["dne", "{mesh}"],
+        "`dnekit prep repair IN OUT`",
+        ["prep", "repair", "{mesh}", "{fixed}"],
+        ["dne", "{fixed}"],
+    ),
+    (
+        "a closed surface turned by its cervix",
+        _closed,
+        ["slope", "{mesh}", "--orient", "cervix"],
+        "--orient none measures it as it lies",
+        None,
+        ["slope", "{mesh}", "--orient", "none"],
+    ),
+    (
+        "ariaDNE's time budget",
+        _tooth,
+        ["ariadne", "{mesh}", "--max-seconds", "0.0001"],
+        "dnekit prep decimate --method staged",
+        ["prep", "decimate", "{mesh}", "{fixed}", "--method", "staged", "--faces", "2000"],
+        ["ariadne", "{fixed}", "--max-seconds", "60"],
+    ),
+    (
+        "a bandwidth below the resolution",
+        _tooth,
+        ["ariadne", "{mesh}", "--bandwidth", "0.000002", "--distance", "euclidean"],
+        "use a larger one",
+        None,
+        ["ariadne", "{mesh}", "--bandwidth", "0.08", "--distance", "euclidean"],
+    ),
+    (
+        "the Gauss-transform engine on geodesic distances",
+        _tooth,
+        ["ariadne", "{mesh}", "--engine", "nufft"],
+        "use engine 'direct' or 'auto'",
+        None,
+        ["ariadne", "{mesh}", "--engine", "auto"],
+    ),
+    (
+        "a smoothing step that diverges",
+        _tooth,
+        [*SMOOTH, "--step", "5", "--iterations", "50"],
+        "use a smaller step",
+        None,
+        [*SMOOTH, "--step", "0.5", "--iterations", "50"],
+    ),
+]
+
+
+@pytest.mark.parametrize("case", REFUSALS, ids=[case[0] for case in REFUSALS])
+def test_every_refusals_advice_works(tmp_path, capsys, case):
+    _, make, refused, advice, advised, succeeds = case
+    mesh = make(tmp_path)
+    fixed = tmp_path / "fixed.ply"
+
+    def filled(argv):
+        return [a.format(mesh=mesh, fixed=fixed) for a in argv]
+
+    assert main(filled(refused)) == 1
+    err = capsys.readouterr().err
+    assert advice in err, err
+    if advised is not None:
+        assert main(filled(advised)) == 0, capsys.readouterr().err
+    capsys.readouterr()
+    assert main(filled(succeeds)) == 0, capsys.readouterr().err
+    assert capsys.readouterr().out.count("\n") >= 1 or fixed.exists()
