@@ -87,7 +87,7 @@ def test_noise_experiment_rows_are_seeded():
     mesh = Mesh(*icosphere(2), path="ball.ply")
     # A closed surface has no crown to turn upright: only the metrics that need no
     # orientation are measured on it, and the others are named in a warning.
-    with pytest.warns(UserWarning, match="ball.ply: a closed surface .* rfi, opcr, opc"):
+    with pytest.warns(UserWarning, match="ball.ply: a closed surface: rfi, opcr, opc"):
         first = noise(mesh, "ball", 2, 3, 0.003, "unit_area", [0.1], "euclidean")
     again = noise(mesh, "ball", 2, 3, 0.003, "unit_area", [0.1], "euclidean")
     assert first == again

@@ -230,3 +230,31 @@ def test_every_refusals_advice_works(tmp_path, capsys, case):
     capsys.readouterr()
     assert main(filled(succeeds)) == 0, capsys.readouterr().err
     assert capsys.readouterr().out.count("\n") >= 1 or fixed.exists()
+
+
+def test_metrics_all_on_a_closed_surface_measures_what_applies_and_says_what_not(tmp_path, capsys):
+    import csv
+    import io
+
+    from conftest import data_mesh
+    from dnekit.metrics import METRICS
+
+    sphere = saved(tmp_path, damaged.sphere(), "sphere.ply")
+    tooth = str(data_mesh("molar_Tooth.ply"))
+    for orient in ("cervix", "none"):
+        assert main(["metrics", str(sphere), tooth, "--metrics", "all", "--orient", orient]) == 0
+        out, err = capsys.readouterr()
+        rows = list(csv.DictReader(io.StringIO(out)))
+        sphere_row, tooth_row = rows
+        assert all(value != "" for key, value in tooth_row.items() if key != "rotation")
+        assert sphere_row["dne"] != "" and sphere_row["ariadne_0.08"] != ""
+        assert sphere_row["rfi"] == sphere_row["area_2d"] == ""
+        assert (sphere_row["slope"] == "") == (orient == "cervix")
+        # One warning, naming what was left out and why.
+        lines = err.strip().splitlines()
+        assert len(lines) == 1 and "sphere.ply: not measured (left empty): rfi" in lines[0]
+        left_out = [m for m, metric in METRICS.items() if metric.not_applicable(True, orient)]
+        assert all(name in lines[0] for name in left_out)
+    # A single metric's command refuses it, with the reason.
+    assert main(["rfi", str(sphere)]) == 1
+    assert "RFI compares an open crown surface" in capsys.readouterr().err

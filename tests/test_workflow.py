@@ -389,6 +389,9 @@ def test_adding_a_specimen_runs_only_its_jobs_and_the_aggregates(studies, tmp_pa
         "prepare": 1,
         "remeshing": 1,
         "smoothing": 1,
+        # Every specimen's check, for which no other specimen's preparation reruns (they
+        # wait for it as an ancient input).
+        "specimen_checks": 1,
         "specimen_table": 1,
         "tables": 1,
         "triangle_count": 1,

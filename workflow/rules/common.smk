@@ -164,7 +164,7 @@ def every_experiment_output():
     }
 
 
-# What waits for the check of every specimen (rule specimen_checks): preparation and the
+# What waits for the check of every specimen (by specimen_checks), preparation and the
 # experiments that read the full mesh. Ancient: a change of another specimen's check does
 # not make them run again.
 CHECKED = ancient("results/specimen_checks.csv")

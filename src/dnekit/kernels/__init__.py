@@ -42,11 +42,39 @@ this module holds the two entry points.
 
 from __future__ import annotations
 
-from .dijkstra import _geodesic_sources
-from .euclidean import _euclidean_blocks
-from .patches import _geodesic_patches
-from .threads import _in_batches
-from .vector import LANES
+import hashlib
+from pathlib import Path
+
+
+def _forget_stale_compilations() -> None:
+    """Remove numba's compiled kernels when any kernel's source has changed since they were
+    compiled. numba keys a cached function by its own file only, so a kernel compiled with an
+    older version of a helper it inlines (`vector`'s exp and moments) would still be loaded:
+    other bits than the code's, silently. The stamp is the hash of every source here."""
+    folder = Path(__file__).resolve().parent
+    cache = folder / "__pycache__"
+    digest = hashlib.sha256(
+        b"".join(path.read_bytes() for path in sorted(folder.glob("*.py")))
+    ).hexdigest()
+    stamp = cache / "dnekit-kernels.sha256"
+    try:
+        if stamp.is_file() and stamp.read_text() == digest:
+            return
+        for compiled in (*cache.glob("*.nbi"), *cache.glob("*.nbc")):
+            compiled.unlink(missing_ok=True)
+        cache.mkdir(exist_ok=True)
+        stamp.write_text(digest)
+    except OSError:
+        pass  # a read-only installation: numba keeps its cache elsewhere
+
+
+_forget_stale_compilations()
+
+from .dijkstra import _geodesic_sources  # noqa: E402
+from .euclidean import _euclidean_blocks  # noqa: E402
+from .patches import _geodesic_patches  # noqa: E402
+from .threads import _in_batches  # noqa: E402
+from .vector import LANES  # noqa: E402
 
 # Sources (geodesic) and blocks of sources (Euclidean) per batch of work: a few tens of
 # milliseconds on a 10,000-vertex tooth.
