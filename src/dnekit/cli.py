@@ -884,15 +884,16 @@ def _run_metrics(args) -> int:
 
     def rows_for(path):
         row = {"file": path}
-        meshes, upright, skipped = {}, {}, {}
+        meshes, upright, skipped, closed = {}, {}, {}, {}
         loaded = None
         for metric in chosen:
             rounded = metric.reads_as_rvcg(args)
             if rounded not in meshes:
                 loaded = loaded or _read(path, False)
                 meshes[rounded] = _read(path, rounded, loaded)
+                closed[rounded] = _is_closed(meshes[rounded])
             mesh = meshes[rounded]
-            reason = metric.not_applicable(_is_closed(mesh), args.orient)
+            reason = metric.not_applicable(closed[rounded], args.orient)
             if reason is not None:
                 skipped.setdefault(reason, []).append(metric.name)
                 row.update({k: v for k, v in _empty_columns(metric, args).items() if k not in row})

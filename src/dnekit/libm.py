@@ -30,9 +30,11 @@ from functools import cache
 
 import numpy as np
 
-# Elements from which the compiled loop is used where numba is loaded already, and where
-# it is not: its import (about 0.35 s) is worth it only for millions of elements.
-COMPILED_FROM = 20_000
+# Elements from which the compiled loop is used where numba is loaded already (loading a
+# loop from numba's cache costs about 6 ms once a process, Python's math 80-250 ns an
+# element), and where it is not: numba's import (about 0.35 s) is worth it only for
+# millions of elements.
+COMPILED_FROM = 1_000
 COMPILED_ALONE_FROM = 2_000_000
 
 # name: (Python's math function, NumPy's ufunc for the special values, arguments)

@@ -202,6 +202,8 @@ def linked_pairs(bins: np.ndarray, adjacency: FaceAdjacency, preset: str = "mola
     """
     pairs = adjacency.pairs
     same = (bins[pairs[:, 0]] == bins[pairs[:, 1]]) & (bins[pairs[:, 0]] >= 0)
+    if len(adjacency.around) == 0:
+        return pairs[same]  # distinct and sorted already
     linked = [pairs[same]]
     wide = _non_manifold_pairs(adjacency)
     if len(wide):
