@@ -398,15 +398,18 @@ def rows_times(rows: np.ndarray, matrix: np.ndarray) -> np.ndarray:
 
 
 def matrix_product(first: np.ndarray, second: np.ndarray) -> np.ndarray:
-    """``first @ second`` for small matrices, every entry summed in a fixed order (see
-    `rows_times`).
+    """``first @ second`` for matrices with few rows and columns (the inner dimension may be
+    long: ``x.T @ y`` of point sets), every entry summed by NumPy's own reduction, in an
+    order that does not depend on the processor (see `rows_times`).
 
     Examples
     --------
     >>> matrix_product(np.array([[1.0, 2.0]]), np.array([[3.0], [4.0]])).tolist()
     [[11.0]]
     """
-    return rows_times(first, np.asarray(second, dtype=np.float64).T)
+    first = np.asarray(first, dtype=np.float64)
+    second = np.asarray(second, dtype=np.float64)
+    return (first[:, :, None] * second[None, :, :]).sum(axis=1)
 
 
 def dot(first: np.ndarray, second: np.ndarray) -> float:
