@@ -19,6 +19,7 @@ default-resources:
 # (69 donors: about 6.6 min), noise 4.6 s a copy (100: about 7.7 min), smoothing 14 s,
 # eps-profile 10 s, diet 7 s; at most 214 MB a job. Limits are at least 4x the time.
 set-resources:
+  repair: {mem_mb: 2000, runtime: 10}          # prepare.repair only
   prepare: {mem_mb: 2000, runtime: 10}
   triangle_count: {mem_mb: 2000, runtime: 10}
   remeshing: {mem_mb: 2000, runtime: 30}       # 69 donors x (transfer + ariaDNE)
