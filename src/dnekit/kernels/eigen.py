@@ -11,7 +11,7 @@ from numba import njit
 from ..eigen import MAX_SWEEPS, QUIET_SWEEPS
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def _rotate(a, v, p, q, r, quiet):
     """One Jacobi rotation of the pair (p, q) of the 3 × 3 matrix a (upper triangle used
     and kept) and of the columns p, q of v."""
@@ -53,6 +53,7 @@ def symmetric_eigen_stack(matrices, values, vectors):
     a = np.empty((3, 3))
     v = np.empty((3, 3))
     diagonal = np.empty(3)
+    order = np.empty(3, dtype=np.int64)
     for i in range(len(matrices)):
         for p in range(3):
             for q in range(3):
@@ -67,8 +68,14 @@ def symmetric_eigen_stack(matrices, values, vectors):
             _rotate(a, v, 1, 2, 0, quiet)
         for k in range(3):
             diagonal[k] = a[k, k]
-        # A stable sort of three: equal values keep their order, as NumPy's stable argsort.
-        order = np.argsort(diagonal, kind="mergesort")
+            order[k] = k
+        # A stable sort of three (insertion): equal values keep their order, as NumPy's
+        # stable argsort does in the reference.
+        for k in range(1, 3):
+            j = k
+            while j > 0 and diagonal[order[j - 1]] > diagonal[order[j]]:
+                order[j - 1], order[j] = order[j], order[j - 1]
+                j -= 1
         for k in range(3):
             values[i, k] = diagonal[order[k]]
             for row in range(3):
