@@ -35,7 +35,7 @@ import numpy as np
 # element), and where it is not: numba's import (about 0.35 s) is worth it only for
 # millions of elements.
 COMPILED_FROM = 1_000
-COMPILED_ALONE_FROM = 2_000_000
+COMPILED_ALONE_FROM = 1_000_000
 
 # name: (Python's math function, NumPy's ufunc for the special values, arguments)
 _FUNCTIONS = {

@@ -304,10 +304,15 @@ def _min_faces(preset: str, min_faces: int | None) -> int:
     return min_faces
 
 
-def _turned_normals(cross: np.ndarray, degrees: float) -> np.ndarray:
-    """Unit face normals turned about Z by `degrees` (molaR's rotation of the normals)."""
+def _unit_normals(cross: np.ndarray) -> np.ndarray:
+    """Unit face normals from the cross products (NaN rows for faces of zero area)."""
     with np.errstate(invalid="ignore", divide="ignore"):
-        normals = cross / np.linalg.norm(cross, axis=1, keepdims=True)
+        return cross / np.linalg.norm(cross, axis=1, keepdims=True)
+
+
+def _turned_normals(normals: np.ndarray, degrees: float) -> np.ndarray:
+    """Unit face normals turned about Z by `degrees` (molaR's rotation of the normals),
+    also by 0: the turn's arithmetic gives some zeros another sign, which atan2 sees."""
     turn = np.radians(degrees)
     x, y = normals[:, 0], normals[:, 1]
     c, s = math.cos(turn), math.sin(turn)
@@ -320,13 +325,14 @@ def _morphotester_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray
     return normals / np.where(length < np.spacing(1.0), 1.0, length)
 
 
-def _bins_at(preset: str, cross: np.ndarray, degrees: float) -> np.ndarray:
-    """Each face's bin with the mesh (molaR) or the bins (doolkit) turned by `degrees`."""
+def _bins_at(preset: str, normals: np.ndarray, degrees: float) -> np.ndarray:
+    """Each face's bin (unit `normals`) with the mesh (molaR) or the bins (doolkit) turned
+    by `degrees`."""
     if preset == "doolkit":
         # A face of zero area has a NaN normal in doolkit (no bin); a flat face has the
         # bearing 0.
-        return opc_bins(_turned_normals(cross, 0.0), "doolkit", rotation=degrees)
-    return opc_bins(_turned_normals(cross, degrees), preset)
+        return opc_bins(normals, "doolkit", rotation=degrees)
+    return opc_bins(_turned_normals(normals, degrees), preset)
 
 
 @dataclass(frozen=True, eq=False)
@@ -381,7 +387,7 @@ def opc_count(
         vertices = rows_times(mesh.vertices - mesh.vertices.mean(axis=0), spin)
         bins = opc_bins(_morphotester_normals(vertices, mesh.faces), preset)
     else:
-        bins = _bins_at(preset, cross, rotation)
+        bins = _bins_at(preset, _unit_normals(cross), rotation)
     counts, counted_faces = _patches(
         bins,
         _adjacency(mesh, preset),
@@ -428,6 +434,7 @@ def opcr(
         )
     cross = _checked_cross_products(mesh)
     adjacency = _adjacency(mesh, preset)
+    normals = _unit_normals(cross)
     runs = []
     vertices = mesh.vertices - mesh.vertices.mean(axis=0)
     for step in range(steps):
@@ -440,7 +447,7 @@ def opcr(
                 vertices = rows_times(vertices, rotation)
             bins = opc_bins(_morphotester_normals(vertices, mesh.faces), preset)
         else:
-            bins = _bins_at(preset, cross, degrees)
+            bins = _bins_at(preset, normals, degrees)
         runs.append((degrees, opc(bins, adjacency, min_faces, preset)))
     mean = float(np.mean([count for _, count in runs]))
     return OPCRResult(opcr=round(mean, 2) if preset == "molar" else mean, runs=tuple(runs))
