@@ -2,14 +2,16 @@
 
 Run from the repository root, after `./run true` has built the environment:
 
-    ./run python benchmarks/bench_check.py [--repeats 5] [--specimens 70]
+    ./run python benchmarks/bench_check.py [--repeats 5] [--specimens 70] [--baseline REF]
 
-Printed: `dnekit check` as a whole command (a fresh process) on the shared 10,000-face tooth
-(best of `--repeats`) and on that tooth's surface Loop-subdivided four times (2,047,744
-faces, built once by benchmarks/bench_engines.py's `subdivided`; one run, with its peak
-memory); then `dnekit.sheet_check.check_specimens` of a sheet of `--specimens` distinct
-files (copies of the shared teeth), with an empty cache (the study's first start) and with
-the cache it wrote (every later start, and each cluster job).
+Printed: the import of the command line (`import dnekit.cli` in a fresh process, best of
+`--repeats`; with `--baseline`, beside commit REF's); `dnekit check` as a whole command (a
+fresh process) on the shared 10,000-face tooth (best of `--repeats`) and on that tooth's
+surface Loop-subdivided four times (2,047,744 faces, built once by
+benchmarks/bench_engines.py's `subdivided`; one run, with its peak memory); then
+`dnekit.sheet_check.check_specimens` of a sheet of `--specimens` distinct files (copies of
+the shared teeth), with an empty cache (the study's first start) and with the cache it
+wrote (every later start, and each cluster job).
 """
 
 from __future__ import annotations
@@ -29,7 +31,18 @@ ROOT = Path(__file__).resolve().parents[1]
 MESHES = ROOT / "tests" / "data" / "meshes"
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
+from bench_commands import baseline_environment  # noqa: E402
 from bench_engines import subdivided  # noqa: E402
+
+
+def import_seconds(environment: dict, repeats: int) -> float:
+    """Best of `repeats` fresh processes importing the command line."""
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-c", "import dnekit.cli"], check=True, env=environment)
+        times.append(time.perf_counter() - start)
+    return min(times)
 
 
 def whole_command(arguments: list[str]) -> tuple[float, float]:
@@ -48,8 +61,15 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--specimens", type=int, default=70)
+    parser.add_argument("--baseline")
     arguments = parser.parse_args()
     print(f"# {platform.node()} {platform.machine()}, {os.cpu_count()} cores")
+    ours = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
+    line = f"import dnekit.cli: {import_seconds(ours, arguments.repeats):.2f} s"
+    if arguments.baseline:
+        with baseline_environment(arguments.baseline) as theirs:
+            line += f", baseline {import_seconds(theirs, arguments.repeats):.2f} s"
+    print(line)
     tooth = str(MESHES / "molar_Tooth.ply")
     whole_command(["check", tooth])  # warm the file cache
     best = min(whole_command(["check", tooth])[0] for _ in range(arguments.repeats))
