@@ -86,7 +86,11 @@ def check_file(path) -> dict:
     except DnekitError as error:
         row.update(measurable=0, problem=getattr(error, "problem", str(error)))
         return row
-    row.update(check_mesh(mesh))
+    try:
+        row.update(check_mesh(mesh))
+    except (ValueError, IndexError, MemoryError, FloatingPointError) as error:
+        # A mesh that defeats a check is one row of the table, not the end of it.
+        row.update(measurable=0, problem=f"could not be checked ({type(error).__name__}: {error})")
     return row
 
 

@@ -1,7 +1,11 @@
 """Loops of `dnekit.libm`: each element by the C library's function (numba compiles
 math.acos and the others to calls of the C library's, one element at a time; no vector
 library is used, so no processor-dependent code). Arguments are flat float64 arrays of
-equal length; the result goes to `out`."""
+equal length; the result goes to `out`.
+
+One loop is written out per function: numba caches a compiled function defined at module
+level, not one made by a factory around another function (a closure), and a loop compiled
+anew in every process would cost more than it saves."""
 
 from __future__ import annotations
 
