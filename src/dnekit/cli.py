@@ -163,7 +163,8 @@ def _parser() -> argparse.ArgumentParser:
         choices=tuple(RFI_PRESETS),
         default="exact",
         help="the footprint: exact union of the projected triangles (default), "
-        "molaR 6.0's alpha hull, or MorphoTester's pixel count",
+        "molaR 6.0's alpha hull, MorphoTester's pixel count, or doolkit 1.42's concave "
+        "hull (--footprint convex: its convex hull)",
     )
     _rfi_options(rfi)
     _orient_option(rfi)
@@ -476,14 +477,22 @@ def _orient_option(parser):
 
 
 def _rfi_options(parser):
-    from .rfi import MOLAR_ALPHA, PROJECTIONS
+    from .rfi import DOOLKIT_FOOTPRINTS, MOLAR_ALPHA, PROJECTIONS
 
     parser.add_argument(
         "--projection",
         choices=PROJECTIONS,
         default=None,
         help="the footprint, overriding the preset's: exact, raster "
-        "(MorphoTester's pixels) or alpha_hull (molaR's)",
+        "(MorphoTester's pixels), alpha_hull (molaR's), concave_hull or convex_hull "
+        "(doolkit's)",
+    )
+    parser.add_argument(
+        "--footprint",
+        choices=DOOLKIT_FOOTPRINTS,
+        default=None,
+        help="doolkit's hull under the doolkit preset: concave (its default on Linux, "
+        "concaveman's) or convex (grDevices' chull, its default on macOS)",
     )
     parser.add_argument(
         "--alpha",
@@ -853,10 +862,18 @@ def _run_metric(args) -> int:
 def _run_rfi(args) -> int:
     metric = METRICS["rfi"]
     args.workers = _available_cores()
-    return _run_table(
-        args,
-        lambda path: [{"file": path, "preset": args.rfi_preset, **_metric_row(metric, args, path)}],
-    )
+
+    def rows_for(path):
+        row = {"file": path, "preset": args.rfi_preset, **_metric_row(metric, args, path)}
+        # Guy's gamma is doolkit's: measured on the file as doolkit reads it, whatever
+        # the footprint, so that it equals `metrics --metrics gamma`.
+        gamma = _metric_row(METRICS["gamma"], args, path)["gamma"]
+        columns = list(row)
+        columns.insert(columns.index("rfi_ungar") + 1, "gamma")
+        row["gamma"] = gamma
+        return [{name: row[name] for name in columns}]
+
+    return _run_table(args, rows_for)
 
 
 def _run_opcr(args) -> int:

@@ -184,17 +184,35 @@ def _dne_study(mesh, bandwidths, **_):
     return {"dne": dne(mesh, preset="molar").dne}
 
 
-# RFI's presets: the footprint each program draws (dnekit's exact union by default).
-RFI_PRESETS = {"exact": "exact", "molar": "alpha_hull", "morphotester": "raster"}
+# RFI's presets: the footprint each program draws (dnekit's exact union by default);
+# doolkit's is its concave hull unless `footprint` says convex.
+RFI_PRESETS = {
+    "exact": "exact",
+    "molar": "alpha_hull",
+    "morphotester": "raster",
+    "doolkit": "concave_hull",
+}
+# The presets whose program reads the file through Rvcg.
+RFI_RVCG_PRESETS = ("molar", "doolkit")
 
 
 def _rfi_projection(options) -> str:
+    from .errors import ParameterError
+
     projection = getattr(options, "projection", None)
-    return projection or RFI_PRESETS[getattr(options, "rfi_preset", "exact") or "exact"]
+    preset = getattr(options, "rfi_preset", "exact") or "exact"
+    footprint = getattr(options, "footprint", None)
+    if footprint is not None:
+        if preset != "doolkit" or projection is not None:
+            raise ParameterError(
+                "--footprint chooses between doolkit's hulls: give it with the doolkit "
+                "preset and without --projection"
+            )
+        return f"{footprint}_hull"
+    return projection or RFI_PRESETS[preset]
 
 
 def _rfi_columns(mesh, options):
-    from .relief import gamma
     from .rfi import MOLAR_ALPHA, rfi
 
     alpha = getattr(options, "alpha", None)
@@ -210,7 +228,6 @@ def _rfi_columns(mesh, options):
         "area_3d": number(result.area_3d),
         "area_2d": number(result.area_2d),
         "rfi_ungar": number(result.ratio),
-        "gamma": number(gamma(mesh)),
     }
     if result.alpha_adjustment_needed is not None:
         row["alpha_adjustment_needed"] = int(result.alpha_adjustment_needed)
@@ -403,7 +420,7 @@ register(
             "surface's footprint counts its underside"
         ),
         reads_as_rvcg=lambda options: (
-            (getattr(options, "rfi_preset", "exact") or "exact") == "molar"
+            (getattr(options, "rfi_preset", "exact") or "exact") in RFI_RVCG_PRESETS
         ),
     )
 )

@@ -385,7 +385,38 @@ def _point_inside_fan(points: np.ndarray, arcs: np.ndarray, chunk: int = 512) ->
     return False
 
 
-PROJECTIONS = ("exact", "raster", "alpha_hull")
+def doolkit_footprint(vertices: np.ndarray, method: str = "concave") -> float:
+    """doolkit 1.42's `area2d()`: the area of a hull of the vertices' XY projection.
+
+    The projected vertices, each position once (R's duplicated() on the rows, first kept);
+    "concave": moved to start at 0 in X and Y, rounded as R hands them to JavaScript
+    (`dnekit.concave_hull.jsonlite_rounded`, 4 decimals) and traced by concaveman with its
+    defaults (`dnekit.concave_hull.concave_hull`), the area that of the rounded polygon;
+    "convex": grDevices' chull of the positions as read, its exact area. doolkit draws the
+    concave hull on Linux and the convex one on macOS.
+
+    Examples
+    --------
+    >>> notched = np.array([[0.0, 0, 0], [4, 0, 0], [4, 2, 0], [3, 2, 0], [1.5, 1.5, 0],
+    ...                     [1, 2, 0], [0, 2, 0]])
+    >>> doolkit_footprint(notched, "concave"), doolkit_footprint(notched, "convex")
+    (7.5, 8.0)
+    """
+    from .concave_hull import concave_hull, convex_hull_order, jsonlite_rounded, polygon_area
+
+    check_choice("footprint", method, DOOLKIT_FOOTPRINTS)
+    points = np.asarray(vertices, dtype=np.float64)[:, :2]
+    _, first = np.unique(points, axis=0, return_index=True)
+    points = points[np.sort(first)]
+    if method == "convex":
+        corners = convex_hull_order(points)
+        return polygon_area(points[np.concatenate([corners, corners[:1]])])
+    moved = jsonlite_rounded(points - points.min(axis=0))
+    return polygon_area(moved[concave_hull(moved)])
+
+
+DOOLKIT_FOOTPRINTS = ("concave", "convex")
+PROJECTIONS = ("exact", "raster", "alpha_hull", "concave_hull", "convex_hull")
 
 
 def rfi(
@@ -397,8 +428,9 @@ def rfi(
     ----------
     mesh : Mesh
     projection : "exact" (area of the union of the projected triangles), "raster"
-        (MorphoTester's pixel count, see `raster_projected_area`) or "alpha_hull" (molaR
-        6.0's footprint, see `alpha_hull_footprint`).
+        (MorphoTester's pixel count, see `raster_projected_area`), "alpha_hull" (molaR
+        6.0's footprint, see `alpha_hull_footprint`), "concave_hull" or "convex_hull"
+        (doolkit 1.42's, see `doolkit_footprint`).
     workers : int
         Threads sharing the exact union (see `projected_area`).
     alpha : float
@@ -440,6 +472,20 @@ def rfi(
     elif projection == "raster":
         # MorphoTester's picture has margins and a scale bar in the file's own units.
         area_2d = raster_projected_area(mesh.vertices, mesh.faces)
+    elif projection in ("concave_hull", "convex_hull"):
+        from .rvcg import vcg_area
+
+        # doolkit works in the file's own units (its rounding to 4 decimals included) and
+        # takes the 3D area from Rvcg (single precision).
+        area_3d = vcg_area(mesh.vertices, mesh.faces)
+        area_2d = doolkit_footprint(mesh.vertices, projection.removesuffix("_hull"))
+        if not area_2d > 0:
+            raise MeshError(
+                f"doolkit's {projection.replace('_', ' ')} of the XY projection has no "
+                "area (every vertex on one line, or within 1e-4 of one in the file's "
+                "units, which doolkit's concave hull rounds to)",
+                mesh.path,
+            )
     else:
         # molaR's scaled frame depends on where the mesh lies, not on its units: trace
         # the hull of the mesh scaled (not moved) to coordinates of order one.

@@ -47,6 +47,32 @@ def _check_single_precision(mesh: Mesh, rounded: np.ndarray) -> None:
         )
 
 
+def vcg_face_areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Each face's area as Rvcg's `vcgArea(mesh, perface = TRUE)` gives it: VCGlib's
+    DoubleArea in single precision (the cross product of two edges and its length, each
+    step rounded to float), halved in double precision.
+
+    Examples
+    --------
+    >>> vcg_face_areas(np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]]), np.array([[0, 1, 2]]))
+    array([0.5])
+    """
+    corners = np.asarray(vertices, dtype=np.float32)[faces]
+    first = corners[:, 1] - corners[:, 0]
+    second = corners[:, 2] - corners[:, 0]
+    x = first[:, 1] * second[:, 2] - first[:, 2] * second[:, 1]
+    y = first[:, 2] * second[:, 0] - first[:, 0] * second[:, 2]
+    z = first[:, 0] * second[:, 1] - first[:, 1] * second[:, 0]
+    return np.sqrt(x * x + y * y + z * z).astype(np.float64) * 0.5
+
+
+def vcg_area(vertices: np.ndarray, faces: np.ndarray) -> float:
+    """Rvcg's `vcgArea(mesh)`: `vcg_face_areas` summed in face order, in double precision
+    (doolkit's 3D area; equal to its values bit for bit on its own surfaces)."""
+    areas = vcg_face_areas(vertices, faces)
+    return float(np.cumsum(areas)[-1]) if len(areas) else 0.0
+
+
 def rvcg_read(mesh: Mesh) -> Mesh:
     """The mesh as Rvcg hands it to molaR (see the module's docstring).
 
