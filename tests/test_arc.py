@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from conftest import data_mesh
+from conftest import TEST_DATA, data_mesh
 from dnekit import Mesh, MeshError, ParameterError, load_mesh
 from dnekit.arc import (
     HEMISPHERE_CURVATURE,
@@ -11,6 +11,7 @@ from dnekit.arc import (
     face_max_magnitude,
     vcg_mean_curvature,
 )
+from dnekit.rvcg import rvcg_read
 from dnekit.shapes import grid, hemisphere, icosphere
 
 
@@ -108,3 +109,21 @@ def test_boundary_modes_and_bad_input():
         arc(collapsed, "molar")
     with pytest.raises(MeshError, match="dot.ply: the surface has no area"):
         arc(collapsed, "doolkit")
+
+
+@pytest.mark.parametrize("preset", ["molar", "doolkit"])
+def test_single_precision_is_double_precision_where_no_triangle_is_a_sliver(preset):
+    mesh = rvcg_read(load_mesh(data_mesh("molar_Tooth.ply"), round_to_declared=True))
+    single, double = arc(mesh, preset), arc(mesh, preset, precision="double")
+    for name in ("arc", "arc_positive", "arc_negative"):
+        assert getattr(single, name) == pytest.approx(getattr(double, name), rel=1e-6), name
+    assert not np.array_equal(single.face_values, double.face_values)
+
+
+def test_a_sliver_triangle_moves_double_precision_arc_in_the_third_digit():
+    # doolkit's cusp surface holds a triangle with an angle of 6.5e-6 degrees: VCGlib's
+    # single precision (tests/test_doolkit.py: doolkit's own values to 1e-6) and a double
+    # computation part there.
+    mesh = rvcg_read(load_mesh(TEST_DATA / "doolkit" / "doolkit_cusp.ply", round_to_declared=True))
+    single, double = arc(mesh, "doolkit"), arc(mesh, "doolkit", precision="double")
+    assert 1e-3 < abs(single.arc - double.arc) / single.arc < 1e-2

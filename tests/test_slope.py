@@ -71,8 +71,10 @@ def test_invariances():
     turned = Mesh(turned_about_z(tooth.vertices, 33.0), tooth.faces)
     scaled = Mesh(tooth.vertices * 25.0, tooth.faces)
     for name, function in FUNCTIONS.items():
-        assert function(moved) == pytest.approx(reference[name], rel=1e-9), name
-        assert function(turned) == pytest.approx(reference[name], rel=1e-9), name
+        # Angularity's vertex normals are Rvcg's, in single precision.
+        tolerance = 1e-6 if name == "angularity" else 1e-9
+        assert function(moved) == pytest.approx(reference[name], rel=tolerance), name
+        assert function(turned) == pytest.approx(reference[name], rel=tolerance), name
         if name != "angularity":
             assert function(scaled) == pytest.approx(reference[name], rel=1e-9), name
     # doolkit's angularity puts degrees on the vertical axis beside X and Y in the file's
@@ -91,7 +93,8 @@ FUNCTIONS = {
 def test_angularity_of_a_plane_is_zero_and_of_a_crown_positive():
     vertices, faces = grid(5)
     vertices[:, 2] = 0.4 * vertices[:, 1]
-    assert angularity(Mesh(vertices, faces)) == pytest.approx(0.0, abs=1e-9)
+    # Zero but for single precision's noise in the vertex normals, as in doolkit.
+    assert angularity(Mesh(vertices, faces)) == pytest.approx(0.0, abs=1e-3)
     assert angularity(load_mesh(data_mesh("molar_Tooth.ply"))) > 10
 
 

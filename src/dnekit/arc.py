@@ -28,6 +28,9 @@ from .presets import check_choice
 
 ARC_PRESETS = ("molar", "doolkit")
 ARC_BOUNDARY = ("vertex", "leg", "none")
+# VCGlib's arithmetic (single precision, as both programs get it from Rvcg) or dnekit's
+# double-precision computation of the same formulas.
+ARC_PRECISIONS = ("single", "double")
 # The mean curvature of a hemisphere of area A is 2.4481 / sqrt(A) by the programs'
 # constant (sqrt(2 pi) = 2.5066 exactly; both use 2.4481).
 HEMISPHERE_CURVATURE = 2.4481
@@ -131,6 +134,121 @@ def _vcg_curvature_and_area(
     return curvature, area
 
 
+def _vcg_angles_single(first: np.ndarray, second: np.ndarray) -> np.ndarray:
+    """VCGlib's Angle() of float32 edge vectors: lengths, dot product and cosine in single
+    precision, the arc cosine by the C library in double precision (the build R's packages
+    get), rounded to float; -1 when either vector is zero."""
+
+    def dot(u, v):
+        return (u[:, 0] * v[:, 0] + u[:, 1] * v[:, 1]) + u[:, 2] * v[:, 2]
+
+    product = np.sqrt(dot(first, first)) * np.sqrt(dot(second, second))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cosine = np.clip(dot(first, second) / product, np.float32(-1), np.float32(1))
+    angle = libm.arccos(cosine.astype(np.float64)).astype(np.float32)
+    return np.where(product == 0, np.float32(-1), angle)
+
+
+def vcg_mean_curvature_single(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """`vcg_mean_curvature` in VCGlib's own arithmetic, as Rvcg runs it for molaR and
+    doolkit: coordinates, edges, angles, squared lengths, the cotangent-weighted Laplacian
+    and the mixed areas in single precision, in MeanAndGaussian's order of operations (each
+    area share summed in double from float terms and rounded once, each cotangent rounded
+    to float before it scales a float edge, the sums per vertex in face order), the
+    vertex normals Rvcg's (`dnekit.rvcg.vcg_vertex_normals`). On a sliver triangle this
+    differs from the double-precision result in the third digit, as doolkit's ARC does
+    from a double computation; elsewhere the two agree to about 1e-7.
+
+    Examples
+    --------
+    >>> from dnekit.shapes import icosphere
+    >>> V, F = icosphere(4)
+    >>> single, double = vcg_mean_curvature_single(2 * V, F), vcg_mean_curvature(2 * V, F)
+    >>> bool(np.allclose(single, 0.5, rtol=1e-2)), bool(np.allclose(single, double, rtol=1e-4))
+    (True, True)
+    """
+    return _vcg_curvature_and_area_single(vertices, faces)[0]
+
+
+def _vcg_curvature_and_area_single(vertices: np.ndarray, faces: np.ndarray):
+    """`vcg_mean_curvature_single` and each vertex's mixed area (single precision)."""
+    from .rvcg import vcg_vertex_normals
+
+    f32 = np.float32
+    points = np.asarray(vertices, dtype=f32)
+    p0, p1, p2 = (points[faces[:, k]] for k in range(3))
+    e01, e12, e20 = p1 - p0, p2 - p1, p0 - p2
+    angle0 = np.abs(_vcg_angles_single(e01, p2 - p0))
+    angle1 = np.abs(_vcg_angles_single(p0 - p1, e12))
+    # M_PI - (angle0 + angle1): the float sum, subtracted in double, stored as float.
+    angle2 = (np.pi - (angle0 + angle1).astype(np.float64)).astype(f32)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cot0, cot1, cot2 = (1.0 / libm.tan(a.astype(np.float64)) for a in (angle0, angle1, angle2))
+
+    def squared(u):
+        return ((u[:, 0] * u[:, 0] + u[:, 1] * u[:, 1]) + u[:, 2] * u[:, 2]).astype(np.float64)
+
+    s01, s12, s20 = squared(e01), squared(e12), squared(e20)
+    first, second = e01, p2 - p0
+    cross = np.column_stack(
+        [
+            first[:, 1] * second[:, 2] - first[:, 2] * second[:, 1],
+            first[:, 2] * second[:, 0] - first[:, 0] * second[:, 2],
+            first[:, 0] * second[:, 1] - first[:, 1] * second[:, 0],
+        ]
+    )
+    double_area = np.sqrt(
+        (cross[:, 0] * cross[:, 0] + cross[:, 1] * cross[:, 1]) + cross[:, 2] * cross[:, 2]
+    ).astype(np.float64)
+    half_pi = np.pi / 2
+    acute = (angle0 < half_pi) & (angle1 < half_pi) & (angle2 < half_pi)
+    obtuse = np.select([angle0 >= half_pi, angle1 >= half_pi], [0, 1], 2)
+    with np.errstate(invalid="ignore"):
+        acute_shares = np.column_stack(
+            [
+                (s20 * cot1 + s01 * cot2) / 8.0,
+                (s01 * cot2 + s12 * cot0) / 8.0,
+                (s12 * cot0 + s20 * cot1) / 8.0,
+            ]
+        )
+    # An obtuse face's shares (a quarter or an eighth of a float) are floats exactly.
+    obtuse_shares = (double_area / 8.0)[:, None] * np.where(
+        np.arange(3) == obtuse[:, None], 2.0, 1.0
+    )
+    shares = np.where(acute[:, None], acute_shares, obtuse_shares).astype(f32)
+    n = len(vertices)
+    area = np.zeros(n, dtype=f32)
+    # np.add.at adds one element at a time in the order given: VCGlib's face order.
+    np.add.at(area, faces.ravel(), shares.ravel())
+
+    c0, c1, c2 = (c.astype(f32)[:, None] for c in (cot0, cot1, cot2))
+    with np.errstate(invalid="ignore"):
+        laplacian = np.stack(
+            [
+                (e20 * c1 - e01 * c2) / f32(4),
+                (e01 * c2 - e12 * c0) / f32(4),
+                (e12 * c0 - e20 * c1) / f32(4),
+            ],
+            axis=1,
+        )
+    # VCGlib skips a face with a zero angle at its first or second corner.
+    laplacian[(angle0 == 0) | (angle1 == 0)] = 0
+    contribution = np.zeros((n, 3), dtype=f32)
+    np.add.at(contribution, faces.ravel(), laplacian.reshape(-1, 3))
+    normals = vcg_vertex_normals(vertices, faces).astype(f32)
+    along = (
+        contribution[:, 0] * normals[:, 0] + contribution[:, 1] * normals[:, 1]
+    ) + contribution[:, 2] * normals[:, 2]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = contribution / area[:, None]
+        length = np.sqrt(
+            (mean[:, 0] * mean[:, 0] + mean[:, 1] * mean[:, 1]) + mean[:, 2] * mean[:, 2]
+        )
+    curvature = np.where(along > 0, length, -length).astype(np.float64)
+    curvature[area <= np.finfo(f32).eps] = 0.0
+    return curvature, area.astype(np.float64)
+
+
 def face_max_magnitude(vertex_values: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """For every face, the value of its corners with the largest magnitude (the first
     corner's on a tie), as Rvcg's `meanitmax` takes it.
@@ -157,6 +275,7 @@ def arc(
     preset: str = "molar",
     boundary: str = "vertex",
     value_range: tuple[float, float] = (0.01, 0.99),
+    precision: str = "single",
 ) -> ARCResult:
     """Area-relative curvature of a surface.
 
@@ -172,11 +291,15 @@ def arc(
         the range itself), then the mean.
     boundary : "vertex", "leg" or "none"; molaR's BoundaryDiscard (doolkit: always vertex)
     value_range : (low, high) quantiles (molaR's Range, doolkit's range)
+    precision : "single" (VCGlib's arithmetic, `vcg_mean_curvature_single`, Rvcg's
+        single-precision area and R's quantiles: the programs' own values, to about 1e-7
+        also on sliver triangles) or "double" (the same formulas in double precision,
+        `vcg_mean_curvature`, from the coordinates rounded to single precision)
 
     Notes
     -----
     Both programs reach VCGlib through Rvcg, which holds the coordinates in single
-    precision; so does this function, before computing in double precision.
+    precision; so does this function in either precision.
 
     Raises
     ------
@@ -185,6 +308,7 @@ def arc(
     """
     check_choice("preset", preset, ARC_PRESETS)
     check_choice("boundary", boundary, ARC_BOUNDARY)
+    check_choice("precision", precision, ARC_PRECISIONS)
     low, high = value_range
     if not low <= high:
         raise ParameterError(f"ARC range must be (low, high) with low <= high, got {value_range}")
@@ -199,7 +323,20 @@ def arc(
     # Rvcg hands VCGlib the coordinates in single precision (after molaR's scaling).
     with np.errstate(over="ignore"):
         vertices = vertices.astype(np.float32).astype(np.float64)
-    area = _total_area(vertices, mesh.faces)
+    if precision == "single":
+        from .rstats import r_quantile
+        from .rvcg import vcg_area
+
+        area = vcg_area(vertices, mesh.faces)
+
+        def quantile(values, probability):
+            return r_quantile(values, probability)
+    else:
+        area = _total_area(vertices, mesh.faces)
+
+        def quantile(values, probability):
+            return np.quantile(values, probability)
+
     if not (np.isfinite(area) and area > 0):
         raise MeshError(
             "the surface has no area, or coordinates beyond single precision "
@@ -207,7 +344,10 @@ def arc(
             "rescale the mesh",
             mesh.path,
         )
-    curvature, vertex_area = _vcg_curvature_and_area(vertices, mesh.faces)
+    if precision == "single":
+        curvature, vertex_area = _vcg_curvature_and_area_single(vertices, mesh.faces)
+    else:
+        curvature, vertex_area = _vcg_curvature_and_area(vertices, mesh.faces)
     used = np.zeros(mesh.n_vertices, dtype=bool)
     used[mesh.faces.ravel()] = True
     tiny = int((used & (vertex_area <= VCG_AREA_EPSILON)).sum())
@@ -230,13 +370,13 @@ def arc(
     ] = 0.0
     if preset == "molar":
         values = values / (HEMISPHERE_CURVATURE / np.sqrt(area))
-        lowest, highest = np.quantile(values, [low, high])
+        lowest, highest = quantile(values, low), quantile(values, high)
         values[(values < lowest) | (values > highest)] = 0.0
     else:
         if low >= 0 and high <= 1:
-            highest = np.quantile(values, high)
+            highest = quantile(values, high)
             values = np.minimum(values, highest)
-            values = np.maximum(values, np.quantile(values, low))
+            values = np.maximum(values, quantile(values, low))
         values = values / (HEMISPHERE_CURVATURE / np.sqrt(area))
         if low < 0:
             values = np.maximum(values, low)

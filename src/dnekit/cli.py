@@ -143,7 +143,7 @@ def _parser() -> argparse.ArgumentParser:
     dne = commands.add_parser(
         "dne",
         parents=[common],
-        help="DNE as molaR or MorphoTester compute it",
+        help="DNE as molaR, MorphoTester or doolkit compute it",
         description="Dirichlet normal energy (Bunn et al. 2011), one row per mesh.",
     )
     _dne_options(dne)
@@ -353,7 +353,7 @@ def _parser() -> argparse.ArgumentParser:
         "(default ariadne,dne,rfi,opcr)",
     )
     _ariadne_options(metrics)
-    _dne_options(metrics)
+    _dne_options(metrics, shared=True)
     metrics.add_argument(
         "--rfi-preset",
         dest="rfi_preset",
@@ -441,14 +441,23 @@ def _ariadne_options(parser):
     )
 
 
-def _dne_options(parser):
-    from .dne import BOUNDARY_MODES, OUTLIER_BY, OUTLIER_MODES, PRESETS
+def _dne_options(parser, shared: bool = False):
+    from .dne import BOUNDARY_MODES, DNE_PRESETS, DOOLKIT_RANGE, OUTLIER_BY, OUTLIER_MODES
 
     parser.add_argument(
         "--preset",
-        choices=tuple(PRESETS),
+        choices=DNE_PRESETS,
         default="molar",
-        help="molaR 6.0 DNE() defaults or MorphoTester 1.1.1 (default molar)",
+        help="molaR 6.0 DNE() defaults, MorphoTester 1.1.1, or doolkit 1.42's dne() "
+        "(default molar)",
+    )
+    parser.add_argument(
+        *(("--dne-range",) if shared else ("--range", "--dne-range")),
+        dest="dne_range",
+        type=real,
+        default=None,
+        help=f"doolkit's range: faces at or above this quantile of energy count 0 "
+        f"(default {DOOLKIT_RANGE}; --preset doolkit only)",
     )
     parser.add_argument(
         "--boundary",

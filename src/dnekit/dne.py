@@ -94,6 +94,9 @@ class DNEOptions:
             raise ParameterError(f"outlier_percent must be in [0, 100), got {self.outlier_percent}")
 
 
+# The DNE presets of the command line: `PRESETS`' options, and doolkit's own function.
+DNE_PRESETS = ("molar", "morphotester", "doolkit")
+
 PRESETS = {
     # molaR 6.0 DNE() defaults.
     "molar": DNEOptions(),
@@ -318,3 +321,107 @@ def _mark_outliers(kept_energy, area, excluded, convex_face, options: DNEOptions
             continue
         limit = np.percentile(score[group], 100 - options.outlier_percent)
         excluded[group & (excluded == KEPT) & (score > limit)] = OUTLIER
+
+
+# doolkit 1.42's dne(): MASS::ginv keeps a singular value above sqrt(double epsilon) times
+# the largest; doolkit's default range keeps the faces below the 99.9th percentile.
+GINV_TOLERANCE = float(np.sqrt(np.finfo(np.float64).eps))
+DOOLKIT_RANGE = 0.999
+
+
+@dataclass(frozen=True)
+class DoolkitDNEResult:
+    """doolkit 1.42's `dne()`: `dne` is its total, sum(energy x area) rounded to 3
+    decimals as it reports it (`unrounded` before rounding); `energy` the per-face vector
+    it returns (0 on the boundary and at or above the range's quantile), `area` Rvcg's
+    per-face areas, `excluded` why a face counts 0 (KEPT, BOUNDARY, OUTLIER), and
+    `n_pseudo_inverse_faces` the faces whose G MASS::ginv inverts only in part (slivers)."""
+
+    dne: float
+    unrounded: float
+    energy: np.ndarray
+    area: np.ndarray
+    excluded: np.ndarray
+    n_pseudo_inverse_faces: int
+
+    @property
+    def n_faces(self) -> int:
+        return len(self.energy)
+
+    @property
+    def n_boundary_faces(self) -> int:
+        return int((self.excluded == BOUNDARY).sum())
+
+    @property
+    def n_outlier_faces(self) -> int:
+        return int((self.excluded == OUTLIER).sum())
+
+
+def doolkit_face_energy(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray):
+    """trace(ginv(G) H) of every face, as doolkit computes it with MASS::ginv: G's inverse
+    where its smaller eigenvalue exceeds `GINV_TOLERANCE` times the larger, otherwise the
+    pseudo-inverse of its larger eigenvalue alone (v^T H v / lambda, v its unit
+    eigenvector; 0 for G = 0). Returns (energy, pseudo-inverted mask)."""
+    v1, v2, v3 = (vertices[faces[:, k]] for k in range(3))
+    n1, n2, n3 = (normals[faces[:, k]] for k in range(3))
+    b1, b2, c1, c2 = v2 - v1, v3 - v1, n2 - n1, n3 - n1
+    g11, g12, g22 = (b1 * b1).sum(1), (b1 * b2).sum(1), (b2 * b2).sum(1)
+    h11, h12, h22 = (c1 * c1).sum(1), (c1 * c2).sum(1), (c2 * c2).sum(1)
+    half_trace = (g11 + g22) / 2
+    largest = half_trace + np.sqrt(((g11 - g22) / 2) ** 2 + g12 * g12)
+    determinant = g11 * g22 - g12 * g12
+    with np.errstate(invalid="ignore", divide="ignore"):
+        smallest = np.where(largest > 0, determinant / largest, 0.0)
+        full = (g22 * h11 - 2 * g12 * h12 + g11 * h22) / determinant
+        # The larger eigenvalue's eigenvector, from the row that loses the least.
+        first = np.where(g11 >= g22, largest - g22, g12)
+        second = np.where(g11 >= g22, g12, largest - g11)
+        length = np.hypot(first, second)
+        first, second = first / length, second / length
+        partial = (first * first * h11 + 2 * first * second * h12 + second * second * h22) / largest
+    pseudo = ~(smallest > GINV_TOLERANCE * largest)
+    energy = np.where(pseudo, np.where(largest > 0, partial, 0.0), full)
+    return np.nan_to_num(energy, nan=0.0), pseudo
+
+
+def doolkit_dne(mesh: Mesh, value_range: float = DOOLKIT_RANGE) -> DoolkitDNEResult:
+    """DNE as doolkit 1.42's `dne(mesh, range, total = TRUE)` computes it, on the mesh as
+    Rvcg reads it (`dnekit.rvcg.rvcg_read`).
+
+    Vertex normals are Rvcg's (`vcg_vertex_normals`: area-weighted, single precision),
+    the energy `doolkit_face_energy` (no conditioning test), faces with a vertex on the
+    boundary (doolkit's dkborder) and faces at or above R's `quantile(energy, range)` set
+    to 0, the total the sum of energy x Rvcg's face area rounded to 3 decimals.
+
+    Raises
+    ------
+    ParameterError
+        When `value_range` is not in (0, 1].
+    """
+    from math import fsum
+
+    from .rstats import r_quantile
+    from .rvcg import vcg_face_areas, vcg_vertex_normals
+
+    if not 0 < value_range <= 1:
+        raise ParameterError(f"doolkit's DNE range lies in (0, 1], got {value_range}")
+    vertices, faces = mesh.vertices, mesh.faces
+    normals = vcg_vertex_normals(vertices, faces)
+    energy, pseudo = doolkit_face_energy(vertices, faces, normals)
+    excluded = np.full(len(faces), KEPT, dtype=np.int8)
+    border = boundary_faces(faces, len(vertices), "vertex")
+    energy[border] = 0.0
+    excluded[border] = BOUNDARY
+    outlier = energy >= r_quantile(energy, value_range)
+    excluded[outlier & ~border] = OUTLIER
+    energy[outlier] = 0.0
+    area = vcg_face_areas(vertices, faces)
+    total = fsum((energy * area).tolist())
+    return DoolkitDNEResult(
+        dne=round(total, 3),
+        unrounded=total,
+        energy=energy,
+        area=area,
+        excluded=excluded,
+        n_pseudo_inverse_faces=int(pseudo.sum()),
+    )

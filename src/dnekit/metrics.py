@@ -162,9 +162,50 @@ def _dne_options(options):
     )
 
 
+def _doolkit_dne_columns(mesh, options):
+    from .dne import DOOLKIT_RANGE, doolkit_dne
+    from .errors import ParameterError
+
+    given = [
+        flag
+        for flag, name in (
+            ("--boundary", "boundary"),
+            ("--outliers", "outliers"),
+            ("--outlier-by", "outlier_by"),
+            ("--outlier-mode", "outlier_mode"),
+        )
+        if getattr(options, name, None) is not None
+    ]
+    if given:
+        raise ParameterError(
+            f"{', '.join(given)}: not options of doolkit's dne(), which drops the faces "
+            "with a vertex on the boundary and those at or above the --range quantile"
+        )
+    value_range = getattr(options, "dne_range", None)
+    result = doolkit_dne(mesh, DOOLKIT_RANGE if value_range is None else value_range)
+    # doolkit reports the total rounded to 3 decimals, with no convex/concave split and no
+    # conditioning test.
+    return {
+        "dne": number(result.dne),
+        "dne_convex": "",
+        "dne_concave": "",
+        "n_faces": result.n_faces,
+        "n_boundary_faces": result.n_boundary_faces,
+        "n_outlier_faces": result.n_outlier_faces,
+        "n_ill_conditioned_faces": 0,
+        "n_degenerate_faces": result.n_pseudo_inverse_faces,
+    }
+
+
 def _dne_columns(mesh, options):
     from .dne import dne
 
+    if getattr(options, "preset", "molar") == "doolkit":
+        return _doolkit_dne_columns(mesh, options)
+    if getattr(options, "dne_range", None) is not None:
+        from .errors import ParameterError
+
+        raise ParameterError("--range is doolkit's: give it with --preset doolkit")
     result = dne(mesh, _dne_options(options))
     return {
         "dne": number(result.dne),
@@ -263,6 +304,7 @@ def _opc_columns(mesh, options):
         getattr(options, "rotation", 0.0),
         getattr(options, "min_faces", None),
         getattr(options, "min_area", 0.0),
+        getattr(options, "opc_bins", 8),
     )
     return {"opc": result.opc, "opc_bins": " ".join(str(count) for count in result.per_bin)}
 
@@ -283,6 +325,7 @@ def _arc_columns(mesh, options):
         getattr(options, "arc_preset", "molar"),
         getattr(options, "arc_boundary", "vertex"),
         (low, high),
+        getattr(options, "arc_precision", "single"),
     )
     return {
         "arc": number(result.arc),
@@ -292,9 +335,9 @@ def _arc_columns(mesh, options):
 
 
 def _elevation_columns(mesh, options):
-    from .relief import PROFILE_PERCENTS, elevation, elevation_profile
+    from .relief import PROFILE_PERCENTS, elevation, elevation_maximum, elevation_profile
 
-    row = {"elevation": number(elevation(mesh))}
+    row = {"elevation": number(elevation(mesh)), "elevation_max": number(elevation_maximum(mesh))}
     if getattr(options, "profile", False):
         profile = elevation_profile(mesh)
         row["hypsometric_auc"] = number(profile.auc)
@@ -302,6 +345,18 @@ def _elevation_columns(mesh, options):
         for percent, value in zip(PROFILE_PERCENTS, profile.curve, strict=True):
             row[f"hypsometry_{percent}"] = number(value)
     return row
+
+
+def _hypsodonty_columns(mesh, options):
+    from .relief import hypsodonty
+
+    result = hypsodonty(mesh)
+    return {
+        "hypsodonty": number(result.hypsodonty),
+        "hypso_height": number(result.height),
+        "hypso_length": number(result.length),
+        "hypso_width": number(result.width),
+    }
 
 
 def _relief_rate_columns(mesh, options):
@@ -367,7 +422,7 @@ def _gamma(mesh):
 
 
 def _is_molar_dne(options) -> bool:
-    return (getattr(options, "preset", "molar") or "molar") == "molar"
+    return (getattr(options, "preset", "molar") or "molar") in ("molar", "doolkit")
 
 
 PRESET_HELP = "the program whose definition is followed"
@@ -401,7 +456,7 @@ register(
 register(
     Metric(
         "dne",
-        "DNE as molaR or MorphoTester compute it",
+        "DNE as molaR, MorphoTester or doolkit compute it",
         _dne_columns,
         _dne_study,
         per_face=True,
@@ -468,6 +523,17 @@ register(
                     "default": None,
                     "help": "smallest counted patch (default: molaR and doolkit 3, MorphoTester 5)",
                 },
+            ),
+            Option(
+                "opc_bins",
+                ("--bins",),
+                {
+                    "type": int,
+                    "default": 8,
+                    "help": "direction bins (default 8; another number for doolkit's "
+                    "preset only, as its opc(bins = 4))",
+                },
+                ("--opc-bins",),
             ),
             Option(
                 "min_area",
@@ -548,6 +614,17 @@ register(
                 },
                 ("--arc-range",),
             ),
+            Option(
+                "arc_precision",
+                ("--precision",),
+                {
+                    "choices": ("single", "double"),
+                    "default": "single",
+                    "help": "single: VCGlib's arithmetic, as molaR and doolkit get it from "
+                    "Rvcg (default); double: the same formulas in double precision",
+                },
+                ("--arc-precision",),
+            ),
         ),
     )
 )
@@ -626,6 +703,16 @@ register(
                 ("--relief-part",),
             ),
         ),
+    )
+)
+register(
+    Metric(
+        "hypsodonty",
+        "doolkit's hypsodonty index and the crown's height, length and width",
+        _hypsodonty_columns,
+        _study_from(_hypsodonty_columns, ("hypsodonty",)),
+        command="hypsodonty",
+        needs_orientation=True,
     )
 )
 register(

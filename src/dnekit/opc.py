@@ -55,7 +55,9 @@ class OPCRResult:
     runs: tuple[tuple[float, int], ...]
 
 
-def opc_bins(normals: np.ndarray, preset: str = "molar", rotation: float = 0.0) -> np.ndarray:
+def opc_bins(
+    normals: np.ndarray, preset: str = "molar", rotation: float = 0.0, n_bins: int = N_BINS
+) -> np.ndarray:
     """Direction bin (0..7) of every face normal; -1 for a face in no bin (MorphoTester's
     flat faces, doolkit's faces without a normal). `rotation` (degrees) turns doolkit's
     bins; molaR and MorphoTester turn the mesh instead (`opcr`).
@@ -70,7 +72,7 @@ def opc_bins(normals: np.ndarray, preset: str = "molar", rotation: float = 0.0) 
     """
     x, y = normals[:, 0], normals[:, 1]
     if preset == "doolkit":
-        return _doolkit_bins(x, y, rotation)
+        return _doolkit_bins(x, y, rotation, n_bins)
     if preset == "molar":
         breaks = np.linspace(-np.pi, np.pi, 9)
         with np.errstate(invalid="ignore"):
@@ -86,14 +88,16 @@ def opc_bins(normals: np.ndarray, preset: str = "molar", rotation: float = 0.0) 
     return bins
 
 
-def _doolkit_bins(x: np.ndarray, y: np.ndarray, rotation: float) -> np.ndarray:
-    """doolkit's bins: bin k holds bearings in [45 k + rotation, 45 (k + 1) + rotation),
-    the last one wrapping past 360 degrees."""
+def _doolkit_bins(x: np.ndarray, y: np.ndarray, rotation: float, n_bins: int) -> np.ndarray:
+    """doolkit's bins: bin k holds bearings in [w k + rotation, w (k + 1) + rotation), w =
+    360 / n_bins, a bin reaching past 360 degrees wrapping to 0. Below 0 nothing wraps: with
+    a negative rotation (its manual's 4 bins at -45 degrees) the bearings of the last
+    -rotation degrees fall in no bin, as in doolkit."""
     with np.errstate(invalid="ignore"):
         bearing = np.degrees(np.mod(libm.arctan2(x, y), 2 * np.pi))
-    width = 360 / N_BINS
+    width = 360 / n_bins
     bins = np.full(len(x), -1, dtype=np.int64)
-    for k in range(N_BINS):
+    for k in range(n_bins):
         low, high = k * width + rotation, (k + 1) * width + rotation
         inside = (bearing >= low) & (bearing < high)
         if high >= 360:
@@ -211,9 +215,10 @@ def linked_pairs(bins: np.ndarray, adjacency: FaceAdjacency, preset: str = "mola
         together = (bins[a] == bins[b]) & (bins[a] >= 0)
         if preset == "molar":
             # How many faces of each bin lie on each non-manifold edge.
-            keys = adjacency.edge_of * (N_BINS + 1) + (bins[adjacency.around] + 1)
+            width = int(bins.max()) + 2
+            keys = adjacency.edge_of * width + (bins[adjacency.around] + 1)
             distinct, counts = sorted_unique_counts(keys)
-            on_edge = counts[np.searchsorted(distinct, edge * (N_BINS + 1) + bins[a] + 1)]
+            on_edge = counts[np.searchsorted(distinct, edge * width + bins[a] + 1)]
             together &= on_edge == 2
         linked.append(wide[together][:, :2])
     return _distinct_pairs(np.concatenate(linked), len(bins))
@@ -239,7 +244,7 @@ def patches_per_bin(
     return _patches(bins, adjacency, min_faces, preset, face_areas, min_area)[0]
 
 
-def _patches(bins, adjacency, min_faces, preset, face_areas, min_area):
+def _patches(bins, adjacency, min_faces, preset, face_areas, min_area, n_bins=N_BINS):
     """(patches counted per bin, whether each face belongs to a counted patch)."""
     linked = linked_pairs(bins, adjacency, preset)
     n = len(bins)
@@ -261,7 +266,7 @@ def _patches(bins, adjacency, min_faces, preset, face_areas, min_area):
     patch_bin = np.full(labels.max() + 1, -1)
     patch_bin[labels[member]] = bins[member]
     kept = counted & (patch_bin >= 0)
-    return np.bincount(patch_bin[kept], minlength=N_BINS), member & kept[labels]
+    return np.bincount(patch_bin[kept], minlength=n_bins), member & kept[labels]
 
 
 def _adjacency(mesh: Mesh, preset: str) -> FaceAdjacency:
@@ -296,6 +301,16 @@ def _checked_cross_products(mesh: Mesh) -> np.ndarray:
     return cross
 
 
+def _check_bins(preset: str, n_bins: int) -> None:
+    if n_bins != N_BINS and preset != "doolkit":
+        raise ParameterError(
+            f"{n_bins} bins: only doolkit's OPC takes another number of bins than 8 "
+            "(molaR and MorphoTester count 8)"
+        )
+    if not 2 <= n_bins <= 360:
+        raise ParameterError(f"the number of bins must lie in 2..360, got {n_bins}")
+
+
 def _min_faces(preset: str, min_faces: int | None) -> int:
     check_choice("preset", preset, OPC_PRESETS)
     min_faces = OPC_PRESETS[preset]["min_faces"] if min_faces is None else min_faces
@@ -325,13 +340,13 @@ def _morphotester_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray
     return normals / np.where(length < np.spacing(1.0), 1.0, length)
 
 
-def _bins_at(preset: str, normals: np.ndarray, degrees: float) -> np.ndarray:
+def _bins_at(preset: str, normals: np.ndarray, degrees: float, n_bins: int = N_BINS) -> np.ndarray:
     """Each face's bin (unit `normals`) with the mesh (molaR) or the bins (doolkit) turned
     by `degrees`."""
     if preset == "doolkit":
         # A face of zero area has a NaN normal in doolkit (no bin); a flat face has the
         # bearing 0.
-        return opc_bins(normals, "doolkit", rotation=degrees)
+        return opc_bins(normals, "doolkit", rotation=degrees, n_bins=n_bins)
     return opc_bins(_turned_normals(normals, degrees), preset)
 
 
@@ -353,6 +368,7 @@ def opc_count(
     rotation: float = 0.0,
     min_faces: int | None = None,
     min_area: float = 0.0,
+    n_bins: int = N_BINS,
 ) -> OPCResult:
     """OPC of a mesh at one orientation.
 
@@ -365,6 +381,8 @@ def opc_count(
     min_faces : smallest counted patch (molaR and doolkit 3, MorphoTester 5)
     min_area : when above 0, count instead the patches whose area exceeds this fraction of
         the surface's area (molaR's `minimum_area`)
+    n_bins : the number of direction bins: 8, or any number for doolkit (its `bins`;
+        its manual's example uses 4)
 
     Examples
     --------
@@ -375,6 +393,7 @@ def opc_count(
     (True, 8)
     """
     min_faces = _min_faces(preset, min_faces)
+    _check_bins(preset, n_bins)
     if not (np.isfinite(rotation) and np.isfinite(min_area) and 0 <= min_area < 1):
         raise ParameterError(
             f"rotation must be finite and min_area a fraction in [0, 1), got "
@@ -387,7 +406,7 @@ def opc_count(
         vertices = rows_times(mesh.vertices - mesh.vertices.mean(axis=0), spin)
         bins = opc_bins(_morphotester_normals(vertices, mesh.faces), preset)
     else:
-        bins = _bins_at(preset, _unit_normals(cross), rotation)
+        bins = _bins_at(preset, _unit_normals(cross), rotation, n_bins)
     counts, counted_faces = _patches(
         bins,
         _adjacency(mesh, preset),
@@ -395,6 +414,7 @@ def opc_count(
         preset,
         0.5 * np.linalg.norm(cross, axis=1),
         min_area,
+        n_bins,
     )
     return OPCResult(
         opc=int(counts.sum()),

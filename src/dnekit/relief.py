@@ -44,6 +44,55 @@ def elevation(mesh: Mesh) -> float:
     return float(face_elevations(mesh).mean())
 
 
+def elevation_maximum(mesh: Mesh) -> float:
+    """The highest face elevation (doolkit's `max(elev())`)."""
+    return float(face_elevations(mesh).max())
+
+
+@dataclass(frozen=True)
+class Hypsodonty:
+    """doolkit 1.42's `hypso()`: the crown's height (Z), length (Y) and width (X) extents
+    and the hypsodonty index height / length, each rounded to 2 decimals in the file's
+    units as doolkit reports them (the index from the unrounded extents)."""
+
+    hypsodonty: float
+    height: float
+    length: float
+    width: float
+
+
+def hypsodonty(mesh: Mesh) -> Hypsodonty:
+    """doolkit 1.42's hypsodonty index and extents (see `Hypsodonty`); the mesh with its
+    occlusal plane in XY, mesio-distal along Y.
+
+    Examples
+    --------
+    >>> from dnekit.shapes import grid
+    >>> V, F = grid(2, size=4.0)
+    >>> V[:, 2] = [0, 0, 0, 0, 1, 0, 0, 0, 0]
+    >>> hypsodonty(Mesh(V, F))
+    Hypsodonty(hypsodonty=0.25, height=1.0, length=4.0, width=4.0)
+
+    Raises
+    ------
+    MeshError
+        When the crown has no length along Y.
+    """
+    vertices = mesh.vertices.copy()
+    vertices[:, 2] -= vertices[:, 2].min()
+    width, length, height = (float(v.max() - v.min()) for v in vertices.T)
+    if not length > 0:
+        raise MeshError(
+            "the crown has no length along Y: the hypsodonty index is undefined", mesh.path
+        )
+    return Hypsodonty(
+        hypsodonty=round(height / length, 2),
+        height=round(height, 2),
+        length=round(length, 2),
+        width=round(width, 2),
+    )
+
+
 @dataclass(frozen=True)
 class ElevationProfile:
     """doolkit's `dkprofile()` of the face elevations (the hypsometric profile).

@@ -73,6 +73,34 @@ def vcg_area(vertices: np.ndarray, faces: np.ndarray) -> float:
     return float(np.cumsum(areas)[-1]) if len(areas) else 0.0
 
 
+def vcg_vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Rvcg's `vcgUpdateNormals(mesh, type = 0)`: VCGlib's PerVertex (each face's
+    unnormalized normal, the cross product of its edges from the first corner, added to its
+    corners in face order) and NormalizePerVertex, every step in single precision (back in
+    float64). A vertex of no face keeps a zero normal.
+
+    Examples
+    --------
+    >>> V = np.array([[0.0, 0, 0], [2, 0, 0], [0, 2, 0], [0, 0, 2]])
+    >>> vcg_vertex_normals(V, np.array([[0, 1, 2]]))[0].tolist()
+    [0.0, 0.0, 1.0]
+    """
+    corners = np.asarray(vertices, dtype=np.float32)[faces]
+    first = corners[:, 1] - corners[:, 0]
+    second = corners[:, 2] - corners[:, 0]
+    normal = np.empty((len(faces), 3), dtype=np.float32)
+    normal[:, 0] = first[:, 1] * second[:, 2] - first[:, 2] * second[:, 1]
+    normal[:, 1] = first[:, 2] * second[:, 0] - first[:, 0] * second[:, 2]
+    normal[:, 2] = first[:, 0] * second[:, 1] - first[:, 1] * second[:, 0]
+    sums = np.zeros((len(vertices), 3), dtype=np.float32)
+    # np.add.at adds element by element in the order given: face order, as VCGlib does.
+    np.add.at(sums, faces.ravel(), np.repeat(normal, 3, axis=0))
+    length = np.sqrt(sums[:, 0] * sums[:, 0] + sums[:, 1] * sums[:, 1] + sums[:, 2] * sums[:, 2])
+    positive = length > 0
+    sums[positive] /= length[positive, None]
+    return sums.astype(np.float64)
+
+
 def rvcg_read(mesh: Mesh) -> Mesh:
     """The mesh as Rvcg hands it to molaR (see the module's docstring).
 

@@ -21,7 +21,7 @@ import numpy as np
 
 from . import libm
 from .errors import MeshError
-from .geometry import face_cross_products, normalize_rows, unit_extent, vertex_face_sums
+from .geometry import face_cross_products, unit_extent
 from .mesh import Mesh
 from .presets import check_choice
 
@@ -135,14 +135,16 @@ def inclination(mesh: Mesh) -> float:
 
 def face_angularity(mesh: Mesh) -> np.ndarray:
     """doolkit's `angularity()` of every face: the slope (doolkit's) of the mesh whose
-    vertex heights are replaced by the slope at each vertex, from the area-weighted vertex
-    normals (those Rvcg computes on import, which doolkit uses).
+    vertex heights are replaced by the slope at each vertex, from the vertex normals Rvcg
+    computes on import, which doolkit uses (area-weighted, in single precision:
+    `dnekit.rvcg.vcg_vertex_normals`; with them the mean agrees with doolkit's to 1e-11).
 
     The new heights are degrees while X and Y keep the file's units, so angularity depends
     on the mesh's scale: that is doolkit's definition.
     """
-    cross = face_cross_products(unit_extent(mesh.vertices)[0], mesh.faces)
-    vertex_normals = normalize_rows(vertex_face_sums(mesh.faces, cross, mesh.n_vertices))
+    from .rvcg import vcg_vertex_normals
+
+    vertex_normals = vcg_vertex_normals(mesh.vertices, mesh.faces)
     heights = 90.0 - horizontal_angle(vertex_normals)
     relief = np.column_stack([mesh.vertices[:, :2], heights])
     return slope(Mesh(relief, mesh.faces, path=mesh.path), "doolkit").face_slopes
