@@ -83,3 +83,104 @@ def test_every_value_is_doolkits(name):
         if not (found == expected or abs(found - expected) <= tolerance * abs(expected)):
             misses.append(f"{metric}: {found!r} against doolkit's {expected!r}")
     assert not misses, misses
+
+
+# Which program each preset follows reads the file through Rvcg (molaR, doolkit) or as
+# written (MorphoTester, dnekit's exact footprint): written out here, apart from the registry.
+READINGS = [
+    ("dne", "--preset", "molar", True),
+    ("dne", "--preset", "doolkit", True),
+    ("dne", "--preset", "morphotester", False),
+    ("rfi", "--rfi-preset", "exact", False),
+    ("rfi", "--rfi-preset", "molar", True),
+    ("rfi", "--rfi-preset", "doolkit", True),
+    ("rfi", "--rfi-preset", "morphotester", False),
+    ("opc", "--opc-preset", "molar", True),
+    ("opc", "--opc-preset", "doolkit", True),
+    ("opc", "--opc-preset", "morphotester", False),
+    ("opcr", "--opc-preset", "doolkit", True),
+    ("opcr", "--opc-preset", "morphotester", False),
+    ("slope", "--slope-preset", "molar", True),
+    ("slope", "--slope-preset", "doolkit", True),
+    ("arc", "--arc-preset", "molar", True),
+    ("arc", "--arc-preset", "doolkit", True),
+    ("gamma", None, None, True),
+    ("hypsodonty", None, None, True),
+    ("elevation", None, None, True),
+    ("angularity", None, None, True),
+    ("shape_indices", None, None, True),
+]
+
+
+def seamed_tooth(folder):
+    """molaR's Tooth with a seam: the faces right of its middle get copies of the vertices
+    they share with the others (same positions), and a stray vertex in no face below and
+    beside the crown, written in double precision. Rvcg merges the copies, drops the stray
+    vertex and rounds to single precision; read as written, the seam is a boundary through
+    the crown, the stray vertex counts where vertices do and every digit is kept."""
+    from conftest import data_mesh
+    from dnekit.formats import load_mesh
+
+    mesh = load_mesh(data_mesh("molar_Tooth.ply"))
+    vertices, faces = mesh.vertices, mesh.faces.copy()
+    right = vertices[faces].mean(axis=1)[:, 0] > np.median(vertices[:, 0])
+    shared = np.intersect1d(faces[right].ravel(), faces[~right].ravel())
+    copies = {int(v): len(vertices) + k for k, v in enumerate(shared)}
+    faces[right] = np.vectorize(lambda v: copies.get(int(v), v))(faces[right])
+    stray = [vertices[:, 0].max() + 1.0, vertices[:, 1].mean(), vertices[:, 2].min() - 1.0]
+    vertices = np.vstack([vertices, vertices[shared], stray]) * (1 + 1e-9)
+    path = folder / "seamed.ply"
+    header = [
+        "ply",
+        "format ascii 1.0",
+        f"element vertex {len(vertices)}",
+        "property double x",
+        "property double y",
+        "property double z",
+        f"element face {len(faces)}",
+        "property list uchar int vertex_indices",
+        "end_header",
+    ]
+    lines = [" ".join(repr(float(c)) for c in v) for v in vertices]
+    lines += ["3 " + " ".join(str(int(i)) for i in f) for f in faces]
+    path.write_text("\n".join(header + lines) + "\n")
+    return path
+
+
+@pytest.mark.parametrize(("name", "flag", "preset", "as_rvcg"), READINGS)
+def test_every_preset_bearing_column_comes_from_its_programs_reading(
+    name, flag, preset, as_rvcg, tmp_path
+):
+    import argparse
+    import warnings
+
+    from dnekit.cli import main
+    from dnekit.errors import DnekitError
+    from dnekit.formats import load_mesh
+    from dnekit.metrics import METRICS, defaults
+    from dnekit.rvcg import rvcg_read
+    from test_cli import read_rows
+
+    path = seamed_tooth(tmp_path)
+    out = tmp_path / "row.csv"
+    command = ["metrics", str(path), "--metrics", name, "--orient", "none", "--output", str(out)]
+    if flag:
+        command += [flag, preset]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        assert main(command) == 0
+        (row,) = read_rows(out)
+        options = argparse.Namespace(**vars(defaults(METRICS[name])))
+        dest = {"--preset": "preset", "--rfi-preset": "rfi_preset", "--opc-preset": "opc_preset"}
+        if flag:
+            setattr(options, dest.get(flag, flag.removeprefix("--").replace("-", "_")), preset)
+        plain = load_mesh(path)
+        read = {False: plain, True: rvcg_read(load_mesh(path, round_to_declared=True))}
+        expected = METRICS[name].columns(read[as_rvcg], options)
+        try:
+            other = METRICS[name].columns(read[not as_rvcg], options)
+        except DnekitError:
+            other = {}  # the other reading cannot even be measured (a vertex in no face)
+    for column, value in expected.items():
+        assert row[column] == str(value), column
+    assert any(str(other.get(column)) != str(value) for column, value in expected.items())
