@@ -127,7 +127,7 @@ def seamed_tooth(folder):
     shared = np.intersect1d(faces[right].ravel(), faces[~right].ravel())
     copies = {int(v): len(vertices) + k for k, v in enumerate(shared)}
     faces[right] = np.vectorize(lambda v: copies.get(int(v), v))(faces[right])
-    stray = [vertices[:, 0].max() + 1.0, vertices[:, 1].mean(), vertices[:, 2].min() - 1.0]
+    stray = [vertices[:, 0].max() + 1.0, vertices[:, 1].max() + 1.0, vertices[:, 2].min() - 1.0]
     vertices = np.vstack([vertices, vertices[shared], stray]) * (1 + 1e-9)
     path = folder / "seamed.ply"
     header = [

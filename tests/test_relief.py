@@ -26,10 +26,11 @@ def ramp(n=100, rise=1.0):
 
 def test_elevation_is_measured_from_the_lowest_vertex():
     mesh = ramp()
-    assert elevation(mesh) == pytest.approx(0.5, rel=1e-12)
+    # doolkit's barycentres are single precision (Rvcg's vcgBary).
+    assert elevation(mesh) == pytest.approx(0.5, rel=1e-7)
     moved = Mesh(mesh.vertices + [0, 0, 40.0], mesh.faces)
-    assert elevation(moved) == pytest.approx(0.5, rel=1e-12)
-    assert elevation(Mesh(mesh.vertices * 3, mesh.faces)) == pytest.approx(1.5, rel=1e-12)
+    assert elevation(moved) == pytest.approx(0.5, rel=1e-7)
+    assert elevation(Mesh(mesh.vertices * 3, mesh.faces)) == pytest.approx(1.5, rel=1e-7)
 
 
 def test_hypsometric_profile_of_an_even_ramp_is_a_straight_line():

@@ -14,7 +14,6 @@ import numpy as np
 from scipy.integrate import trapezoid
 
 from .errors import MeshError, ParameterError
-from .geometry import face_cross_products
 from .mesh import Mesh
 from .presets import check_choice
 from .slope import slope
@@ -25,7 +24,10 @@ PROFILE_PERCENTS = tuple(range(0, 101, 10))
 
 
 def face_elevations(mesh: Mesh) -> np.ndarray:
-    """Height of each face's centroid above the mesh's lowest vertex.
+    """Height of each face's centroid above the mesh's lowest vertex, as doolkit's `elev()`
+    computes it: the heights moved to start at 0 (`dkorigin()`, in double precision), then
+    Rvcg's barycentres (`vcgBary()`: the three corners summed and divided by 3 in single
+    precision; equal to doolkit's values bit for bit on its own surfaces).
 
     Examples
     --------
@@ -35,8 +37,9 @@ def face_elevations(mesh: Mesh) -> np.ndarray:
     >>> face_elevations(Mesh(V, F)).tolist()
     [1.0, 1.0]
     """
-    heights = mesh.vertices[:, 2] - mesh.vertices[:, 2].min()
-    return heights[mesh.faces].mean(axis=1)
+    heights = (mesh.vertices[:, 2] - mesh.vertices[:, 2].min()).astype(np.float32)
+    corners = heights[mesh.faces]
+    return (((corners[:, 0] + corners[:, 1]) + corners[:, 2]) / np.float32(3)).astype(np.float64)
 
 
 def elevation(mesh: Mesh) -> float:
@@ -149,7 +152,9 @@ def relief_rate(mesh: Mesh, quantile: float = 0.5, part: str = "upper") -> float
     elevation of the part's faces above its lowest face, over the same for all faces.
 
     doolkit's manual crops at the median (its cusps and basins); faces exactly at the
-    threshold belong to neither part.
+    threshold belong to neither part. The part is a mesh of its own (`dkcrop()`), whose
+    elevations doolkit takes again from its own lowest vertex, in single precision: so
+    does this function.
 
     Examples
     --------
@@ -162,16 +167,29 @@ def relief_rate(mesh: Mesh, quantile: float = 0.5, part: str = "upper") -> float
     check_choice("part", part, RELIEF_PARTS)
     if not 0 < quantile < 1:
         raise ParameterError(f"the relief-rate quantile must lie between 0 and 1, got {quantile}")
+    from .rstats import r_quantile
+
     values = face_elevations(mesh)
-    threshold = np.quantile(values, quantile)
-    chosen = values[values > threshold] if part == "upper" else values[values < threshold]
+    threshold = r_quantile(values, quantile)
+    kept = values > threshold if part == "upper" else values < threshold
     whole = (values - values.min()).mean()
-    if len(chosen) == 0 or not whole > 0:
+    if not kept.any() or not whole > 0:
         raise MeshError(
             f"no face lies {'above' if part == 'upper' else 'below'} the "
             f"{quantile:g} quantile of elevation: relief rate is undefined",
             mesh.path,
         )
+    # rrate() moves both meshes by the whole crown's lowest point, elev() the part again by
+    # its own lowest vertex.
+    faces = mesh.faces[kept]
+    heights = mesh.vertices[:, 2] - mesh.vertices[:, 2].min()
+    used = np.unique(faces)
+    part_mesh = Mesh(
+        np.column_stack([mesh.vertices[:, :2], heights])[used],
+        np.searchsorted(used, faces),
+        path=mesh.path,
+    )
+    chosen = face_elevations(part_mesh)
     return float((chosen - chosen.min()).mean() / whole)
 
 
@@ -228,7 +246,10 @@ def shape_indices(mesh: Mesh) -> ShapeIndices:
     >>> indices.form_factor, round(indices.lemniscate, 6)
     (1.0, 0.785398)
     """
-    area = 0.5 * float(np.linalg.norm(face_cross_products(mesh.vertices, mesh.faces), axis=1).sum())
+    from .rvcg import vcg_area
+
+    # doolkit's area is Rvcg's vcgArea (single precision).
+    area = vcg_area(mesh.vertices, mesh.faces)
     length = round(float(np.ptp(mesh.vertices[:, 1])), 2)
     if not (length > 0 and area > 0 and np.isfinite(area)):
         raise MeshError(
