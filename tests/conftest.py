@@ -58,6 +58,20 @@ def small_study(tmp_path_factory):
     return folder
 
 
+# Daily work (`./run pytest -m "not slow"`) leaves out, besides the tests marked slow where
+# they are written, every test that runs a study (tests/test_workflow.py), a SLURM cluster or
+# a browser: minutes each.
+SLOW_MARKERS = {"cluster", "browser"}
+SLOW_MODULES = {"test_workflow.py"}
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        marked = {marker.name for marker in item.iter_markers()}
+        if marked & SLOW_MARKERS or item.path.name in SLOW_MODULES:
+            item.add_marker(pytest.mark.slow)
+
+
 # tests/plugins holds modules that register metrics and experiments on import, for the
 # workflow to load (config `plugins`); collecting them (--doctest-modules) would register
 # them in the test process itself.

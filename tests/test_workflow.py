@@ -189,10 +189,10 @@ def test_metrics_have_one_row_per_variant_metric_and_bandwidth(studies):
     from dnekit.metrics import METRICS
 
     # Every variant of a tooth gets ariaDNE at each bandwidth and every other metric of the
-    # registry (DNE, RFI, OPCR, OPC, slope, ARC, ...: 12 values); the sin-surfaces ariaDNE
+    # registry (DNE, RFI, OPCR, OPC, slope, ARC, ...: 13 values); the sin-surfaces ariaDNE
     # and DNE only.
     others = sum(len(m.labels()) for m in METRICS.values() if m.name != "ariadne")
-    assert others == 12
+    assert others == 13
     per_variant = 1 + others
     # 7 specimens: 3 levels; re-meshing: itself and 18 transfers; noise: 2 replicates;
     # diet: 2 ariaDNE bandwidths; smoothing (one per genus): raw + 3 protocols; sin: 3
