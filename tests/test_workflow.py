@@ -523,6 +523,41 @@ def test_prepare_repair_repairs_each_specimen_first_and_records_it(tmp_path):
     assert dne(first).dne == pytest.approx(dne(second).dne, rel=1e-9)
 
 
+@pytest.mark.xdist_group("workflow_own_studies")
+def test_prepare_protocol_prepares_every_specimen_by_the_protocol(tmp_path):
+    """prepare.protocol: each specimen's prepared mesh is the protocol's steps applied to the
+    mesh as given; an unknown protocol stops the workflow before any job."""
+    from conftest import data_mesh
+    from dnekit import load_mesh, save_ply
+    from dnekit.protocols import apply_protocol
+
+    copy_workflow(tmp_path)
+    for name in ("signdne_high", "signdne_normal"):
+        save_ply(tmp_path / f"{name}.ply", load_mesh(data_mesh(f"{name}.ply")))
+    write_sheet(tmp_path, sheet_rows(tmp_path, ["signdne_high", "signdne_normal"]))
+    config = tmp_path / "config" / "config.yaml"
+    settings = yaml.safe_load(config.read_text())
+    settings["specimens"]["use"] = "real"
+    settings["prepare"]["protocol"] = "nobody2026"
+    config.write_text(yaml.safe_dump(settings))
+    prepared = [f"resources/prepared/{name}.ply" for name in ("signdne_high", "signdne_normal")]
+    done = snakemake(tmp_path, "--cores", "2", *prepared)
+    assert done.returncode != 0
+    assert "prepare.protocol: unknown protocol 'nobody2026'; choose one of shan2019" in (
+        done.stderr
+    )
+    assert not (tmp_path / "resources" / "prepared").exists()
+    settings["prepare"]["protocol"] = "devries2024"
+    config.write_text(yaml.safe_dump(settings))
+    done = snakemake(tmp_path, "--cores", "2", *prepared)
+    assert done.returncode == 0, done.stderr[-3000:]
+    for name, path in zip(("signdne_high", "signdne_normal"), prepared, strict=True):
+        expected, _ = apply_protocol(load_mesh(tmp_path / f"{name}.ply"), "devries2024")
+        written = load_mesh(tmp_path / path)
+        assert written.n_faces == expected.n_faces
+        assert np.allclose(written.vertices, expected.vertices, rtol=0, atol=1e-6)
+
+
 REAL_SPECIMENS = {  # file of tests/data/meshes: (genus, diet)
     "Colobus_guereza_1938-9-9-4.ply": ("Colobus", "folivore"),
     "Theropithecus_gelada_1963-58.ply": ("Theropithecus", "folivore"),

@@ -263,7 +263,7 @@ def _parser() -> argparse.ArgumentParser:
     view.set_defaults(run=_run_view)
 
     prep = commands.add_parser(
-        "prep", help="mesh preparation: decimate, smooth, noise, remesh, repair"
+        "prep", help="mesh preparation: decimate, smooth, noise, remesh, repair, protocol"
     )
     operations = prep.add_subparsers(title="operations")
     io_arguments = argparse.ArgumentParser(add_help=False)
@@ -324,6 +324,20 @@ def _parser() -> argparse.ArgumentParser:
         "non-manifold edges and vertices, unreferenced vertices (prints what it changed)",
     )
     repair.set_defaults(run=_run_prep, operation="repair")
+    protocol = operations.add_parser(
+        "protocol",
+        help="a published preparation protocol (--list shows them, with their steps)",
+        description="Prepare a mesh by a registered protocol: dnekit prep protocol NAME IN OUT; "
+        "dnekit prep protocol --list prints every protocol, its citation and steps, and "
+        "which parameters are dnekit's choice where the publication leaves them open.",
+    )
+    protocol.add_argument("--list", action="store_true", help="list the protocols")
+    protocol.add_argument("name", nargs="?", metavar="NAME")
+    protocol.add_argument("input", nargs="?", type=Path, metavar="IN")
+    protocol.add_argument(
+        "output", nargs="?", type=Path, metavar="OUT", help="binary PLY to write (never the input)"
+    )
+    protocol.set_defaults(run=_run_protocol, operation="protocol")
 
     synth = commands.add_parser("synth", help="synthetic specimens (labelled synthetic)")
     kinds = synth.add_subparsers(title="kinds")
@@ -970,6 +984,12 @@ def _run_prep(args) -> int:
         result = prep.smooth(mesh, args.method, args.iterations, args.step)
     elif args.operation == "noise":
         result = prep.add_uniform_noise(mesh, args.amplitude, args.seed, args.frame)
+    elif args.operation == "protocol":
+        from .protocols import apply_protocol
+
+        result, steps = apply_protocol(mesh, args.name)
+        for line in steps:
+            print(f"{args.input}: {line}", file=sys.stderr)
     else:
         result = prep.remesh(mesh, args.seed, args.method)
     save_ply(args.output, result)
@@ -979,6 +999,21 @@ def _run_prep(args) -> int:
         file=sys.stderr,
     )
     return 0
+
+
+def _run_protocol(args) -> int:
+    from .errors import ParameterError
+    from .protocols import listing, protocol_named
+
+    if args.list:
+        if args.name is not None:
+            raise ParameterError("prep protocol --list takes no NAME, IN or OUT")
+        print(listing())
+        return 0
+    if args.output is None:
+        raise ParameterError("prep protocol needs NAME IN OUT (or --list)")
+    protocol_named(args.name)
+    return _run_prep(args)
 
 
 def _run_view(args) -> int:

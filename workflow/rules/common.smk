@@ -6,6 +6,7 @@ import pandas as pd
 import yaml
 from dnekit.experiments import EXPERIMENTS
 from dnekit.jobs import load_plugins
+from dnekit.protocols import PROTOCOLS
 from dnekit.sheet import read_sample_sheet
 from dnekit.synthetic import GENERA
 from snakemake.exceptions import WorkflowError
@@ -63,6 +64,14 @@ def specimen_table():
 # made by the workflow itself, and checked by rule specimen_checks once they are.
 ON_PROBLEM = config["specimens"].get("on_problem", "stop")
 REPAIR = config["prepare"].get("repair", False)
+# A registered preparation protocol in place of the cleaning and decimation to
+# analysis_faces (config prepare.protocol; dnekit prep protocol --list).
+PROTOCOL = config["prepare"].get("protocol")
+if PROTOCOL is not None and PROTOCOL not in PROTOCOLS:
+    raise WorkflowError(
+        f"prepare.protocol: unknown protocol {PROTOCOL!r}; choose one of "
+        f"{', '.join(PROTOCOLS)} (dnekit prep protocol --list), or null"
+    )
 CHECKS_FOLDER = Path("resources/checks")
 SYNTHETIC_FOLDER = "resources/synthetic/"
 

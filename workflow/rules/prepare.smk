@@ -65,5 +65,6 @@ rule prepare:
     params:
         analysis_faces=config["prepare"]["analysis_faces"],
         staged_above_faces=config["prepare"].get("staged_above_faces"),
+        protocol=PROTOCOL,
     script:
         "../scripts/prepare.py"

@@ -56,6 +56,13 @@ properties:
           repair every specimen's mesh first as `dnekit prep repair` does (flipped, duplicate
           and degenerate faces, non-manifold edges and vertices); the changes are recorded in
           results/specimen_checks.csv
+      protocol:
+        type: [string, "null"]
+        default: null
+        description: >-
+          a registered preparation protocol (dnekit prep protocol --list) applied to every
+          specimen's mesh as given, in place of the cleaning and the decimation to
+          analysis_faces; null: those
       staged_above_faces:
         type: [integer, "null"]
         minimum: 1000

@@ -1,23 +1,31 @@
-"""Clean a specimen and bring it to the analysis resolution (rule prepare)."""
+"""Clean a specimen and bring it to the analysis resolution (rule prepare), or prepare it by
+a registered protocol (config prepare.protocol)."""
 
 from dnekit import Mesh, clean_mesh, load_mesh, save_ply
 from dnekit.jobs import workflow_job
 from dnekit.prep import decimate, preparation_method
+from dnekit.protocols import apply_protocol
 
 with workflow_job(snakemake, f"specimen {snakemake.wildcards.specimen}") as log:
     mesh = load_mesh(snakemake.input.mesh)
-    clean = clean_mesh(mesh, warn_components=False)
-    # Back to the file's units: the experiments scale to unit area themselves.
-    cleaned = Mesh(clean.vertices / clean.scale + clean.center, clean.faces, path=mesh.path)
-    target = snakemake.params.analysis_faces
-    method = preparation_method(cleaned.n_faces, snakemake.params.staged_above_faces)
-    prepared = decimate(cleaned, target, method) if cleaned.n_faces > target else cleaned
-    log.info(
-        "%s: %d faces read, %d after cleaning, %d prepared (%s decimation)",
-        mesh.path,
-        mesh.n_faces,
-        cleaned.n_faces,
-        prepared.n_faces,
-        method,
-    )
+    protocol = snakemake.params.protocol
+    if protocol is not None:
+        prepared, steps = apply_protocol(mesh, protocol)
+        for line in steps:
+            log.info("%s: protocol %s: %s", mesh.path, protocol, line)
+    else:
+        clean = clean_mesh(mesh, warn_components=False)
+        # Back to the file's units: the experiments scale to unit area themselves.
+        cleaned = Mesh(clean.vertices / clean.scale + clean.center, clean.faces, path=mesh.path)
+        target = snakemake.params.analysis_faces
+        method = preparation_method(cleaned.n_faces, snakemake.params.staged_above_faces)
+        prepared = decimate(cleaned, target, method) if cleaned.n_faces > target else cleaned
+        log.info(
+            "%s: %d faces read, %d after cleaning, %d prepared (%s decimation)",
+            mesh.path,
+            mesh.n_faces,
+            cleaned.n_faces,
+            prepared.n_faces,
+            method,
+        )
     save_ply(snakemake.output[0], prepared)
