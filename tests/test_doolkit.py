@@ -184,3 +184,21 @@ def test_every_preset_bearing_column_comes_from_its_programs_reading(
     for column, value in expected.items():
         assert row[column] == str(value), column
     assert any(str(other.get(column)) != str(value) for column, value in expected.items())
+
+
+def test_single_precision_overflow_is_a_clear_refusal():
+    # doolkit's arithmetic is Rvcg's single precision: a crown in units that overflow it is
+    # refused by name, never measured as inf or nan.
+    from dnekit.errors import MeshError
+    from dnekit.mesh import Mesh
+    from dnekit.shapes import hemisphere
+
+    vertices, faces = hemisphere(8, 24)
+    huge = Mesh(vertices * 1e25, faces, path="huge.ply")
+    for compute in (
+        lambda: dne.doolkit_dne(huge),
+        lambda: rfi.rfi(huge, "concave_hull"),
+        lambda: relief.elevation(Mesh(vertices * 1e40, faces, path="huge.ply")),
+    ):
+        with pytest.raises(MeshError, match="huge.ply: .*single precision"):
+            compute()

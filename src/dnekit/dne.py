@@ -15,7 +15,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .errors import ParameterError
+from .errors import MeshError, ParameterError
 from .geometry import (
     boundary_faces,
     face_cross_products,
@@ -406,7 +406,14 @@ def doolkit_dne(mesh: Mesh, value_range: float = DOOLKIT_RANGE) -> DoolkitDNERes
     if not 0 < value_range <= 1:
         raise ParameterError(f"doolkit's DNE range lies in (0, 1], got {value_range}")
     vertices, faces = mesh.vertices, mesh.faces
-    normals = vcg_vertex_normals(vertices, faces)
+    with np.errstate(over="ignore", invalid="ignore"):
+        normals = vcg_vertex_normals(vertices, faces)
+    if not np.isfinite(normals).all():
+        raise MeshError(
+            "the vertex normals overflow single precision, in which doolkit (Rvcg) computes "
+            "them: rescale the mesh (to mm, say)",
+            mesh.path,
+        )
     energy, pseudo = doolkit_face_energy(vertices, faces, normals)
     excluded = np.full(len(faces), KEPT, dtype=np.int8)
     border = boundary_faces(faces, len(vertices), "vertex")

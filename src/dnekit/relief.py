@@ -37,7 +37,14 @@ def face_elevations(mesh: Mesh) -> np.ndarray:
     >>> face_elevations(Mesh(V, F)).tolist()
     [1.0, 1.0]
     """
-    heights = (mesh.vertices[:, 2] - mesh.vertices[:, 2].min()).astype(np.float32)
+    with np.errstate(over="ignore"):
+        heights = (mesh.vertices[:, 2] - mesh.vertices[:, 2].min()).astype(np.float32)
+    if not np.isfinite(heights).all():
+        raise MeshError(
+            "heights beyond single precision (3.4e38), in which doolkit (Rvcg) computes "
+            "elevations: rescale the mesh (to mm, say)",
+            mesh.path,
+        )
     corners = heights[mesh.faces]
     return (((corners[:, 0] + corners[:, 1]) + corners[:, 2]) / np.float32(3)).astype(np.float64)
 

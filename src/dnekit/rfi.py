@@ -477,7 +477,14 @@ def rfi(
 
         # doolkit works in the file's own units (its rounding to 4 decimals included) and
         # takes the 3D area from Rvcg (single precision).
-        area_3d = vcg_area(mesh.vertices, mesh.faces)
+        with np.errstate(over="ignore", invalid="ignore"):
+            area_3d = vcg_area(mesh.vertices, mesh.faces)
+        if not np.isfinite(area_3d):
+            raise MeshError(
+                "the 3D area overflows single precision, in which doolkit (Rvcg) computes "
+                "it: rescale the mesh (to mm, say)",
+                mesh.path,
+            )
         area_2d = doolkit_footprint(mesh.vertices, projection.removesuffix("_hull"))
         if not area_2d > 0:
             raise MeshError(
