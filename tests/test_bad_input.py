@@ -404,12 +404,19 @@ def test_a_stopped_threaded_run_exits_promptly_with_one_line(tmp_path, signal_nu
 
     from dnekit import ariadne, load_mesh
 
-    # Compiled (and cached) before: a compilation under way cannot be interrupted.
-    ariadne(load_mesh(data_mesh("signdne_low.ply")), 0.12, "geodesic", workers=2)
-    big = data_mesh("signdne_high.ply")
-    out = tmp_path / "out.csv"
     # 30 bandwidths reaching most of the tooth: about 8 s of work on two threads.
     bandwidths = [f"{0.12 + 0.02 * k:.2f}" for k in range(30)]
+    # Every kernel the run takes compiled (and cached) before, on a small tooth with the same
+    # bandwidths (wide ones take the Dijkstra kernels, narrow ones the patches): a
+    # compilation under way cannot be interrupted.
+    ariadne(
+        load_mesh(data_mesh("signdne_low.ply")),
+        [float(b) for b in bandwidths],
+        "geodesic",
+        workers=2,
+    )
+    big = data_mesh("signdne_high.ply")
+    out = tmp_path / "out.csv"
     process = subprocess.Popen(
         [
             sys.executable,
@@ -451,7 +458,9 @@ def test_a_stopped_pooled_run_of_the_numpy_engine_leaves_no_workers():
     code = (
         "import dnekit\n"
         f"m = dnekit.load_mesh({str(data_mesh('signdne_high.ply'))!r})\n"
-        "dnekit.ariadne(m, 0.12, 'euclidean', workers=2, engine='numpy')\n"
+        # Run again and again until interrupted, so that the signal lands in a pooled run.
+        "while True:\n"
+        "    dnekit.ariadne(m, 0.12, 'euclidean', workers=2, engine='numpy')\n"
     )
     process = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.PIPE, text=True)
     parent = psutil.Process(process.pid)
@@ -461,7 +470,12 @@ def test_a_stopped_pooled_run_of_the_numpy_engine_leaves_no_workers():
     children = parent.children(recursive=True)
     assert children, "the pooled run started no workers"
     process.send_signal(signal.SIGINT)
-    _, err = process.communicate(timeout=60)
+    try:
+        _, err = process.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        process.kill()  # the endless run was not stopped: never leave it behind
+        process.communicate()
+        raise
     assert process.returncode != 0 and "KeyboardInterrupt" in err
     gone, alive = psutil.wait_procs(children, timeout=10)
     assert not alive
