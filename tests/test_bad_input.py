@@ -445,8 +445,10 @@ def test_a_stopped_threaded_run_exits_promptly_with_one_line(tmp_path, signal_nu
     process.send_signal(signal_number)
     stopped = time.monotonic()
     _, err = process.communicate(timeout=60)
-    # The running batches (tens of milliseconds each) finish; the others never start.
-    assert time.monotonic() - stopped < 2.0
+    # The running batches finish; the others never start. A batch of these 30 wide
+    # bandwidths takes a second or more while the suite's other worker keeps the second
+    # core busy (3.1-3.5 s seen in fresh clones); the rest of the run is many times that.
+    assert time.monotonic() - stopped < 5.0
     assert process.returncode == status
     assert [text for text in err.splitlines() if text.strip()] == [line]
     assert not out.exists() and list(tmp_path.iterdir()) == []

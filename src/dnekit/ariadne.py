@@ -439,18 +439,28 @@ def _numpy_sums(vertices, faces, bandwidths, distance, threshold, block_size, wo
     # Interleaved shares balance the work: early blocks reach more later vertices.
     shares = [blocks[w::workers] for w in range(workers)]
     # multiprocessing's Pool terminates its workers when the with-block is left by an
-    # error or an interrupt, so none is left behind.
-    with multiprocessing.get_context().Pool(workers, initializer=_worker_setup) as pool:
+    # error or an interrupt, so none is left behind. An interrupt while the pool is being
+    # made (its workers forked, their handler threads started) could leave it half made
+    # and the process hanging or going on: the signals wait until it is whole.
+    held = {signal.SIGINT, signal.SIGTERM}
+    signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    try:
+        pool = multiprocessing.get_context().Pool(workers, initializer=_worker_setup)
+    finally:
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, held)
+    with pool:
         return sum(pool.map(work, shares))
 
 
 def _worker_setup():
     # Each worker is one core's share: BLAS threads of its own would only compete. An
     # interrupt is the main process's to handle: it terminates the workers, which then
-    # end quietly (no handler inherited from the main process).
+    # end quietly (no handler inherited from the main process). A worker is forked while
+    # the main process holds the signals back: it takes them again.
     threadpool_limits(1)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT, signal.SIGTERM})
 
 
 def _block_sums(vertices, faces, bandwidths, distance, threshold, radius, blocks):
