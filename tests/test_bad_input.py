@@ -435,6 +435,7 @@ def test_a_stopped_threaded_run_exits_promptly_with_one_line(tmp_path, signal_nu
         ],
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=_interruptible,
     )
     parent = psutil.Process(process.pid)
     # Past the imports and into the kernels.
@@ -454,6 +455,15 @@ def test_a_stopped_threaded_run_exits_promptly_with_one_line(tmp_path, signal_nu
     assert not out.exists() and list(tmp_path.iterdir()) == []
 
 
+def _interruptible():
+    """In the child before it runs: the interrupt and termination signals as a terminal
+    gives them (a process started with SIGINT ignored keeps ignoring it, by Unix
+    convention, and the suite's worker processes may hand that down)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT, signal.SIGTERM})
+
+
 def test_a_stopped_pooled_run_of_the_numpy_engine_leaves_no_workers():
     import psutil
 
@@ -464,7 +474,12 @@ def test_a_stopped_pooled_run_of_the_numpy_engine_leaves_no_workers():
         "while True:\n"
         "    dnekit.ariadne(m, 0.12, 'euclidean', workers=2, engine='numpy')\n"
     )
-    process = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.PIPE, text=True)
+    process = subprocess.Popen(
+        [sys.executable, "-c", code],
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=_interruptible,
+    )
     parent = psutil.Process(process.pid)
     deadline = time.monotonic() + 60
     while len(parent.children(recursive=True)) < 2 and time.monotonic() < deadline:
