@@ -94,6 +94,11 @@ def test_tables_are_written_and_byte_identical(studies):
             "diet_accuracy_by_metric.csv",
             "specimen_checks.csv",
             "excluded_specimens.csv",
+            "protocol_agreement.csv",
+            "protocol_diet.csv",
+            "protocol_cv.csv",
+            "remeshing_quality.csv",
+            "remeshing_quality_transfers.csv",
         ]
     )
     for name in names:
@@ -196,7 +201,9 @@ def test_metrics_have_one_row_per_variant_metric_and_bandwidth(studies):
     per_variant = 1 + others
     # 7 specimens: 3 levels; re-meshing: itself and 18 transfers; noise: 2 replicates;
     # diet: 2 ariaDNE bandwidths; smoothing (one per genus): raw + 3 protocols; sin: 3
-    # surfaces x 2 metrics x 2 constructions; smoothing series (one specimen): raw + 2.
+    # surfaces x 2 metrics x 2 constructions; smoothing series (one specimen): raw + 2;
+    # protocols: 3; re-meshing quality (the first specimen): itself and its 2 panel donors
+    # through 2 maps at 3 fold levels (tests/workflow_small.yaml).
     assert counts == {
         "triangle_count": 7 * 3 * per_variant,
         "remeshing": (7 + 18) * per_variant + 3 * 2 * 2,
@@ -205,6 +212,8 @@ def test_metrics_have_one_row_per_variant_metric_and_bandwidth(studies):
         "smoothing": 7 * 4 * per_variant,
         "smoothing_series": 3 * per_variant,
         "eps_profile": 7 * 5,
+        "protocols": 7 * 3 * per_variant,
+        "remeshing_quality": (1 + 2 * 3 * 2) * per_variant,
     }
     series = pd.read_csv(studies[0] / "results" / "smoothing_series.csv")
     assert series[series.iterations == 0].over_raw.tolist() == [1.0] * per_variant
@@ -251,6 +260,82 @@ def test_every_metric_is_ranked_under_every_perturbation(studies):
     by_metric = pd.read_csv(results / "diet_accuracy_by_metric.csv")
     assert labels - {"ariadne_0.08"} <= set(by_metric.metric)
     assert by_metric.accuracy.between(0, 1).all() and (by_metric.n == 7).all()
+
+
+def test_protocols_are_compared_with_the_reference_and_summarized_first(studies):
+    from dnekit.agreement import intraclass_correlation
+
+    results = studies[0] / "results"
+    metrics = pd.read_csv(results / "metrics.csv")
+    rows = metrics[metrics.experiment == "protocols"]
+    assert set(rows.variant) == {"shan2019", "devries2024", "morley_berthaume2023"}
+    found = pd.read_csv(results / "protocol_agreement.csv")
+    labels = set(found.metric)
+    assert len(labels) == 14 and len(found) == 3 * len(labels)
+    assert set(found.compared_with) == {"shan2019", "all"}
+    # One row recomputed here from metrics.csv.
+    dne = rows[rows.metric == "dne"].pivot(index="specimen_id", columns="variant", values="value")
+    pair = dne[["shan2019", "devries2024"]].to_numpy()
+    row = found.set_index(["metric", "protocol"]).loc[("dne", "devries2024")]
+    assert (row.icc_agreement, row.icc_consistency) == pytest.approx(
+        intraclass_correlation(pair), rel=1e-12
+    )
+    assert row.cv == pytest.approx((pair.std(axis=1, ddof=1) / pair.mean(axis=1)).mean(), rel=1e-12)
+    diet = pd.read_csv(results / "protocol_diet.csv")
+    assert len(diet) == 3 * len(labels) and (diet.n_specimens == 7).all()
+    assert not diet[diet.protocol == "shan2019"].conclusion_changes.any()
+    cv = pd.read_csv(results / "protocol_cv.csv")
+    assert len(cv) == 7 * len(labels) and (cv.n_protocols == 3).all()
+    # The first lines of the summary say which metrics' diet conclusions depend on it.
+    head = (results / "summary.md").read_text().split("## ")[0]
+    assert (
+        "**Preparation protocols** (devries2024, morley_berthaume2023, each against shan2019)"
+        in head
+    )
+
+
+def test_remeshing_quality_starts_at_the_remeshing_and_folds_what_it_says(studies):
+    results = studies[0] / "results"
+    metrics = pd.read_csv(results / "metrics.csv")
+    specimen = "synthetic_alouatta_01"
+    ours = metrics[metrics.specimen_id == specimen]
+    columns = ["replicate", "metric", "bandwidth", "value"]
+    quality = ours[ours.experiment == "remeshing_quality"]
+    unfolded = quality[quality.variant.isin(["self", "stretch@0"])][columns]
+    remeshing = ours[
+        (ours.experiment == "remeshing") & (ours.bandwidth.isna() | (ours.bandwidth == 0.08))
+    ]
+    pd.testing.assert_frame_equal(
+        unfolded.reset_index(drop=True), remeshing[columns].reset_index(drop=True), check_exact=True
+    )
+    table = pd.read_csv(results / "remeshing_quality.csv")
+    assert set(table.columns) >= {
+        "specimen_id",
+        "metric",
+        "map",
+        "fold_level",
+        "fold_fraction",
+        "hausdorff",
+        "cv",
+    }
+    at_zero = table[(table["map"] == "stretch") & (table.fold_level == 0)].set_index("metric").cv
+    cv = pd.read_csv(results / "supplementary_cv_remeshing.csv")
+    cv = cv[cv.specimen_id == specimen].set_index("metric").cv
+    assert at_zero.to_dict() == cv.loc[at_zero.index].to_dict()
+    transfers = pd.read_csv(results / "remeshing_quality_transfers.csv")
+    assert len(transfers) == 2 * 3 * 2
+    requested = (transfers.fold_level * transfers.n_faces).round().astype(int)
+    assert (transfers.n_injected_folds == requested).all()
+    natural = transfers[transfers.fold_level == 0].set_index(["donor_id", "map"]).n_folded_faces
+    for row in transfers[transfers.fold_level > 0].itertuples():
+        # The folds made are the folded faces measured on the surface, beside the few the
+        # map had already (a folded neighbour can unfold or a fold straddle two).
+        extra = row.n_folded_faces - natural.loc[(row.donor_id, row.map)]
+        assert abs(extra - row.n_injected_folds) <= 0.15 * row.n_injected_folds + 3, row
+    summary = (results / "summary.md").read_text()
+    claims = summary.split("## The paper's findings, checked")[1].split("## Table 1")[0]
+    assert "### The re-meshing claim, degraded step by step" in claims
+    assert "stretch map: " in claims and "harmonic map: " in claims
 
 
 def test_key_values_match_the_golden_values(studies):
@@ -300,6 +385,8 @@ def test_figures_and_report(studies):
             "eps_profile",
             "eps_selection",
             "robustness",
+            "protocol_agreement",
+            "remeshing_quality",
         )
     )
     for name in figures:
@@ -387,6 +474,7 @@ def test_adding_a_specimen_runs_only_its_jobs_and_the_aggregates(studies, tmp_pa
         "figures": 1,
         "noise": 1,
         "prepare": 1,
+        "protocols": 1,
         "remeshing": 1,
         "smoothing": 1,
         # Every specimen's check, for which no other specimen's preparation reruns (they

@@ -96,6 +96,68 @@ class Transfer:
     misfit: float
     n_folded_faces: int
     n_snapped_vertices: int
+    n_injected_folds: int = 0
+
+
+def _incident_faces(faces: np.ndarray, n_vertices: int) -> tuple[np.ndarray, np.ndarray]:
+    """(start, face) in CSR form: vertex v's faces are face[start[v]:start[v + 1]]."""
+    corners = faces.reshape(-1)
+    order = np.argsort(corners, kind="stable")
+    start = np.zeros(n_vertices + 1, dtype=np.int64)
+    np.cumsum(np.bincount(corners, minlength=n_vertices), out=start[1:])
+    return start, order // 3
+
+
+def inject_folds(
+    uv: np.ndarray, faces: np.ndarray, count: int, seed: int, fixed: np.ndarray
+) -> tuple[np.ndarray, int]:
+    """The disk coordinates of a donor with `count` more of its triangles flipped, and how
+    many were flipped.
+
+    A fold is made by moving one vertex of the map (never a `fixed` one, the rim) to its
+    mirror image across the far edge of one of its triangles, which turns that triangle over
+    and may turn its neighbours round the vertex too; the triangles are then carried onto
+    the target through the perturbed map, so their images on the surface are folded while
+    the connectivity stays the donor's. Vertices are taken in a seeded random order, a moved
+    vertex's neighbours are not moved (the folds stay apart and are counted exactly), and a
+    move is kept only if it does not pass the count or leave the disk.
+    """
+    uv = np.array(uv, dtype=np.float64)
+    if count <= 0:
+        return uv, 0
+    orientation = np.sign(_signed_areas(uv, faces).sum())
+    start, incident = _incident_faces(faces, len(uv))
+    blocked = np.asarray(fixed, dtype=bool).copy()
+    rng = np.random.default_rng(seed)
+    made = 0
+    for vertex in rng.permutation(len(uv)):
+        if made == count:
+            break
+        if blocked[vertex]:
+            continue
+        own = incident[start[vertex] : start[vertex + 1]]
+        if len(own) == 0:
+            continue
+        triangle = faces[own[rng.integers(len(own))]]
+        a, b = (uv[corner] for corner in triangle if corner != vertex)
+        edge, offset = b - a, uv[vertex] - a
+        # Products written out, not BLAS dots, whose last bits depend on the processor.
+        along = (offset[0] * edge[0] + offset[1] * edge[1]) / (
+            edge[0] * edge[0] + edge[1] * edge[1]
+        )
+        mirrored = a + 2 * along * edge - offset
+        if mirrored[0] * mirrored[0] + mirrored[1] * mirrored[1] > 0.98**2:  # inside the rim
+            continue
+        before = int((orientation * _signed_areas(uv, faces[own]) <= 0).sum())
+        saved = uv[vertex].copy()
+        uv[vertex] = mirrored
+        added = int((orientation * _signed_areas(uv, faces[own]) <= 0).sum()) - before
+        if added <= 0 or made + added > count:
+            uv[vertex] = saved
+            continue
+        made += added
+        blocked[np.unique(faces[own])] = True
+    return uv, made
 
 
 def _compact(mesh: Mesh, role: str) -> tuple[np.ndarray, np.ndarray]:
@@ -345,7 +407,7 @@ def _misfit(source: np.ndarray, target: np.ndarray) -> float:
     return float(1 - singular.sum() ** 2 / ((x * x).sum() * (y * y).sum()))
 
 
-def _best_turn(donor: CrownMap, target: CrownMap) -> tuple[float, float, bool]:
+def best_turn(donor: CrownMap, target: CrownMap) -> tuple[float, float, bool]:
     """The turn (and mirror) of the donor's disk with the least misfit: a coarse search on
     the target's grid, a fine one around the best coarse turns, and exact point location
     around the best fine ones. Returns (misfit, angle in degrees, reflected)."""
@@ -387,11 +449,20 @@ def _best_turn(donor: CrownMap, target: CrownMap) -> tuple[float, float, bool]:
     return best
 
 
-def transfer(donor: Mesh | CrownMap, target: Mesh | CrownMap) -> Transfer:
+def transfer(
+    donor: Mesh | CrownMap,
+    target: Mesh | CrownMap,
+    folds: int = 0,
+    seed: int = 0,
+    turn: tuple[float, float, bool] | None = None,
+) -> Transfer:
     """Carry the donor's triangulation onto the target's surface (see the module text).
 
     Either may be given as a `CrownMap` (from `crown_map`) to reuse its map across many
-    transfers; a mesh is prepared with the default map.
+    transfers; a mesh is prepared with the default map. `folds` more of the donor's
+    triangles are turned over in the map before they are carried (`inject_folds`, seeded by
+    `seed`), to degrade the transfer by a known amount; `turn` is `best_turn`'s answer for
+    this pair, to reuse it across such transfers.
 
     Raises
     ------
@@ -409,14 +480,15 @@ def transfer(donor: Mesh | CrownMap, target: Mesh | CrownMap) -> Transfer:
     """
     donor = donor if isinstance(donor, CrownMap) else crown_map(donor, "donor")
     target = target if isinstance(target, CrownMap) else crown_map(target, "target")
-    misfit, angle, reflected = _best_turn(donor, target)
+    misfit, angle, reflected = best_turn(donor, target) if turn is None else turn
 
     turned = _turned(donor.uv, angle, reflected)
-    vertices, _, outside = target.surface_points(turned, frame=target.vertices)
     # The donor's rim lies on the circle, just outside the target's inscribed polygon:
     # only interior donor vertices that land outside are worth counting.
     on_rim = np.zeros(len(donor.vertices), dtype=bool)
     on_rim[boundary_edges(donor.faces).reshape(-1)] = True
+    turned, injected = inject_folds(turned, donor.faces, folds, seed, on_rim)
+    vertices, _, outside = target.surface_points(turned, frame=target.vertices)
     # Keep the target's winding: mirroring the disk, or disks of opposite orientation,
     # reverse the donor's triangles as they land.
     donor_orientation = np.sign(_signed_areas(turned, donor.faces).sum())
@@ -437,4 +509,5 @@ def transfer(donor: Mesh | CrownMap, target: Mesh | CrownMap) -> Transfer:
         misfit=misfit,
         n_folded_faces=int((facing < 0).sum()),
         n_snapped_vertices=int((outside & ~on_rim).sum()),
+        n_injected_folds=injected,
     )

@@ -239,6 +239,102 @@ def correspondence_remeshing(
     return rows, pd.DataFrame(transfers, columns=TRANSFER_COLUMNS)
 
 
+QUALITY_COLUMNS = (
+    "specimen_id",
+    "donor_id",
+    "map",
+    "fold_level",
+    "n_faces",
+    "n_injected_folds",
+    "n_folded_faces",
+    "fold_fraction",
+    "hausdorff_over_diagonal",
+)
+
+
+def quality_variant(map_method: str, fold_level: float) -> str:
+    """The metric rows' variant of one map and fold level ('stretch@0.01').
+
+    Examples
+    --------
+    >>> quality_variant("harmonic", 0.003)
+    'harmonic@0.003'
+    """
+    return f"{map_method}@{fold_level:g}"
+
+
+def remeshing_quality(
+    mesh: Mesh,
+    specimen_id: str,
+    donors: dict[str, Mesh],
+    maps: Sequence[str],
+    fold_levels: Sequence[float],
+    seed: int,
+    bandwidths: Sequence[float],
+    distance: str,
+    workers: int = 1,
+    orient: str = "cervix",
+) -> tuple[list[dict], pd.DataFrame]:
+    """The paper's re-meshing (`correspondence_remeshing`) degraded step by step: for each
+    disk map (``stretch``, today's; ``harmonic``) and fold level, every donor's triangles
+    carried onto the specimen with that fraction of them turned over in the map
+    (`dnekit.correspondence.inject_folds`, seeded by specimen, donor, map and level) before
+    they land. Variant ``self`` is the specimen's own mesh (once); a transfer's variant is
+    `quality_variant`, its replicate the donor's place, as in the re-meshing experiment, so
+    that ``stretch@0`` is that experiment's transfers exactly.
+
+    Returns the metric rows and one row per transfer: its map, level, the folds injected
+    and measured (faces whose normal points against the surface under them) and the
+    symmetric Hausdorff distance over the bounding-box diagonal.
+    """
+    from .correspondence import best_turn, crown_map, transfer
+
+    rows = variant_rows(
+        specimen_id,
+        "remeshing_quality",
+        "self",
+        0,
+        measure(mesh, bandwidths, distance, workers=workers, orient=orient),
+    )
+    diagonal = norm(np.ptp(mesh.vertices, axis=0))
+    quality = []
+    for map_method in maps:
+        target = crown_map(mesh, "target", map_method)
+        for replicate, donor_id in enumerate(sorted(donors), start=1):
+            donor = crown_map(donors[donor_id], "donor", map_method)
+            turn = best_turn(donor, target)  # one search for every level
+            for level in fold_levels:
+                folds = int(round(level * len(donor.faces)))
+                moved = transfer(
+                    donor,
+                    target,
+                    folds=folds,
+                    seed=replicate_seed(seed, f"{specimen_id}/{donor_id}/{map_method}", folds),
+                    turn=turn,
+                )
+                rows += variant_rows(
+                    specimen_id,
+                    "remeshing_quality",
+                    quality_variant(map_method, level),
+                    replicate,
+                    measure(moved.mesh, bandwidths, distance, workers=workers, orient=orient),
+                )
+                quality.append(
+                    {
+                        "specimen_id": specimen_id,
+                        "donor_id": donor_id,
+                        "map": map_method,
+                        "fold_level": level,
+                        "n_faces": moved.mesh.n_faces,
+                        "n_injected_folds": moved.n_injected_folds,
+                        "n_folded_faces": moved.n_folded_faces,
+                        "fold_fraction": moved.n_folded_faces / moved.mesh.n_faces,
+                        "hausdorff_over_diagonal": hausdorff_distance(mesh, moved.mesh) / diagonal,
+                    }
+                )
+    return rows, pd.DataFrame(quality, columns=QUALITY_COLUMNS)
+
+
 def noise(
     mesh: Mesh,
     specimen_id: str,
@@ -389,6 +485,33 @@ def diet(
     )
 
 
+def protocols(
+    mesh: Mesh,
+    specimen_id: str,
+    names: Sequence[str],
+    bandwidths: Sequence[float],
+    distance: str,
+    workers: int = 1,
+    orient: str = "cervix",
+) -> list[dict]:
+    """The raw mesh prepared by each registered protocol (`dnekit.protocols`; variant: the
+    protocol's name) and measured with every metric at its default preset: only the
+    preparation differs between the variants, never how they are measured."""
+    from .protocols import apply_protocol
+
+    rows = []
+    for name in names:
+        prepared, _ = apply_protocol(mesh, name)
+        rows += variant_rows(
+            specimen_id,
+            "protocols",
+            name,
+            0,
+            measure(prepared, bandwidths, distance, workers=workers, orient=orient),
+        )
+    return rows
+
+
 def eps_profile(
     mesh: Mesh, specimen_id: str, bandwidths: Sequence[float], distance: str, workers: int = 1
 ) -> list[dict]:
@@ -535,6 +658,8 @@ class Experiment:
     # (check row of `dnekit.check`, settings) -> why this specimen cannot be used, or None:
     # what the study's check of every specimen asks before any job (`dnekit.sheet_check`).
     requires: Callable[[dict, dict], str | None] | None = None
+    # settings -> what is wrong with them, or None: asked before any job of the study.
+    settings_problem: Callable[[dict], str | None] | None = None
 
     @property
     def settings_key(self) -> str:
@@ -693,6 +818,53 @@ def _eps_profile(mesh, specimen_id, settings, context):
     )
 
 
+def _remeshing_quality(mesh, specimen_id, settings, context):
+    rows, transfers = remeshing_quality(
+        mesh,
+        specimen_id,
+        context.donors,
+        settings["maps"],
+        settings["fold_levels"],
+        context.seed,
+        settings["bandwidths"],
+        context.distance,
+        context.workers,
+        context.orient,
+    )
+    return {"rows": rows_table(rows), "transfers": transfers}
+
+
+def _protocols(mesh, specimen_id, settings, context):
+    return _rows(
+        protocols,
+        mesh,
+        specimen_id,
+        settings["names"],
+        settings["bandwidths"],
+        context.distance,
+        context.workers,
+        context.orient,
+    )
+
+
+def _protocol_settings_problem(settings: dict) -> str | None:
+    """Registered protocol names, the reference among them."""
+    from .protocols import PROTOCOLS
+
+    unknown = [name for name in settings["names"] if name not in PROTOCOLS]
+    if unknown:
+        return (
+            f"experiments.protocols.names: unknown protocol(s) {', '.join(unknown)}; "
+            f"registered: {', '.join(PROTOCOLS)} (dnekit prep protocol --list)"
+        )
+    if settings["reference"] not in settings["names"]:
+        return (
+            f"experiments.protocols.reference: {settings['reference']!r} is not among "
+            f"names ({', '.join(settings['names'])})"
+        )
+    return None
+
+
 def _enough_faces(check: dict, settings: dict) -> str | None:
     """Two triangle-count levels at or below the mesh's faces (see `triangle_count`)."""
     levels = settings["levels"]
@@ -758,3 +930,25 @@ register(
 )
 register(Experiment("diet", _diet, "diet", runtime_minutes=120))
 register(Experiment("eps_profile", _eps_profile, "bandwidth profile", runtime_minutes=120))
+register(
+    Experiment(
+        "remeshing_quality",
+        _remeshing_quality,
+        "re-meshing quality",
+        outputs=("rows", "transfers"),
+        specimens=first_specimens,
+        uses_donors=True,
+        runtime_minutes=240,
+        requires=lambda check, settings: _one_open_piece(check, {"method": "correspondence"}),
+    )
+)
+register(
+    Experiment(
+        "protocols",
+        _protocols,
+        "preparation protocols",
+        reads="raw",
+        runtime_minutes=240,
+        settings_problem=_protocol_settings_problem,
+    )
+)

@@ -8,6 +8,7 @@ import numpy as np
 import pandas as pd
 
 from .experiments import EXPERIMENTS, cv_experiments
+from .metrics import label_order
 from .tables import TEETH, labelled, split_table1_column, table1_column
 
 METRIC_COLOURS = {"ariadne": "#c0392b", "dne": "#7f8c8d", "other": "#2e86c1"}
@@ -393,4 +394,95 @@ def robustness_heatmap(wide: pd.DataFrame, path) -> None:
     colour_bar = figure.colorbar(image, ax=axis)
     colour_bar.set_label("mean coefficient of variation (log scale)")
     axis.set_title("Robustness of each metric to each perturbation (teeth)", fontsize=9)
+    _save(figure, path)
+
+
+def protocol_heatmap(wide: pd.DataFrame, diet: pd.DataFrame, path) -> None:
+    """Metric x protocol (`dnekit.agreement.agreement_wide`): the mean CV against the
+    reference protocol (log colour scale) with the ICC(A,1) under it in each cell; a red frame
+    where the metric's diet conclusion changes under that protocol."""
+    from matplotlib.colors import LogNorm
+    from matplotlib.patches import Rectangle
+
+    plt = _pyplot()
+    names = [c.removesuffix("_cv") for c in wide.columns if c.endswith("_cv")]
+    figure, axis = plt.subplots(figsize=(1.4 * len(names) + 3, 0.34 * len(wide) + 1.8))
+    if wide.empty:
+        axis.text(0.5, 0.5, "no protocols measured", ha="center", va="center")
+        axis.set_axis_off()
+        _save(figure, path)
+        return
+    cvs = wide[[f"{name}_cv" for name in names]].to_numpy(dtype=float)
+    iccs = wide[[f"{name}_icc" for name in names]].to_numpy(dtype=float)
+    magnitude = np.abs(cvs)
+    positive = magnitude[np.isfinite(magnitude) & (magnitude > 0)]
+    norm = LogNorm(vmin=positive.min(), vmax=positive.max()) if len(positive) else None
+    image = axis.imshow(
+        np.where(magnitude > 0, magnitude, np.nan), cmap="viridis", norm=norm, aspect="auto"
+    )
+    axis.set_xticks(range(len(names)), names, rotation=30, ha="right", fontsize=8)
+    axis.set_yticks(range(len(wide)), wide.metric, fontsize=8)
+    for (row, column), value in np.ndenumerate(cvs):
+        if np.isfinite(value):
+            axis.text(
+                column,
+                row,
+                f"{value:.2g}\nICC {iccs[row, column]:.2f}",
+                ha="center",
+                va="center",
+                fontsize=5.5,
+                color="white" if norm is None or norm(abs(value)) < 0.5 else "black",
+            )
+    moved = diet[diet.conclusion_changes.astype(bool)]
+    changed = set(zip(moved.metric, moved.protocol, strict=True))
+    for row, metric in enumerate(wide.metric):
+        for column, name in enumerate(names):
+            if (metric, name) in changed:
+                axis.add_patch(
+                    Rectangle((column - 0.5, row - 0.5), 1, 1, fill=False, lw=2, edgecolor="red")
+                )
+    colour_bar = figure.colorbar(image, ax=axis)
+    colour_bar.set_label("mean CV against the reference protocol (log scale)")
+    reference = diet.compared_with.iloc[0] if len(diet) else "the reference"
+    axis.set_title(
+        f"Each protocol against {reference} (red: the diet conclusion changes)", fontsize=9
+    )
+    _save(figure, path)
+
+
+def fold_sweep_plot(means: pd.DataFrame, published: dict, path) -> None:
+    """Mean CV over the teeth against the measured fold fraction, one line per metric and a
+    panel per disk map (`dnekit.fold_sweep.level_means`); the paper's re-meshing CVs of DNE
+    and ariaDNE (0.08) dashed, in their metric's colour."""
+    plt = _pyplot()
+    maps = sorted(means["map"].unique()) if len(means) else []
+    figure, axes = plt.subplots(
+        1, max(len(maps), 1), figsize=(5.2 * max(len(maps), 1), 4.2), sharey=True, squeeze=False
+    )
+    for axis, map_method in zip(axes[0], maps, strict=False):
+        part = means[means["map"] == map_method]
+        others = plt.get_cmap("tab20")
+        for k, label in enumerate(label_order(part.metric.unique())):
+            curve = part[part.metric == label].sort_values("fold_level")
+            paper_metric = label in ("dne", "ariadne_0.08")
+            axis.plot(
+                100 * curve.fold_fraction,
+                curve.cv.abs(),
+                marker="o",
+                ms=3,
+                lw=1.8 if paper_metric else 0.8,
+                color=_metric_colour(label) if paper_metric else others(k % 20),
+                label=label,
+            )
+        for label in ("dne", "ariadne_0.08"):
+            value = published.get(label, {}).get("remeshing_teeth")
+            if value is not None:
+                axis.axhline(value, ls="--", lw=1, color=_metric_colour(label))
+                axis.text(0, value, f" paper {label} {value:g}", fontsize=7, va="bottom")
+        axis.set_yscale("log")
+        axis.set_xlabel("faces folded (%)")
+        axis.set_title(f"{map_method} map", fontsize=9)
+    axes[0][0].set_ylabel("mean coefficient of variation over re-meshings (log)")
+    if maps:
+        axes[0][-1].legend(fontsize=6, ncol=2, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     _save(figure, path)

@@ -177,6 +177,72 @@ def plain(text: str) -> str:
     return text
 
 
+def _quality_section(tables: dict[str, pd.DataFrame], contrast: dict | None) -> list[str]:
+    """Under the re-meshing claim: the re-meshing quality experiment, where the paper's DNE
+    CV arises (`dnekit.fold_sweep`)."""
+    from .fold_sweep import contrast_lines, level_means
+
+    quality = tables.get("remeshing_quality")
+    if quality is None or quality.empty or contrast is None:
+        return []
+    means = level_means(quality)
+    shown = means[means.metric.isin(["dne", "ariadne_0.08"])]
+    return [
+        "### The re-meshing claim, degraded step by step",
+        "",
+        f"Each donor's triangles carried onto {quality.specimen_id.nunique()} specimen(s) "
+        "through each disk map, with a fraction of them turned over in the map before they "
+        "land (a fold: the triangle's image is flipped on the surface; the connectivity stays "
+        "the donor's). The CV is over the specimen's own mesh and its transfers, as in the "
+        "re-meshing experiment (stretch at level 0 is that experiment); fold_fraction is the "
+        "measured share of folded faces, hausdorff the distance over the bounding-box "
+        "diagonal (results/remeshing_quality.csv, the figure "
+        "results/figures/remeshing_quality.png).",
+        "",
+        *contrast_lines(contrast),
+        "",
+        markdown(shown),
+    ]
+
+
+def _protocol_lines(tables: dict[str, pd.DataFrame]) -> list[str]:
+    from .agreement import dependence_lines
+
+    lines = dependence_lines(tables.get("protocol_diet", pd.DataFrame()))
+    return [*lines, ""] if lines else []
+
+
+def _protocol_section(tables: dict[str, pd.DataFrame]) -> list[str]:
+    """Preparation protocols: how far each metric moves from the reference protocol, whether
+    the specimens keep their ranking, and the diet comparisons under each protocol."""
+    from .agreement import agreement_wide, diet_wide
+
+    agreement, diet = tables.get("protocol_agreement"), tables.get("protocol_diet")
+    if agreement is None or agreement.empty:
+        return []
+    reference = agreement.compared_with[agreement.protocol != "all"].iloc[0]
+    return [
+        "## Preparation protocols",
+        "",
+        f"Every specimen's mesh as given, prepared by each registered protocol (dnekit prep "
+        f"protocol --list) and measured with every metric at its default preset. For each "
+        f"protocol against {reference}: the specimens' mean coefficient of variation of the "
+        "pair (_cv) and the intraclass correlation ICC(A,1) of absolute agreement (_icc: 1, "
+        "the values can be mixed; near 0, the specimens' differences are lost); _all_: every "
+        "protocol together. results/protocol_agreement.csv also has the consistency ICC(C,1) "
+        "(the ranking and spacing, a common shift allowed) and Spearman's rank correlation; "
+        "results/protocol_cv.csv each specimen's between-protocol CV; the heat map is "
+        "results/figures/protocol_agreement.png.",
+        "",
+        markdown(agreement_wide(agreement)),
+        "The diet comparison under each protocol (specimens of known diet): the ANOVA's p "
+        "and the Tukey HSD pairs at p < 0.05; _changes_ where either differs from "
+        f"{reference}'s (results/protocol_diet.csv).",
+        "",
+        markdown(diet_wide(diet)),
+    ]
+
+
 def summary_markdown(
     tables: dict[str, pd.DataFrame],
     findings: pd.DataFrame,
@@ -187,6 +253,7 @@ def summary_markdown(
     diet: dict[str, pd.DataFrame],
     provenance_line: str,
     excluded: pd.DataFrame | None = None,
+    remeshing_contrast: dict | None = None,
 ) -> str:
     """The whole page. `tables` is `dnekit.tables.study_tables`'s; `diet` holds the rule
     diet_inference's tables (chosen, accuracy, by_metric, predictions); `excluded` the
@@ -211,6 +278,7 @@ def summary_markdown(
         ),
         _counts_line(config, transfers),
         "",
+        *_protocol_lines(tables),
         *_excluded_lines(excluded),
         provenance_line,
         "",
@@ -231,6 +299,7 @@ def summary_markdown(
         "(results/claims.csv; computed from the tables below, those that do not hold first).",
         "",
         markdown(findings[["holds", "claim", "paper", "ours"]]),
+        *_quality_section(tables, remeshing_contrast),
         "## Table 1: mean coefficient of variation",
         "",
         markdown(beside["table1"]),
@@ -262,6 +331,7 @@ def summary_markdown(
         "## Table 3: Tukey HSD p-values for the diet pairs",
         "",
         markdown(beside["table3"]),
+        *_protocol_section(tables),
         "## Beyond the paper: the bandwidth by model selection, and diet inference",
         "",
         f"Fitted on the {int((specimens.diet != 'unknown').sum())} specimens of known diet; "

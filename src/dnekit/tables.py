@@ -342,9 +342,18 @@ def supplementary_cv_tables(metrics: pd.DataFrame) -> dict[str, pd.DataFrame]:
 
 
 def study_tables(
-    metrics: pd.DataFrame, transfers: pd.DataFrame, affected: pd.DataFrame, boundary: pd.DataFrame
+    metrics: pd.DataFrame,
+    transfers: pd.DataFrame,
+    affected: pd.DataFrame,
+    boundary: pd.DataFrame,
+    reference_protocol: str = "shan2019",
+    quality_transfers: pd.DataFrame | None = None,
 ) -> dict[str, pd.DataFrame]:
-    """Every table of results/ that is computed from the rows alone, by its file name."""
+    """Every table of results/ that is computed from the rows alone, by its file name
+    (the protocols experiment's compared with `reference_protocol`; the re-meshing quality
+    experiment's with its transfers, `quality_transfers`)."""
+    from . import agreement, fold_sweep
+
     tables = {"metrics": metrics, **supplementary_cv_tables(metrics)}
     tables["remeshing_transfers"] = transfers
     tables["sin_surface_affected_vertices"] = affected
@@ -358,4 +367,11 @@ def study_tables(
     anova, tukey = anova_and_tukey(diet_rows[diet_rows.diet != "unknown"])
     tables["anova"] = anova
     tables["table3_tukey"] = tukey.reset_index()
+    tables["protocol_agreement"] = agreement.protocol_agreement(metrics, reference_protocol)
+    tables["protocol_diet"] = agreement.protocol_diet(metrics, reference_protocol)
+    tables["protocol_cv"] = agreement.protocol_cv(metrics, reference_protocol)
+    if quality_transfers is None:
+        quality_transfers = pd.DataFrame(columns=["specimen_id", "map", "fold_level"])
+    tables["remeshing_quality"] = fold_sweep.quality_table(metrics, quality_transfers)
+    tables["remeshing_quality_transfers"] = quality_transfers
     return tables

@@ -129,6 +129,14 @@ def experiment_settings(name):
     return config["experiments"].get(EXPERIMENTS[name].settings_key, {})
 
 
+# What an experiment's own settings must satisfy beyond the schema (registered protocol
+# names...), asked of every experiment before any specimen is read.
+for _name, _experiment in EXPERIMENTS.items():
+    if _experiment.settings_problem is not None:
+        _problem = _experiment.settings_problem(experiment_settings(_name))
+        if _problem is not None:
+            raise WorkflowError(_problem)
+
 SPECIMENS, EXCLUDED = usable_specimens(specimen_table())
 SPECIMEN_TABLE = "results/specimens.tsv"
 # The checks of the specimens left out, as a file that rule specimen_checks reads (written
@@ -189,7 +197,7 @@ def experiment_input(name):
         "mesh": mesh,
         "checked": checked,
         "donors": lambda wildcards: expand(
-            "resources/prepared/{donor}.ply", donor=remeshing_donors(wildcards.specimen)
+            "resources/prepared/{donor}.ply", donor=remeshing_donors(wildcards.specimen, name)
         ),
     }
 
@@ -197,7 +205,7 @@ def experiment_input(name):
 def experiment_donor_ids(name):
     if not EXPERIMENTS[name].uses_donors:
         return lambda wildcards: []
-    return lambda wildcards: remeshing_donors(wildcards.specimen)
+    return lambda wildcards: remeshing_donors(wildcards.specimen, name)
 
 
 SERIES_SPECIMEN = experiment_specimens("smoothing_series")[0]
@@ -221,11 +229,12 @@ def remeshing_panel():
     return panel
 
 
-def remeshing_donors(specimen):
-    """The donors whose triangles are carried onto `specimen` (none unless the method is
-    correspondence): every other specimen (`donors: all`, the paper's design) or the panel."""
+def remeshing_donors(specimen, experiment="remeshing"):
+    """The donors whose triangles are carried onto `specimen` (for the re-meshing itself,
+    none unless its method is correspondence): every other specimen (`donors: all`, the
+    paper's design) or the panel."""
     settings = config["experiments"]["remeshing"]
-    if settings["method"] != "correspondence":
+    if experiment == "remeshing" and settings["method"] != "correspondence":
         return []
     donors = SPECIMENS.specimen_id.tolist() if settings["donors"] == "all" else REMESHING_PANEL
     return [donor for donor in donors if donor != specimen]
@@ -246,6 +255,11 @@ TABLE_NAMES = (
     "sin_surface_affected_vertices",
     "claims",
     "robustness",
+    "protocol_agreement",
+    "protocol_diet",
+    "protocol_cv",
+    "remeshing_quality",
+    "remeshing_quality_transfers",
 )
 TABLES = [f"results/{name}.{ext}" for name in TABLE_NAMES for ext in ("csv", "md")]
 

@@ -11,6 +11,8 @@ FIGURES = [
     "table2_paper",
     "claims",
     "robustness",
+    "protocol_agreement",
+    "remeshing_quality",
 ]
 
 
@@ -21,6 +23,9 @@ rule figures:
         table2="results/table2_smoothing.csv",
         claims="results/claims.csv",
         robustness="results/robustness.csv",
+        protocol_agreement="results/protocol_agreement.csv",
+        protocol_diet="results/protocol_diet.csv",
+        remeshing_quality="results/remeshing_quality.csv",
         series="results/smoothing_series.csv",
         boundary="results/boundary_energy.csv",
         mesh=f"resources/prepared/{SERIES_SPECIMEN}.ply",

@@ -161,3 +161,41 @@ properties:
         required: [bandwidths]
         properties:
           bandwidths: {type: array, minItems: 2, items: {type: number, exclusiveMinimum: 0}}
+      protocols:
+        type: object
+        description: >-
+          every specimen's mesh as given, prepared by each of these registered protocols (dnekit
+          prep protocol --list) and measured with every metric; each compared with the reference
+        default:
+          names: [shan2019, morphotester_1.1.1, devries2024, morley_berthaume2023]
+          reference: shan2019
+          bandwidths: [0.08]
+        required: [names, reference, bandwidths]
+        properties:
+          names: {type: array, minItems: 2, uniqueItems: true, items: {type: string}}
+          reference: {type: string}
+          bandwidths: *bandwidths
+      remeshing_quality:
+        type: object
+        description: >-
+          the re-meshing's transfers degraded step by step: each disk map, each fraction of
+          the donor's triangles folded before they land, on the first specimens
+        default:
+          specimens: 2
+          maps: [stretch, harmonic]
+          fold_levels: [0, 0.001, 0.003, 0.01, 0.03]
+          bandwidths: [0.08]
+        required: [specimens, maps, fold_levels, bandwidths]
+        properties:
+          specimens: {type: [integer, "null"], minimum: 1}
+          maps:
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {type: string, enum: [stretch, harmonic]}
+          fold_levels:
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {type: number, minimum: 0, maximum: 0.5}
+          bandwidths: *bandwidths

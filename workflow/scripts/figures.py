@@ -3,7 +3,7 @@
 import pandas as pd
 import yaml
 
-from dnekit import load_mesh, plots, tables
+from dnekit import agreement, fold_sweep, load_mesh, plots, tables
 from dnekit.energies import face_energies
 from dnekit.jobs import workflow_job
 from dnekit.sheet import read_specimen_table
@@ -30,6 +30,16 @@ with workflow_job(snakemake, "figures"):
     plots.table2_beside_paper(table2, published["table2"], out.table2_paper)
     plots.claims_panel(pd.read_csv(inputs.claims), out.claims)
     plots.robustness_heatmap(tables.robustness_wide(pd.read_csv(inputs.robustness)), out.robustness)
+    plots.protocol_heatmap(
+        agreement.agreement_wide(pd.read_csv(inputs.protocol_agreement)),
+        pd.read_csv(inputs.protocol_diet),
+        out.protocol_agreement,
+    )
+    plots.fold_sweep_plot(
+        fold_sweep.level_means(pd.read_csv(inputs.remeshing_quality)),
+        published["table1"],
+        out.remeshing_quality,
+    )
 
     energies = face_energies(load_mesh(inputs.mesh), 0.08, snakemake.params.distance)
     plots.energy_render(

@@ -5,7 +5,7 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
-from dnekit import claims, summary, tables
+from dnekit import claims, fold_sweep, summary, tables
 from dnekit.experiments import EXPERIMENTS
 from dnekit.jobs import workflow_job
 from dnekit.sheet import read_specimen_table
@@ -30,6 +30,8 @@ with workflow_job(snakemake, "tables") as log:
         read_all(inputs.remeshing_transfers),
         read_all(inputs.affected),
         read_all(inputs.boundary_energy),
+        snakemake.params.config["experiments"]["protocols"]["reference"],
+        read_all(inputs.remeshing_quality_transfers),
     )
     with open(inputs.paper_values) as stream:
         paper = yaml.safe_load(stream)
@@ -60,6 +62,12 @@ with workflow_job(snakemake, "tables") as log:
         name: pd.read_csv(getattr(inputs, name))
         for name in ("chosen", "accuracy", "by_metric", "predictions")
     }
+    published = paper["table1"]
+    contrast = fold_sweep.paper_contrast(
+        results["remeshing_quality"],
+        published["dne"]["remeshing_teeth"],
+        published[tables.REFERENCE_LABEL]["remeshing_teeth"],
+    )
     page = summary.summary_markdown(
         results,
         results["claims"],
@@ -70,6 +78,7 @@ with workflow_job(snakemake, "tables") as log:
         diet,
         summary.provenance(snakemake.params.config_hash),
         pd.read_csv(inputs.excluded, dtype=str, keep_default_na=False),
+        contrast,
     )
     out = {Path(path).name: Path(path) for path in snakemake.output}
     files = [(out["summary.md"], page.encode())]

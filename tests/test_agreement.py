@@ -1,0 +1,149 @@
+"""Between-protocol agreement: the intraclass correlations on cases with known answers, the
+protocols experiment's rows, and its tables on constructed rows."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from conftest import data_mesh
+from dnekit import agreement
+from dnekit.errors import ParameterError
+from dnekit.experiments import EXPERIMENTS, Context, measure
+from dnekit.formats import load_mesh
+from dnekit.protocols import apply_protocol
+
+# Shrout & Fleiss (1979), Table 2: six targets, four judges; their Table 4 gives the
+# mean squares (between targets 11.24, between judges 32.49, residual 1.02) and
+# ICC(2,1) = 0.29, ICC(3,1) = 0.71.
+SHROUT_FLEISS = [
+    [9, 2, 5, 8],
+    [6, 1, 3, 2],
+    [8, 4, 6, 8],
+    [7, 1, 2, 6],
+    [10, 5, 6, 9],
+    [6, 2, 4, 7],
+]
+
+
+def test_icc_of_shrout_and_fleiss_judges():
+    icc_agreement, icc_consistency = agreement.intraclass_correlation(SHROUT_FLEISS)
+    bms, jms, ems, n, k = 11.24, 32.49, 1.02, 6, 4
+    published_agreement = (bms - ems) / (bms + (k - 1) * ems + k * (jms - ems) / n)
+    published_consistency = (bms - ems) / (bms + (k - 1) * ems)
+    # The published mean squares have two decimals: agreement to their rounding.
+    assert icc_agreement == pytest.approx(published_agreement, abs=2e-3)
+    assert icc_consistency == pytest.approx(published_consistency, abs=2e-3)
+    assert round(icc_agreement, 2) == 0.29 and round(icc_consistency, 2) == 0.71
+
+
+def test_icc_of_targets_shifted_by_each_rater():
+    # x_ij = a_i + b_j, no error: the order and spacing survive (consistency 1) and the
+    # agreement is var(a) / (var(a) + var(b)).
+    a = np.array([1.0, 4.0, 2.0, 8.0, 5.0])
+    b = np.array([0.0, 3.0, -1.0])
+    icc_agreement, icc_consistency = agreement.intraclass_correlation(a[:, None] + b[None, :])
+    assert icc_consistency == pytest.approx(1.0, abs=1e-14)
+    expected = a.var(ddof=1) / (a.var(ddof=1) + b.var(ddof=1))
+    assert icc_agreement == pytest.approx(expected, rel=1e-13)
+
+
+def test_icc_of_a_reversed_ranking_is_minus_one():
+    a = np.array([1.0, 2.0, 3.0, 4.0])
+    _, icc_consistency = agreement.intraclass_correlation(np.column_stack([a, -a]))
+    assert icc_consistency == pytest.approx(-1.0, abs=1e-14)
+
+
+def test_icc_refuses_too_small_or_missing_tables():
+    with pytest.raises(ParameterError, match="at least two targets and two raters"):
+        agreement.intraclass_correlation([[1.0, 2.0]])
+    with pytest.raises(ParameterError, match="finite"):
+        agreement.intraclass_correlation([[1.0, np.nan], [2.0, 3.0]])
+
+
+def constructed_rows() -> pd.DataFrame:
+    """Eight specimens of two diets (clearly apart under the reference), three protocols:
+    ``scaled`` multiplies every value by 1.1 (same conclusion, ranking kept), ``mixed``
+    brings the diets together (the ANOVA no longer significant)."""
+    reference = np.array([1.0, 1.1, 1.2, 1.05, 3.0, 3.2, 3.1, 2.9])
+    diets = ["folivore"] * 4 + ["insectivore"] * 4
+    mixed = np.array([1.0, 3.0, 1.2, 3.1, 2.9, 1.1, 3.2, 1.05])
+    rows = []
+    for protocol, values in (("ref", reference), ("scaled", 1.1 * reference), ("mixed", mixed)):
+        for k, (value, diet) in enumerate(zip(values, diets, strict=True)):
+            rows.append(
+                {
+                    "specimen_id": f"s{k}",
+                    "experiment": "protocols",
+                    "variant": protocol,
+                    "replicate": 0,
+                    "metric": "dne",
+                    "bandwidth": np.nan,
+                    "value": value,
+                    "diet": diet,
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def test_protocol_agreement_on_constructed_rows():
+    table = agreement.protocol_agreement(constructed_rows(), "ref").set_index("protocol")
+    assert list(table.index) == ["all", "mixed", "scaled"]
+    scaled = table.loc["scaled"]
+    assert scaled.mean_ratio == pytest.approx(1.1, rel=1e-14)
+    assert scaled.spearman == pytest.approx(1.0, abs=1e-14)
+    # The pair (v, 1.1 v) has the same CV for every specimen: 0.1 / sqrt(2) / 1.05.
+    assert scaled.cv == pytest.approx(0.1 / np.sqrt(2) / 1.05, rel=1e-12)
+    assert scaled.max_cv == pytest.approx(scaled.cv, rel=1e-12)
+    assert scaled.icc_consistency > 0.99 > scaled.icc_agreement
+    assert table.loc["mixed"].icc_consistency < 0.1
+    assert table.loc["all"].compared_with == "all" and np.isnan(table.loc["all"].spearman)
+
+
+def test_protocol_diet_flags_the_changed_conclusion():
+    diet = agreement.protocol_diet(constructed_rows(), "ref").set_index("protocol")
+    assert bool(diet.loc["ref"].anova_significant) and bool(diet.loc["scaled"].anova_significant)
+    assert not bool(diet.loc["mixed"].anova_significant)
+    assert diet.loc["ref"].tukey_pairs_differ == "Fo-I" == diet.loc["scaled"].tukey_pairs_differ
+    assert list(diet.conclusion_changes) == [True, False, False]  # mixed, ref, scaled
+    assert diet.loc["mixed"].change == "ANOVA not significant; Tukey no longer Fo-I"
+    assert agreement.dependent_metrics(diet.reset_index()) == ["dne"]
+    line = agreement.dependence_lines(diet.reset_index())[0]
+    assert "depends on the protocol** for 1 of 1 metrics: dne (mixed)" in line
+
+
+def test_protocol_cv_is_each_specimens_spread_over_the_protocols():
+    rows = constructed_rows()
+    cv = agreement.protocol_cv(rows, "ref").set_index("specimen_id")
+    values = rows[rows.specimen_id == "s1"].set_index("variant").value
+    expected = values.std(ddof=1) / values.mean()
+    assert cv.loc["s1"].cv == pytest.approx(expected, rel=1e-14)
+    assert cv.loc["s1"].max_percent_change_from_reference == pytest.approx(
+        100 * (3.0 / 1.1 - 1), rel=1e-14
+    )
+
+
+def test_an_absent_reference_protocol_is_an_error():
+    with pytest.raises(ParameterError, match="reference protocol 'shan2019' is not among"):
+        agreement.protocol_agreement(constructed_rows(), "shan2019")
+
+
+def test_the_protocols_experiment_measures_each_protocol_as_by_hand():
+    mesh = load_mesh(data_mesh("signdne_high.ply"))
+    settings = {"names": ["devries2024", "morley_berthaume2023"], "reference": "devries2024"}
+    settings["bandwidths"] = [0.08]
+    context = Context(distance="euclidean", orient="cervix")
+    rows = EXPERIMENTS["protocols"].run(mesh, "tooth", settings, context)["rows"]
+    assert list(dict.fromkeys(rows.variant)) == settings["names"]
+    for name in settings["names"]:
+        expected = measure(apply_protocol(mesh, name)[0], [0.08], "euclidean")
+        got = rows[rows.variant == name]
+        assert [(m, v) for m, _, v in expected] == list(zip(got.metric, got.value, strict=True))
+
+
+def test_protocol_settings_are_checked_before_a_study():
+    problem = EXPERIMENTS["protocols"].settings_problem
+    assert problem({"names": ["shan2019", "devries2024"], "reference": "shan2019"}) is None
+    assert "unknown protocol(s) nope" in problem({"names": ["shan2019", "nope"], "reference": "x"})
+    assert "'x' is not among names" in problem(
+        {"names": ["shan2019", "devries2024"], "reference": "x"}
+    )
