@@ -67,7 +67,7 @@ experiments:
   eps_profile:              # ariaDNE of every specimen over a grid of bandwidths, one pass
     bandwidths: [0.02, 0.03, 0.04, 0.05, 0.06, 0.07, 0.08, 0.09, 0.10, 0.11, 0.12, 0.13, 0.14, 0.15, 0.16, 0.17, 0.18, 0.19, 0.20]
   remeshing_quality:       # the re-meshing's transfers with folds injected (docs/paper.md)
-    specimens: 2         # the first specimens of the sheet (null: every one)
+    genera: 2               # the first specimen of each of the first 2 genera (null: of every one)
     maps: [stretch, harmonic]
     fold_levels: [0, 0.001, 0.003, 0.01, 0.03]   # the share of each donor's faces folded
     bandwidths: [0.08]

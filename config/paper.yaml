@@ -60,12 +60,16 @@ experiments:
     constructions: [literal, trimmed]   # the paper's Delaunay mesh, and one without hull slivers
   eps_profile:              # ariaDNE of every specimen over a grid of bandwidths, one pass
     bandwidths: [0.02, 0.03, 0.04, 0.05, 0.06, 0.07, 0.08, 0.09, 0.10, 0.11, 0.12, 0.13, 0.14, 0.15, 0.16, 0.17, 0.18, 0.19, 0.20]
+  # The two experiments beyond the paper run at full size in their own profile
+  # (workflow/profiles/contrast, config/contrast.yaml), not in the paper's.
   remeshing_quality:       # the re-meshing's transfers with folds injected (docs/paper.md)
-    specimens: null      # every specimen
+    run: false
+    genera: null
     maps: [stretch, harmonic]
     fold_levels: [0, 0.001, 0.003, 0.01, 0.03]   # the share of each donor's faces folded
     bandwidths: [0.08]
   protocols:               # every specimen as given, prepared by each published protocol
+    run: false
     names: [shan2019, morphotester_1.1.1, devries2024, morley_berthaume2023]
     reference: shan2019     # each compared with this one (dnekit prep protocol --list)
     bandwidths: [0.08]

@@ -760,3 +760,18 @@ def test_every_problem_of_the_configuration_is_reported_at_once(tmp_path):
     assert "the configuration (config/config.yaml" in text and "2 problems" in text, text[-2000:]
     assert "distance: 'manhattan' is not one of ['geodesic', 'euclidean']" in text
     assert "experiments.noise.replicates: -1 is less than the minimum of" in text
+
+
+def test_the_paper_profile_leaves_the_new_experiments_to_the_contrast_profile(tmp_path):
+    copy_workflow(tmp_path)
+    paper = snakemake(tmp_path, "--workflow-profile", "workflow/profiles/paper", "-n")
+    assert paper.returncode == 0, paper.stderr[-2000:]
+    counts = job_counts(paper.stdout + paper.stderr)
+    assert counts["noise"] == 70 and "protocols" not in counts
+    assert "remeshing_quality" not in counts
+    contrast = snakemake(tmp_path, "--workflow-profile", "workflow/profiles/contrast", "-n")
+    assert contrast.returncode == 0, contrast.stderr[-2000:]
+    counts = job_counts(contrast.stdout + contrast.stderr)
+    # Every specimen under every protocol; the sweep on the first of each of the 7 genera.
+    assert counts["protocols"] == 70 and counts["remeshing_quality"] == 7
+    assert counts["noise"] == 70

@@ -27,7 +27,7 @@ experiments:
   sin_surface: {points: 500, surfaces: 3, noisy_copies: 3, amplitude: 0.001, bandwidths: [0.08],
                 constructions: [literal, trimmed]}
   eps_profile: {bandwidths: [0.04, 0.06, 0.08, 0.1, 0.12]}
-  remeshing_quality: {specimens: 1, maps: [stretch, harmonic], fold_levels: [0, 0.01, 0.03],
+  remeshing_quality: {genera: 1, maps: [stretch, harmonic], fold_levels: [0, 0.01, 0.03],
                       bandwidths: [0.08]}
   protocols: {names: [shan2019, devries2024, morley_berthaume2023], reference: shan2019,
               bandwidths: [0.08]}

@@ -627,6 +627,12 @@ def first_specimen(specimens: pd.DataFrame, settings: dict) -> list[str]:
     return specimens.specimen_id.iloc[:1].tolist()
 
 
+def first_of_genera(specimens: pd.DataFrame, settings: dict) -> list[str]:
+    """The first specimen of each genus (sorted by genus), of the first
+    ``settings["genera"]`` genera (None: every genus)."""
+    return first_of_each_genus(specimens, settings)[: settings.get("genera")]
+
+
 def first_specimens(specimens: pd.DataFrame, settings: dict) -> list[str]:
     """The first ``settings["specimens"]`` specimens of the sheet."""
     return specimens.specimen_id.iloc[: settings["specimens"]].tolist()
@@ -664,6 +670,13 @@ class Experiment:
     @property
     def settings_key(self) -> str:
         return self.config_key or self.name
+
+    def runs_on(self, specimens: pd.DataFrame, settings: dict) -> list[str]:
+        """The specimens its jobs run on: `specimens`'s choice, none where the settings
+        say ``run: false`` (an experiment a profile leaves to another)."""
+        if settings.get("run", True) is False:
+            return []
+        return self.specimens(specimens, settings)
 
 
 EXPERIMENTS: dict[str, Experiment] = {}
@@ -936,7 +949,7 @@ register(
         _remeshing_quality,
         "re-meshing quality",
         outputs=("rows", "transfers"),
-        specimens=first_specimens,
+        specimens=first_of_genera,
         uses_donors=True,
         runtime_minutes=240,
         requires=lambda check, settings: _one_open_piece(check, {"method": "correspondence"}),

@@ -81,7 +81,7 @@ def experiments_on(specimen, table):
     return {
         name: experiment_settings(name)
         for name, experiment in EXPERIMENTS.items()
-        if specimen in experiment.specimens(table, experiment_settings(name))
+        if specimen in experiment.runs_on(table, experiment_settings(name))
     }
 
 
@@ -160,7 +160,7 @@ write_excluded()
 
 def experiment_specimens(name):
     """The specimens a registered experiment runs on (every one, one per genus, ...)."""
-    return EXPERIMENTS[name].specimens(SPECIMENS, experiment_settings(name))
+    return EXPERIMENTS[name].runs_on(SPECIMENS, experiment_settings(name))
 
 
 def experiment_path(name, output="rows"):

@@ -167,11 +167,13 @@ properties:
           every specimen's mesh as given, prepared by each of these registered protocols (dnekit
           prep protocol --list) and measured with every metric; each compared with the reference
         default:
+          run: true
           names: [shan2019, morphotester_1.1.1, devries2024, morley_berthaume2023]
           reference: shan2019
           bandwidths: [0.08]
         required: [names, reference, bandwidths]
         properties:
+          run: {type: boolean, default: true}
           names: {type: array, minItems: 2, uniqueItems: true, items: {type: string}}
           reference: {type: string}
           bandwidths: *bandwidths
@@ -181,13 +183,15 @@ properties:
           the re-meshing's transfers degraded step by step: each disk map, each fraction of
           the donor's triangles folded before they land, on the first specimens
         default:
-          specimens: 2
+          run: true
+          genera: 2
           maps: [stretch, harmonic]
           fold_levels: [0, 0.001, 0.003, 0.01, 0.03]
           bandwidths: [0.08]
-        required: [specimens, maps, fold_levels, bandwidths]
+        required: [genera, maps, fold_levels, bandwidths]
         properties:
-          specimens: {type: [integer, "null"], minimum: 1}
+          run: {type: boolean, default: true}
+          genera: {type: [integer, "null"], minimum: 1}
           maps:
             type: array
             minItems: 1

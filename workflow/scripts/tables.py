@@ -6,23 +6,27 @@ import pandas as pd
 import yaml
 
 from dnekit import claims, fold_sweep, summary, tables
-from dnekit.experiments import EXPERIMENTS
+from dnekit.experiments import EXPERIMENTS, METRIC_COLUMNS, QUALITY_COLUMNS
 from dnekit.jobs import workflow_job
 from dnekit.sheet import read_specimen_table
 from dnekit.writing import write_all_atomically
 
 
-def read_all(paths) -> pd.DataFrame:
-    return pd.concat([pd.read_csv(path) for path in paths], ignore_index=True)
+def read_all(paths, columns=METRIC_COLUMNS) -> pd.DataFrame:
+    """Every job's table, one after the other (an experiment that ran on no specimen: none,
+    with `columns`)."""
+    frames = [pd.read_csv(path) for path in paths]
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=columns)
 
 
 with workflow_job(snakemake, "tables") as log:
     inputs = snakemake.input
     specimens = read_specimen_table(inputs.specimens)
+    # An experiment left out (run: false) adds no rows, and no empty table to the others.
     rows = [
-        read_all(getattr(inputs, name))
+        read_all(paths)
         for name, experiment in EXPERIMENTS.items()
-        if experiment.metric_rows
+        if experiment.metric_rows and (paths := getattr(inputs, name))
     ]
     metrics = tables.combine_rows([*rows, read_all(inputs.sin)], specimens)
     results = tables.study_tables(
@@ -31,7 +35,7 @@ with workflow_job(snakemake, "tables") as log:
         read_all(inputs.affected),
         read_all(inputs.boundary_energy),
         snakemake.params.config["experiments"]["protocols"]["reference"],
-        read_all(inputs.remeshing_quality_transfers),
+        read_all(inputs.remeshing_quality_transfers, QUALITY_COLUMNS),
     )
     with open(inputs.paper_values) as stream:
         paper = yaml.safe_load(stream)
