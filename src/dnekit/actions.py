@@ -212,3 +212,15 @@ def run_synth(args) -> int:
         sheet = synthetic_sample(args.output, args.seed, args.individuals, args.faces)
         print(f"{sheet}: synthetic sample sheet", file=sys.stderr)
     return 0
+
+
+def run_app(args) -> int:
+    import warnings
+
+    from .app import serve
+
+    with warnings.catch_warnings():
+        # The web server's libraries' own deprecations are not the user's business.
+        warnings.simplefilter("ignore", DeprecationWarning)
+        serve(args.port, not args.no_browser, args.settings, args.max_file_mb)
+    return 0

@@ -115,6 +115,7 @@ def _parser() -> argparse.ArgumentParser:
         _view_command,
         cli_prep.prep_commands,
         cli_prep.synth_commands,
+        _app_command,
     ):
         add(commands, common)
     for metric in METRICS.values():
@@ -278,6 +279,32 @@ def _view_command(commands, common) -> None:
         "in that folder",
     )
     view.set_defaults(run=actions.run_view)
+
+
+def _app_command(commands, common) -> None:
+    """app: the local web application."""
+    app = commands.add_parser(
+        "app",
+        help="every metric, view and table in the browser (a local web application)",
+        description="Start dnekit's app on this machine (127.0.0.1 only; nothing is asked of "
+        "the internet) and open it in the browser: add meshes, choose metrics and a "
+        "convention, measure, download the table, the run record and the settings.",
+    )
+    app.add_argument("--port", type=options.at_least_one, default=8765, help="default 8765")
+    app.add_argument("--no-browser", action="store_true", help="do not open a browser")
+    app.add_argument(
+        "--settings",
+        type=Path,
+        default=None,
+        help="the settings file (default ~/.config/dnekit/app-settings.json)",
+    )
+    app.add_argument(
+        "--max-file-mb",
+        type=real,
+        default=None,
+        help="the largest mesh file accepted (default: the settings', 200 MB)",
+    )
+    app.set_defaults(run=actions.run_app)
 
 
 def _metric_command(commands, common, metric: Metric) -> None:

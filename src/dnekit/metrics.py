@@ -70,6 +70,8 @@ class Metric:
         are ``ariadne_<bandwidth>``), in the order the study's tables list them
     open_surface_only : why the metric has no meaning on a closed surface, or None where it
         has one (see `not_applicable`)
+    family : what kind of shape it measures (how the app groups the metrics): energy of the
+        normal, relief, complexity, slope and curvature, size and shape
     """
 
     name: str
@@ -84,6 +86,7 @@ class Metric:
     reads_as_rvcg: Callable[[object], bool] = field(default=lambda options: True)
     study_labels: tuple[str, ...] = ()
     open_surface_only: str | None = None
+    family: str = "other"
 
     def labels(self) -> tuple[str, ...]:
         return self.study_labels or (self.name,)
@@ -451,6 +454,7 @@ register(
         takes_bandwidth=True,
         per_face=True,
         reads_as_rvcg=lambda options: False,
+        family="energy of the normal",
     )
 )
 register(
@@ -461,6 +465,7 @@ register(
         _dne_study,
         per_face=True,
         reads_as_rvcg=_is_molar_dne,
+        family="energy of the normal",
     )
 )
 register(
@@ -477,6 +482,7 @@ register(
         reads_as_rvcg=lambda options: (
             (getattr(options, "rfi_preset", "exact") or "exact") in RFI_RVCG_PRESETS
         ),
+        family="relief",
     )
 )
 register(
@@ -487,6 +493,7 @@ register(
         _study_from(_opcr_columns, ("opcr",)),
         needs_orientation=True,
         reads_as_rvcg=lambda options: _opc_preset(options) != "morphotester",
+        family="complexity",
     )
 )
 register(
@@ -547,6 +554,7 @@ register(
                 },
             ),
         ),
+        family="complexity",
     )
 )
 register(
@@ -571,6 +579,7 @@ register(
                 ("--slope-preset",),
             ),
         ),
+        family="slope and curvature",
     )
 )
 register(
@@ -626,6 +635,7 @@ register(
                 ("--arc-precision",),
             ),
         ),
+        family="slope and curvature",
     )
 )
 register(
@@ -636,6 +646,7 @@ register(
         command="angularity",
         needs_orientation=True,
         per_face=True,
+        family="slope and curvature",
     )
 )
 register(
@@ -646,6 +657,7 @@ register(
         command="inclination",
         needs_orientation=True,
         per_face=True,
+        family="slope and curvature",
     )
 )
 register(
@@ -670,6 +682,7 @@ register(
                 ("--elevation-profile",),
             ),
         ),
+        family="relief",
     )
 )
 register(
@@ -703,6 +716,7 @@ register(
                 ("--relief-part",),
             ),
         ),
+        family="relief",
     )
 )
 register(
@@ -713,6 +727,7 @@ register(
         _study_from(_hypsodonty_columns, ("hypsodonty",)),
         command="hypsodonty",
         needs_orientation=True,
+        family="size and shape",
     )
 )
 register(
@@ -724,6 +739,7 @@ register(
         command="shape-indices",
         needs_orientation=True,
         study_labels=("form_factor",),
+        family="size and shape",
     )
 )
 register(
@@ -732,6 +748,7 @@ register(
         "occlusal relief gamma (Guy et al. 2013, doolkit's)",
         *_single("gamma", _gamma),
         needs_orientation=True,
+        family="relief",
     )
 )
 

@@ -55,8 +55,11 @@ def lock_digest(prefix: str | Path = sys.prefix) -> str:
     return "none (this environment was not built by ./run from requirements.lock)"
 
 
-def provenance(config_hash: str) -> str:
-    """The versions that decide the numbers, the lock and the configuration's hash."""
+PROVENANCE_PACKAGES = ("dnekit", "numpy", "scipy", "pymeshlab", "numba", "snakemake")
+
+
+def versions(packages=PROVENANCE_PACKAGES) -> dict[str, str]:
+    """{package: its installed version} of the packages that decide the numbers."""
 
     def of(package):
         try:
@@ -64,10 +67,14 @@ def provenance(config_hash: str) -> str:
         except PackageNotFoundError:
             return "not installed"
 
-    packages = ("dnekit", "numpy", "scipy", "pymeshlab", "numba", "snakemake")
+    return {package: of(package) for package in packages}
+
+
+def provenance(config_hash: str) -> str:
+    """The versions that decide the numbers, the lock and the configuration's hash."""
     return (
         "Provenance: "
-        + ", ".join(f"{p} {of(p)}" for p in packages)
+        + ", ".join(f"{p} {v}" for p, v in versions().items())
         + f"; requirements.lock sha256 {lock_digest()}; config hash {config_hash}."
     )
 

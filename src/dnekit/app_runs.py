@@ -1,0 +1,173 @@
+"""What the app (`dnekit.app`) measures and records, apart from its page: the settings a lab
+keeps, the options they give the batch layer (`dnekit.batch`), the `dnekit metrics` command
+line that reproduces a table byte for byte, the run record, and the measurement of one file
+in a worker process.
+
+The app saves each added mesh under its own file name in one folder and measures it there,
+so its table's ``file`` column is what ``dnekit metrics`` writes when run in that folder on
+the same names: the command of `command_line`.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shlex
+import warnings
+from dataclasses import asdict, dataclass, field, fields
+from pathlib import Path
+
+from .errors import DnekitError, ParameterError
+from .metrics import METRICS
+from .presets import PAPER_BANDWIDTH
+
+# The conventions of the programs (what `--preset`, `--opc-preset` and `--rfi-preset` take):
+# exact is dnekit's own footprint for RFI, the other metrics then molaR's.
+CONVENTIONS = ("molar", "morphotester", "doolkit", "exact")
+SETTINGS_VERSION = 1
+
+
+@dataclass(frozen=True)
+class AppSettings:
+    """Every choice of the app's page: saved to a file and loaded again, so that a lab
+    measures the same way next month."""
+
+    metrics: tuple[str, ...] = ("ariadne", "dne", "rfi", "opcr")
+    convention: str = "molar"
+    bandwidths: tuple[float, ...] = (PAPER_BANDWIDTH,)
+    distance: str = "geodesic"
+    orient: str = "cervix"
+    max_file_mb: float = 200.0
+    version: int = field(default=SETTINGS_VERSION)
+
+    def checked(self) -> AppSettings:
+        """The settings, or a ParameterError saying what is wrong with them."""
+        from .distances import DISTANCES
+        from .presets import ORIENTATIONS
+
+        unknown = sorted(set(self.metrics) - set(METRICS))
+        if unknown or not self.metrics:
+            raise ParameterError(f"unknown metrics {', '.join(unknown) or '(none chosen)'}")
+        if self.convention not in CONVENTIONS:
+            raise ParameterError(f"unknown convention {self.convention!r}")
+        if self.distance not in DISTANCES or self.orient not in ORIENTATIONS:
+            raise ParameterError(f"unknown distance or orientation: {self.distance}, {self.orient}")
+        if not self.bandwidths or any(not (b > 0) for b in self.bandwidths):
+            raise ParameterError("bandwidths must be positive numbers")
+        if len(set(self.bandwidths)) < len(self.bandwidths):
+            raise ParameterError("a bandwidth is given twice")
+        return self
+
+
+def settings_from(data: dict) -> AppSettings:
+    """Settings from a saved file's or a run record's JSON (its ``settings``)."""
+    data = data.get("settings", data)
+    known = {f.name for f in fields(AppSettings)}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise ParameterError(f"not settings of dnekit app: {', '.join(unknown)}")
+    values = dict(data)
+    for name in ("metrics", "bandwidths"):
+        if name in values:
+            values[name] = tuple(values[name])
+    return AppSettings(**values).checked()
+
+
+def save_settings(settings: AppSettings, path: Path) -> None:
+    from .writing import write_atomically
+
+    write_atomically(Path(path), (json.dumps(asdict(settings), indent=1) + "\n").encode())
+
+
+def load_settings(path: Path) -> AppSettings:
+    """The saved settings, the defaults where no file was saved yet."""
+    path = Path(path)
+    if not path.is_file():
+        return AppSettings()
+    try:
+        return settings_from(json.loads(path.read_text()))
+    except (ValueError, TypeError) as error:
+        raise ParameterError(f"{path}: not dnekit app settings ({error})") from None
+
+
+def default_settings_file() -> Path:
+    base = os.environ.get("XDG_CONFIG_HOME") or Path.home() / ".config"
+    return Path(base) / "dnekit" / "app-settings.json"
+
+
+def metric_arguments(settings: AppSettings) -> list[str]:
+    """The `dnekit metrics` options that give these settings (the files apart)."""
+    preset = "molar" if settings.convention == "exact" else settings.convention
+    arguments = ["--metrics", ",".join(settings.metrics), "--preset", preset]
+    arguments += ["--opc-preset", preset, "--rfi-preset", settings.convention]
+    arguments += ["--bandwidth", *(f"{b:g}" for b in settings.bandwidths)]
+    arguments += ["--distance", settings.distance, "--orient", settings.orient]
+    return arguments
+
+
+def options(settings: AppSettings, workers: int = 1):
+    """The batch layer's options for these settings: `dnekit metrics`'s parsed arguments."""
+    from .cli import _parser
+
+    return _parser().parse_args(
+        ["metrics", "<mesh>", *metric_arguments(settings), "--workers", str(workers)]
+    )
+
+
+def command_line(settings: AppSettings, names: list[str]) -> str:
+    """The command that reproduces the app's table byte for byte, run in the folder that
+    holds the meshes under these names."""
+    words = ["dnekit", "metrics", *metric_arguments(settings), "--keep-going"]
+    return shlex.join([*words, "--output", "dnekit-metrics.csv", *names])
+
+
+def sha256_of(path: Path) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as stream:
+        for block in iter(lambda: stream.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def run_record(settings: AppSettings, folder: Path, names: list[str], failures: dict) -> dict:
+    """What produced a table: dnekit's and the libraries' versions, the lock file's hash,
+    each mesh's SHA-256 and size, every setting, the files that failed and why, and the
+    command line that reproduces the table."""
+    from .summary import lock_digest, versions
+
+    return {
+        "dnekit_run_record": 1,
+        "versions": versions((*versions().keys(), "shapely", "libigl", "shiny")),
+        "lock_sha256": lock_digest(),
+        "meshes": [
+            {
+                "file": name,
+                "sha256": sha256_of(Path(folder) / name),
+                "bytes": (Path(folder) / name).stat().st_size,
+            }
+            for name in names
+        ],
+        "failed": dict(failures),
+        "settings": asdict(settings),
+        "command": command_line(settings, names),
+    }
+
+
+def measure_file(folder: str, name: str, settings: dict) -> tuple[str, object, list[str]]:
+    """One mesh's row of `dnekit metrics`, measured in a worker process: ("ok", row,
+    warnings) or ("error", the one-line reason, warnings). Run in `folder`, on the file's
+    name, as the reproducing command is."""
+    from . import batch
+
+    os.chdir(folder)
+    chosen = AppSettings(**settings)
+    parsed = options(chosen)
+    metrics = [METRICS[metric] for metric in batch.chosen_metrics(",".join(chosen.metrics))]
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            row = batch.metrics_row(metrics, parsed, name)
+        except DnekitError as error:
+            return "error", str(error), [str(w.message) for w in caught]
+    return "ok", row, [str(w.message) for w in caught]

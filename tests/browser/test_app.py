@@ -1,0 +1,184 @@
+"""`dnekit app` in a real browser (Debian's Chromium, driven by Playwright): three real
+meshes and a broken file added, every metric chosen under molaR's convention, measured; the
+table on the page and the downloaded CSV equal `dnekit metrics` on the same files, byte for
+byte, by the command line the run record gives; the broken file's reason is shown; the
+settings are saved, the app restarted and the settings found again. Every request beyond
+127.0.0.1 is refused and recorded, and none may be made; no console error, no traceback.
+"""
+
+from __future__ import annotations
+
+import json
+import shlex
+import shutil
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from chromium import ARTEFACTS, browser  # noqa: E402, F401 (browser: the fixture)
+
+from conftest import data_mesh  # noqa: E402
+from dnekit.app_runs import sha256_of  # noqa: E402
+
+pytestmark = [pytest.mark.browser, pytest.mark.xdist_group("browser")]
+TEETH = ["molar_Tooth.ply", "signdne_low.ply", "Cercocebus_atys_89373.ply"]
+
+
+def free_port() -> int:
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return probe.getsockname()[1]
+
+
+class App:
+    """`dnekit app` started as a user starts it, stopped by its pid."""
+
+    def __init__(self, settings: Path):
+        self.port = free_port()
+        self.url = f"http://127.0.0.1:{self.port}/"
+        started = time.perf_counter()
+        self.process = subprocess.Popen(
+            [sys.executable, "-m", "dnekit.cli", "app", "--port", str(self.port), "--no-browser"]
+            + ["--settings", str(settings)],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+        )
+        while True:
+            try:
+                with urllib.request.urlopen(self.url, timeout=1) as answer:
+                    assert answer.status == 200
+                    break
+            except OSError:
+                assert self.process.poll() is None, self.process.stdout.read().decode()
+                assert time.perf_counter() - started < 30, "the app did not answer"
+                time.sleep(0.05)
+        self.answered_after = time.perf_counter() - started
+
+    def stop(self) -> str:
+        self.process.terminate()
+        try:
+            self.process.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            self.process.kill()
+            self.process.wait()
+        return self.process.stdout.read().decode(errors="replace")
+
+
+def open_page(browser, app):  # noqa: F811 (the fixture)
+    context = browser.new_context(viewport={"width": 1400, "height": 1000}, accept_downloads=True)
+    page = context.new_page()
+    seen = {"errors": [], "requests": []}
+    page.on("console", lambda m: m.type == "error" and seen["errors"].append(m.text))
+    page.on("pageerror", lambda error: seen["errors"].append(str(error)))
+
+    def route(request_route):
+        url = request_route.request.url
+        if url.startswith(f"http://127.0.0.1:{app.port}/") or url.startswith(
+            f"ws://127.0.0.1:{app.port}/"
+        ):
+            request_route.continue_()
+        else:
+            seen["requests"].append(url)
+            request_route.abort()
+
+    page.route("**/*", route)
+    page.goto(app.url)
+    page.wait_for_selector("#meshes", state="attached", timeout=30_000)
+    page.wait_for_timeout(500)
+    return context, page, seen
+
+
+def downloaded(page, button: str) -> bytes:
+    with page.expect_download() as info:
+        page.click(button)
+    return Path(info.value.path()).read_bytes()
+
+
+def test_the_app_measures_as_the_command_does_and_keeps_its_settings(browser, tmp_path):  # noqa: F811
+    meshes = tmp_path / "meshes"
+    meshes.mkdir()
+    for name in TEETH:
+        shutil.copy(data_mesh(name), meshes / name)
+    (meshes / "broken.ply").write_bytes(b"ply\nformat ascii 1.0\nelement vertex 3\n")
+    settings = tmp_path / "settings.json"
+    app = App(settings)
+    try:
+        assert app.answered_after < 3.0, app.answered_after
+        context, page, seen = open_page(browser, app)
+        page.set_input_files("#meshes", [str(meshes / n) for n in [*TEETH, "broken.ply"]])
+        page.wait_for_function(
+            "document.querySelectorAll('#files tbody tr').length == 4", timeout=60_000
+        )
+        page.click("#all_metrics")
+        page.select_option("#convention", "molar")
+        page.fill("#bandwidths", "0.06 0.08")
+        page.select_option("#distance", "euclidean")
+        page.select_option("#orient", "cervix")
+        page.wait_for_timeout(500)
+        page.click("#run")
+        page.wait_for_function(
+            "document.querySelector('#progress').textContent.startsWith('Done')", timeout=180_000
+        )
+        assert page.text_content("#progress") == "Done: 3 of 4 files measured."
+        assert "broken.ply" in page.text_content("#failures")
+        ARTEFACTS.mkdir(parents=True, exist_ok=True)
+        page.screenshot(path=str(ARTEFACTS / "app_results.png"), full_page=True)
+
+        table = downloaded(page, "#download_csv")
+        record = json.loads(downloaded(page, "#download_record"))
+        # The command the record gives, run where the meshes lie under the same names.
+        done = subprocess.run(
+            [sys.executable, "-m", "dnekit.cli", *shlex.split(record["command"])[1:]],
+            cwd=meshes,
+            capture_output=True,
+            text=True,
+        )
+        assert done.returncode == 1, done.stderr  # --keep-going over the broken file
+        assert (meshes / "dnekit-metrics.csv").read_bytes() == table
+        lines = table.decode().splitlines()
+        header, rows = lines[0].split(","), [line.split(",") for line in lines[1:]]
+        assert [row[0] for row in rows] == TEETH and "ariadne_0.06" in "".join(header)
+        # The table on the page holds the same cells.
+        shown = page.locator("#results tbody tr")
+        assert shown.count() == 3
+        first = [cell.text_content() for cell in shown.nth(0).locator("td").all()]
+        assert first == rows[0]
+        assert {m["file"]: m["sha256"] for m in record["meshes"]} == {
+            n: sha256_of(meshes / n) for n in [*TEETH, "broken.ply"]
+        }
+        assert "broken.ply" in record["failed"] and record["settings"]["orient"] == "cervix"
+        xlsx = downloaded(page, "#download_xlsx")
+        assert xlsx[:2] == b"PK"  # a zip: the workbook
+
+        page.click("#save_settings")
+        page.wait_for_timeout(500)
+        saved = json.loads(settings.read_text())
+        assert saved["bandwidths"] == [0.06, 0.08] and saved["distance"] == "euclidean"
+        assert len(saved["metrics"]) == 14
+        assert seen["errors"] == [] and seen["requests"] == []
+        assert "Traceback" not in page.content()
+        context.close()
+    finally:
+        log = app.stop()
+    assert "Traceback" not in log, log[-3000:]
+
+    again = App(settings)
+    try:
+        context, page, seen = open_page(browser, again)
+        # The page starts with the saved settings.
+        assert page.input_value("#bandwidths") == "0.06 0.08"
+        assert page.input_value("#distance") == "euclidean"
+        page.fill("#bandwidths", "0.1")
+        page.click("#load_settings")
+        page.wait_for_function("document.querySelector('#bandwidths').value == '0.06 0.08'")
+        assert seen["errors"] == [] and seen["requests"] == []
+        context.close()
+    finally:
+        again.stop()
