@@ -17,11 +17,12 @@ import shutil
 import tempfile
 from dataclasses import asdict
 from pathlib import Path
+from urllib.parse import quote
 
 from . import app_runs
 from .distances import DISTANCES
 from .metrics import METRICS
-from .presets import ORIENTATIONS
+from .presets import MAP_LAYERS, ORIENTATIONS
 
 MESH_SUFFIXES = (".ply", ".obj", ".stl", ".off")
 POLL_SECONDS = 0.2
@@ -88,6 +89,21 @@ def page(settings: app_runs.AppSettings):
             ui.download_button("download_record", "Run record (JSON)"),
             class_="d-flex gap-2",
         ),
+        ui.h4("Look: what each metric counted"),
+        ui.div(
+            ui.input_select("look_file", "Specimen", []),
+            ui.input_select("map_layer", "Map", MAP_LAYERS),
+            ui.input_action_button("look", "Show"),
+            class_="d-flex gap-3 align-items-end",
+        ),
+        ui.output_ui("view"),
+        ui.output_image("map_image", height="auto"),
+        ui.div(
+            ui.download_button("download_map_png", "Map (PNG)"),
+            ui.download_button("download_map_svg", "Map (SVG)"),
+            ui.download_button("download_map_pdf", "Map (PDF)"),
+            class_="d-flex gap-2",
+        ),
         title="dnekit",
     )
 
@@ -134,15 +150,17 @@ class _Run:
         return {n: o[1] for n in self.names if (o := self.outcomes.get(n)) and o[0] == "error"}
 
 
-def server_for(settings_file: Path, max_file_mb: float | None):
-    """The app's server function, keeping its settings in `settings_file`."""
+def server_for(settings_file: Path, max_file_mb: float | None, root: Path):
+    """The app's server function, keeping its settings in `settings_file` and each
+    session's files in a folder of its own under `root` (served at /sessions, for the
+    3D views)."""
     from shiny import reactive, render, ui
 
     from . import batch
     from .check import check_file
 
     def server(input, output, session):
-        folder = Path(tempfile.mkdtemp(prefix="dnekit-app-"))
+        folder = Path(tempfile.mkdtemp(dir=root))
         added = reactive.value([])  # file names, in the order they were added
         checks = reactive.value({})
         run = reactive.value(None)
@@ -334,6 +352,95 @@ def server_for(settings_file: Path, max_file_mb: float | None):
             table = pd.read_csv(io.BytesIO(batch.csv_bytes(rows)), dtype=str, keep_default_na=False)
             return render.DataGrid(table, filters=True)
 
+        @reactive.effect
+        def _measured_choices():
+            tick.get()
+            current = run.get()
+            names = [row["file"] for row in current.rows()] if current is not None else []
+            ui.update_select("look_file", choices=names)
+
+        shown = reactive.value(None)  # (file, layer) of the view and map on the page
+
+        def looked_settings() -> app_runs.AppSettings:
+            current = run.get()
+            return current.settings if current is not None else chosen_settings()
+
+        def drawn_map(name: str, layer: str, suffix: str, dpi: int) -> Path:
+            from .formats import load_mesh
+            from .maps import map_of
+
+            settings = looked_settings()
+            target = folder / "maps" / f"{name}.{layer}.{dpi}{suffix}"
+            if not target.is_file():
+                target.parent.mkdir(exist_ok=True)
+                map_of(
+                    load_mesh(folder / name),
+                    layer,
+                    target,
+                    settings.orient,
+                    settings.bandwidths[0],
+                    settings.distance,
+                    batch.available_cores(),
+                    dpi=dpi,
+                )
+            return target
+
+        @reactive.effect
+        @reactive.event(input.look)
+        def _look():
+            from .formats import load_mesh
+            from .view import energy_figure, write_page
+
+            name, layer = input.look_file(), input.map_layer()
+            if not name:
+                note.set("Not shown: measure the files first, then choose one.")
+                return
+            settings = looked_settings()
+            page_path = folder / "views" / f"{name}.html"
+            figure, _ = energy_figure(
+                load_mesh(folder / name),
+                settings.bandwidths[0],
+                settings.distance,
+                workers=batch.available_cores(),
+            )
+            page_path.parent.mkdir(exist_ok=True)
+            write_page(figure, page_path, "shared")
+            drawn_map(name, layer, ".png", 100)
+            shown.set((name, layer))
+
+        @render.ui
+        def view():
+            if shown.get() is None:
+                return ui.div()
+            name, _ = shown.get()
+            source = f"sessions/{folder.name}/views/{quote(name)}.html"
+            return ui.tags.iframe(src=source, id="view-frame", width="100%", height="640")
+
+        @render.image
+        def map_image():
+            if shown.get() is None:
+                return None
+            name, layer = shown.get()
+            return {"src": str(drawn_map(name, layer, ".png", 100)), "width": "720px"}
+
+        def map_download(suffix: str):
+            def bytes_of():
+                if shown.get() is None:
+                    raise app_runs.ParameterError("choose a specimen and a map first")
+                name, layer = shown.get()
+                yield drawn_map(name, layer, suffix, 300).read_bytes()
+
+            return bytes_of
+
+        for suffix in (".png", ".svg", ".pdf"):
+            output(
+                render.download(
+                    map_download(suffix),
+                    filename=lambda suffix=suffix: f"{shown.get()[0]}.{shown.get()[1]}{suffix}",
+                ),
+                id=f"download_map_{suffix[1:]}",
+            )
+
         def finished() -> _Run:
             current = run.get()
             if current is None or current.pending or not current.rows():
@@ -366,11 +473,20 @@ def server_for(settings_file: Path, max_file_mb: float | None):
 
 
 def make_app(settings_file: Path | None = None, max_file_mb: float | None = None):
-    """The Shiny application, its settings kept in `settings_file`."""
+    """The Shiny application, its settings kept in `settings_file`; the sessions' files in a
+    temporary folder removed when the app ends."""
+    import atexit
+
     from shiny import App
 
     settings_file = Path(settings_file or app_runs.default_settings_file())
-    return App(page(app_runs.load_settings(settings_file)), server_for(settings_file, max_file_mb))
+    root = Path(tempfile.mkdtemp(prefix="dnekit-app-"))
+    atexit.register(shutil.rmtree, root, ignore_errors=True)
+    return App(
+        page(app_runs.load_settings(settings_file)),
+        server_for(settings_file, max_file_mb, root),
+        static_assets={"/sessions": root},
+    )
 
 
 def serve(port: int, open_browser: bool, settings_file=None, max_file_mb=None) -> None:

@@ -157,6 +157,25 @@ def test_the_app_measures_as_the_command_does_and_keeps_its_settings(browser, tm
         xlsx = downloaded(page, "#download_xlsx")
         assert xlsx[:2] == b"PK"  # a zip: the workbook
 
+        # Look: the 3D view with the layers of `dnekit view`, switched; the map of a layer.
+        page.select_option("#look_file", "molar_Tooth.ply")
+        page.select_option("#map_layer", "opc")
+        page.click("#look")
+        frame = page.frame_locator("#view-frame")
+        frame.locator("#dnekit-view canvas").first.wait_for(timeout=60_000)
+        page.wait_for_selector("#map_image img", timeout=60_000)
+        assert page.get_attribute("#map_image img", "src").startswith("data:image/png")
+        title = frame.locator("#dnekit-view .gtitle")
+        before = title.text_content()
+        frame.locator("#dnekit-view .updatemenu-header-group").click()
+        frame.locator("#dnekit-view .updatemenu-dropdown-button", has_text="OPC patches").click()
+        page.wait_for_timeout(700)
+        assert title.text_content() != before and "OPC" in title.text_content()
+        page.screenshot(path=str(ARTEFACTS / "app_look.png"), full_page=True)
+        assert downloaded(page, "#download_map_png")[:8] == b"\x89PNG\r\n\x1a\n"
+        assert downloaded(page, "#download_map_svg").lstrip()[:5] in (b"<?xml", b"<svg ")
+        assert downloaded(page, "#download_map_pdf")[:5] == b"%PDF-"
+
         page.click("#save_settings")
         page.wait_for_timeout(500)
         saved = json.loads(settings.read_text())
