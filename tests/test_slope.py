@@ -109,3 +109,41 @@ def test_bad_input_is_one_clear_error():
     vertices[:, 2] = 0.5 * vertices[:, 1]
     for scale in (1e-300, 1e-100, 1e200, 1e300):
         assert slope(Mesh(vertices * scale, faces)).slope == slope(Mesh(vertices, faces)).slope
+
+
+def test_a_vertex_without_a_normal_leaves_only_its_faces_out_of_angularity():
+    from dnekit.slope import face_angularity
+
+    V, F = grid(5)
+    V[:, 2] = 0.3 * np.sin(2 * V[:, 0]) * np.cos(V[:, 1])
+    plain = face_angularity(Mesh(V, F))
+    # One more vertex, on the middle of an edge, in two faces of zero area only: its
+    # normal is zero in single precision (as Rvcg computes it), so it has no slope.
+    a, b = F[0, 0], F[0, 1]
+    extra = len(V)
+    W = np.vstack([V, 0.5 * (V[a] + V[b])])
+    G = np.vstack([F, [[a, extra, b], [b, extra, a]]])
+    with pytest.warns(UserWarning, match="1 of 37 vertices have no normal in single precision"):
+        found = face_angularity(Mesh(W, G))
+    assert np.isnan(found[-2:]).all()
+    # The other faces as they were (to the last bits of Rvcg's single-precision normals,
+    # taken about the mesh's centre, which the extra vertex moves).
+    assert found[:-2] == pytest.approx(plain, rel=1e-9)
+    with pytest.warns(UserWarning):
+        assert angularity(Mesh(W, G)) == pytest.approx(float(np.nanmean(plain)), rel=1e-9)
+
+
+def test_every_metric_of_a_real_tooth_turned_by_its_cervix(tmp_path, capsys):
+    # Turned, one vertex of this tooth has faces whose single-precision normals cancel:
+    # angularity leaves its faces out, with a warning, and every metric is measured.
+    import csv
+
+    from dnekit.cli import main
+
+    out = tmp_path / "all.csv"
+    tooth = str(data_mesh("Theropithecus_gelada_1963-58.ply"))
+    code = main(["metrics", tooth, "--metrics", "all", "--orient", "cervix", "-o", str(out)])
+    assert code == 0
+    assert "1 of 5135 vertices have no normal in single precision" in capsys.readouterr().err
+    row = next(csv.DictReader(out.open()))
+    assert 0 < float(row["angularity"]) < 90

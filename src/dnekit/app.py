@@ -22,7 +22,7 @@ from urllib.parse import quote
 from . import app_runs
 from .distances import DISTANCES
 from .metrics import METRICS
-from .presets import MAP_LAYERS, ORIENTATIONS
+from .presets import MAP_LAYERS, ORIENTATIONS, SMOOTHING_METHODS
 
 MESH_SUFFIXES = (".ply", ".obj", ".stl", ".off")
 POLL_SECONDS = 0.2
@@ -67,6 +67,19 @@ def page(settings: app_runs.AppSettings):
         ),
         ui.input_select("distance", "ariaDNE distance", DISTANCES, selected=settings.distance),
         ui.input_select("orient", "Orientation", ORIENTATIONS, selected=settings.orient),
+        ui.input_select(
+            "prepare",
+            "Before measuring",
+            {"none": "nothing", "decimate": "decimate (MeshLab's quadric)", "smooth": "smooth"},
+            selected=settings.prepare,
+        ),
+        ui.input_numeric("prepare_faces", "decimate to faces", settings.prepare_faces, min=4),
+        ui.input_select(
+            "smooth_method", "smoothing", SMOOTHING_METHODS, selected=settings.smooth_method
+        ),
+        ui.input_numeric(
+            "smooth_iterations", "smoothing iterations", settings.smooth_iterations, min=1
+        ),
         ui.input_action_button("run", "Measure", class_="btn-primary"),
         ui.input_action_button("cancel", "Cancel"),
         ui.input_action_button("save_settings", "Save settings"),
@@ -218,6 +231,10 @@ def server_for(settings_file: Path, max_file_mb: float | None, root: Path):
                 bandwidths=bandwidths,
                 distance=input.distance(),
                 orient=input.orient(),
+                prepare=input.prepare(),
+                prepare_faces=int(input.prepare_faces() or 0),
+                smooth_method=input.smooth_method(),
+                smooth_iterations=int(input.smooth_iterations() or 0),
                 max_file_mb=limit_mb(),
             ).checked()
 
@@ -272,6 +289,10 @@ def server_for(settings_file: Path, max_file_mb: float | None, root: Path):
             ui.update_text("bandwidths", value=" ".join(f"{b:g}" for b in settings.bandwidths))
             ui.update_select("distance", selected=settings.distance)
             ui.update_select("orient", selected=settings.orient)
+            ui.update_select("prepare", selected=settings.prepare)
+            ui.update_numeric("prepare_faces", value=settings.prepare_faces)
+            ui.update_select("smooth_method", selected=settings.smooth_method)
+            ui.update_numeric("smooth_iterations", value=settings.smooth_iterations)
 
         @reactive.effect
         @reactive.event(input.save_settings)
@@ -372,7 +393,7 @@ def server_for(settings_file: Path, max_file_mb: float | None, root: Path):
             settings = looked_settings()
             target = folder / "maps" / f"{name}.{layer}.{dpi}{suffix}"
             if not target.is_file():
-                target.parent.mkdir(exist_ok=True)
+                target.parent.mkdir(parents=True, exist_ok=True)
                 map_of(
                     load_mesh(folder / name),
                     layer,
@@ -403,7 +424,7 @@ def server_for(settings_file: Path, max_file_mb: float | None, root: Path):
                 settings.distance,
                 workers=batch.available_cores(),
             )
-            page_path.parent.mkdir(exist_ok=True)
+            page_path.parent.mkdir(parents=True, exist_ok=True)
             write_page(figure, page_path, "shared")
             drawn_map(name, layer, ".png", 100)
             shown.set((name, layer))
@@ -436,7 +457,9 @@ def server_for(settings_file: Path, max_file_mb: float | None, root: Path):
             output(
                 render.download(
                     map_download(suffix),
-                    filename=lambda suffix=suffix: f"{shown.get()[0]}.{shown.get()[1]}{suffix}",
+                    filename=lambda suffix=suffix: (
+                        f"{Path(shown.get()[0]).name}.{shown.get()[1]}{suffix}"
+                    ),
                 ),
                 id=f"download_map_{suffix[1:]}",
             )

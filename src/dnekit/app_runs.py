@@ -10,7 +10,9 @@ the same names: the command of `command_line`.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
+import io
 import json
 import os
 import shlex
@@ -25,6 +27,8 @@ from .presets import PAPER_BANDWIDTH
 # The conventions of the programs (what `--preset`, `--opc-preset` and `--rfi-preset` take):
 # exact is dnekit's own footprint for RFI, the other metrics then molaR's.
 CONVENTIONS = ("molar", "morphotester", "doolkit", "exact")
+PREPARATIONS = ("none", "decimate", "smooth")
+PREPARED_FOLDER = "prepared"
 SETTINGS_VERSION = 1
 
 
@@ -38,6 +42,11 @@ class AppSettings:
     bandwidths: tuple[float, ...] = (PAPER_BANDWIDTH,)
     distance: str = "geodesic"
     orient: str = "cervix"
+    # An optional preparation before measuring (`dnekit prep`): none, decimate or smooth.
+    prepare: str = "none"
+    prepare_faces: int = 10_000
+    smooth_method: str = "hc_laplacian"
+    smooth_iterations: int = 3
     max_file_mb: float = 200.0
     version: int = field(default=SETTINGS_VERSION)
 
@@ -57,6 +66,12 @@ class AppSettings:
             raise ParameterError("bandwidths must be positive numbers")
         if len(set(self.bandwidths)) < len(self.bandwidths):
             raise ParameterError("a bandwidth is given twice")
+        from .presets import SMOOTHING_METHODS
+
+        if self.prepare not in PREPARATIONS or self.smooth_method not in SMOOTHING_METHODS:
+            raise ParameterError(f"unknown preparation: {self.prepare}, {self.smooth_method}")
+        if self.prepare_faces < 4 or self.smooth_iterations < 1:
+            raise ParameterError("a preparation needs at least 4 faces and 1 iteration")
         return self
 
 
@@ -115,11 +130,42 @@ def options(settings: AppSettings, workers: int = 1):
     )
 
 
-def command_line(settings: AppSettings, names: list[str]) -> str:
-    """The command that reproduces the app's table byte for byte, run in the folder that
-    holds the meshes under these names."""
+def measured_name(settings: AppSettings, name: str) -> str:
+    """The file a mesh is measured as: itself, or its prepared copy (binary PLY) in
+    `PREPARED_FOLDER`."""
+    if settings.prepare == "none":
+        return name
+    return f"{PREPARED_FOLDER}/{name if name.lower().endswith('.ply') else name + '.ply'}"
+
+
+def preparation_arguments(settings: AppSettings, name: str) -> list[str]:
+    """The `dnekit prep` command (without its program name) that prepares one mesh."""
+    target = measured_name(settings, name)
+    if settings.prepare == "decimate":
+        return ["prep", "decimate", name, target, "--faces", str(settings.prepare_faces)]
+    return ["prep", "smooth", name, target, "--method", settings.smooth_method] + [
+        "--iterations",
+        str(settings.smooth_iterations),
+    ]
+
+
+def commands(settings: AppSettings, names: list[str]) -> list[str]:
+    """The commands that reproduce the app's table byte for byte, run one after the other
+    in the folder that holds the meshes under these names: each mesh's preparation, if one
+    was chosen, then `dnekit metrics` (the last)."""
+    prepared = (
+        []
+        if settings.prepare == "none"
+        else [shlex.join(["dnekit", *preparation_arguments(settings, name)]) for name in names]
+    )
     words = ["dnekit", "metrics", *metric_arguments(settings), "--keep-going"]
-    return shlex.join([*words, "--output", "dnekit-metrics.csv", *names])
+    measured = [measured_name(settings, name) for name in names]
+    return [*prepared, shlex.join([*words, "--output", "dnekit-metrics.csv", *measured])]
+
+
+def command_line(settings: AppSettings, names: list[str]) -> str:
+    """The `dnekit metrics` command of `commands` (the last)."""
+    return commands(settings, names)[-1]
 
 
 def sha256_of(path: Path) -> str:
@@ -150,6 +196,7 @@ def run_record(settings: AppSettings, folder: Path, names: list[str], failures: 
         ],
         "failed": dict(failures),
         "settings": asdict(settings),
+        "commands": commands(settings, names),
         "command": command_line(settings, names),
     }
 
@@ -167,7 +214,21 @@ def measure_file(folder: str, name: str, settings: dict) -> tuple[str, object, l
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
-            row = batch.metrics_row(metrics, parsed, name)
+            if chosen.prepare != "none":
+                _prepare(chosen, name)
+            row = batch.metrics_row(metrics, parsed, measured_name(chosen, name))
         except DnekitError as error:
             return "error", str(error), [str(w.message) for w in caught]
     return "ok", row, [str(w.message) for w in caught]
+
+
+def _prepare(settings: AppSettings, name: str) -> None:
+    """The mesh's prepared copy, as its `dnekit prep` command makes it."""
+    from .arguments import check_arguments
+    from .cli import _parser
+
+    Path(PREPARED_FOLDER).mkdir(exist_ok=True)
+    arguments = _parser().parse_args(preparation_arguments(settings, name))
+    check_arguments(arguments)
+    with contextlib.redirect_stderr(io.StringIO()):  # the command's report of what it did
+        arguments.run(arguments)

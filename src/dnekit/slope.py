@@ -15,6 +15,7 @@ programs users compare with measure the steepness of a face differently:
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -146,8 +147,27 @@ def face_angularity(mesh: Mesh) -> np.ndarray:
 
     vertex_normals = vcg_vertex_normals(mesh.vertices, mesh.faces)
     heights = 90.0 - horizontal_angle(vertex_normals)
+    # A vertex whose faces' single-precision normals cancel (or all have zero area) has no
+    # normal and so no slope: the faces around it have no angularity (NaN, as doolkit's),
+    # the others are as they are.
+    undefined = ~np.isfinite(heights)
+    if undefined.any():
+        around = undefined[mesh.faces].any(axis=1)
+        warnings.warn(
+            f"{mesh.name}: {int(undefined.sum())} of {mesh.n_vertices} vertices have no "
+            f"normal in single precision (their faces' normals cancel): the angularity of "
+            f"the {int(around.sum())} faces around them is undefined and left out of the mean",
+            stacklevel=2,
+        )
+        # A stand-in height from within the others' range, which leaves the frame of
+        # unit extent, and so every other face's slope, bit for bit as it was.
+        stand_in = heights[~undefined].min() if (~undefined).any() else 0.0
+        heights = np.where(undefined, stand_in, heights)
     relief = np.column_stack([mesh.vertices[:, :2], heights])
-    return slope(Mesh(relief, mesh.faces, path=mesh.path), "doolkit").face_slopes
+    slopes = slope(Mesh(relief, mesh.faces, path=mesh.path), "doolkit").face_slopes
+    if undefined.any():
+        slopes[around] = np.nan
+    return slopes
 
 
 def angularity(mesh: Mesh) -> float:

@@ -1,0 +1,120 @@
+"""The app's settings, run record and measurement of one file (`dnekit.app_runs`), without a
+browser: the commands it records reproduce its rows byte for byte, with and without a
+preparation; settings survive a file; bad settings are refused with the reason."""
+
+import json
+import shlex
+import shutil
+import subprocess
+import sys
+from dataclasses import asdict
+
+import pytest
+
+from conftest import data_mesh
+from dnekit import app_runs, batch
+from dnekit.errors import ParameterError
+
+TEETH = ["molar_Tooth.ply", "signdne_low.ply"]
+
+
+@pytest.fixture()
+def folder(tmp_path):
+    for name in TEETH:
+        shutil.copy(data_mesh(name), tmp_path / name)
+    return tmp_path
+
+
+def run_commands(folder, commands):
+    for command in commands:
+        words = shlex.split(command)
+        assert words[0] == "dnekit"
+        done = subprocess.run(
+            [sys.executable, "-m", "dnekit.cli", *words[1:]], cwd=folder, capture_output=True
+        )
+        assert done.returncode in (0, 1), done.stderr
+    return (folder / "dnekit-metrics.csv").read_bytes()
+
+
+@pytest.mark.parametrize(
+    "settings",
+    [
+        app_runs.AppSettings(metrics=("dne", "rfi", "opc"), convention="doolkit", orient="none"),
+        app_runs.AppSettings(
+            metrics=("ariadne", "dne", "slope"),
+            convention="exact",
+            bandwidths=(0.06, 0.1),
+            distance="euclidean",
+            prepare="decimate",
+            prepare_faces=3000,
+        ),
+        app_runs.AppSettings(
+            metrics=("dne", "arc"), prepare="smooth", smooth_method="taubin", smooth_iterations=5
+        ),
+    ],
+    ids=["as-given", "decimated", "smoothed"],
+)
+def test_the_recorded_commands_reproduce_the_rows_byte_for_byte(folder, settings, tmp_path):
+    outcomes = [app_runs.measure_file(str(folder), name, asdict(settings)) for name in TEETH]
+    ok = [outcome for outcome in outcomes if outcome[0] == "ok"]
+    if settings.prepare == "decimate":
+        # signdne_low has 1,999 faces: it cannot be decimated to 3,000, and says so.
+        assert outcomes[1][0] == "error" and "signdne_low.ply" in outcomes[1][1]
+        assert len(ok) == 1
+    else:
+        assert len(ok) == 2
+    rows = [outcome[1] for outcome in ok]
+    assert rows[0]["file"] == app_runs.measured_name(settings, TEETH[0])
+    again = tmp_path / "again"
+    again.mkdir()
+    for name in TEETH:
+        shutil.copy(data_mesh(name), again / name)
+    assert run_commands(again, app_runs.commands(settings, TEETH)) == batch.csv_bytes(rows)
+
+
+def test_the_convention_sets_every_preset():
+    words = app_runs.metric_arguments(app_runs.AppSettings(convention="exact"))
+    assert words[words.index("--preset") + 1] == "molar"
+    assert words[words.index("--rfi-preset") + 1] == "exact"
+    options = app_runs.options(app_runs.AppSettings(convention="morphotester"))
+    assert (options.preset, options.opc_preset, options.rfi_preset) == ("morphotester",) * 3
+
+
+def test_settings_are_saved_loaded_and_taken_from_a_run_record(folder, tmp_path):
+    settings = app_runs.AppSettings(metrics=("dne",), convention="doolkit", bandwidths=(0.05,))
+    path = tmp_path / "conf" / "settings.json"
+    assert app_runs.load_settings(path) == app_runs.AppSettings()  # none saved yet
+    app_runs.save_settings(settings, path)
+    assert app_runs.load_settings(path) == settings
+    record = app_runs.run_record(settings, folder, TEETH, {"x.ply": "x.ply: broken"})
+    assert app_runs.settings_from(json.loads(json.dumps(record))) == settings
+    assert [m["file"] for m in record["meshes"]] == TEETH
+    assert record["meshes"][0]["sha256"] == app_runs.sha256_of(folder / TEETH[0])
+    assert record["command"] == record["commands"][-1] and "--keep-going" in record["command"]
+    assert record["versions"]["dnekit"] and record["failed"] == {"x.ply": "x.ply: broken"}
+
+
+@pytest.mark.parametrize(
+    "change, reason",
+    [
+        ({"metrics": ("nope",)}, "unknown metrics nope"),
+        ({"metrics": ()}, "none chosen"),
+        ({"convention": "matlab"}, "unknown convention"),
+        ({"bandwidths": (0.08, 0.08)}, "given twice"),
+        ({"bandwidths": (-1.0,)}, "positive"),
+        ({"prepare": "melt"}, "unknown preparation"),
+    ],
+)
+def test_bad_settings_are_refused_with_the_reason(change, reason):
+    with pytest.raises(ParameterError, match=reason):
+        app_runs.AppSettings(**change).checked()
+
+
+def test_a_file_that_is_not_settings_is_refused_with_its_name(tmp_path):
+    path = tmp_path / "settings.json"
+    path.write_text('{"colour": "red"}')
+    with pytest.raises(ParameterError, match="not settings of dnekit app: colour"):
+        app_runs.load_settings(path)
+    path.write_text("{not json")
+    with pytest.raises(ParameterError, match="settings.json: not dnekit app settings"):
+        app_runs.load_settings(path)
