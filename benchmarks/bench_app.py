@@ -38,13 +38,35 @@ TEETH = [
 ]
 
 
+def answer_time(page) -> float:
+    """Seconds from a click on Save settings to its new message on the page (a round trip
+    to the app's process), timed in the page itself."""
+    return (
+        page.evaluate(
+            """() => new Promise(resolve => {
+                const target = document.querySelector('#message');
+                const before = target.textContent;
+                const start = performance.now();
+                const watch = new MutationObserver(() => {
+                    if (target.textContent !== before) {
+                        watch.disconnect();
+                        resolve(performance.now() - start);
+                    }
+                });
+                watch.observe(target, {childList: true, subtree: true, characterData: true});
+                document.querySelector('#save_settings').click();
+            })"""
+        )
+        / 1000
+    )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--copies", type=int, default=2)
     arguments = parser.parse_args()
-    from playwright.sync_api import sync_playwright
-
     from chromium import CHROMIUM_ARGUMENTS
+    from playwright.sync_api import sync_playwright
     from test_app import App
 
     work = Path(tempfile.mkdtemp(prefix="bench-app-"))
@@ -76,24 +98,29 @@ def main() -> None:
             page.click("#all_metrics")
             page.select_option("#orient", "cervix")
             page.wait_for_timeout(500)
+            idle = [answer_time(page) for _ in range(3)]
             started = time.perf_counter()
             page.click("#run")
             page.wait_for_function(
                 "document.querySelector('#progress').textContent.startsWith('Measuring')"
             )
-            clicked = time.perf_counter()
-            page.click("#save_settings")
-            page.wait_for_function(
-                "document.querySelector('#app-message').textContent.startsWith('Settings saved')"
-            )
-            answered = time.perf_counter() - clicked
+            busy = []
+            while page.text_content("#progress").startswith("Measuring") and len(busy) < 5:
+                busy.append(answer_time(page))
+                page.wait_for_timeout(300)
             page.wait_for_function(
                 "document.querySelector('#progress').textContent.startsWith('Done')",
                 timeout=600_000,
             )
             measured = time.perf_counter() - started
             print(f"app, every metric on {len(names)} meshes: {measured:.1f} s")
-            print(f"a click during the run (Save settings) answered after {1000 * answered:.0f} ms")
+            print(
+                "a click (Save settings) answered after, idle: "
+                + ", ".join(f"{1000 * t:.0f}" for t in idle)
+                + " ms; during the run: "
+                + ", ".join(f"{1000 * t:.0f}" for t in busy)
+                + " ms"
+            )
             browser.close()
     finally:
         app.stop()

@@ -1,10 +1,30 @@
-"""MkDocs hook: the Commands page ends with every command's help, generated from dnekit's
-own parser, so that the page cannot drift from the program."""
+"""MkDocs hooks: the Commands page ends with every command's help, generated from dnekit's
+own parser, so that the page cannot drift from the program; the Methods page shows each
+metric's map on a real tooth, drawn by `dnekit.maps` while the site is built (never
+committed as images); the app's page shows the screenshots its browser test took."""
 
 import argparse
 import os
+import tempfile
+from pathlib import Path
 
-MARKER = "<!-- dnekit-help -->"
+HELP_MARKER = "<!-- dnekit-help -->"
+MAPS_MARKER = "<!-- dnekit-maps -->"
+SCREENSHOTS_MARKER = "<!-- dnekit-app-screenshots -->"
+ROOT = Path(__file__).resolve().parents[1]
+MAP_TOOTH = ROOT / "tests" / "data" / "meshes" / "molar_Tooth.ply"
+SCREENSHOTS = ROOT / "test-artefacts" / "browser"
+# What each map shows, as the Methods page says it.
+MAP_CAPTIONS = {
+    "ariadne": "ariaDNE's local energy per vertex (ε = 0.08)",
+    "dne": "DNE's energy × area per face (molaR's)",
+    "convex": "ariaDNE's convex and concave vertices",
+    "dne_discarded": "the faces DNE leaves out (boundary faces, the 0.1 % outliers)",
+    "opc": "the OPC patches, coloured by direction (molaR's bins)",
+    "slope": "each face's slope (molaR's)",
+    "arc": "each face's area-relative curvature (ARC)",
+}
+_drawn = {}
 
 
 def _helps() -> str:
@@ -21,7 +41,59 @@ def _helps() -> str:
     return "\n".join(f"### `{name}`\n\n```text\n{text.rstrip()}\n```\n" for name, text in blocks)
 
 
+def _draw_maps(folder: Path) -> dict[str, Path]:
+    """Every map layer of the shared molar, turned by its cervix: one computation of the
+    layers, one picture each."""
+    from dnekit.formats import load_mesh
+    from dnekit.layers import mesh_layers
+    from dnekit.maps import render_map
+    from dnekit.orient import cervix_orientation
+    from dnekit.presets import MAP_LAYERS
+
+    mesh = load_mesh(MAP_TOOTH)
+    layers = mesh_layers(cervix_orientation(mesh).apply(mesh), 0.08, "euclidean", 2)
+    drawn = {}
+    for layer in MAP_LAYERS:
+        drawn[layer] = render_map(layers, layer, folder / f"{layer}.png", dpi=90, units="mm")
+    return drawn
+
+
+def on_files(files, config):
+    from mkdocs.structure.files import File
+
+    folder = Path(tempfile.mkdtemp(prefix="dnekit-docs-"))
+    for layer, path in _draw_maps(folder).items():
+        files.append(File.generated(config, f"maps/{layer}.png", abs_src_path=str(path)))
+        _drawn[layer] = f"maps/{layer}.png"
+    for shot in sorted(SCREENSHOTS.glob("app_*.png")):
+        files.append(File.generated(config, f"screenshots/{shot.name}", abs_src_path=str(shot)))
+    return files
+
+
+def _maps() -> str:
+    rows = [
+        f"| `{layer}` | {MAP_CAPTIONS.get(layer, layer)} | ![{layer}]({path}) |"
+        for layer, path in _drawn.items()
+    ]
+    return "\n".join(["| layer | what it shows | molaR's example molar |", "|---|---|---|", *rows])
+
+
+def _screenshots() -> str:
+    shots = sorted(SCREENSHOTS.glob("app_*.png"))
+    if not shots:
+        return (
+            "*The screenshots are taken by the app's browser test "
+            "(`./run pytest tests/browser/test_app.py`); this site was built before it ran.*"
+        )
+    return "\n\n".join(f"![{shot.stem}](screenshots/{shot.name})" for shot in shots)
+
+
 def on_page_markdown(markdown, page, config, files):
-    if MARKER in markdown:
-        return markdown.replace(MARKER, _helps())
+    for marker, text in (
+        (HELP_MARKER, _helps),
+        (MAPS_MARKER, _maps),
+        (SCREENSHOTS_MARKER, _screenshots),
+    ):
+        if marker in markdown:
+            markdown = markdown.replace(marker, text())
     return markdown

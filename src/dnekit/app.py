@@ -121,13 +121,21 @@ def page(settings: app_runs.AppSettings):
     )
 
 
+def _background() -> None:
+    """A worker gives way to the page's own process: a click during a run is answered at
+    once even when the workers hold every core."""
+    import os
+
+    os.nice(10)
+
+
 class _Run:
     """One measurement of the added files in a pool of worker processes."""
 
     def __init__(self, folder: Path, names: list[str], settings: app_runs.AppSettings):
         self.names, self.settings = list(names), settings
         workers = max(1, min(len(names), multiprocessing.cpu_count()))
-        self.pool = multiprocessing.get_context("spawn").Pool(workers)
+        self.pool = multiprocessing.get_context("spawn").Pool(workers, _background)
         self.pending = {
             name: self.pool.apply_async(
                 app_runs.measure_file, (str(folder), name, asdict(settings))
@@ -179,6 +187,7 @@ def server_for(settings_file: Path, max_file_mb: float | None, root: Path):
         run = reactive.value(None)
         tick = reactive.value(0)
         note = reactive.value("")
+        saves = reactive.value(0)
         session.on_ended(lambda: shutil.rmtree(folder, ignore_errors=True))
 
         def limit_mb() -> float:
@@ -299,7 +308,8 @@ def server_for(settings_file: Path, max_file_mb: float | None, root: Path):
         def _save():
             try:
                 app_runs.save_settings(chosen_settings(), settings_file)
-                note.set(f"Settings saved to {settings_file}.")
+                saves.set(saves.get() + 1)
+                note.set(f"Settings saved to {settings_file} (save {saves.get()} of this visit).")
             except (app_runs.ParameterError, OSError) as error:
                 note.set(f"Settings not saved: {error}")
 

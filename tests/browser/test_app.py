@@ -157,6 +157,20 @@ def test_the_app_measures_as_the_command_does_and_keeps_its_settings(browser, tm
         xlsx = downloaded(page, "#download_xlsx")
         assert xlsx[:2] == b"PK"  # a zip: the workbook
 
+        # A run cancelled at once stops its workers, says so, and the next run works.
+        page.click("#run")
+        page.click("#cancel")
+        page.wait_for_function(
+            "document.querySelector('#progress').textContent.startsWith('Cancelled')",
+            timeout=30_000,
+        )
+        assert "cancelled" in page.text_content("#failures")
+        page.click("#run")
+        page.wait_for_function(
+            "document.querySelector('#progress').textContent.startsWith('Done')", timeout=180_000
+        )
+        assert downloaded(page, "#download_csv") == table
+
         # Look: the 3D view with the layers of `dnekit view`, switched; the map of a layer.
         page.select_option("#look_file", "molar_Tooth.ply")
         page.select_option("#map_layer", "opc")
