@@ -89,7 +89,7 @@ def test_settings_are_saved_loaded_and_taken_from_a_run_record(folder, tmp_path)
     record = app_runs.run_record(settings, folder, TEETH, {"x.ply": "x.ply: broken"})
     assert app_runs.settings_from(json.loads(json.dumps(record))) == settings
     assert [m["file"] for m in record["meshes"]] == TEETH
-    assert record["meshes"][0]["sha256"] == app_runs.sha256_of(folder / TEETH[0])
+    assert record["meshes"][0]["sha256"] == batch.sha256_of(folder / TEETH[0])
     assert record["command"] == record["commands"][-1] and "--keep-going" in record["command"]
     assert record["versions"]["dnekit"] and record["failed"] == {"x.ply": "x.ply: broken"}
 

@@ -101,3 +101,42 @@ def test_the_command_line_is_argument_parsing_in_short_functions(module):
         assert len(path.read_text().splitlines()) <= 400
     too_long = {name: n for name, n in _function_lengths(path).items() if n > 80}
     assert too_long == {}
+
+
+def test_a_commands_run_record_reproduces_its_table(tmp_path):
+    import json
+    import shlex
+    import shutil
+    import subprocess
+    import sys
+
+    for name in TEETH:
+        shutil.copy(data_mesh(name), tmp_path / name)
+    (tmp_path / "broken.ply").write_bytes(b"ply\nformat ascii 1.0\n")
+    words = ["metrics", *TEETH, "broken.ply", "--metrics", "dne,rfi,slope", "--keep-going"]
+    words += ["--orient", "cervix", "-o", "table.csv", "--record", "record.json"]
+    done = subprocess.run(
+        [sys.executable, "-m", "dnekit.cli", *words], cwd=tmp_path, capture_output=True
+    )
+    assert done.returncode == 1  # the broken file, reported; the others written
+    record = json.loads((tmp_path / "record.json").read_text())
+    assert record["command"] == shlex.join(["dnekit", *words]) == record["commands"][-1]
+    assert [m["file"] for m in record["meshes"]] == [*TEETH, "broken.ply"]
+    assert record["meshes"][0]["sha256"] == batch.sha256_of(tmp_path / TEETH[0])
+    assert list(record["failed"]) == ["broken.ply"] and record["settings"]["orient"] == "cervix"
+    assert record["versions"]["dnekit"] and record["lock_sha256"]
+    table = (tmp_path / "table.csv").read_bytes()
+    (tmp_path / "table.csv").unlink()
+    again = shlex.split(record["command"])[1:]
+    subprocess.run([sys.executable, "-m", "dnekit.cli", *again], cwd=tmp_path, capture_output=True)
+    assert (tmp_path / "table.csv").read_bytes() == table
+
+
+def test_a_record_may_not_be_the_table_or_an_input(tmp_path):
+    tooth = str(data_mesh("signdne_low.ply"))
+    assert (
+        main(["dne", tooth, "-o", str(tmp_path / "t.csv"), "--record", str(tmp_path / "t.csv")])
+        == 1
+    )
+    assert main(["dne", tooth, "--record", tooth]) == 1
+    assert not (tmp_path / "t.csv").exists()

@@ -9,6 +9,7 @@ still written (exit status 1). The others (check, prep, view, map, synth) act on
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 from . import batch
 from .errors import ParameterError
@@ -28,8 +29,29 @@ def run_table(args, rows_for, more_outputs=None) -> int:
     )
     if measured.rows:
         extra = more_outputs() if more_outputs is not None else []
+        if args.record is not None:
+            extra.append((args.record, batch.record_bytes(_record(args, measured))))
         batch.write_table(measured.rows, args.output, extra)
     return 1 if measured.failures or not measured.rows else 0
+
+
+# Options that are where the command writes, not how it measures.
+_NOT_SETTINGS = ("run", "debug", "command_words", "meshes", "output", "record", "per_vertex")
+
+
+def _record(args, measured) -> dict:
+    """The run record of a measuring command: its options and its own command line."""
+    import shlex
+
+    settings = {
+        name: str(value) if isinstance(value, Path) else value
+        for name, value in vars(args).items()
+        if name not in _NOT_SETTINGS
+    }
+    command = shlex.join(["dnekit", *args.command_words])
+    return batch.run_record(
+        [str(path) for path in args.meshes], dict(measured.failures), settings, [command]
+    )
 
 
 def run_check(args) -> int:

@@ -57,6 +57,12 @@ def page(settings: app_runs.AppSettings):
     ]
     sidebar = ui.sidebar(
         ui.input_file("meshes", "Add meshes", multiple=True, accept=list(MESH_SUFFIXES)),
+        ui.input_file("mesh_folder", "Add a folder of meshes", multiple=True),
+        # The browser picks a whole folder for this input (its meshes are kept, the rest
+        # named and left out).
+        ui.tags.script(
+            "document.getElementById('mesh_folder').setAttribute('webkitdirectory', '');"
+        ),
         ui.input_action_button("all_metrics", "Every metric"),
         *choices,
         ui.input_select(
@@ -171,6 +177,16 @@ class _Run:
         return {n: o[1] for n in self.names if (o := self.outcomes.get(n)) and o[0] == "error"}
 
 
+def status(current: _Run | None, name: str) -> str:
+    """A file's state in the current run: waiting, measured, or its reason."""
+    if current is None or name not in current.names:
+        return "not measured yet" if current is None else "added after the run"
+    outcome = current.outcomes.get(name)
+    if outcome is None:
+        return "measuring"
+    return "measured" if outcome[0] == "ok" else outcome[1]
+
+
 def server_for(settings_file: Path, max_file_mb: float | None, root: Path):
     """The app's server function, keeping its settings in `settings_file` and each
     session's files in a folder of its own under `root` (served at /sessions, for the
@@ -199,9 +215,17 @@ def server_for(settings_file: Path, max_file_mb: float | None, root: Path):
 
         @reactive.effect
         @reactive.event(input.meshes)
-        def _add():
+        def _add_files():
+            _add(input.meshes() or [])
+
+        @reactive.effect
+        @reactive.event(input.mesh_folder)
+        def _add_folder():
+            _add(input.mesh_folder() or [])
+
+        def _add(infos):
             names, found = list(added.get()), dict(checks.get())
-            for info in input.meshes() or []:
+            for info in infos:
                 name = Path(info["name"]).name
                 if Path(name).suffix.lower() not in MESH_SUFFIXES:
                     found[name] = {
@@ -343,11 +367,19 @@ def server_for(settings_file: Path, max_file_mb: float | None, root: Path):
 
         @render.data_frame
         def files():
-            found = checks.get()
             import pandas as pd
 
-            table = pd.DataFrame([{c: found[n].get(c, "") for c in CHECK_SHOWN} for n in found])
-            return render.DataGrid(table if len(table) else pd.DataFrame(columns=CHECK_SHOWN))
+            found = checks.get()
+            tick.get()
+            current = run.get()
+            table = pd.DataFrame(
+                [
+                    {**{c: found[n].get(c, "") for c in CHECK_SHOWN}, "status": status(current, n)}
+                    for n in found
+                ]
+            )
+            columns = [*CHECK_SHOWN, "status"]
+            return render.DataGrid(table if len(table) else pd.DataFrame(columns=columns))
 
         @render.text
         def progress():
@@ -500,7 +532,7 @@ def server_for(settings_file: Path, max_file_mb: float | None, root: Path):
             record = app_runs.run_record(
                 current.settings, folder, current.names, current.failures()
             )
-            yield (json.dumps(record, indent=1) + "\n").encode()
+            yield batch.record_bytes(record)
 
     return server
 

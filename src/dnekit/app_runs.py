@@ -11,7 +11,6 @@ the same names: the command of `command_line`.
 from __future__ import annotations
 
 import contextlib
-import hashlib
 import io
 import json
 import os
@@ -168,37 +167,12 @@ def command_line(settings: AppSettings, names: list[str]) -> str:
     return commands(settings, names)[-1]
 
 
-def sha256_of(path: Path) -> str:
-    digest = hashlib.sha256()
-    with open(path, "rb") as stream:
-        for block in iter(lambda: stream.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
-
-
 def run_record(settings: AppSettings, folder: Path, names: list[str], failures: dict) -> dict:
-    """What produced a table: dnekit's and the libraries' versions, the lock file's hash,
-    each mesh's SHA-256 and size, every setting, the files that failed and why, and the
-    command line that reproduces the table."""
-    from .summary import lock_digest, versions
+    """The batch layer's run record (`dnekit.batch.run_record`) of a table of the app: every
+    setting, and the commands that reproduce it in the folder that holds the meshes."""
+    from .batch import run_record as record
 
-    return {
-        "dnekit_run_record": 1,
-        "versions": versions((*versions().keys(), "shapely", "libigl", "shiny")),
-        "lock_sha256": lock_digest(),
-        "meshes": [
-            {
-                "file": name,
-                "sha256": sha256_of(Path(folder) / name),
-                "bytes": (Path(folder) / name).stat().st_size,
-            }
-            for name in names
-        ],
-        "failed": dict(failures),
-        "settings": asdict(settings),
-        "commands": commands(settings, names),
-        "command": command_line(settings, names),
-    }
+    return record(names, failures, asdict(settings), commands(settings, names), folder)
 
 
 def measure_file(folder: str, name: str, settings: dict) -> tuple[str, object, list[str]]:

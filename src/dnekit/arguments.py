@@ -25,8 +25,14 @@ def check_arguments(args) -> None:
     outputs = (
         [] if getattr(args, "kind", None) == "molars" else [(label, getattr(args, "output", None))]
     )
+    record = getattr(args, "record", None)
+    if record is not None:
+        output = getattr(args, "output", None)
+        if output is not None and os.path.abspath(output) == os.path.abspath(record):
+            raise ParameterError(f"{record}: --record is also the --output table")
+        outputs.append(("--record", record))
     for option, target in outputs:
-        if target is None or (label == "--output" and str(target) == "-"):
+        if target is None or (option == "--output" and str(target) == "-"):
             continue
         target = Path(target)
         for source in inputs:

@@ -11,7 +11,9 @@ the parser built from the registries (`dnekit.metrics`) and presets (`dnekit.pre
 from __future__ import annotations
 
 import csv
+import hashlib
 import io
+import json
 import os
 import sys
 import warnings
@@ -339,6 +341,48 @@ def per_vertex_names(paths) -> dict[str, str]:
         for number, path in enumerate(group[1:], start=2):
             names[path] = f"{number}__{names[path]}"
     return names
+
+
+def sha256_of(path: Path) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as stream:
+        for block in iter(lambda: stream.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def run_record(
+    files: list[str], failures: dict, settings: dict, commands: list[str], folder=None
+) -> dict:
+    """What produced a table: dnekit's and the libraries' versions, the lock file's hash,
+    each mesh's SHA-256 and size (`files` as the commands name them, in `folder` or the
+    working directory), every setting, the files that failed and why, and the commands that
+    reproduce the table byte for byte, run one after the other there (``command``: the
+    last, the one that measures)."""
+    from .summary import lock_digest, versions
+
+    where = Path(folder) if folder is not None else Path()
+    return {
+        "dnekit_run_record": 1,
+        "versions": versions((*versions().keys(), "shapely", "libigl")),
+        "lock_sha256": lock_digest(),
+        "meshes": [
+            {
+                "file": str(name),
+                "sha256": sha256_of(where / name),
+                "bytes": (where / name).stat().st_size,
+            }
+            for name in files
+        ],
+        "failed": dict(failures),
+        "settings": settings,
+        "commands": list(commands),
+        "command": commands[-1],
+    }
+
+
+def record_bytes(record: dict) -> bytes:
+    return (json.dumps(record, indent=1) + "\n").encode()
 
 
 def csv_bytes(rows: Rows) -> bytes:

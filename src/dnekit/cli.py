@@ -51,6 +51,8 @@ def _terminate(signum, frame):
 def main(argv: list[str] | None = None) -> int:
     parser = _parser()
     args = parser.parse_args(argv)
+    # The words of the command, for a run record (--record).
+    args.command_words = list(sys.argv[1:] if argv is None else argv)
     if not hasattr(args, "run"):
         parser.print_help()
         return 2
@@ -104,6 +106,13 @@ def _parser() -> argparse.ArgumentParser:
         "--keep-going",
         action="store_true",
         help="on a bad file, report it and still write the other files' rows",
+    )
+    common.add_argument(
+        "--record",
+        type=Path,
+        metavar="FILE",
+        help="also write a run record (JSON): versions, the lock's hash, each mesh's SHA-256, "
+        "every option, the files that failed, and the command that reproduces the table",
     )
     for add in (
         _check_command,

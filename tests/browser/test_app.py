@@ -25,7 +25,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from chromium import ARTEFACTS, browser  # noqa: E402, F401 (browser: the fixture)
 
 from conftest import data_mesh  # noqa: E402
-from dnekit.app_runs import sha256_of  # noqa: E402
+from dnekit.batch import sha256_of  # noqa: E402
 
 pytestmark = [pytest.mark.browser, pytest.mark.xdist_group("browser")]
 TEETH = ["molar_Tooth.ply", "signdne_low.ply", "Cercocebus_atys_89373.ply"]
@@ -40,13 +40,13 @@ def free_port() -> int:
 class App:
     """`dnekit app` started as a user starts it, stopped by its pid."""
 
-    def __init__(self, settings: Path):
+    def __init__(self, settings: Path, *options: str):
         self.port = free_port()
         self.url = f"http://127.0.0.1:{self.port}/"
         started = time.perf_counter()
         self.process = subprocess.Popen(
             [sys.executable, "-m", "dnekit.cli", "app", "--port", str(self.port), "--no-browser"]
-            + ["--settings", str(settings)],
+            + ["--settings", str(settings), *options],
             stdout=subprocess.PIPE,
             stderr=subprocess.STDOUT,
         )
@@ -145,11 +145,15 @@ def test_the_app_measures_as_the_command_does_and_keeps_its_settings(browser, tm
         lines = table.decode().splitlines()
         header, rows = lines[0].split(","), [line.split(",") for line in lines[1:]]
         assert [row[0] for row in rows] == TEETH and "ariadne_0.06" in "".join(header)
-        # The table on the page holds the same cells.
+        # The table on the page holds the same cells, and says how each file went.
         shown = page.locator("#results tbody tr")
         assert shown.count() == 3
-        first = [cell.text_content() for cell in shown.nth(0).locator("td").all()]
-        assert first == rows[0]
+        for k, row in enumerate(rows):
+            assert [cell.text_content() for cell in shown.nth(k).locator("td").all()] == row
+        statuses = [
+            row.locator("td").last.text_content() for row in page.locator("#files tbody tr").all()
+        ]
+        assert statuses[:3] == ["measured"] * 3 and "broken.ply" in statuses[3]
         assert {m["file"]: m["sha256"] for m in record["meshes"]} == {
             n: sha256_of(meshes / n) for n in [*TEETH, "broken.ply"]
         }
@@ -180,11 +184,17 @@ def test_the_app_measures_as_the_command_does_and_keeps_its_settings(browser, tm
         page.wait_for_selector("#map_image img", timeout=60_000)
         assert page.get_attribute("#map_image img", "src").startswith("data:image/png")
         title = frame.locator("#dnekit-view .gtitle")
-        before = title.text_content()
+        view = next(f for f in page.frames if "/views/" in f.url)
+        legend = """() => { const gd = document.getElementById('dnekit-view');
+            const shown = gd._fullData.filter(t => t.visible === true);
+            return shown.map(t => (t.colorbar && t.colorbar.title && t.colorbar.title.text)
+                || t.name || '').join(' | '); }"""
+        before, legend_before = title.text_content(), view.evaluate(legend)
         frame.locator("#dnekit-view .updatemenu-header-group").click()
         frame.locator("#dnekit-view .updatemenu-dropdown-button", has_text="OPC patches").click()
         page.wait_for_timeout(700)
         assert title.text_content() != before and "OPC" in title.text_content()
+        assert view.evaluate(legend) != legend_before
         page.screenshot(path=str(ARTEFACTS / "app_look.png"), full_page=True)
         assert downloaded(page, "#download_map_png")[:8] == b"\x89PNG\r\n\x1a\n"
         assert downloaded(page, "#download_map_svg").lstrip()[:5] in (b"<?xml", b"<svg ")
@@ -202,7 +212,13 @@ def test_the_app_measures_as_the_command_does_and_keeps_its_settings(browser, tm
         log = app.stop()
     assert "Traceback" not in log, log[-3000:]
 
-    again = App(settings)
+    (tmp_path / "record.json").write_text(json.dumps(record))
+    folder = tmp_path / "folder"
+    folder.mkdir()
+    shutil.copy(data_mesh("signdne_low.ply"), folder)  # 59 KB
+    shutil.copy(data_mesh("Cercocebus_atys_89373.ply"), folder)  # 297 KB
+    (folder / "notes.txt").write_text("collected 2019")
+    again = App(settings, "--max-file-mb", "0.1")
     try:
         context, page, seen = open_page(browser, again)
         # The page starts with the saved settings.
@@ -211,7 +227,24 @@ def test_the_app_measures_as_the_command_does_and_keeps_its_settings(browser, tm
         page.fill("#bandwidths", "0.1")
         page.click("#load_settings")
         page.wait_for_function("document.querySelector('#bandwidths').value == '0.06 0.08'")
+        # A run record is settings too.
+        page.fill("#bandwidths", "0.1")
+        page.select_option("#distance", "geodesic")
+        page.set_input_files("#record", str(tmp_path / "record.json"))
+        page.wait_for_function("document.querySelector('#distance').value == 'euclidean'")
+        assert page.input_value("#bandwidths") == "0.06 0.08"
+        # A folder: its meshes checked, the one above the size limit and the other file
+        # named with their reasons.
+        page.set_input_files("#mesh_folder", str(folder))
+        page.wait_for_function(
+            "document.querySelectorAll('#files tbody tr').length == 3", timeout=60_000
+        )
+        files = page.text_content("#files")
+        assert "larger than 0.1 MB" in files and "not a PLY, OBJ, STL or OFF file" in files
+        assert "signdne_low.ply" in files
         assert seen["errors"] == [] and seen["requests"] == []
+        assert "Traceback" not in page.content()
         context.close()
     finally:
-        again.stop()
+        log = again.stop()
+    assert "Traceback" not in log, log[-3000:]
