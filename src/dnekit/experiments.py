@@ -628,9 +628,11 @@ def first_specimen(specimens: pd.DataFrame, settings: dict) -> list[str]:
 
 
 def first_of_genera(specimens: pd.DataFrame, settings: dict) -> list[str]:
-    """The first specimen of each genus (sorted by genus), of the first
-    ``settings["genera"]`` genera (None: every genus)."""
-    return first_of_each_genus(specimens, settings)[: settings.get("genera")]
+    """The first specimen of each of the first ``settings["genera"]`` genera (None: every
+    genus), in the sheet's order, so that a specimen added at the end of the sheet changes
+    none of them."""
+    firsts = specimens.drop_duplicates("genus").specimen_id.tolist()
+    return firsts[: settings.get("genera")]
 
 
 def first_specimens(specimens: pd.DataFrame, settings: dict) -> list[str]:

@@ -79,6 +79,12 @@ class Visit:
         self.context.close()
 
 
+# One browser for every test module of a process that asks for it: each module imports the
+# fixture, so each has a session fixture of its own, and Playwright's synchronous API can run
+# only one at a time in a process.
+_SHARED = {"users": 0}
+
+
 @pytest.fixture(scope="session")
 def browser():
     try:
@@ -87,9 +93,18 @@ def browser():
         pytest.skip(str(reason))
     from playwright.sync_api import sync_playwright
 
-    with sync_playwright() as playwright:
-        browser = playwright.chromium.launch(
+    if _SHARED["users"] == 0:
+        manager = sync_playwright()
+        playwright = manager.__enter__()
+        _SHARED["manager"] = manager
+        _SHARED["browser"] = playwright.chromium.launch(
             executable_path=shutil.which("chromium"), headless=True, args=CHROMIUM_ARGUMENTS
         )
-        yield browser
-        browser.close()
+    _SHARED["users"] += 1
+    try:
+        yield _SHARED["browser"]
+    finally:
+        _SHARED["users"] -= 1
+        if _SHARED["users"] == 0:
+            _SHARED.pop("browser").close()
+            _SHARED.pop("manager").__exit__(None, None, None)
