@@ -356,22 +356,40 @@ def eps_selection(criteria: pd.DataFrame, chosen: pd.DataFrame, path) -> None:
     _save(figure, path)
 
 
-def robustness_heatmap(wide: pd.DataFrame, path) -> None:
-    """Metric x perturbation: each metric's mean CV (log colour scale, with a colour bar;
-    the value in each cell), rows sorted by the mean rank, the most robust on top."""
+def _log_heatmap(axis, values: np.ndarray, text, fontsize: float):
+    """Cells coloured by |value| on a log scale (non-positive ones blank), each with
+    `text(row, column, value)` in it, legible on its colour; returns the image and its norm."""
     from matplotlib.colors import LogNorm
 
-    plt = _pyplot()
-    wide = wide.sort_values("mean_rank", kind="mergesort")
-    columns = [c for c in wide.columns if c.endswith("_cv")]
-    values = wide[columns].to_numpy(dtype=float)
     magnitude = np.abs(values)
     positive = magnitude[np.isfinite(magnitude) & (magnitude > 0)]
-    figure, axis = plt.subplots(figsize=(1.3 * len(columns) + 3, 0.32 * len(wide) + 1.6))
     norm = LogNorm(vmin=positive.min(), vmax=positive.max()) if len(positive) else None
     image = axis.imshow(
         np.where(magnitude > 0, magnitude, np.nan), cmap="viridis", norm=norm, aspect="auto"
     )
+    for (row, column), value in np.ndenumerate(values):
+        if np.isfinite(value):
+            axis.text(
+                column,
+                row,
+                text(row, column, value),
+                ha="center",
+                va="center",
+                fontsize=fontsize,
+                color="white" if norm is None or norm(abs(value)) < 0.5 else "black",
+            )
+    return image
+
+
+def robustness_heatmap(wide: pd.DataFrame, path) -> None:
+    """Metric x perturbation: each metric's mean CV (log colour scale, with a colour bar;
+    the value in each cell), rows sorted by the mean rank, the most robust on top."""
+    plt = _pyplot()
+    wide = wide.sort_values("mean_rank", kind="mergesort")
+    columns = [c for c in wide.columns if c.endswith("_cv")]
+    values = wide[columns].to_numpy(dtype=float)
+    figure, axis = plt.subplots(figsize=(1.3 * len(columns) + 3, 0.32 * len(wide) + 1.6))
+    image = _log_heatmap(axis, values, lambda row, column, value: f"{value:.2g}", 6)
     axis.set_xticks(
         range(len(columns)),
         [c.removesuffix("_cv").replace("_", " ") for c in columns],
@@ -380,17 +398,6 @@ def robustness_heatmap(wide: pd.DataFrame, path) -> None:
         fontsize=8,
     )
     axis.set_yticks(range(len(wide)), wide.metric, fontsize=8)
-    for (row, column), value in np.ndenumerate(values):
-        if np.isfinite(value):
-            axis.text(
-                column,
-                row,
-                f"{value:.2g}",
-                ha="center",
-                va="center",
-                fontsize=6,
-                color="white" if norm is None or norm(abs(value)) < 0.5 else "black",
-            )
     colour_bar = figure.colorbar(image, ax=axis)
     colour_bar.set_label("mean coefficient of variation (log scale)")
     axis.set_title("Robustness of each metric to each perturbation (teeth)", fontsize=9)
@@ -401,7 +408,6 @@ def protocol_heatmap(wide: pd.DataFrame, diet: pd.DataFrame, path) -> None:
     """Metric x protocol (`dnekit.agreement.agreement_wide`): the mean CV against the
     reference protocol (log colour scale) with the ICC(A,1) under it in each cell; a red frame
     where the metric's diet conclusion changes under that protocol."""
-    from matplotlib.colors import LogNorm
     from matplotlib.patches import Rectangle
 
     plt = _pyplot()
@@ -414,25 +420,11 @@ def protocol_heatmap(wide: pd.DataFrame, diet: pd.DataFrame, path) -> None:
         return
     cvs = wide[[f"{name}_cv" for name in names]].to_numpy(dtype=float)
     iccs = wide[[f"{name}_icc" for name in names]].to_numpy(dtype=float)
-    magnitude = np.abs(cvs)
-    positive = magnitude[np.isfinite(magnitude) & (magnitude > 0)]
-    norm = LogNorm(vmin=positive.min(), vmax=positive.max()) if len(positive) else None
-    image = axis.imshow(
-        np.where(magnitude > 0, magnitude, np.nan), cmap="viridis", norm=norm, aspect="auto"
+    image = _log_heatmap(
+        axis, cvs, lambda row, column, value: f"{value:.2g}\nICC {iccs[row, column]:.2f}", 5.5
     )
     axis.set_xticks(range(len(names)), names, rotation=30, ha="right", fontsize=8)
     axis.set_yticks(range(len(wide)), wide.metric, fontsize=8)
-    for (row, column), value in np.ndenumerate(cvs):
-        if np.isfinite(value):
-            axis.text(
-                column,
-                row,
-                f"{value:.2g}\nICC {iccs[row, column]:.2f}",
-                ha="center",
-                va="center",
-                fontsize=5.5,
-                color="white" if norm is None or norm(abs(value)) < 0.5 else "black",
-            )
     moved = diet[diet.conclusion_changes.astype(bool)]
     changed = set(zip(moved.metric, moved.protocol, strict=True))
     for row, metric in enumerate(wide.metric):
