@@ -204,7 +204,16 @@ def server_for(settings_file: Path, max_file_mb: float | None, root: Path):
         tick = reactive.value(0)
         note = reactive.value("")
         saves = reactive.value(0)
-        session.on_ended(lambda: shutil.rmtree(folder, ignore_errors=True))
+
+        def _ended():
+            # A page closed during a run: its workers stop, and its files go.
+            current = ended_run.get("run")
+            if current is not None and current.pending:
+                current.cancel()
+            shutil.rmtree(folder, ignore_errors=True)
+
+        ended_run = {}  # the session's run, for _ended (reactive values are not read there)
+        session.on_ended(_ended)
 
         def limit_mb() -> float:
             return (
@@ -292,7 +301,8 @@ def server_for(settings_file: Path, max_file_mb: float | None, root: Path):
                 note.set("Add meshes first.")
                 return
             note.set("")
-            run.set(_Run(folder, added.get(), settings))
+            run.set(started := _Run(folder, added.get(), settings))
+            ended_run["run"] = started
 
         @reactive.effect
         @reactive.event(input.cancel)
@@ -372,9 +382,13 @@ def server_for(settings_file: Path, max_file_mb: float | None, root: Path):
             found = checks.get()
             tick.get()
             current = run.get()
+            kept = added.get()
             table = pd.DataFrame(
                 [
-                    {**{c: found[n].get(c, "") for c in CHECK_SHOWN}, "status": status(current, n)}
+                    {
+                        **{c: found[n].get(c, "") for c in CHECK_SHOWN},
+                        "status": status(current, n) if n in kept else "left out",
+                    }
                     for n in found
                 ]
             )

@@ -71,6 +71,17 @@ class App:
         return self.process.stdout.read().decode(errors="replace")
 
 
+def workers_of(pid: int) -> list[int]:
+    """The app's measuring worker processes (multiprocessing's spawned children)."""
+    import psutil
+
+    return [
+        child.pid
+        for child in psutil.Process(pid).children(recursive=True)
+        if "spawn_main" in " ".join(child.cmdline())
+    ]
+
+
 def open_page(browser, app):  # noqa: F811 (the fixture)
     context = browser.new_context(viewport={"width": 1400, "height": 1000}, accept_downloads=True)
     page = context.new_page()
@@ -241,10 +252,21 @@ def test_the_app_measures_as_the_command_does_and_keeps_its_settings(browser, tm
         )
         files = page.text_content("#files")
         assert "larger than 0.1 MB" in files and "not a PLY, OBJ, STL or OFF file" in files
-        assert "signdne_low.ply" in files
+        assert "signdne_low.ply" in files and files.count("left out") == 2
         assert seen["errors"] == [] and seen["requests"] == []
         assert "Traceback" not in page.content()
+        # A page closed during a run: its workers are stopped.
+        page.click("#run")
+        page.wait_for_function(
+            "document.querySelector('#progress').textContent.startsWith('Measuring')"
+        )
+        # (Left alone, a finished run's idle workers would wait for work that never comes.)
+        assert workers_of(again.process.pid) != []
         context.close()
+        deadline = time.perf_counter() + 20
+        while workers_of(again.process.pid) and time.perf_counter() < deadline:
+            time.sleep(0.2)
+        assert workers_of(again.process.pid) == []
     finally:
         log = again.stop()
     assert "Traceback" not in log, log[-3000:]
