@@ -178,7 +178,7 @@ class _Run:
 
 
 def status(current: _Run | None, name: str) -> str:
-    """A file's state in the current run: waiting, measured, or its reason."""
+    """A file's state in the current run: measuring, measured, or its reason."""
     if current is None or name not in current.names:
         return "not measured yet" if current is None else "added after the run"
     outcome = current.outcomes.get(name)

@@ -27,6 +27,7 @@ register_metric(
         lambda mesh, options: {"crown_height": repr(crown_height(mesh))},
         lambda mesh, bandwidths, **_: {"crown_height": crown_height(mesh)},
         needs_orientation=True,
+        family="size and shape",
     )
 )
 
