@@ -1,9 +1,11 @@
-"""The paper profile's cost per specimen, measured on two specimens and projected for 70.
+"""The paper profile's cost per specimen, measured on two specimens and projected for 70,
+optionally beside a baseline commit in the same run.
 
 Run from the repository root, after `./run true` has built the environment:
 
-    ./run python benchmarks/bench_paper_profile.py            # two specimens (~10 min)
-    ./run python benchmarks/bench_paper_profile.py --keep DIR # keep the study folder
+    ./run python benchmarks/bench_paper_profile.py                    # this checkout (~5 min)
+    ./run python benchmarks/bench_paper_profile.py --baseline COMMIT  # COMMIT first, then it
+    ./run python benchmarks/bench_paper_profile.py --keep DIR         # keep the study folders
 
 A copy of the workflow in a temporary folder runs the paper profile
 (`workflow/profiles/paper`: 70 synthetic molars, every other specimen a re-meshing donor,
@@ -14,6 +16,11 @@ benchmark file; the per-specimen cost is the sum over one specimen's jobs, and t
 projection is 70 of those over 2 cores. The jobs that run once per study (the sin-surfaces,
 the smoothing series, tables and figures) are not in it: their cost is printed apart where
 it was measured.
+
+With `--baseline`, the commit is checked out (`git worktree`) and its profile runs first,
+with its own package first on PYTHONPATH, then this checkout's (its working tree as it is):
+each job side by side, the speed-up, and whether every per-specimen table the two wrote is
+byte for byte the same. The last line is always this checkout's projection in hours.
 """
 
 from __future__ import annotations
@@ -45,34 +52,41 @@ SPECIMENS = 70
 CORES = 2
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--keep", type=Path, help="run in this folder and keep it")
-    args = parser.parse_args()
-    print(
-        f"machine: {platform.machine()}, {len(os.sched_getaffinity(0))} cores, "
-        f"Python {platform.python_version()}"
-    )
-    folder = args.keep or Path(tempfile.mkdtemp(prefix="dnekit_paper_profile_"))
+TABLES = (
+    "triangle_count",
+    "remeshing",
+    "remeshing_transfers",
+    "noise",
+    "smoothing",
+    "diet",
+    "eps_profile",
+)
+
+
+def copy_workflow(source: Path, folder: Path) -> None:
     folder.mkdir(parents=True, exist_ok=True)
     for part in ("Snakefile", "workflow", "config"):
-        source = ROOT / part
-        if source.is_dir():
-            shutil.copytree(source, folder / part, dirs_exist_ok=True)
+        if (source / part).is_dir():
+            shutil.copytree(source / part, folder / part, dirs_exist_ok=True)
         else:
-            shutil.copy(source, folder / part)
+            shutil.copy(source / part, folder / part)
 
+
+def run_profile(source: Path, folder: Path) -> dict:
+    """Run the two specimens' jobs of `source`'s paper profile (its workflow and package) in
+    `folder`: the wall time, each job's seconds, the mean prepare job and the tables."""
+    copy_workflow(source, folder)
     sys.path.insert(0, str(ROOT / "src"))
     from dnekit.synthetic import GENERA
 
-    genera = list(GENERA)[:2]
-    specimens = [f"{genus}_01" for genus in genera]
+    specimens = [f"{genus}_01" for genus in list(GENERA)[:2]]
     targets = [
         f"results/experiments/{job}/{specimen}.csv"
         for specimen in specimens
         for job in ("triangle_count", "remeshing", "noise", "smoothing", "diet", "eps_profile")
     ]
     targets += [f"results/views/{specimen}.html" for specimen in specimens]
+    env = {**os.environ, "PYTHONPATH": str(source / "src")}
     start = time.perf_counter()
     with open(folder / "snakemake.log", "w") as log:
         subprocess.run(
@@ -87,33 +101,111 @@ def main() -> None:
                 str(CORES),
             ],
             cwd=folder,
+            env=env,
             check=True,
             stdout=log,
             stderr=subprocess.STDOUT,
         )
     wall = time.perf_counter() - start
-    print(f"the run: {wall / 60:.1f} min wall on {CORES} cores")
 
-    seconds = {}
+    def seconds_of(table: Path) -> float:
+        return float(pd.read_csv(table, sep="\t")["s"].iloc[0])
+
+    benchmarks = folder / "results" / "benchmarks"
+    prepared = sorted((benchmarks / "prepare").glob("*.tsv"))
+    return {
+        "wall": wall,
+        "specimens": specimens,
+        "seconds": {
+            (job, specimen): seconds_of(benchmarks / job / f"{specimen}.tsv")
+            for job in PER_SPECIMEN_JOBS
+            for specimen in specimens
+        },
+        "prepare": (len(prepared), sum(map(seconds_of, prepared)) / len(prepared)),
+        "tables": {
+            (job, specimen): (
+                folder / "results" / "experiments" / job / f"{specimen}.csv"
+            ).read_bytes()
+            for job in TABLES
+            for specimen in specimens
+        },
+    }
+
+
+def per_specimen(profile: dict) -> float:
+    """The mean over the specimens of the sum of their jobs' seconds."""
+    totals = [
+        sum(profile["seconds"][job, s] for job in PER_SPECIMEN_JOBS) for s in profile["specimens"]
+    ]
+    return sum(totals) / len(totals)
+
+
+def report(label: str, profile: dict) -> None:
+    specimens = profile["specimens"]
+    count, mean = profile["prepare"]
+    print(f"{label}: the run {profile['wall'] / 60:.1f} min wall on {CORES} cores")
+    print(f"  prepare: {count} specimens, mean {mean:.1f} s")
+    print("  job" + "".join(f" | {s}" for s in specimens))
     for job in PER_SPECIMEN_JOBS:
-        for specimen in specimens:
-            table = folder / "results" / "benchmarks" / job / f"{specimen}.tsv"
-            seconds[job, specimen] = float(pd.read_csv(table, sep="\t")["s"].iloc[0])
-    prepared = sorted((folder / "results" / "benchmarks" / "prepare").glob("*.tsv"))
-    prepare_mean = sum(float(pd.read_csv(p, sep="\t")["s"].iloc[0]) for p in prepared) / len(
-        prepared
-    )
-    print(f"prepare: {len(prepared)} specimens, mean {prepare_mean:.1f} s")
-    print("job" + "".join(f" | {s}" for s in specimens))
-    for job in PER_SPECIMEN_JOBS:
-        print(job + "".join(f" | {seconds[job, s]:.1f} s" for s in specimens))
-    totals = [sum(seconds[job, s] for job in PER_SPECIMEN_JOBS) for s in specimens]
-    per_specimen = sum(totals) / len(totals)
-    print("total" + "".join(f" | {t:.0f} s" for t in totals))
-    hours = SPECIMENS * per_specimen / CORES / 3600
+        print(f"  {job}" + "".join(f" | {profile['seconds'][job, s]:.1f} s" for s in specimens))
+
+
+def hours(seconds_per_specimen: float) -> float:
+    return SPECIMENS * seconds_per_specimen / CORES / 3600
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--baseline", help="a commit to measure first, in the same run")
+    parser.add_argument("--keep", type=Path, help="run in this folder and keep it")
+    args = parser.parse_args()
     print(
-        f"per specimen {per_specimen / 60:.1f} core-minutes; {SPECIMENS} specimens on "
-        f"{CORES} cores: {hours:.2f} h (target <= 1.5 h)"
+        f"machine: {platform.machine()}, {len(os.sched_getaffinity(0))} cores, "
+        f"Python {platform.python_version()}"
+    )
+    folder = args.keep or Path(tempfile.mkdtemp(prefix="dnekit_paper_profile_"))
+    folder.mkdir(parents=True, exist_ok=True)
+    profiles = {}
+    try:
+        if args.baseline:
+            checkout = folder / "baseline_checkout"
+            subprocess.run(
+                ["git", "worktree", "add", "--detach", str(checkout), args.baseline],
+                cwd=ROOT,
+                check=True,
+                capture_output=True,
+            )
+            profiles["baseline"] = run_profile(checkout, folder / "baseline")
+        profiles["candidate"] = run_profile(ROOT, folder / "candidate")
+    finally:
+        if args.baseline:
+            subprocess.run(
+                ["git", "worktree", "remove", "--force", str(folder / "baseline_checkout")],
+                cwd=ROOT,
+                capture_output=True,
+            )
+    for label, profile in profiles.items():
+        report(f"{label} ({args.baseline})" if label == "baseline" else label, profile)
+    new = profiles["candidate"]
+    if "baseline" in profiles:
+        old = profiles["baseline"]
+        print("per job, summed over the specimens: baseline / this checkout (speed-up)")
+        for job in PER_SPECIMEN_JOBS:
+            before = sum(old["seconds"][job, s] for s in old["specimens"])
+            after = sum(new["seconds"][job, s] for s in new["specimens"])
+            print(f"  {job}: {before:.1f} / {after:.1f} s ({before / after:.2f}x)")
+        same = [key for key in old["tables"] if old["tables"][key] == new["tables"].get(key)]
+        differ = sorted(f"{job}/{s}" for job, s in old["tables"] if (job, s) not in same)
+        print(f"byte-identical tables: {len(same)} of {len(old['tables'])}")
+        print(f"differing: {', '.join(differ) or 'none'}")
+        speed_up = per_specimen(old) / per_specimen(new)
+        print(
+            f"baseline: per specimen {per_specimen(old):.0f} s, {hours(per_specimen(old)):.2f} h;"
+            f" speed-up {speed_up:.2f}x (target >= 1.5x)"
+        )
+    print(
+        f"per specimen {per_specimen(new) / 60:.1f} core-minutes; {SPECIMENS} specimens on "
+        f"{CORES} cores: {hours(per_specimen(new)):.2f} h (target about 1 h)"
     )
     if args.keep is None:
         shutil.rmtree(folder, ignore_errors=True)

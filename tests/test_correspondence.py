@@ -156,3 +156,48 @@ def test_a_prepared_crown_map_gives_the_same_transfer(target):
     reused = transfer(crown_map(donor, "donor"), crown_map(target))
     np.testing.assert_array_equal(direct.mesh.vertices, reused.mesh.vertices)
     assert (direct.angle_degrees, direct.reflected) == (reused.angle_degrees, reused.reflected)
+
+
+def numpy_grid_points(grid, points_uv):
+    # The bilinear read as NumPy computed it before the compiled loop (the reference).
+    cells = grid.shape[0] - 1
+    position = (np.clip(points_uv, -1.0, 1.0) + 1.0) * (cells / 2)
+    cell = np.minimum(position.astype(np.int64), cells - 1)
+    fraction = (position - cell)[:, :, None]
+    i, j = cell[:, 0], cell[:, 1]
+    lower = grid[i, j] * (1 - fraction[:, 1]) + grid[i, j + 1] * fraction[:, 1]
+    upper = grid[i + 1, j] * (1 - fraction[:, 1]) + grid[i + 1, j + 1] * fraction[:, 1]
+    return lower * (1 - fraction[:, 0]) + upper * fraction[:, 0]
+
+
+def numpy_misfit(source, target):
+    # The Procrustes misfit by NumPy's sums (the reference of the compiled sums).
+    from dnekit.eigen import symmetric_eigen
+    from dnekit.geometry import matrix_product
+
+    x = source - source.mean(axis=0)
+    y = target - target.mean(axis=0)
+    cross = matrix_product(x.T, y)
+    values, _ = symmetric_eigen(matrix_product(cross.T, cross)[None])
+    singular = np.sqrt(np.maximum(values[0], 0.0))
+    return float(1 - singular.sum() ** 2 / ((x * x).sum() * (y * y).sum()))
+
+
+def test_the_turn_searchs_compiled_loops_give_numpys_bits(target):
+    from dnekit.correspondence import _misfits
+    from dnekit.kernels.transfer import _pairwise_sum
+
+    rng = np.random.default_rng(3)
+    grid = crown_map(target).grid
+    points = np.concatenate(
+        [rng.uniform(-1.2, 1.2, (5000, 2)), np.array([[-1.0, -1.0], [1.0, 1.0], [0.0, 1.0]])]
+    )
+    assert np.array_equal(crown_map(target).grid_points(points), numpy_grid_points(grid, points))
+    for n in (1, 2, 7, 8, 9, 127, 128, 129, 500, 1500, 4097):
+        values = rng.standard_normal(n) * 10.0 ** rng.integers(-6, 6, n)
+        assert _pairwise_sum(values, 0, n) == values.sum()
+        source = rng.standard_normal((n, 3))
+        targets = rng.standard_normal((4, n, 3)) * [1.0, 10.0, 0.1]
+        misfits = _misfits(source, targets)
+        # bit for bit (a single point's misfit is NaN, 0 / 0, in both)
+        np.testing.assert_array_equal(misfits, [numpy_misfit(source, t) for t in targets])

@@ -155,6 +155,40 @@ def test_sampled_hausdorff_distance_agrees_with_meshlabs(tooth):
     assert sampled == pytest.approx(hausdorff_distance(tooth, coarse, "meshlab"), rel=1e-3)
 
 
+def every_faces_lattice(mesh, order):
+    # Every face's barycentric lattice, shared points repeated (the reference).
+    steps = [(i, j, order - i - j) for i in range(order + 1) for j in range(order + 1 - i)]
+    lattice = np.array(steps, dtype=np.float64) / order
+    return np.einsum("lk,fkd->fld", lattice, mesh.vertices[mesh.faces]).reshape(-1, 3)
+
+
+@pytest.mark.parametrize("order", [1, 2, 3, 4])
+def test_hausdorff_samples_are_every_faces_lattice_points_each_once(tooth, order):
+    from dnekit.prep import _lattice_samples
+
+    with_stray = Mesh(np.vstack([tooth.vertices, [[9.0, 9.0, 9.0]]]), tooth.faces)
+    samples = _lattice_samples(with_stray, order)
+    assert len(np.unique(samples, axis=0)) == len(samples)  # no point twice
+    assert np.array_equal(
+        np.unique(samples, axis=0), np.unique(every_faces_lattice(tooth, order), axis=0)
+    )  # the same points, bit for bit; the unused vertex not among them
+    faces, vertices, edges_ = tooth.n_faces, tooth.n_vertices, len(edges(tooth.faces))
+    assert len(samples) == {1: vertices, 3: vertices + 2 * edges_ + faces}.get(order, len(samples))
+
+
+def test_a_sampled_surface_reused_gives_the_same_distance(tooth):
+    from dnekit.prep import SampledSurface
+
+    coarse = decimate(tooth, 1000)
+    surface = SampledSurface(tooth)
+    expected = hausdorff_distance(tooth, coarse)
+    assert hausdorff_distance(surface, coarse) == expected
+    assert hausdorff_distance(coarse, surface) == expected
+    assert hausdorff_distance(surface, SampledSurface(coarse), "meshlab") == hausdorff_distance(
+        tooth, coarse, "meshlab"
+    )
+
+
 def test_noise_is_uniform_bounded_and_seeded():
     vertices, faces = grid(60)
     mesh = Mesh(vertices, faces)

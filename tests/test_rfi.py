@@ -209,3 +209,38 @@ def test_molar_footprint_depends_on_position_the_exact_one_does_not():
 def test_closed_surface_has_no_footprint():
     with pytest.raises(MeshError, match="ball.ply: the mesh is a closed surface"):
         rfi(Mesh(*icosphere(2), path="ball.ply"))
+
+
+def test_covered_cells_are_those_geos_finds_on_edges_corners_and_slivers():
+    # The compiled point-in-triangle test against GEOS's intersects, pair by pair, where the
+    # sign decides narrowly: points on the edges and corners of lattice triangles and one
+    # unit in the last place beside them, and collinear (degenerate) triangles with points
+    # on them and beyond them on their line, which it leaves to GEOS.
+    import shapely
+
+    rng = np.random.default_rng(7)
+    lattice = rng.integers(0, 4, size=(400, 3, 2)) / 3
+    slivers = np.repeat(rng.random((20, 1, 2)), 3, axis=1)
+    slivers[:, :, 0] += np.array([0.0, 0.25, 0.5])  # three points on a horizontal line
+    corners = np.concatenate([lattice, slivers, rng.random((200, 3, 2))])
+    on_lattice = rng.integers(0, 7, size=(300, 2)) / 6
+    points = np.concatenate(
+        [
+            on_lattice,
+            np.nextafter(on_lattice, 2.0),
+            np.nextafter(on_lattice, -1.0),
+            slivers[:, 0] + [0.125, 0.0],  # on a sliver
+            slivers[:, 0] + [0.75, 0.0],  # beyond it, on its line
+            rng.random((200, 2)),
+        ]
+    )
+    triangle = np.repeat(np.arange(len(corners)), 60)
+    cell = rng.integers(0, len(points), size=len(triangle))
+    sliver = 400 + np.arange(20)
+    triangle = np.concatenate([triangle, sliver, sliver])
+    cell = np.concatenate([cell, 900 + np.arange(20), 920 + np.arange(20)])
+    ours = rfi_module._covering_pairs(corners, points, triangle, cell)
+    geos = shapely.intersects(shapely.polygons(corners[triangle]), shapely.points(points[cell]))
+    assert np.array_equal(ours, cell[geos])
+    assert geos[-40:-20].all() and not geos[-20:].any()
+    assert 1000 < geos.sum() < len(geos) - 1000

@@ -202,7 +202,7 @@ def test_metrics_have_one_row_per_variant_metric_and_bandwidth(studies):
     # 7 specimens: 3 levels; re-meshing: itself and 18 transfers; noise: 2 replicates;
     # diet: 2 ariaDNE bandwidths; smoothing (one per genus): raw + 3 protocols; sin: 3
     # surfaces x 2 metrics x 2 constructions; smoothing series (one specimen): raw + 2;
-    # protocols: 3; re-meshing quality (the first specimen): itself and its 2 panel donors
+    # protocols: 2; re-meshing quality (the first specimen): itself and its 2 panel donors
     # through 2 maps at 3 fold levels (tests/workflow_small.yaml).
     assert counts == {
         "triangle_count": 7 * 3 * per_variant,
@@ -212,7 +212,7 @@ def test_metrics_have_one_row_per_variant_metric_and_bandwidth(studies):
         "smoothing": 7 * 4 * per_variant,
         "smoothing_series": 3 * per_variant,
         "eps_profile": 7 * 5,
-        "protocols": 7 * 3 * per_variant,
+        "protocols": 7 * 2 * per_variant,
         "remeshing_quality": (1 + 2 * 3 * 2) * per_variant,
     }
     series = pd.read_csv(studies[0] / "results" / "smoothing_series.csv")
@@ -268,10 +268,10 @@ def test_protocols_are_compared_with_the_reference_and_summarized_first(studies)
     results = studies[0] / "results"
     metrics = pd.read_csv(results / "metrics.csv")
     rows = metrics[metrics.experiment == "protocols"]
-    assert set(rows.variant) == {"shan2019", "devries2024", "morley_berthaume2023"}
+    assert set(rows.variant) == {"shan2019", "devries2024"}
     found = pd.read_csv(results / "protocol_agreement.csv")
     labels = set(found.metric)
-    assert len(labels) == 14 and len(found) == 3 * len(labels)
+    assert len(labels) == 14 and len(found) == 2 * len(labels)
     assert set(found.compared_with) == {"shan2019", "all"}
     # One row recomputed here from metrics.csv.
     dne = rows[rows.metric == "dne"].pivot(index="specimen_id", columns="variant", values="value")
@@ -282,16 +282,13 @@ def test_protocols_are_compared_with_the_reference_and_summarized_first(studies)
     )
     assert row.cv == pytest.approx((pair.std(axis=1, ddof=1) / pair.mean(axis=1)).mean(), rel=1e-12)
     diet = pd.read_csv(results / "protocol_diet.csv")
-    assert len(diet) == 3 * len(labels) and (diet.n_specimens == 7).all()
+    assert len(diet) == 2 * len(labels) and (diet.n_specimens == 7).all()
     assert not diet[diet.protocol == "shan2019"].conclusion_changes.any()
     cv = pd.read_csv(results / "protocol_cv.csv")
-    assert len(cv) == 7 * len(labels) and (cv.n_protocols == 3).all()
+    assert len(cv) == 7 * len(labels) and (cv.n_protocols == 2).all()
     # The first lines of the summary say which metrics' diet conclusions depend on it.
     head = (results / "summary.md").read_text().split("## ")[0]
-    assert (
-        "**Preparation protocols** (devries2024, morley_berthaume2023, each against shan2019)"
-        in head
-    )
+    assert "**Preparation protocols** (devries2024, each against shan2019)" in head
 
 
 def test_remeshing_quality_starts_at_the_remeshing_and_folds_what_it_says(studies):

@@ -29,6 +29,7 @@ experiments:
   eps_profile: {bandwidths: [0.04, 0.06, 0.08, 0.1, 0.12]}
   remeshing_quality: {genera: 1, maps: [stretch, harmonic], fold_levels: [0, 0.01, 0.03],
                       bandwidths: [0.08]}
-  protocols: {names: [shan2019, devries2024, morley_berthaume2023], reference: shan2019,
-              bandwidths: [0.08]}
+  # Two protocols: the comparison's every path at the least cost (the suite builds this study
+  # three times; Morley & Berthaume's measures the 20,000-face mesh as it is).
+  protocols: {names: [shan2019, devries2024], reference: shan2019, bandwidths: [0.08]}
 diet_inference: {components: 2, bootstrap: 20, choose_by: bic, validation: leave_one_out}

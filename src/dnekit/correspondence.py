@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import scipy.sparse as sp
@@ -46,7 +47,6 @@ from .geometry import (
     face_cross_products,
     face_normals,
     longest_boundary_loop,
-    matrix_product,
     unit_area_frame,
     vertex_face_sums,
 )
@@ -326,17 +326,31 @@ class _DiskLocator:
 
 @dataclass(frozen=True)
 class CrownMap:
-    """A crown prepared for transfers: its compacted surface, its disk map, the point
-    location in that map, its vertices in the unit-area frame and the turn searches' grid.
-    Made once per specimen (`crown_map`) and used for every donor or target it meets."""
+    """A crown prepared for transfers: its compacted surface, its disk map and its vertices
+    in the unit-area frame; as a target also the point location in that map and the turn
+    searches' grid, made when first used (a donor needs neither). Made once per specimen
+    (`crown_map`) and used for every donor or target it meets."""
 
     vertices: np.ndarray
     faces: np.ndarray
     uv: np.ndarray
     unit: np.ndarray
-    locate: _DiskLocator
-    grid: np.ndarray  # (GRID_CELLS + 1, GRID_CELLS + 1, 3): unit-frame surface
     path: object = None
+
+    @cached_property
+    def locate(self) -> _DiskLocator:
+        """Point location in the disk map."""
+        return _DiskLocator(self.uv, self.faces)
+
+    @cached_property
+    def grid(self) -> np.ndarray:
+        """The unit-frame surface under the nodes of a (GRID_CELLS + 1)^2 grid over the
+        disk's square, for the turn searches."""
+        axis = np.linspace(-1.0, 1.0, GRID_CELLS + 1)
+        nodes = np.stack(np.meshgrid(axis, axis, indexing="ij"), axis=-1).reshape(-1, 2)
+        face, weights, _ = self.locate(nodes)
+        grid = np.einsum("ij,ijk->ik", weights, self.unit[self.faces[face]])
+        return grid.reshape(GRID_CELLS + 1, GRID_CELLS + 1, 3)
 
     def surface_points(self, points_uv: np.ndarray, frame: np.ndarray | None = None):
         """The surface points (in `frame`, default the unit frame) under points of the disk,
@@ -346,15 +360,14 @@ class CrownMap:
         return np.einsum("ij,ijk->ik", weights, corners), face, outside
 
     def grid_points(self, points_uv: np.ndarray) -> np.ndarray:
-        """The unit-frame surface under points of the disk, read bilinearly from the grid."""
-        position = (np.clip(points_uv, -1.0, 1.0) + 1.0) * (GRID_CELLS / 2)
-        cell = np.minimum(position.astype(np.int64), GRID_CELLS - 1)
-        fraction = (position - cell)[:, :, None]
-        i, j = cell[:, 0], cell[:, 1]
-        g = self.grid
-        lower = g[i, j] * (1 - fraction[:, 1]) + g[i, j + 1] * fraction[:, 1]
-        upper = g[i + 1, j] * (1 - fraction[:, 1]) + g[i + 1, j + 1] * fraction[:, 1]
-        return lower * (1 - fraction[:, 0]) + upper * fraction[:, 0]
+        """The unit-frame surface under points of the disk, read bilinearly from the grid
+        (clipped to its square)."""
+        from .kernels.transfer import grid_points
+
+        points = np.ascontiguousarray(points_uv, dtype=np.float64)
+        out = np.empty((len(points), 3))
+        grid_points(self.grid, points, out)
+        return out
 
 
 def crown_map(mesh: Mesh, role: str = "target", method: str = "stretch") -> CrownMap:
@@ -368,43 +381,45 @@ def crown_map(mesh: Mesh, role: str = "target", method: str = "stretch") -> Crow
     vertices, faces = _compact(mesh, role)
     uv = disk_map(vertices, faces, method)
     centre, scale = unit_area_frame(vertices, faces)
-    unit = (vertices - centre) * scale
-    locate = _DiskLocator(uv, faces)
-    axis = np.linspace(-1.0, 1.0, GRID_CELLS + 1)
-    nodes = np.stack(np.meshgrid(axis, axis, indexing="ij"), axis=-1).reshape(-1, 2)
-    face, weights, _ = locate(nodes)
-    grid = np.einsum("ij,ijk->ik", weights, unit[faces[face]])
-    return CrownMap(
-        vertices,
-        faces,
-        uv,
-        unit,
-        locate,
-        grid.reshape(GRID_CELLS + 1, GRID_CELLS + 1, 3),
-        mesh.path,
-    )
+    return CrownMap(vertices, faces, uv, (vertices - centre) * scale, mesh.path)
 
 
 def _turned(uv: np.ndarray, degrees: float, reflected: bool) -> np.ndarray:
+    return _turned_many(uv, [degrees], reflected)[0]
+
+
+def _turned_many(uv: np.ndarray, degrees, reflected: bool) -> np.ndarray:
+    """The disk points turned by each of `degrees` (and mirrored), as (turns, points, 2):
+    each turn's sine and cosine taken by Python's math, one scalar each, so that every
+    point is the same bits as when turned alone."""
     u = uv[:, 0]
     v = -uv[:, 1] if reflected else uv[:, 1]
-    turn = np.radians(degrees)
-    return np.column_stack(
-        [u * math.cos(turn) - v * math.sin(turn), u * math.sin(turn) + v * math.cos(turn)]
-    )
+    turns = [np.radians(angle) for angle in degrees]
+    cos = np.array([math.cos(turn) for turn in turns])[:, None]
+    sin = np.array([math.sin(turn) for turn in turns])[:, None]
+    return np.stack([u * cos - v * sin, u * sin + v * cos], axis=-1)
 
 
 def _misfit(source: np.ndarray, target: np.ndarray) -> float:
     """Orthogonal Procrustes misfit (rotation or reflection, scale, translation), 0..1."""
+    return float(_misfits(source, target[None])[0])
+
+
+def _misfits(source: np.ndarray, targets: np.ndarray) -> np.ndarray:
+    """`_misfit` of `source` against each of a stack of point sets (turns, points, 3)."""
+    from .kernels.transfer import misfit_sums
+
     x = source - source.mean(axis=0)
-    y = target - target.mean(axis=0)
-    # The singular values of x^T y, the square roots of the eigenvalues of its Gram matrix,
-    # by products and a decomposition whose bits do not depend on the processor (BLAS's
-    # and LAPACK's do: dnekit.eigen).
-    cross = matrix_product(x.T, y)
-    values, _ = eigen_decomposition(matrix_product(cross.T, cross)[None])
-    singular = np.sqrt(np.maximum(values[0], 0.0))
-    return float(1 - singular.sum() ** 2 / ((x * x).sum() * (y * y).sum()))
+    targets = np.ascontiguousarray(targets, dtype=np.float64)
+    grams = np.empty((len(targets), 3, 3))
+    spreads = np.empty(len(targets))
+    # The singular values of x^T y (y a target centred), the square roots of the
+    # eigenvalues of its Gram matrix, by sums in a fixed order and a decomposition whose
+    # bits do not depend on the processor (BLAS's and LAPACK's do: dnekit.eigen).
+    misfit_sums(np.ascontiguousarray(x), targets, grams, spreads, np.empty(3 * len(x)))
+    values, _ = eigen_decomposition(grams)
+    singular = np.sqrt(np.maximum(values, 0.0)).sum(axis=1)
+    return 1 - singular**2 / ((x * x).sum() * spreads)
 
 
 def best_turn(donor: CrownMap, target: CrownMap) -> tuple[float, float, bool]:
@@ -419,7 +434,10 @@ def best_turn(donor: CrownMap, target: CrownMap) -> tuple[float, float, bool]:
     sample_uv, sample_unit = donor.uv[sample], donor.unit[sample]
 
     def coarse(degrees, reflected):
-        return _misfit(sample_unit, target.grid_points(_turned(sample_uv, degrees, reflected)))
+        """The misfit at each of `degrees`, the target's surface read from its grid."""
+        turned = _turned_many(sample_uv, degrees, reflected)
+        landed = target.grid_points(turned.reshape(-1, 2)).reshape(*turned.shape[:2], 3)
+        return _misfits(sample_unit, landed)
 
     def exact(degrees, reflected):
         landed, _, _ = target.surface_points(_turned(sample_uv, degrees, reflected))
@@ -427,9 +445,9 @@ def best_turn(donor: CrownMap, target: CrownMap) -> tuple[float, float, bool]:
 
     angles = np.arange(0.0, 360.0, COARSE_STEP_DEGREES)
     candidates = sorted(
-        (coarse(angle, reflected), angle, reflected)
+        (float(value), float(angle), reflected)
         for reflected in (False, True)
-        for angle in angles
+        for value, angle in zip(coarse(angles, reflected), angles, strict=True)
     )
     # The best coarse turns that are local minima of their mirror's circle of turns.
     scores = {(angle, reflected): value for value, angle, reflected in candidates}
@@ -443,7 +461,7 @@ def best_turn(donor: CrownMap, target: CrownMap) -> tuple[float, float, bool]:
     best = (np.inf, 0.0, False)
     for angle, reflected in minima[:FINE_SEARCHES]:
         fine = np.arange(angle - step, angle + step + FINE_STEP_DEGREES / 2, FINE_STEP_DEGREES)
-        _, near = min((coarse(a, reflected), a) for a in fine)
+        _, near = min(zip(coarse(fine, reflected).tolist(), fine, strict=True))
         final = near + FINE_STEP_DEGREES * np.arange(-EXACT_STEPS, EXACT_STEPS + 1)
         best = min([best] + [(exact(a, reflected), float(a % 360), reflected) for a in final])
     return best

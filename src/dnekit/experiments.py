@@ -29,7 +29,7 @@ from .errors import ParameterError
 from .geometry import boundary_edges, boundary_vertices, norm
 from .mesh import Mesh
 from .metrics import METRICS, study_values
-from .prep import add_uniform_noise, decimate, hausdorff_distance, remesh, smooth
+from .prep import SampledSurface, add_uniform_noise, decimate, hausdorff_distance, remesh, smooth
 from .presets import ORIENTATIONS, check_choice
 
 METRIC_COLUMNS = (
@@ -212,6 +212,7 @@ def correspondence_remeshing(
         measure(mesh, bandwidths, distance, workers=workers, orient=orient),
     )
     diagonal = norm(np.ptp(mesh.vertices, axis=0))
+    surface = SampledSurface(mesh)  # its samples and tree, once for all donors
     transfers = []
     for replicate, donor_id in enumerate(sorted(donors), start=1):
         moved = transfer(donors[donor_id], target)
@@ -231,7 +232,7 @@ def correspondence_remeshing(
                 "angle_degrees": moved.angle_degrees,
                 "reflected": moved.reflected,
                 "misfit": moved.misfit,
-                "hausdorff_over_diagonal": hausdorff_distance(mesh, moved.mesh) / diagonal,
+                "hausdorff_over_diagonal": hausdorff_distance(surface, moved.mesh) / diagonal,
                 "n_folded_faces": moved.n_folded_faces,
                 "n_snapped_vertices": moved.n_snapped_vertices,
             }
@@ -297,6 +298,7 @@ def remeshing_quality(
         measure(mesh, bandwidths, distance, workers=workers, orient=orient),
     )
     diagonal = norm(np.ptp(mesh.vertices, axis=0))
+    surface = SampledSurface(mesh)
     quality = []
     for map_method in maps:
         target = crown_map(mesh, "target", map_method)
@@ -329,7 +331,8 @@ def remeshing_quality(
                         "n_injected_folds": moved.n_injected_folds,
                         "n_folded_faces": moved.n_folded_faces,
                         "fold_fraction": moved.n_folded_faces / moved.mesh.n_faces,
-                        "hausdorff_over_diagonal": hausdorff_distance(mesh, moved.mesh) / diagonal,
+                        "hausdorff_over_diagonal": hausdorff_distance(surface, moved.mesh)
+                        / diagonal,
                     }
                 )
     return rows, pd.DataFrame(quality, columns=QUALITY_COLUMNS)

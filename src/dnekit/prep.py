@@ -358,41 +358,85 @@ HAUSDORFF_LATTICE_ORDER = 3
 
 
 def _lattice_samples(mesh: Mesh, order: int) -> np.ndarray:
-    """Points of every face on the barycentric lattice (i, j, k) / order."""
-    lattice = (
-        np.array(
-            [(i, j, order - i - j) for i in range(order + 1) for j in range(order + 1 - i)],
-            dtype=np.float64,
-        )
-        / order
+    """Points of every face on the barycentric lattice (i, j, k) / order, a point that faces
+    share taken once: a corner is its vertex, bit for bit, and an edge point is left out
+    where another face gave the same bits (the same weights on the same two vertices). Their
+    largest distance to a surface is that of every face's lattice, from about half as many
+    points."""
+    steps = np.array(
+        [(i, j, order - i - j) for i in range(order + 1) for j in range(order + 1 - i)]
     )
-    points = np.einsum("lk,fkd->fld", lattice, mesh.vertices[mesh.faces])
-    return np.ascontiguousarray(points.reshape(-1, 3))
+    lattice = steps / order
+    weighted = (steps > 0).sum(axis=1)
+    corners = mesh.vertices[mesh.faces]
+    points = [mesh.vertices[np.unique(mesh.faces)]]
+    inner = lattice[weighted == 3]
+    if len(inner):
+        points.append(np.einsum("lk,fkd->fld", inner, corners).reshape(-1, 3))
+    edge = steps[weighted == 2]
+    if len(edge):
+        on = np.einsum("lk,fkd->fld", edge / order, corners).reshape(-1, 3)
+        # Candidates for the same point: the same two vertices with the same weights.
+        first, second = (np.argsort(edge == 0, axis=1, kind="stable")[:, k] for k in (0, 1))
+        a, b = mesh.faces[:, first], mesh.faces[:, second]
+        weight_a = np.broadcast_to(edge[np.arange(len(edge)), first], a.shape)
+        low, high = np.minimum(a, b), np.maximum(a, b)
+        low_weight = np.where(a < b, weight_a, order - weight_a)
+        key = ((low.astype(np.int64) * (order + 1) + low_weight) * mesh.n_vertices + high).ravel()
+        by_key = np.argsort(key, kind="stable")
+        starts = np.r_[True, key[by_key][1:] != key[by_key][:-1]]
+        leader = by_key[np.flatnonzero(starts)[np.cumsum(starts) - 1]]
+        # Only bit-for-bit copies of a kept point are dropped.
+        copy = ~starts & (on[by_key] == on[leader]).all(axis=1)
+        points.append(on[by_key[~copy]])
+    return np.ascontiguousarray(np.concatenate(points))
 
 
-def hausdorff_distance(first: Mesh, second: Mesh, method: str = "sampled") -> float:
+class SampledSurface:
+    """A surface ready for sampled Hausdorff distances (`hausdorff_distance`): its lattice
+    samples and libigl's AABB tree of its faces, made once where one mesh is compared with
+    many (a specimen with each of its re-meshings)."""
+
+    def __init__(self, mesh: Mesh):
+        import igl
+
+        self.mesh = mesh
+        self.samples = _lattice_samples(mesh, HAUSDORFF_LATTICE_ORDER)
+        self.vertices = np.ascontiguousarray(mesh.vertices, dtype=np.float64)
+        self.faces = np.ascontiguousarray(mesh.faces, dtype=np.int64)
+        self.tree = igl.AABB()
+        self.tree.init(self.vertices, self.faces)
+
+    def largest_squared_distance(self, points: np.ndarray) -> float:
+        """The largest squared distance from the points to this surface."""
+        squared, _, _ = self.tree.squared_distance(self.vertices, self.faces, points)
+        return float(squared.max())
+
+
+def hausdorff_distance(
+    first: Mesh | SampledSurface, second: Mesh | SampledSurface, method: str = "sampled"
+) -> float:
     """Symmetric Hausdorff distance between two surfaces, estimated from samples.
 
     ``sampled`` (the default): each surface sampled on a barycentric lattice (corners, two
     points on each edge, the centre of each face) and every sample's exact distance to
-    the other surface (libigl's AABB tree), both ways. ``meshlab``: MeshLab's filter
+    the other surface (libigl's AABB tree), both ways; either surface may be given as a
+    `SampledSurface`, to reuse its samples and tree. ``meshlab``: MeshLab's filter
     (vertices, edges and about 10 random samples a face), three to four times slower; the
     two agree where the largest distance is at a vertex, as at a cusp that a coarser mesh
     cuts off (tested).
     """
     check_choice("Hausdorff method", method, HAUSDORFF_METHODS)
     if method == "sampled":
-        import igl
-
-        largest = 0.0
-        for sampled, other in ((first, second), (second, first)):
-            squared, _, _ = igl.point_mesh_squared_distance(
-                _lattice_samples(sampled, HAUSDORFF_LATTICE_ORDER),
-                np.ascontiguousarray(other.vertices, dtype=np.float64),
-                np.ascontiguousarray(other.faces, dtype=np.int64),
-            )
-            largest = max(largest, float(squared.max()))
+        first, second = (
+            s if isinstance(s, SampledSurface) else SampledSurface(s) for s in (first, second)
+        )
+        largest = max(
+            second.largest_squared_distance(first.samples),
+            first.largest_squared_distance(second.samples),
+        )
         return float(np.sqrt(largest))
+    first, second = (s.mesh if isinstance(s, SampledSurface) else s for s in (first, second))
     import pymeshlab
 
     meshset = _meshlab(first)

@@ -149,11 +149,34 @@ def _outline_area(corners, edges, vertices, centre, extent, faces) -> float:
     if pairs is None:
         hits = shapely.STRtree(shapely.polygons(corners)).query(inside, predicate="intersects")[0]
     else:
-        triangle, cell = pairs
-        hits = cell[shapely.intersects(shapely.polygons(corners[triangle]), inside[cell])]
+        hits = _covering_pairs(corners, shapely.get_coordinates(inside), *pairs)
     covered = np.zeros(len(cells), dtype=bool)
     covered[hits] = True
     return float(shapely.area(cells[covered]).sum())
+
+
+def _covering_pairs(corners, points, triangle, cell):
+    """The cells of the (triangle, cell) candidate pairs whose point lies in the triangle
+    (closed): exact orientation signs, as GEOS decides; GEOS itself for the rare triangle
+    whose corners are collinear in the unit frame, or a coordinate near underflow."""
+    import shapely
+
+    from .kernels.footprint import points_in_triangles
+
+    inside = np.empty(len(triangle), dtype=np.int8)
+    points_in_triangles(
+        np.ascontiguousarray(corners, dtype=np.float64),
+        np.ascontiguousarray(points, dtype=np.float64),
+        triangle,
+        cell,
+        inside,
+    )
+    flat = np.flatnonzero(inside < 0)
+    if len(flat):
+        inside[flat] = shapely.intersects(
+            shapely.polygons(corners[triangle[flat]]), shapely.points(points[cell[flat]])
+        )
+    return cell[inside == 1]
 
 
 # Above this many (triangle, point) candidates a triangle, on average, building an STRtree
