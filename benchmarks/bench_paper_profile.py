@@ -17,10 +17,13 @@ projection is 70 of those over 2 cores. The jobs that run once per study (the si
 the smoothing series, tables and figures) are not in it: their cost is printed apart where
 it was measured.
 
-With `--baseline`, the commit is checked out (`git worktree`) and its profile runs first,
-with its own package first on PYTHONPATH, then this checkout's (its working tree as it is):
-each job side by side, the speed-up, and whether every per-specimen table the two wrote is
-byte for byte the same. The last line is always this checkout's projection in hours.
+With `--baseline`, the commit is checked out (`git worktree`) and its profile runs with its
+own package first on PYTHONPATH, beside this checkout's (its working tree as it is): each
+job side by side, the speed-up, and whether every per-specimen table the two wrote is byte
+for byte the same. This machine's speed drifts by more than the difference over the minutes
+of one profile, so `--rounds 2` runs them in the order baseline, this, this, baseline and
+takes each job's mean (about 17 minutes). The last line is always this checkout's
+projection in hours.
 """
 
 from __future__ import annotations
@@ -48,6 +51,7 @@ PER_SPECIMEN_JOBS = (
     "eps_profile",
     "view",
 )
+WARM_UP = ROOT / "tests" / "data" / "meshes" / "molar_Tooth.ply"
 SPECIMENS = 70
 CORES = 2
 
@@ -132,6 +136,18 @@ def run_profile(source: Path, folder: Path) -> dict:
     }
 
 
+def mean_profile(runs: list[dict]) -> dict:
+    """The runs' mean wall time and job seconds (their tables must agree: the first's)."""
+    profile = dict(runs[0])
+    profile["wall"] = sum(run["wall"] for run in runs) / len(runs)
+    profile["seconds"] = {
+        key: sum(run["seconds"][key] for run in runs) / len(runs) for key in runs[0]["seconds"]
+    }
+    if any(run["tables"] != runs[0]["tables"] for run in runs):
+        raise SystemExit("the same code wrote different tables in two runs")
+    return profile
+
+
 def per_specimen(profile: dict) -> float:
     """The mean over the specimens of the sum of their jobs' seconds."""
     totals = [
@@ -158,6 +174,9 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--baseline", help="a commit to measure first, in the same run")
     parser.add_argument("--keep", type=Path, help="run in this folder and keep it")
+    parser.add_argument(
+        "--rounds", type=int, default=1, help="with --baseline: 2 runs each, alternating"
+    )
     args = parser.parse_args()
     print(
         f"machine: {platform.machine()}, {len(os.sched_getaffinity(0))} cores, "
@@ -165,18 +184,32 @@ def main() -> None:
     )
     folder = args.keep or Path(tempfile.mkdtemp(prefix="dnekit_paper_profile_"))
     folder.mkdir(parents=True, exist_ok=True)
-    profiles = {}
+    runs = {"baseline": [], "candidate": []}
+    checkout = folder / "baseline_checkout"
+    sources = {"baseline": checkout, "candidate": ROOT}
+    order = ["candidate"]
+    if args.baseline:
+        order = ["baseline", "candidate"] + (["candidate", "baseline"] if args.rounds > 1 else [])
     try:
         if args.baseline:
-            checkout = folder / "baseline_checkout"
             subprocess.run(
                 ["git", "worktree", "add", "--detach", str(checkout), args.baseline],
                 cwd=ROOT,
                 check=True,
                 capture_output=True,
             )
-            profiles["baseline"] = run_profile(checkout, folder / "baseline")
-        profiles["candidate"] = run_profile(ROOT, folder / "candidate")
+        for label in dict.fromkeys(order):  # each package's kernels compiled before timing
+            subprocess.run(
+                [sys.executable, "-m", "dnekit", "metrics", "--metrics", "all", str(WARM_UP)],
+                env={**os.environ, "PYTHONPATH": str(sources[label] / "src")},
+                check=True,
+                capture_output=True,
+            )
+        for label in order:
+            run_folder = folder / f"{label}_{len(runs[label]) + 1}"
+            runs[label].append(run_profile(sources[label], run_folder))
+            if args.keep is None:  # the tables are read: the study folders can go
+                shutil.rmtree(run_folder, ignore_errors=True)
     finally:
         if args.baseline:
             subprocess.run(
@@ -184,6 +217,7 @@ def main() -> None:
                 cwd=ROOT,
                 capture_output=True,
             )
+    profiles = {label: mean_profile(done) for label, done in runs.items() if done}
     for label, profile in profiles.items():
         report(f"{label} ({args.baseline})" if label == "baseline" else label, profile)
     new = profiles["candidate"]
