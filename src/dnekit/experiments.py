@@ -17,8 +17,9 @@ from __future__ import annotations
 
 import hashlib
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
@@ -31,6 +32,9 @@ from .mesh import Mesh
 from .metrics import METRICS, study_values
 from .prep import SampledSurface, add_uniform_noise, decimate, hausdorff_distance, remesh, smooth
 from .presets import ORIENTATIONS, check_choice
+
+if TYPE_CHECKING:  # the correspondence module (scipy) loads only where it is used
+    from .correspondence import Transfer
 
 METRIC_COLUMNS = (
     "specimen_id",
@@ -186,6 +190,43 @@ TRANSFER_COLUMNS = (
 )
 
 
+def measured_transfers(
+    mesh: Mesh,
+    specimen_id: str,
+    experiment: str,
+    transfers: Iterable[tuple[str, int, Transfer, dict]],
+    bandwidths: Sequence[float],
+    distance: str,
+    workers: int = 1,
+    orient: str = "cervix",
+) -> tuple[list[dict], list[dict]]:
+    """The rows of a specimen's own mesh (variant ``self``) and of each transfer onto it,
+    given as (variant, replicate, transfer, description), in that order; and each
+    description with the transfer's symmetric Hausdorff distance over the specimen's
+    bounding-box diagonal added (``hausdorff_over_diagonal``)."""
+    rows = variant_rows(
+        specimen_id,
+        experiment,
+        "self",
+        0,
+        measure(mesh, bandwidths, distance, workers=workers, orient=orient),
+    )
+    diagonal = norm(np.ptp(mesh.vertices, axis=0))
+    surface = SampledSurface(mesh)  # its samples and tree, once for all transfers
+    described = []
+    for variant, replicate, moved, description in transfers:
+        rows += variant_rows(
+            specimen_id,
+            experiment,
+            variant,
+            replicate,
+            measure(moved.mesh, bandwidths, distance, workers=workers, orient=orient),
+        )
+        distance_over_diagonal = hausdorff_distance(surface, moved.mesh) / diagonal
+        described.append({**description, "hausdorff_over_diagonal": distance_over_diagonal})
+    return rows, described
+
+
 def correspondence_remeshing(
     mesh: Mesh,
     specimen_id: str,
@@ -204,40 +245,31 @@ def correspondence_remeshing(
     from .correspondence import crown_map, transfer
 
     target = crown_map(mesh, "target")  # its map and point location, once for all donors
-    rows = variant_rows(
-        specimen_id,
-        "remeshing",
-        "self",
-        0,
-        measure(mesh, bandwidths, distance, workers=workers, orient=orient),
+
+    def transfers():
+        for replicate, donor_id in enumerate(sorted(donors), start=1):
+            moved = transfer(donors[donor_id], target)
+            yield (
+                donor_id,
+                replicate,
+                moved,
+                {
+                    "specimen_id": specimen_id,
+                    "donor_id": donor_id,
+                    "n_vertices": moved.mesh.n_vertices,
+                    "n_faces": moved.mesh.n_faces,
+                    "angle_degrees": moved.angle_degrees,
+                    "reflected": moved.reflected,
+                    "misfit": moved.misfit,
+                    "n_folded_faces": moved.n_folded_faces,
+                    "n_snapped_vertices": moved.n_snapped_vertices,
+                },
+            )
+
+    rows, described = measured_transfers(
+        mesh, specimen_id, "remeshing", transfers(), bandwidths, distance, workers, orient
     )
-    diagonal = norm(np.ptp(mesh.vertices, axis=0))
-    surface = SampledSurface(mesh)  # its samples and tree, once for all donors
-    transfers = []
-    for replicate, donor_id in enumerate(sorted(donors), start=1):
-        moved = transfer(donors[donor_id], target)
-        rows += variant_rows(
-            specimen_id,
-            "remeshing",
-            donor_id,
-            replicate,
-            measure(moved.mesh, bandwidths, distance, workers=workers, orient=orient),
-        )
-        transfers.append(
-            {
-                "specimen_id": specimen_id,
-                "donor_id": donor_id,
-                "n_vertices": moved.mesh.n_vertices,
-                "n_faces": moved.mesh.n_faces,
-                "angle_degrees": moved.angle_degrees,
-                "reflected": moved.reflected,
-                "misfit": moved.misfit,
-                "hausdorff_over_diagonal": hausdorff_distance(surface, moved.mesh) / diagonal,
-                "n_folded_faces": moved.n_folded_faces,
-                "n_snapped_vertices": moved.n_snapped_vertices,
-            }
-        )
-    return rows, pd.DataFrame(transfers, columns=TRANSFER_COLUMNS)
+    return rows, pd.DataFrame(described, columns=TRANSFER_COLUMNS)
 
 
 QUALITY_COLUMNS = (
@@ -290,52 +322,36 @@ def remeshing_quality(
     """
     from .correspondence import best_turn, crown_map, transfer
 
-    rows = variant_rows(
-        specimen_id,
-        "remeshing_quality",
-        "self",
-        0,
-        measure(mesh, bandwidths, distance, workers=workers, orient=orient),
+    def transfers():
+        for map_method in maps:
+            target = crown_map(mesh, "target", map_method)
+            for replicate, donor_id in enumerate(sorted(donors), start=1):
+                donor = crown_map(donors[donor_id], "donor", map_method)
+                turn = best_turn(donor, target)  # one search for every level
+                for level in fold_levels:
+                    folds = int(round(level * len(donor.faces)))
+                    seed_of = replicate_seed(seed, f"{specimen_id}/{donor_id}/{map_method}", folds)
+                    moved = transfer(donor, target, folds=folds, seed=seed_of, turn=turn)
+                    yield (
+                        quality_variant(map_method, level),
+                        replicate,
+                        moved,
+                        {
+                            "specimen_id": specimen_id,
+                            "donor_id": donor_id,
+                            "map": map_method,
+                            "fold_level": level,
+                            "n_faces": moved.mesh.n_faces,
+                            "n_injected_folds": moved.n_injected_folds,
+                            "n_folded_faces": moved.n_folded_faces,
+                            "fold_fraction": moved.n_folded_faces / moved.mesh.n_faces,
+                        },
+                    )
+
+    rows, described = measured_transfers(
+        mesh, specimen_id, "remeshing_quality", transfers(), bandwidths, distance, workers, orient
     )
-    diagonal = norm(np.ptp(mesh.vertices, axis=0))
-    surface = SampledSurface(mesh)
-    quality = []
-    for map_method in maps:
-        target = crown_map(mesh, "target", map_method)
-        for replicate, donor_id in enumerate(sorted(donors), start=1):
-            donor = crown_map(donors[donor_id], "donor", map_method)
-            turn = best_turn(donor, target)  # one search for every level
-            for level in fold_levels:
-                folds = int(round(level * len(donor.faces)))
-                moved = transfer(
-                    donor,
-                    target,
-                    folds=folds,
-                    seed=replicate_seed(seed, f"{specimen_id}/{donor_id}/{map_method}", folds),
-                    turn=turn,
-                )
-                rows += variant_rows(
-                    specimen_id,
-                    "remeshing_quality",
-                    quality_variant(map_method, level),
-                    replicate,
-                    measure(moved.mesh, bandwidths, distance, workers=workers, orient=orient),
-                )
-                quality.append(
-                    {
-                        "specimen_id": specimen_id,
-                        "donor_id": donor_id,
-                        "map": map_method,
-                        "fold_level": level,
-                        "n_faces": moved.mesh.n_faces,
-                        "n_injected_folds": moved.n_injected_folds,
-                        "n_folded_faces": moved.n_folded_faces,
-                        "fold_fraction": moved.n_folded_faces / moved.mesh.n_faces,
-                        "hausdorff_over_diagonal": hausdorff_distance(surface, moved.mesh)
-                        / diagonal,
-                    }
-                )
-    return rows, pd.DataFrame(quality, columns=QUALITY_COLUMNS)
+    return rows, pd.DataFrame(described, columns=QUALITY_COLUMNS)
 
 
 def noise(
