@@ -358,7 +358,7 @@ def eps_selection(criteria: pd.DataFrame, chosen: pd.DataFrame, path) -> None:
 
 def _log_heatmap(axis, values: np.ndarray, text, fontsize: float):
     """Cells coloured by |value| on a log scale (non-positive ones blank), each with
-    `text(row, column, value)` in it, legible on its colour; returns the image and its norm."""
+    `text(row, column, value)` in it, legible on its colour; returns the image."""
     from matplotlib.colors import LogNorm
 
     magnitude = np.abs(values)

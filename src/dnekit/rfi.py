@@ -145,11 +145,12 @@ def _outline_area(corners, edges, vertices, centre, extent, faces) -> float:
     # A point inside a cell lies in the surface's projection exactly when the whole cell
     # does: the union's boundary is made of outline edges only.
     inside = shapely.point_on_surface(cells)
-    pairs = _bounding_box_pairs(corners, shapely.get_coordinates(inside))
+    cell_points = shapely.get_coordinates(inside)
+    pairs = _bounding_box_pairs(corners, cell_points)
     if pairs is None:
         hits = shapely.STRtree(shapely.polygons(corners)).query(inside, predicate="intersects")[0]
     else:
-        hits = _covering_pairs(corners, shapely.get_coordinates(inside), *pairs)
+        hits = _covering_pairs(corners, cell_points, *pairs)
     covered = np.zeros(len(cells), dtype=bool)
     covered[hits] = True
     return float(shapely.area(cells[covered]).sum())
