@@ -10,18 +10,18 @@ import numpy as np
 from numba import njit
 
 from .dijkstra import _ball, _pair_buffers, _sources_by_dijkstra, dijkstra_scratch
-from .vector import LANES, _add_moments, _copy_lanes, _lanes_below, _relax_lanes
+from .vector import LANES, _add_moments, _push_lanes, _relax_vertex
 
 # Each source of a patch first gets its exact distances out to this many times the patch's
 # reach by a Dijkstra of its own: the centre's order is least like the source's own near
 # the source, and mistakes there would spread outward (signdne_high, six bandwidths: 0.2 %
-# of the window's lanes corrected by the backward sweep, the worklist then visiting 2 %;
-# in single tuning runs, seeds half as far took 1.4-1.5 times as long, twice as far 1.0-1.6).
+# of the window's lanes corrected by the backward sweep; in single tuning runs, seeds half as far took 1.4-1.5 times as long, twice as far 1.0-1.6).
 SEED_REACH = 1.0
 # The work arrays of one thread's patches (`patch_scratch`): the window's vertices and
 # their distances from the patch's centre, a seed ball's vertices and distances, the lanes
-# d (all inf between patches), the worklist and its membership flags, one vertex's lanes
-# before a sweep, each bandwidth's end in the window, and the window's coordinates.
+# d (all inf between patches), the worklist of vertices and their membership flags, each
+# bandwidth's end in the window, the window's coordinates, and the squared distances of
+# every source of the patch to the window's vertices (a row each).
 PatchScratch = namedtuple(
     "PatchScratch",
     [
@@ -32,30 +32,28 @@ PatchScratch = namedtuple(
         "d",
         "queue",
         "queued",
-        "before",
         "ends",
         "coordinates",
+        "squares",
     ],
 )
 
 
 @njit(cache=True, nogil=True)
 def patch_scratch(n, n_bandwidths):
-    """The work arrays of `_patch_distances` and `_patch_moments` for a graph of n vertices:
-    the window's vertices and centre distances, a seed ball's vertices and distances, the
-    lanes d (all inf between patches), the worklist and its membership flags, one vertex's
-    lanes before a sweep, each bandwidth's end in the window and the window's coordinates."""
+    """The work arrays of `_patch_distances` and `_patch_moments` for a graph of n vertices
+    (`PatchScratch`)."""
     return PatchScratch(
         np.empty(n, dtype=np.uint32),
         np.empty(n),
         np.empty(n, dtype=np.uint32),
         np.empty(n),
         np.full(n * LANES, np.inf),
-        np.empty(n * LANES, dtype=np.int64),
-        np.zeros(n * LANES, dtype=np.bool_),
-        np.empty(LANES),
+        np.empty(n, dtype=np.uint32),
+        np.zeros(n, dtype=np.bool_),
         np.empty(n_bandwidths, dtype=np.int64),
         np.empty((3, n)),
+        np.empty((LANES, n)),
     )
 
 
@@ -81,12 +79,14 @@ def _patch_distances(
     edge. That order is nearly each source's own, except near the source, where each source
     gets its exact distances out to SEED_REACH * reach by a Dijkstra first; so one forward
     sweep sets nearly every distance, one backward sweep finds those still too large, and a
-    worklist carries their corrections on until nothing changes. Then every edge satisfies
+    worklist of vertices pushes their corrections on, all lanes at once, until nothing
+    changes (one vertex in five of the window on a 10,000-face molar at the paper's
+    bandwidths). Then every edge satisfies
     the fixed point, so the distances are exact. On signdne_high at the six default
     bandwidths: 8.6e7 window entries for 8.2e7 pairs, 5-6 times faster than the Dijkstras
     (benchmarks/roofline_ariadne.py).
     """
-    (window, window_distance, seed, seed_distance, d, queue, queued, before, _, _) = patch
+    (window, window_distance, seed, seed_distance, d, queue, queued, _, _, _) = patch
     last = first + count
     mean_x = mean_y = mean_z = 0.0
     for s in range(first, last):
@@ -167,46 +167,33 @@ def _patch_distances(
     # Vertices outside the window keep inf lanes, so the sweeps can read every neighbour.
     for i in range(n_window):
         v = window[i]
-        base = np.intp(v) * LANES
-        for e in range(indptr[v], indptr[v + 1]):
-            _relax_lanes(d, base, np.intp(indices[e]) * LANES, lengths[e])
+        _relax_vertex(d, np.intp(v) * LANES, indices, lengths, indptr[v], indptr[v + 1])
     n_queued = 0
     for i in range(n_window - 1, -1, -1):
         v = window[i]
-        base = np.intp(v) * LANES
-        _copy_lanes(d, base, before)
-        for e in range(indptr[v], indptr[v + 1]):
-            _relax_lanes(d, base, np.intp(indices[e]) * LANES, lengths[e])
-        changed = _lanes_below(d, base, before)
-        if changed:
-            for k in range(LANES):
-                if (changed >> k) & 1:
-                    queue[n_queued] = base + k
-                    queued[base + k] = True
-                    n_queued += 1
-    # The worklist: a circular queue, each lane in it at most once. A path longer than the
-    # radius is not followed, so no vertex outside the window is ever set.
-    capacity = n_window * LANES
+        if _relax_vertex(d, np.intp(v) * LANES, indices, lengths, indptr[v], indptr[v + 1]):
+            queue[n_queued] = v
+            queued[v] = True
+            n_queued += 1
+    # The worklist: a circular queue of vertices, each in it at most once, whose lanes are
+    # pushed to their neighbours. A path longer than the radius is not followed, so no
+    # vertex outside the window is ever set.
+    capacity = n_window
     head = 0
     tail = n_queued % capacity
     while n_queued > 0:
-        x = queue[head]
+        v = queue[head]
         head = head + 1 if head + 1 < capacity else 0
         n_queued -= 1
-        queued[x] = False
-        v = x // LANES
-        k = x - v * LANES
-        value = d[x]
+        queued[v] = False
+        base = np.intp(v) * LANES
         for e in range(indptr[v], indptr[v + 1]):
-            y = np.intp(indices[e]) * LANES + k
-            candidate = value + lengths[e]
-            if candidate < d[y] and candidate <= radius:
-                d[y] = candidate
-                if not queued[y]:
-                    queued[y] = True
-                    queue[tail] = y
-                    tail = tail + 1 if tail + 1 < capacity else 0
-                    n_queued += 1
+            u = indices[e]
+            if _push_lanes(d, np.intp(u) * LANES, base, lengths[e], radius) and not queued[u]:
+                queued[u] = True
+                queue[tail] = u
+                tail = tail + 1 if tail + 1 < capacity else 0
+                n_queued += 1
     return n_window, reach
 
 
@@ -221,7 +208,6 @@ def _patch_moments(
     radii,
     log_threshold,
     patch,
-    squared,
     px,
     py,
     pz,
@@ -237,9 +223,11 @@ def _patch_moments(
     prefix of them. The few in it beyond the bandwidth's radius from the source weigh 0, so
     sorting the pairs by distance would cost more than it saves.
     """
-    (window, window_distance, _, _, d, _, _, _, ends, coordinates) = patch
+    (window, window_distance, _, _, d, _, _, ends, coordinates, squares) = patch
     n_bandwidths = len(radii)
     ends[:n_bandwidths] = 0
+    # Each window vertex's lanes read once, as the squared distances of every source (a row
+    # each: the sums then read them in order), and reset to inf.
     for i in range(n_window):
         v = window[i]
         coordinates[0, i] = vertices[v, 0]
@@ -248,6 +236,14 @@ def _patch_moments(
         for b in range(n_bandwidths):
             if window_distance[i] <= (radii[b] + reach) * (1 + 1e-9):
                 ends[b] = i + 1
+        base = np.intp(v) * LANES
+        for k in range(count):
+            value = d[base + k]
+            squares[k, i] = value * value
+        d[base : base + LANES] = np.inf
+        # The source's own pair is added by the caller: an infinite distance weighs 0.
+        if v >= first and v < first + count:
+            squares[v - first, i] = np.inf
     wx = coordinates[0]
     wy = coordinates[1]
     wz = coordinates[2]
@@ -257,21 +253,12 @@ def _patch_moments(
         y0 = vertices[source, 1]
         z0 = vertices[source, 2]
         for i in range(n_window):
-            value = d[np.intp(window[i]) * LANES + k]
-            squared[i] = value * value
-        for i in range(n_window):
             px[i] = wx[i] - x0
             py[i] = wy[i] - y0
             pz[i] = wz[i] - z0
-        # The source's own pair is added by the caller: an infinite distance weighs 0.
-        for i in range(n_window):
-            if window[i] == source:
-                squared[i] = np.inf
-                break
-        _add_moments(source, squared, px, py, pz, ends, coefficients, log_threshold, weights, sums)
-    for i in range(n_window):
-        base = np.intp(window[i]) * LANES
-        d[base : base + LANES] = np.inf
+        _add_moments(
+            source, squares[k], px, py, pz, ends, coefficients, log_threshold, weights, sums
+        )
 
 
 @njit(cache=True, nogil=True)
@@ -301,7 +288,7 @@ def _geodesic_patches(
     dijkstra = dijkstra_scratch(n, indptr, indices, patch_buckets(largest, bucket_width))
     patch = patch_scratch(n, len(radii))
     buffers = _pair_buffers(n)
-    squared, px, py, pz, weights = buffers
+    _, px, py, pz, weights = buffers
     for p in range(first, last):
         start = p * LANES
         count = min(LANES, n - start)
@@ -337,7 +324,6 @@ def _geodesic_patches(
                 radii,
                 log_threshold,
                 patch,
-                squared,
                 px,
                 py,
                 pz,

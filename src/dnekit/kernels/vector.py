@@ -57,57 +57,68 @@ def _splat(builder, value, width):
 
 
 @intrinsic
-def _relax_lanes(typing_context, d, target, source, length):
-    """d[target + k] = min(d[target + k], d[source + k] + length) for the LANES lanes k.
+def _relax_vertex(typing_context, d, target, indices, lengths, start, stop):
+    """d[target + k] = min(d[target + k], min over edges e in start .. stop - 1 of
+    d[indices[e] * LANES + k] + lengths[e]) for the LANES lanes k; returns the lanes it
+    lowered, as the bits of an integer.
 
-    Written as one vector operation because numba leaves the same loop scalar: it unrolls
-    a loop of constant length, and turns off LLVM's vectorizer of straight-line code.
+    Written as vector operations because numba leaves the same loop scalar: it unrolls a
+    loop of constant length, and turns off LLVM's vectorizer of straight-line code. The
+    vertex's lanes stay in registers across its edges (stored after each edge, they would be
+    reloaded for the next: a chain of store-to-load latencies). A minimum is exact, so the
+    order of the edges does not change the result, and a neighbour is never the vertex
+    itself (one that were would offer d + length >= d: no change either way).
     """
+
+    def codegen(context, builder, signature, arguments):
+        d_array, row, indices_array, lengths_array, first, last = arguments
+        index_type = context.get_value_type(types.intp)
+        to = _lanes_at(context, builder, signature.args[0], d_array, row)
+        original = builder.load(to, align=8)
+        best = cgutils.alloca_once_value(builder, original)
+        neighbours = context.make_array(signature.args[2])(context, builder, indices_array).data
+        edge_lengths = context.make_array(signature.args[3])(context, builder, lengths_array).data
+        with cgutils.for_range_slice(builder, first, last, ir.Constant(index_type, 1)) as (
+            edge,
+            _,
+        ):
+            neighbour = builder.zext(builder.load(builder.gep(neighbours, [edge])), index_type)
+            at = builder.mul(neighbour, ir.Constant(index_type, LANES))
+            from_row = _lanes_at(context, builder, signature.args[0], d_array, at)
+            length = _splat(builder, builder.load(builder.gep(edge_lengths, [edge])), LANES)
+            candidate = builder.fadd(builder.load(from_row, align=8), length)
+            current = builder.load(best)
+            shorter = builder.fcmp_ordered("<", candidate, current)
+            builder.store(builder.select(shorter, candidate, current), best)
+        lowered = builder.load(best)
+        builder.store(lowered, to, align=8)
+        below = builder.fcmp_ordered("<", lowered, original)
+        return builder.zext(builder.bitcast(below, ir.IntType(LANES)), ir.IntType(64))
+
+    return types.int64(d, types.intp, indices, lengths, types.intp, types.intp), codegen
+
+
+@intrinsic
+def _push_lanes(typing_context, d, target, source, length, radius):
+    """d[target + k] = d[source + k] + length for the LANES lanes k where that is shorter
+    and within `radius`; returns whether any lane was lowered."""
 
     def codegen(context, builder, signature, arguments):
         to = _lanes_at(context, builder, signature.args[0], arguments[0], arguments[1])
         row = _lanes_at(context, builder, signature.args[0], arguments[0], arguments[2])
         current = builder.load(to, align=8)
-        length = _splat(builder, arguments[3], LANES)
-        candidate = builder.fadd(builder.load(row, align=8), length)
-        shorter = builder.fcmp_ordered("<", candidate, current)
+        candidate = builder.fadd(builder.load(row, align=8), _splat(builder, arguments[3], LANES))
+        shorter = builder.and_(
+            builder.fcmp_ordered("<", candidate, current),
+            builder.fcmp_ordered("<=", candidate, _splat(builder, arguments[4], LANES)),
+        )
         builder.store(builder.select(shorter, candidate, current), to, align=8)
-        return context.get_dummy_value()
+        any_lane = builder.icmp_unsigned(
+            "!=", builder.bitcast(shorter, ir.IntType(LANES)), ir.Constant(ir.IntType(LANES), 0)
+        )
+        return any_lane
 
-    return types.void(d, types.intp, types.intp, types.float64), codegen
-
-
-def _lanes_and_buffer(context, builder, signature, arguments):
-    """For (array, start, buffer) arguments: the lanes of array from start, and of buffer."""
-    at = _lanes_at(context, builder, signature.args[0], arguments[0], arguments[1])
-    buffer = _lanes_at(
-        context, builder, signature.args[2], arguments[2], ir.Constant(ir.IntType(64), 0)
-    )
-    return at, buffer
-
-
-@intrinsic
-def _copy_lanes(typing_context, source, start, target):
-    """target[0:LANES] = source[start:start + LANES]."""
-
-    def codegen(context, builder, signature, arguments):
-        origin, to = _lanes_and_buffer(context, builder, signature, arguments)
-        builder.store(builder.load(origin, align=8), to, align=8)
-        return context.get_dummy_value()
-
-    return types.void(source, types.intp, target), codegen
-
-
-@intrinsic
-def _lanes_below(typing_context, d, start, before):
-    """The lanes k with d[start + k] < before[k], as the bits of an integer."""
-
-    def codegen(context, builder, signature, arguments):
-        now, then = _lanes_and_buffer(context, builder, signature, arguments)
-        below = builder.fcmp_ordered("<", builder.load(now, align=8), builder.load(then, align=8))
-        return builder.zext(builder.bitcast(below, ir.IntType(LANES)), ir.IntType(64))
-
-    return types.int64(d, types.intp, before), codegen
+    return types.boolean(d, types.intp, types.intp, types.float64, types.float64), codegen
 
 
 @intrinsic
