@@ -15,7 +15,8 @@ from .vector import LANES, _add_moments, _push_lanes, _relax_vertex
 # Each source of a patch first gets its exact distances out to this many times the patch's
 # reach by a Dijkstra of its own: the centre's order is least like the source's own near
 # the source, and mistakes there would spread outward (signdne_high, six bandwidths: 0.2 %
-# of the window's lanes corrected by the backward sweep; in single tuning runs, seeds half as far took 1.4-1.5 times as long, twice as far 1.0-1.6).
+# of the window's lanes corrected by the backward sweep; in single tuning runs, seeds half
+# as far took 1.4-1.5 times as long, twice as far 1.0-1.6).
 SEED_REACH = 1.0
 # The work arrays of one thread's patches (`patch_scratch`): the window's vertices and
 # their distances from the patch's centre, a seed ball's vertices and distances, the lanes
@@ -86,7 +87,34 @@ def _patch_distances(
     bandwidths: 8.6e7 window entries for 8.2e7 pairs, 5-6 times faster than the Dijkstras
     (benchmarks/roofline_ariadne.py).
     """
-    (window, window_distance, seed, seed_distance, d, queue, queued, _, _, _) = patch
+    centre, reach = _patch_centre(
+        first, count, vertices, indptr, indices, lengths, radius, width, dijkstra, patch
+    )
+    if reach == np.inf:
+        return -1, 0.0
+    n_window = _ball(
+        centre,
+        (radius + reach) * (1 + 1e-9),
+        width,
+        indptr,
+        indices,
+        lengths,
+        dijkstra,
+        patch.window,
+        patch.window_distance,
+    )
+    _seed_lanes(first, count, reach, indptr, indices, lengths, width, dijkstra, patch)
+    n_queued = _sweeps(n_window, indptr, indices, lengths, patch)
+    _worklist(n_queued, n_window, indptr, indices, lengths, radius, patch)
+    return n_window, reach
+
+
+@njit(cache=True, nogil=True)
+def _patch_centre(first, count, vertices, indptr, indices, lengths, radius, width, dijkstra, patch):
+    """The patch's centre (the source nearest the sources' mean) and its reach (its largest
+    distance to a source), or reach inf where a source is farther than `radius` from it or
+    in another component; patch.seed is scratch."""
+    seed, seed_distance = patch.seed, patch.seed_distance
     last = first + count
     mean_x = mean_y = mean_z = 0.0
     for s in range(first, last):
@@ -120,7 +148,6 @@ def _patch_distances(
             ),
         )
     trial = min(2.0 * straight, radius)
-    reach = np.inf
     while True:
         found = _ball(centre, trial, width, indptr, indices, lengths, dijkstra, seed, seed_distance)
         n_found = 0
@@ -130,26 +157,18 @@ def _patch_distances(
                 n_found += 1
                 farthest = max(farthest, seed_distance[t])
         if n_found == count:
-            reach = farthest
-            break
+            return centre, farthest
         if trial >= radius:
-            break
+            return centre, np.inf
         trial = min(max(2.0 * trial, 1e-3 * radius), radius)
-    if reach == np.inf:
-        return -1, 0.0
 
-    n_window = _ball(
-        centre,
-        (radius + reach) * (1 + 1e-9),
-        width,
-        indptr,
-        indices,
-        lengths,
-        dijkstra,
-        window,
-        window_distance,
-    )
-    # Each seed ball lies in the window: d(centre, v) <= reach + SEED_REACH * reach.
+
+@njit(cache=True, nogil=True)
+def _seed_lanes(first, count, reach, indptr, indices, lengths, width, dijkstra, patch):
+    """Each source's exact distances out to SEED_REACH * reach, by a Dijkstra of its own,
+    into its lane of patch.d. Each seed ball lies in the window: d(centre, v) <= reach +
+    SEED_REACH * reach."""
+    seed, seed_distance, d = patch.seed, patch.seed_distance, patch.d
     for k in range(count):
         found = _ball(
             first + k,
@@ -164,7 +183,14 @@ def _patch_distances(
         )
         for t in range(found):
             d[np.intp(seed[t]) * LANES + k] = seed_distance[t]
-    # Vertices outside the window keep inf lanes, so the sweeps can read every neighbour.
+
+
+@njit(cache=True, nogil=True)
+def _sweeps(n_window, indptr, indices, lengths, patch):
+    """The forward sweep over the window in the centre's order, then the backward sweep,
+    which puts the vertices it lowers on the worklist; returns how many. Vertices outside
+    the window keep inf lanes, so the sweeps can read every neighbour."""
+    window, d, queue, queued = patch.window, patch.d, patch.queue, patch.queued
     for i in range(n_window):
         v = window[i]
         _relax_vertex(d, np.intp(v) * LANES, indices, lengths, indptr[v], indptr[v + 1])
@@ -175,9 +201,16 @@ def _patch_distances(
             queue[n_queued] = v
             queued[v] = True
             n_queued += 1
-    # The worklist: a circular queue of vertices, each in it at most once, whose lanes are
-    # pushed to their neighbours. A path longer than the radius is not followed, so no
-    # vertex outside the window is ever set.
+    return n_queued
+
+
+@njit(cache=True, nogil=True)
+def _worklist(n_queued, n_window, indptr, indices, lengths, radius, patch):
+    """Push the lanes of the n_queued vertices on patch.queue to their neighbours, and of
+    every vertex that lowers in turn, until nothing changes: a circular queue of vertices,
+    each in it at most once. A path longer than the radius is not followed, so no vertex
+    outside the window is ever set."""
+    d, queue, queued = patch.d, patch.queue, patch.queued
     capacity = n_window
     head = 0
     tail = n_queued % capacity
@@ -194,7 +227,6 @@ def _patch_distances(
                 queue[tail] = u
                 tail = tail + 1 if tail + 1 < capacity else 0
                 n_queued += 1
-    return n_window, reach
 
 
 @njit(cache=True, nogil=True)
@@ -223,11 +255,32 @@ def _patch_moments(
     prefix of them. The few in it beyond the bandwidth's radius from the source weigh 0, so
     sorting the pairs by distance would cost more than it saves.
     """
+    _window_rows(first, count, n_window, reach, vertices, radii, patch)
+    for k in range(count):
+        _source_offsets(vertices, first + k, n_window, patch.coordinates, px, py, pz)
+        _add_moments(
+            first + k,
+            patch.squares[k],
+            px,
+            py,
+            pz,
+            patch.ends,
+            coefficients,
+            log_threshold,
+            weights,
+            sums,
+        )
+
+
+@njit(cache=True, nogil=True)
+def _window_rows(first, count, n_window, reach, vertices, radii, patch):
+    """patch.squares[k, :W] the squared distances of source first + k to the window's
+    vertices (inf to itself: its own pair is added by the caller, and an infinite distance
+    weighs 0), patch.coordinates[:, :W] their coordinates and patch.ends each bandwidth's
+    end in the window. Each window vertex's lanes are read once, and reset to inf."""
     (window, window_distance, _, _, d, _, _, ends, coordinates, squares) = patch
     n_bandwidths = len(radii)
     ends[:n_bandwidths] = 0
-    # Each window vertex's lanes read once, as the squared distances of every source (a row
-    # each: the sums then read them in order), and reset to inf.
     for i in range(n_window):
         v = window[i]
         coordinates[0, i] = vertices[v, 0]
@@ -241,24 +294,20 @@ def _patch_moments(
             value = d[base + k]
             squares[k, i] = value * value
         d[base : base + LANES] = np.inf
-        # The source's own pair is added by the caller: an infinite distance weighs 0.
         if v >= first and v < first + count:
             squares[v - first, i] = np.inf
-    wx = coordinates[0]
-    wy = coordinates[1]
-    wz = coordinates[2]
-    for k in range(count):
-        source = first + k
-        x0 = vertices[source, 0]
-        y0 = vertices[source, 1]
-        z0 = vertices[source, 2]
-        for i in range(n_window):
-            px[i] = wx[i] - x0
-            py[i] = wy[i] - y0
-            pz[i] = wz[i] - z0
-        _add_moments(
-            source, squares[k], px, py, pz, ends, coefficients, log_threshold, weights, sums
-        )
+
+
+@njit(cache=True, nogil=True)
+def _source_offsets(vertices, source, n_window, coordinates, px, py, pz):
+    """px, py, pz[:W] = the window's coordinates minus the source's."""
+    x0 = vertices[source, 0]
+    y0 = vertices[source, 1]
+    z0 = vertices[source, 2]
+    for i in range(n_window):
+        px[i] = coordinates[0, i] - x0
+        py[i] = coordinates[1, i] - y0
+        pz[i] = coordinates[2, i] - z0
 
 
 @njit(cache=True, nogil=True)
