@@ -13,7 +13,9 @@ seed Dijkstras; the forward and backward sweeps; the worklist; the sources' rows
 distances and offsets), each the best of `--repeats`; the weights and the moments are then
 timed alone on buffers as long as every (source, bandwidth) prefix the kernel sums. The
 whole kernel (`kernels.geodesic_sums`) is timed beside them, and the pair work is counted:
-window entries, pair-bandwidth terms and the share of their weights that are not 0.
+window entries and pair-bandwidth terms. Last, what fewer terms would buy: the whole
+ariaDNE call on the sample's first three molars with the weights cut at 1e-16 (the
+default), 1e-12 and 1e-8, and how far each moves the totals.
 """
 
 from __future__ import annotations
@@ -38,6 +40,7 @@ from dnekit.kernels.vector import LANES, _moments, _weights
 from dnekit.synthetic import synthetic_sample
 
 PAPER_BANDWIDTHS = (0.04, 0.06, 0.08, 0.10)
+TOLERANCES = (1e-16, 1e-12, 1e-8)
 PARTS = (
     "centre and reach",
     "window Dijkstra from the centre",
@@ -140,7 +143,8 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as folder:
         sheet = Path(synthetic_sample(folder, 20190401, individuals=1))
         table = pd.read_csv(sheet, sep="\t")
-        mesh = clean_mesh(prepared(load_mesh(sheet.parent / table.path[0])))
+        molars = [clean_mesh(prepared(load_mesh(sheet.parent / path))) for path in table.path[:3]]
+    mesh = molars[0]
     captured = {}
     geodesic_sums = kernels.geodesic_sums
 
@@ -210,6 +214,21 @@ def main() -> None:
     )
     if math.isfinite(total):
         print(f"the window Dijkstra is {rows[1][1] / whole:.0%} of the whole kernel")
+    print("ariaDNE (the whole call) with fewer pair terms: seconds, largest relative change")
+    for molar in molars:
+        cells = []
+        reference = None
+        for tolerance in TOLERANCES:
+
+            def call(tolerance=tolerance, molar=molar):
+                return ariadne(molar, list(PAPER_BANDWIDTHS), "geodesic", tolerance=tolerance)
+
+            seconds = best(call, arguments.repeats)
+            totals = np.array([result.total for result in call()])
+            reference = totals if reference is None else reference
+            change = float(np.max(np.abs(totals / reference - 1)))
+            cells.append(f"{tolerance:g}: {seconds:.3f} s, {change:.1e}")
+        print(f"  {Path(molar.path).name if molar.path else 'molar'}: " + " | ".join(cells))
 
 
 if __name__ == "__main__":
