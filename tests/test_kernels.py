@@ -99,6 +99,37 @@ def test_patch_distances_are_dijkstras_bit_for_bit(bandwidth, heap):
     assert done >= 0.8 * n / kernels.LANES
 
 
+def test_patches_set_lanes_only_in_their_window_and_leave_every_lane_inf():
+    # One set of work arrays serves every patch of a batch: a lane the worklist set outside
+    # the window would never be reset, and the next patch would read it as a distance.
+    vertices, faces = bumpy()
+    _, arguments = kernel_inputs(vertices, faces, [0.05, 0.1])
+    vertices, indptr, indices, lengths, _, radii, _, width = arguments
+    n, lanes = len(vertices), kernels.LANES
+    scratch = kernels.dijkstra.dijkstra_scratch(
+        n, indptr, indices, kernels.patches.patch_buckets(radii.max(), width)
+    )
+    patch = kernels.patches.patch_scratch(n, len(radii))
+    for first in range(0, n, lanes):
+        count = min(lanes, n - first)
+        n_window, reach = kernels.patches._patch_distances(
+            first, count, vertices, indptr, indices, lengths, radii.max(), width, scratch, patch
+        )
+        assert n_window > 0
+        window = patch.window[:n_window].astype(np.int64)
+        distances = patch.d.reshape(n, lanes).copy()
+        outside = np.ones(n, dtype=bool)
+        outside[window] = False
+        assert np.isinf(distances[outside]).all()
+        assert not patch.queued.any()  # the worklist is empty again
+        kernels.patches._window_rows(first, count, n_window, reach, vertices, radii, patch)
+        assert np.isinf(patch.d).all()
+        # Each source's row: its squared distances in window order, inf to itself.
+        expected = distances[window, :count].T ** 2
+        expected[window[None, :] == np.arange(first, first + count)[:, None]] = np.inf
+        np.testing.assert_array_equal(patch.squares[:count, :n_window], expected)
+
+
 def test_patch_distances_without_a_radius_cover_the_whole_surface():
     vertices, faces = bumpy(n=12)
     graph, arguments = kernel_inputs(vertices, faces, [0.1], tolerance=0)

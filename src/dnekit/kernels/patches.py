@@ -82,10 +82,10 @@ def _patch_distances(
     sweep sets nearly every distance, one backward sweep finds those still too large, and a
     worklist of vertices pushes their corrections on, all lanes at once, until nothing
     changes (one vertex in five of the window on a 10,000-face molar at the paper's
-    bandwidths). Then every edge satisfies
-    the fixed point, so the distances are exact. On signdne_high at the six default
-    bandwidths: 8.6e7 window entries for 8.2e7 pairs, 5-6 times faster than the Dijkstras
-    (benchmarks/roofline_ariadne.py).
+    bandwidths). Then every edge satisfies the fixed point, so the distances are exact. On
+    signdne_high at the six default bandwidths: 8.6e7 window entries for 8.2e7 pairs, about
+    6 times faster than the Dijkstras (benchmarks/roofline_ariadne.py); each part's time at
+    the paper's settings: benchmarks/bench_geodesic_parts.py.
     """
     centre, reach = _patch_centre(
         first, count, vertices, indptr, indices, lengths, radius, width, dijkstra, patch
