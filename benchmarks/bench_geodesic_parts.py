@@ -24,7 +24,6 @@ import argparse
 import math
 import platform
 import tempfile
-import time
 import warnings
 from pathlib import Path
 
@@ -32,10 +31,11 @@ import numpy as np
 import pandas as pd
 from numba import njit
 
+from bench_ariadne import best_of
 from bench_fold_sweep import prepared
 from dnekit import ariadne, clean_mesh, kernels, load_mesh
 from dnekit.kernels import patches
-from dnekit.kernels.dijkstra import _ball, _pair_buffers, dijkstra_scratch
+from dnekit.kernels.dijkstra import _pair_buffers, dijkstra_scratch
 from dnekit.kernels.vector import LANES, _moments, _weights
 from dnekit.synthetic import synthetic_sample
 
@@ -71,16 +71,8 @@ def _parts(vertices, indptr, indices, lengths, radii, width, last_part, ends_out
         )
         if reach == np.inf or last_part < 1:
             continue
-        n_window = _ball(
-            centre,
-            (radius + reach) * (1 + 1e-9),
-            width,
-            indptr,
-            indices,
-            lengths,
-            dijkstra,
-            patch.window,
-            patch.window_distance,
+        n_window = patches._window(
+            centre, reach, radius, width, indptr, indices, lengths, dijkstra, patch
         )
         if last_part >= 2:
             patches._seed_lanes(
@@ -125,13 +117,9 @@ def _weights_and_moments(ends, counts, coefficients, log_threshold, squared, px,
 
 
 def best(function, repeats):
+    """The best of `repeats` timings after one untimed call (numba compiles on it)."""
     function()
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return min(times)
+    return best_of(function, repeats)
 
 
 def main() -> None:

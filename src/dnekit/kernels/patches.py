@@ -92,17 +92,7 @@ def _patch_distances(
     )
     if reach == np.inf:
         return -1, 0.0
-    n_window = _ball(
-        centre,
-        (radius + reach) * (1 + 1e-9),
-        width,
-        indptr,
-        indices,
-        lengths,
-        dijkstra,
-        patch.window,
-        patch.window_distance,
-    )
+    n_window = _window(centre, reach, radius, width, indptr, indices, lengths, dijkstra, patch)
     _seed_lanes(first, count, reach, indptr, indices, lengths, width, dijkstra, patch)
     n_queued = _sweeps(n_window, indptr, indices, lengths, patch)
     _worklist(n_queued, n_window, indptr, indices, lengths, radius, patch)
@@ -161,6 +151,24 @@ def _patch_centre(first, count, vertices, indptr, indices, lengths, radius, widt
         if trial >= radius:
             return centre, np.inf
         trial = min(max(2.0 * trial, 1e-3 * radius), radius)
+
+
+@njit(cache=True, nogil=True)
+def _window(centre, reach, radius, width, indptr, indices, lengths, dijkstra, patch):
+    """The patch's window: every vertex within radius + reach of the centre, into
+    patch.window in the order a Dijkstra from the centre settles them (the order in which
+    the moments are summed) and patch.window_distance; returns how many."""
+    return _ball(
+        centre,
+        (radius + reach) * (1 + 1e-9),
+        width,
+        indptr,
+        indices,
+        lengths,
+        dijkstra,
+        patch.window,
+        patch.window_distance,
+    )
 
 
 @njit(cache=True, nogil=True)
