@@ -189,3 +189,41 @@ def test_batch_size_does_not_change_a_bit(monkeypatch):
     default = kernels.geodesic_sums(*arguments, workers=2)
     monkeypatch.setattr(kernels, "GEODESIC_MAX_BATCHES", 1)  # one batch for the whole mesh
     np.testing.assert_array_equal(kernels.geodesic_sums(*arguments, workers=2), default)
+    # One thread takes larger batches than two.
+    np.testing.assert_array_equal(kernels.geodesic_sums(*arguments, workers=1), default)
+
+
+@pytest.mark.parametrize("kept", [0, 1, 7, 8, 9, 20, 31, 32, 33, 37])
+def test_moments_stop_after_the_last_eight_with_a_weight_bit_for_bit(kept):
+    # The candidates of one source: the first `kept` within reach, then a shell of squares
+    # whose weights are 0; the moments over the multiple of eight that holds every kept one
+    # must be those over all 37 (negative offsets included: zero weights give -0.0 terms).
+    from dnekit.kernels.vector import _add_moments, _moments, _summed_count, _weights
+
+    rng = np.random.default_rng(kept)
+    count, coefficient, log_threshold = 37, 100.0, math.log(1e-16)
+    squared = np.concatenate(
+        [rng.uniform(0, 0.3, kept), rng.uniform(0.37, 2.0, count - kept)]  # 100 * 0.37 > 36.8
+    )
+    px, py, pz = rng.normal(size=(3, count))
+    expected = -(-kept // 8) * 8 if -(-kept // 8) * 8 <= 32 else count
+    assert _summed_count(squared, count, coefficient, log_threshold) == expected
+    weights = np.empty(count)
+    _weights(squared, count, coefficient, log_threshold, weights)
+    assert (weights[kept:] == 0).all() and (weights[:kept] > 0).all()
+    whole = np.zeros(10)
+    _moments(weights, px, py, pz, count, whole)
+    sums = np.full((1, 1, 10), np.nan)
+    _add_moments(
+        0,
+        squared,
+        px,
+        py,
+        pz,
+        np.array([count]),
+        np.array([coefficient]),
+        log_threshold,
+        np.empty(count),
+        sums,
+    )
+    assert sums[0, 0].tobytes() == whole.tobytes()

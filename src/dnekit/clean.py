@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .connectivity import by_faces
 from .errors import EmptyMeshError
 from .geometry import (
     connected_components,
@@ -91,9 +92,9 @@ def clean_mesh(mesh: Mesh, warn_components: bool = True) -> CleanMesh:
     referenced[faces.reshape(-1)] = True
     keep = np.flatnonzero(referenced)
 
-    first, _ = first_occurrences(np.sort(faces, axis=1))
+    first = _first_of_each_face(faces)
     n_duplicate = len(faces) - len(first)
-    faces = faces[np.sort(first)]
+    faces = faces[first]
 
     cross = face_cross_products(vertices, faces)
     nonzero = 0.5 * np.linalg.norm(cross, axis=1) != 0
@@ -135,3 +136,11 @@ def clean_mesh(mesh: Mesh, warn_components: bool = True) -> CleanMesh:
     return CleanMesh(
         (vertices - center) * scale, faces, keep, center, float(scale), report, mesh.path
     )
+
+
+@by_faces
+def _first_of_each_face(faces: np.ndarray) -> np.ndarray:
+    """The faces that are not a repeat of an earlier one (the same corners in any order),
+    in order."""
+    first, _ = first_occurrences(np.sort(faces, axis=1))
+    return np.sort(first)

@@ -7,6 +7,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .connectivity import by_faces
+
 if TYPE_CHECKING:
     import scipy.sparse as sp
 
@@ -92,6 +94,7 @@ def _edge_keys(faces: np.ndarray) -> tuple[np.ndarray, int]:
     return pairs.min(axis=1) * width + pairs.max(axis=1), width
 
 
+@by_faces
 def edges(faces: np.ndarray) -> np.ndarray:
     """The unique undirected edges, as (k, 2) rows with the smaller index first, sorted."""
     keys, width = _edge_keys(faces)
@@ -180,10 +183,22 @@ def edge_face_groups(
     >>> edges[2].tolist(), sorted(owners[starts[2]:starts[3]].tolist())   # the shared edge
     ([1, 2], [0, 1])
     """
+    if usable is None or usable.all():
+        return _edge_face_groups(faces)
     keys, width = _edge_keys(faces)
     owners = np.tile(np.arange(len(faces)), 3)
-    if usable is not None:
-        keys, owners = keys[usable[owners]], owners[usable[owners]]
+    keys, owners = keys[usable[owners]], owners[usable[owners]]
+    return _grouped(keys, owners, width)
+
+
+@by_faces
+def _edge_face_groups(faces: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    keys, width = _edge_keys(faces)
+    return _grouped(keys, np.tile(np.arange(len(faces)), 3), width)
+
+
+def _grouped(keys, owners, width):
+    """`edge_face_groups`' answer from the incidences' edge keys and faces."""
     order = np.argsort(keys, kind="stable")
     keys, owners = keys[order], owners[order]
     starts = np.flatnonzero(np.concatenate([[True], keys[1:] != keys[:-1]]))
@@ -191,6 +206,7 @@ def edge_face_groups(
     return np.column_stack([distinct // width, distinct % width]), owners, starts
 
 
+@by_faces
 def longest_boundary_loop(faces: np.ndarray) -> np.ndarray:
     """Vertex indices of the boundary loop with the most vertices, in libigl's order
     (`igl.boundary_loop`: from the loop's smallest vertex, along the faces' winding; the
@@ -241,6 +257,7 @@ def longest_boundary_loop(faces: np.ndarray) -> np.ndarray:
     return loop
 
 
+@by_faces
 def boundary_edges(faces: np.ndarray) -> np.ndarray:
     """Edges that belong to exactly one face, as (k, 2) rows with the smaller index first."""
     keys, width = _edge_keys(faces)
@@ -256,6 +273,7 @@ def boundary_vertices(faces: np.ndarray, n_vertices: int) -> np.ndarray:
     return mask
 
 
+@by_faces
 def boundary_faces(faces: np.ndarray, n_vertices: int, mode: str) -> np.ndarray:
     """Boolean mask of the faces on the boundary: with a vertex on it (``vertex``, molaR's
     default), with an edge on it (``leg``), or none (``none``).
@@ -281,6 +299,7 @@ def boundary_faces(faces: np.ndarray, n_vertices: int, mode: str) -> np.ndarray:
     return on_boundary
 
 
+@by_faces
 def connected_components(faces: np.ndarray, n_vertices: int) -> tuple[int, np.ndarray]:
     """Number of edge-connected components and the component label of each vertex (an
     unreferenced vertex is a component of its own)."""

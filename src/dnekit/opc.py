@@ -33,6 +33,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
 from . import libm
+from .connectivity import by_faces
 from .errors import MeshError, ParameterError
 from .geometry import (
     edge_face_groups,
@@ -142,6 +143,7 @@ class FaceAdjacency:
     edge_of: np.ndarray
 
 
+@by_faces
 def face_adjacency(faces: np.ndarray) -> FaceAdjacency:
     """The `FaceAdjacency` of a mesh's faces.
 

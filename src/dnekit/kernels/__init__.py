@@ -79,6 +79,10 @@ from .vector import LANES  # noqa: E402
 # Sources (geodesic) and blocks of sources (Euclidean) per batch of work: a few tens of
 # milliseconds on a 10,000-vertex tooth.
 GEODESIC_BATCH = 64
+# Sources per batch of patches on one thread: no other thread waits for the last batch,
+# and each batch makes work arrays as long as the mesh, so fewer, larger batches (about
+# 25 ms each on a 10,000-face molar at the paper's bandwidths; 1.5 % of the kernel saved).
+GEODESIC_BATCH_ONE_THREAD = 512
 EUCLIDEAN_BATCH = 4
 # A batch of patches makes work arrays as long as the mesh (counted: about 270 bytes a vertex;
 # measured: 1.8 ms at 64,000 vertices): large meshes get larger batches, at most about this
@@ -129,7 +133,8 @@ def geodesic_sums(
             _geodesic_sources, len(vertices), GEODESIC_BATCH, arguments, workers, shape
         )
     n_patches = -(-len(vertices) // LANES)
-    batch = max(GEODESIC_BATCH // LANES, n_patches // GEODESIC_MAX_BATCHES)
+    per_batch = GEODESIC_BATCH if workers > 1 else GEODESIC_BATCH_ONE_THREAD
+    batch = max(per_batch // LANES, n_patches // GEODESIC_MAX_BATCHES)
     return _in_batches(_geodesic_patches, n_patches, batch, arguments, workers, shape)
 
 

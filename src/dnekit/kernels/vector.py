@@ -341,8 +341,28 @@ def _moments(weights, px, py, pz, count, out):
 
 
 @njit(cache=True, nogil=True)
+def _summed_count(squared, count, coefficient, log_threshold):
+    """How many of the first `count` candidates the moments must take: where every weight
+    from some multiple of MOMENT_WIDTH on is 0 (the window's far shell, beyond the
+    bandwidth's radius from this source), up to that multiple, else all of them.
+
+    The same bits either way: a zero weight adds exact zeros to the partial sums (never
+    -0.0: they start at +0.0 and take non-negative weights), and with a multiple of
+    MOMENT_WIDTH every kept candidate stays in its lane of `_moment_lanes` (a count that
+    is not one would move some of them into the sequential tail). The zeros are found by
+    the test `_weights` makes, on the squares alone."""
+    floor = max(log_threshold, _EXP_FLOOR)
+    last = count - 1
+    while last >= 0 and not (-squared[last] * coefficient > floor):
+        last -= 1
+    summed = -(-(last + 1) // MOMENT_WIDTH) * MOMENT_WIDTH
+    return summed if summed <= count - count % MOMENT_WIDTH else count
+
+
+@njit(cache=True, nogil=True)
 def _add_moments(source, squared, px, py, pz, counts, coefficients, log_threshold, weights, sums):
     """sums[k, source] = bandwidth k's moments over the first counts[k] candidates."""
     for k in range(len(coefficients)):
-        _weights(squared, counts[k], coefficients[k], log_threshold, weights)
-        _moments(weights, px, py, pz, counts[k], sums[k, source])
+        count = _summed_count(squared, counts[k], coefficients[k], log_threshold)
+        _weights(squared, count, coefficients[k], log_threshold, weights)
+        _moments(weights, px, py, pz, count, sums[k, source])
