@@ -7,8 +7,8 @@ Run from the repository root, after `./run true` has built the environment:
 On `signdne_normal` Loop-subdivided `--levels` times (4: 2,047,744 faces), the cells of the
 plane cut along the outline are found as `dnekit.rfi` finds them; then points (the cells'
 own, and more drawn in the footprint's box, for surfaces cut into more cells) are located
-both ways: the candidates in each triangle's bounding box and GEOS's predicate on them
-(`_bounding_box_pairs`), and a query of an STRtree of every triangle. Printed for each
+both ways: the candidates in each triangle's bounding box and the exact test on them
+(`_covered_by_boxes`), and a query of an STRtree of every triangle. Printed for each
 number of points: candidates a triangle, both times (one core), and whether they agree.
 """
 
@@ -49,12 +49,8 @@ def unit_corners_and_cells(mesh):
 def located_by_boxes(corners, points):
     import shapely
 
-    pairs = rfi._bounding_box_pairs(corners, shapely.get_coordinates(points))
-    if pairs is None:
-        return None
-    triangle, point = pairs
-    hits = shapely.intersects(shapely.polygons(corners[triangle]), points[point])
-    return np.unique(point[hits])
+    covered = rfi._covered_by_boxes(corners, shapely.get_coordinates(points))
+    return None if covered is None else np.flatnonzero(covered)
 
 
 def located_by_tree(corners, points):

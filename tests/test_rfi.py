@@ -73,20 +73,33 @@ def test_outline_of_folded_and_layered_surfaces():
     )
 
 
-@pytest.mark.parametrize("block", [7, 1 << 22])
-def test_bounding_box_pairs_are_every_point_in_every_box(block, monkeypatch):
-    # What the STRtree's envelope test gave before its predicate, in runs of any size.
-    monkeypatch.setattr(rfi_module, "BLOCK_PAIRS", block)
+def test_covered_by_boxes_is_every_point_geos_finds_in_some_triangle(monkeypatch):
+    # Each point against the triangles whose bounding box holds it (edges included), then
+    # the exact test: the cells an STRtree query of every triangle finds; some points
+    # exactly on corners and edges, and collinear triangles that GEOS decides.
+    import shapely
+
     rng = np.random.default_rng(5)
     corners = rng.random((500, 1, 2)) + 0.1 * rng.random((500, 3, 2))
-    points = np.vstack([rng.random((3, 2)), corners[:2, 0]])  # some exactly on corners
-    lower, upper = corners.min(axis=1), corners.max(axis=1)
-    inside = (points[None] >= lower[:, None]) & (points[None] <= upper[:, None])
-    expected = set(zip(*np.nonzero(inside.all(axis=2)), strict=True))
-    found = rfi_module._bounding_box_pairs(corners, points)
-    assert len(expected) > 5 and set(zip(*found, strict=True)) == expected
+    corners[:20] = corners[:20, :1] + np.array([[0.0, 0.0], [0.05, 0.0], [0.1, 0.0]])
+    points = np.vstack(
+        [
+            rng.random((300, 2)),
+            corners[:40, 0],  # on corners
+            corners[20:40].mean(axis=1),  # inside
+            corners[:20, 0] + [0.025, 0.0],  # on a collinear triangle
+            corners[:20, 0] + [0.15, 0.0],  # beyond one, on its line
+        ]
+    )
+    tree = shapely.STRtree(shapely.polygons(corners))
+    expected = np.zeros(len(points), dtype=bool)
+    expected[tree.query(shapely.points(points), predicate="intersects")[0]] = True
+    covered = rfi_module._covered_by_boxes(corners, points)
+    assert 50 < expected.sum() < len(points) - 50
+    assert np.array_equal(covered, expected)
+    assert covered[-40:-20].all()
     # Many points in many boxes: the tree's turn.
-    assert rfi_module._bounding_box_pairs(corners, rng.random((4000, 2))) is None
+    assert rfi_module._covered_by_boxes(corners, rng.random((4000, 2))) is None
 
 
 def test_the_tree_search_of_covered_cells_gives_the_same_area(monkeypatch):
@@ -211,7 +224,7 @@ def test_closed_surface_has_no_footprint():
         rfi(Mesh(*icosphere(2), path="ball.ply"))
 
 
-def test_covered_cells_are_those_geos_finds_on_edges_corners_and_slivers():
+def test_the_point_in_triangle_test_is_geos_on_edges_corners_and_slivers():
     # The compiled point-in-triangle test against GEOS's intersects, pair by pair, where the
     # sign decides narrowly: points on the edges and corners of lattice triangles and one
     # unit in the last place beside them, and collinear (degenerate) triangles with points
@@ -239,8 +252,13 @@ def test_covered_cells_are_those_geos_finds_on_edges_corners_and_slivers():
     sliver = 400 + np.arange(20)
     triangle = np.concatenate([triangle, sliver, sliver])
     cell = np.concatenate([cell, 900 + np.arange(20), 920 + np.arange(20)])
-    ours = rfi_module._covering_pairs(corners, points, triangle, cell)
+    from dnekit.kernels.footprint import points_in_triangles
+
+    inside = np.empty(len(triangle), dtype=np.int8)
+    points_in_triangles(corners, points, triangle, cell, inside)
     geos = shapely.intersects(shapely.polygons(corners[triangle]), shapely.points(points[cell]))
-    assert np.array_equal(ours, cell[geos])
+    decided = inside >= 0
+    assert np.array_equal(inside[decided] == 1, geos[decided])
+    assert not decided[-40:].any() and decided.mean() > 0.5  # the slivers go to GEOS
     assert geos[-40:-20].all() and not geos[-20:].any()
     assert 1000 < geos.sum() < len(geos) - 1000

@@ -145,75 +145,48 @@ def _outline_area(corners, edges, vertices, centre, extent, faces) -> float:
     # A point inside a cell lies in the surface's projection exactly when the whole cell
     # does: the union's boundary is made of outline edges only.
     inside = shapely.point_on_surface(cells)
-    cell_points = shapely.get_coordinates(inside)
-    pairs = _bounding_box_pairs(corners, cell_points)
-    if pairs is None:
+    covered = _covered_by_boxes(corners, shapely.get_coordinates(inside))
+    if covered is None:
         hits = shapely.STRtree(shapely.polygons(corners)).query(inside, predicate="intersects")[0]
-    else:
-        hits = _covering_pairs(corners, cell_points, *pairs)
-    covered = np.zeros(len(cells), dtype=bool)
-    covered[hits] = True
+        covered = np.zeros(len(cells), dtype=bool)
+        covered[hits] = True
     return float(shapely.area(cells[covered]).sum())
 
 
-def _covering_pairs(corners, points, triangle, cell):
-    """The cells of the (triangle, cell) candidate pairs whose point lies in the triangle
-    (closed): exact orientation signs, as GEOS decides; GEOS itself for the rare triangle
-    whose corners are collinear in the unit frame, or a coordinate near underflow."""
+def _covered_by_boxes(corners: np.ndarray, points: np.ndarray) -> np.ndarray | None:
+    """Which points lie in some triangle (closed), each tested against the triangles that
+    hold it in their bounding box (edges included: what an STRtree query tests before its
+    predicate) by exact orientation signs, as GEOS decides, and by GEOS itself for the rare
+    triangle whose corners are collinear in the unit frame or a coordinate near underflow;
+    or None where there would be more than MAX_BOX_PAIRS_PER_TRIANGLE candidates a
+    triangle. The points (one a cell: from one to a few thousand) are sorted by x and each
+    triangle finds its range of them by binary search: far cheaper than building a tree of
+    millions of triangles; the compiled walk over the candidates stores none of them."""
     import shapely
 
-    from .kernels.footprint import points_in_triangles
+    from .kernels.footprint import cover_cells
 
-    inside = np.empty(len(triangle), dtype=np.int8)
-    points_in_triangles(
-        np.ascontiguousarray(corners, dtype=np.float64),
-        np.ascontiguousarray(points, dtype=np.float64),
-        triangle,
-        cell,
-        inside,
-    )
-    flat = np.flatnonzero(inside < 0)
-    if len(flat):
-        inside[flat] = shapely.intersects(
-            shapely.polygons(corners[triangle[flat]]), shapely.points(points[cell[flat]])
-        )
-    return cell[inside == 1]
+    by_x = np.argsort(points[:, 0], kind="stable")
+    x = points[by_x, 0]
+    first = np.searchsorted(x, corners[:, :, 0].min(axis=1), side="left")
+    counts = np.searchsorted(x, corners[:, :, 0].max(axis=1), side="right") - first
+    if int(counts.sum()) > MAX_BOX_PAIRS_PER_TRIANGLE * len(corners):
+        return None
+    covered = np.zeros(len(points), dtype=bool)
+    corners = np.ascontiguousarray(corners, dtype=np.float64)
+    points = np.ascontiguousarray(points, dtype=np.float64)
+    undecided = cover_cells(corners, points, by_x, first, counts, covered)
+    triangle, cell = undecided[~covered[undecided[:, 1]]].T
+    if len(cell):
+        hits = shapely.intersects(shapely.polygons(corners[triangle]), shapely.points(points[cell]))
+        covered[cell[hits]] = True
+    return covered
 
 
 # Above this many (triangle, point) candidates a triangle, on average, building an STRtree
 # of the triangles is the cheaper search (many cells spread over the footprint: a much
-# folded surface; measured in docs/performance.md); candidates are made this many at a time.
+# folded surface; measured in docs/performance.md).
 MAX_BOX_PAIRS_PER_TRIANGLE = 64
-BLOCK_PAIRS = 1 << 22
-
-
-def _bounding_box_pairs(corners: np.ndarray, points: np.ndarray):
-    """(triangle, point) index pairs with the point in the triangle's bounding box, edges
-    included (what an STRtree query tests before its predicate), or None where there would
-    be more than MAX_BOX_PAIRS_PER_TRIANGLE a triangle. The points (one a cell: from one
-    to a few thousand) are sorted by x and each triangle finds its range of them by binary
-    search: far cheaper than building a tree of millions of triangles."""
-    order = np.argsort(points[:, 0], kind="stable")
-    x = points[order, 0]
-    lower, upper = corners.min(axis=1), corners.max(axis=1)
-    first = np.searchsorted(x, lower[:, 0], side="left")
-    counts = np.searchsorted(x, upper[:, 0], side="right") - first
-    total = int(counts.sum())
-    if total > MAX_BOX_PAIRS_PER_TRIANGLE * len(corners):
-        return None
-    # Triangles in runs of about BLOCK_PAIRS candidates: the memory stays bounded.
-    ends = np.searchsorted(np.cumsum(counts), np.arange(BLOCK_PAIRS, total, BLOCK_PAIRS))
-    bounds = np.unique(np.concatenate([[0], ends, [len(corners)]]))
-    found = []
-    for start, stop in zip(bounds[:-1], bounds[1:], strict=True):
-        run = counts[start:stop]
-        triangle = np.repeat(np.arange(start, stop), run)
-        within = np.arange(len(triangle)) - np.repeat(np.cumsum(run) - run, run)
-        point = order[np.repeat(first[start:stop], run) + within]
-        y = points[point, 1]
-        keep = (y >= lower[triangle, 1]) & (y <= upper[triangle, 1])
-        found.append((triangle[keep], point[keep]))
-    return tuple(np.concatenate(parts) for parts in zip(*found, strict=True))
 
 
 def _union_area(corners: np.ndarray, workers: int) -> float:
