@@ -5,7 +5,13 @@ import pytest
 
 from conftest import data_mesh
 from dnekit import Mesh, clean_mesh, load_mesh
-from dnekit.correspondence import crown_map, disk_map, transfer
+from dnekit.correspondence import (
+    crown_map,
+    disk_map,
+    read_donor_map,
+    transfer,
+    write_donor_map,
+)
 from dnekit.errors import MeshError
 from dnekit.geometry import boundary_edges, face_areas
 from dnekit.prep import decimate, hausdorff_distance, remesh
@@ -156,6 +162,31 @@ def test_a_prepared_crown_map_gives_the_same_transfer(target):
     reused = transfer(crown_map(donor, "donor"), crown_map(target))
     np.testing.assert_array_equal(direct.mesh.vertices, reused.mesh.vertices)
     assert (direct.angle_degrees, direct.reflected) == (reused.angle_degrees, reused.reflected)
+
+
+def test_a_donor_map_read_back_gives_the_same_transfer_and_its_mesh_s_error(target, tmp_path):
+    donor = prepared("molar_Tooth.ply")
+    write_donor_map(tmp_path / "tooth.npz", donor)
+    read = read_donor_map(tmp_path / "tooth.npz")
+    made = crown_map(donor, "donor")
+    for name in ("vertices", "faces", "uv", "unit"):
+        assert getattr(read, name).tobytes() == getattr(made, name).tobytes()
+    assert read.path == "molar_Tooth.ply"
+    direct, reused = transfer(donor, target), transfer(read, target)
+    assert direct.mesh.vertices.tobytes() == reused.mesh.vertices.tobytes()
+    assert (direct.misfit, direct.angle_degrees) == (reused.misfit, reused.angle_degrees)
+    # A mesh that cannot be mapped: its reason, naming the mesh, when the map is read.
+    write_donor_map(tmp_path / "ball.npz", Mesh(*icosphere(2), path="ball.ply"))
+    with pytest.raises(MeshError, match="^ball.ply: .*the donor mesh is a closed surface"):
+        read_donor_map(tmp_path / "ball.npz")
+    # Not a map: the file named.
+    (tmp_path / "text.npz").write_text("no map")
+    for bad in (tmp_path / "text.npz", tmp_path / "missing.npz"):
+        with pytest.raises(MeshError, match=f"^{bad}: not a readable donor map"):
+            read_donor_map(bad)
+    np.savez(tmp_path / "partial.npz", uv=made.uv)
+    with pytest.raises(MeshError, match="partial.npz: not a donor map: no vertices, faces, unit"):
+        read_donor_map(tmp_path / "partial.npz")
 
 
 def numpy_grid_points(grid, points_uv):

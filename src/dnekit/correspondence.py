@@ -30,8 +30,10 @@ surface, and triangles as uneven as the correspondence makes them.
 from __future__ import annotations
 
 import math
+import zipfile
 from dataclasses import dataclass
 from functools import cached_property
+from pathlib import Path
 
 import numpy as np
 import scipy.sparse as sp
@@ -382,6 +384,56 @@ def crown_map(mesh: Mesh, role: str = "target", method: str = "stretch") -> Crow
     uv = disk_map(vertices, faces, method)
     centre, scale = unit_area_frame(vertices, faces)
     return CrownMap(vertices, faces, uv, (vertices - centre) * scale, mesh.path)
+
+
+def write_donor_map(path, mesh: Mesh) -> None:
+    """The crown map `transfer` makes of `mesh` as a donor (the default map), written to an
+    .npz whole or not at all, so that the re-meshing jobs of every specimen it is carried
+    onto read it in place of making it again; where the mesh cannot be mapped (a closed
+    surface, several pieces), the reason, which `read_donor_map` raises as the map would
+    have."""
+    import io
+
+    from .writing import write_atomically
+
+    try:
+        crown = crown_map(mesh, "donor")
+        arrays = {
+            "vertices": crown.vertices,
+            "faces": crown.faces,
+            "uv": crown.uv,
+            "unit": crown.unit,
+        }
+    except MeshError as error:
+        arrays = {"problem": np.array(error.problem)}
+    arrays["path"] = np.array("" if mesh.path is None else str(mesh.path))
+    buffer = io.BytesIO()
+    np.savez(buffer, **arrays)
+    write_atomically(Path(path), buffer.getvalue())
+
+
+def read_donor_map(path) -> CrownMap:
+    """The donor's crown map that `write_donor_map` wrote (the same bits as `crown_map` of
+    the mesh it was made from).
+
+    Raises
+    ------
+    MeshError
+        The mesh's own reason where it could not be mapped, naming the mesh; a file that
+        is not such a map, naming the file.
+    """
+    try:
+        with np.load(path, allow_pickle=False) as stored:
+            arrays = {name: stored[name] for name in stored.files}
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as error:
+        raise MeshError(f"not a readable donor map ({error})", path) from None
+    mesh_path = str(arrays.get("path", "")) or None
+    if "problem" in arrays:
+        raise MeshError(str(arrays["problem"]), mesh_path)
+    missing = [name for name in ("vertices", "faces", "uv", "unit") if name not in arrays]
+    if missing:
+        raise MeshError(f"not a donor map: no {', '.join(missing)}", path)
+    return CrownMap(arrays["vertices"], arrays["faces"], arrays["uv"], arrays["unit"], mesh_path)
 
 
 def _turned(uv: np.ndarray, degrees: float, reflected: bool) -> np.ndarray:

@@ -34,7 +34,7 @@ from .prep import SampledSurface, add_uniform_noise, decimate, hausdorff_distanc
 from .presets import ORIENTATIONS, check_choice
 
 if TYPE_CHECKING:  # the correspondence module (scipy) loads only where it is used
-    from .correspondence import Transfer
+    from .correspondence import CrownMap, Transfer
 
 METRIC_COLUMNS = (
     "specimen_id",
@@ -230,14 +230,15 @@ def measured_transfers(
 def correspondence_remeshing(
     mesh: Mesh,
     specimen_id: str,
-    donors: dict[str, Mesh],
+    donors: dict[str, Mesh | CrownMap],
     bandwidths: Sequence[float],
     distance: str,
     workers: int = 1,
     orient: str = "cervix",
 ) -> tuple[list[dict], pd.DataFrame]:
     """The paper's re-meshing: the specimen's own mesh (variant ``self``) and one mesh per
-    donor, the donor's triangles carried onto this specimen's surface.
+    donor, the donor's triangles carried onto this specimen's surface (a donor given as its
+    mesh, or as its crown map, made once for all the specimens it is carried onto).
 
     Returns the metric rows and one row per donor describing the transfer (turn, mirror,
     misfit, symmetric Hausdorff distance over the bounding-box diagonal, folded faces).
@@ -623,14 +624,15 @@ def sin_surfaces(
 class Context:
     """What every experiment job is given besides its mesh and its own settings: the study's
     distance, orientation, seed and bandwidths (config.yaml's top level), the threads it may
-    use, and the donor meshes of an experiment with ``uses_donors``."""
+    use, and the donor meshes of an experiment with ``uses_donors`` (their crown maps, from
+    `correspondence.read_donor_map`, with ``donor_maps``)."""
 
     distance: str = "geodesic"
     orient: str = "cervix"
     seed: int = 0
     bandwidths: tuple[float, ...] = (0.08,)
     workers: int = 1
-    donors: dict[str, Mesh] = field(default_factory=dict)
+    donors: dict[str, Mesh | CrownMap] = field(default_factory=dict)
 
 
 def every_specimen(specimens: pd.DataFrame, settings: dict) -> list[str]:
@@ -681,6 +683,9 @@ class Experiment:
     metric_rows: bool = True
     specimens: Callable[[pd.DataFrame, dict], list[str]] = every_specimen
     uses_donors: bool = False  # given other specimens' prepared meshes (re-meshing)
+    # Given the donors' crown maps in place of their meshes (`correspondence.read_donor_map`):
+    # rule prepare makes each specimen's once, for every specimen it is carried onto.
+    donor_maps: bool = False
     runtime_minutes: int = 60  # a cluster job's time limit
     # (check row of `dnekit.check`, settings) -> why this specimen cannot be used, or None:
     # what the study's check of every specimen asks before any job (`dnekit.sheet_check`).
@@ -942,6 +947,7 @@ register(
         cv=True,
         outputs=("rows", "transfers"),
         uses_donors=True,
+        donor_maps=True,
         runtime_minutes=240,
         requires=_one_open_piece,
     )

@@ -193,13 +193,25 @@ def experiment_input(name):
     checked = [CHECKED] if experiment.reads == "raw" else []
     if not experiment.uses_donors:
         return {"mesh": mesh, "donors": [], "checked": checked}
+    donor = donor_map_path if experiment.donor_maps else prepared_path
     return {
         "mesh": mesh,
         "checked": checked,
-        "donors": lambda wildcards: expand(
-            "resources/prepared/{donor}.ply", donor=remeshing_donors(wildcards.specimen, name)
-        ),
+        "donors": lambda wildcards: [
+            donor(donor_id) for donor_id in remeshing_donors(wildcards.specimen, name)
+        ],
     }
+
+
+def prepared_path(specimen):
+    return f"resources/prepared/{specimen}.ply"
+
+
+def donor_map_path(specimen):
+    """Where rule prepare writes a specimen's crown map as a re-meshing donor
+    (`dnekit.correspondence.write_donor_map`): made once a specimen, read by the jobs of
+    every specimen it is carried onto."""
+    return f"resources/prepared/{specimen}.donor_map.npz"
 
 
 def experiment_donor_ids(name):
@@ -241,6 +253,15 @@ def remeshing_donors(specimen, experiment="remeshing"):
 
 
 REMESHING_PANEL = remeshing_panel()
+
+
+def makes_donor_maps():
+    """Whether an experiment that takes its donors' crown maps runs with donors."""
+    return any(
+        experiment.donor_maps
+        and any(remeshing_donors(specimen, name) for specimen in experiment_specimens(name))
+        for name, experiment in EXPERIMENTS.items()
+    )
 
 TABLE_NAMES = (
     "metrics",

@@ -53,7 +53,8 @@ rule prepare:
         mesh=raw_mesh,
         checked=CHECKED,
     output:
-        "resources/prepared/{specimen}.ply",
+        mesh="resources/prepared/{specimen}.ply",
+        **({"donor_map": donor_map_path("{specimen}")} if makes_donor_maps() else {}),
     log:
         "logs/prepare/{specimen}.log",
     benchmark:

@@ -12,8 +12,12 @@ specimen = snakemake.wildcards.specimen
 with workflow_job(snakemake, f"specimen {specimen}, {snakemake.rule}") as log:
     experiment = lookup(snakemake.rule)
     mesh = load_mesh(snakemake.input.mesh)
+    if experiment.donor_maps:
+        from dnekit.correspondence import read_donor_map as load_donor
+    else:
+        load_donor = load_mesh
     donors = {
-        donor: load_mesh(path)
+        donor: load_donor(path)
         for donor, path in zip(snakemake.params.donor_ids, snakemake.input.donors, strict=True)
     }
     context = Context(

@@ -28,4 +28,9 @@ with workflow_job(snakemake, f"specimen {snakemake.wildcards.specimen}") as log:
             prepared.n_faces,
             method,
         )
-    save_ply(snakemake.output[0], prepared)
+    save_ply(snakemake.output.mesh, prepared)
+    if hasattr(snakemake.output, "donor_map"):
+        from dnekit.correspondence import write_donor_map
+
+        # From the mesh as the other jobs read it back.
+        write_donor_map(snakemake.output.donor_map, load_mesh(snakemake.output.mesh))
