@@ -22,7 +22,9 @@ own package first on PYTHONPATH, beside this checkout's (its working tree as it 
 job side by side, the speed-up, and whether every per-specimen table the two wrote is byte
 for byte the same. This machine's speed drifts by more than the difference over the minutes
 of one profile, so `--rounds 2` runs them in the order baseline, this, this, baseline and
-takes each job's mean (about 17 minutes). The last line is always this checkout's
+takes each job's mean (about 17 minutes; `--rounds 4` goes on baseline, this, this,
+baseline); each run's seconds a specimen are printed in the order run, with the speed-up of
+each neighbouring pair, so that the drift shows. The last line is always this checkout's
 projection in hours.
 """
 
@@ -175,7 +177,11 @@ def main() -> None:
     parser.add_argument("--baseline", help="a commit to measure first, in the same run")
     parser.add_argument("--keep", type=Path, help="run in this folder and keep it")
     parser.add_argument(
-        "--rounds", type=int, default=1, help="with --baseline: 2 runs each, alternating"
+        "--rounds",
+        type=int,
+        default=1,
+        help="with --baseline: this many runs of each, alternating (baseline, this, this, "
+        "baseline, baseline, this, ...)",
     )
     args = parser.parse_args()
     print(
@@ -189,7 +195,8 @@ def main() -> None:
     sources = {"baseline": checkout, "candidate": ROOT}
     order = ["candidate"]
     if args.baseline:
-        order = ["baseline", "candidate"] + (["candidate", "baseline"] if args.rounds > 1 else [])
+        pairs = [("baseline", "candidate"), ("candidate", "baseline")]
+        order = [label for r in range(max(args.rounds, 1)) for label in pairs[r % 2]]
     try:
         if args.baseline:
             subprocess.run(
@@ -232,6 +239,23 @@ def main() -> None:
         differ = sorted(f"{job}/{s}" for job, s in old["tables"] if (job, s) not in same)
         print(f"byte-identical tables: {len(same)} of {len(old['tables'])}")
         print(f"differing: {', '.join(differ) or 'none'}")
+        # The machine's speed drifts: each pair of neighbouring runs gives its own ratio.
+        in_order = [runs[label][order[:k].count(label)] for k, label in enumerate(order)]
+        print(
+            "each run's seconds a specimen, in the order run: "
+            + ", ".join(
+                f"{label} {per_specimen(run):.0f}"
+                for label, run in zip(order, in_order, strict=True)
+            )
+        )
+        ratios = [
+            per_specimen(in_order[k + (order[k] == "candidate")])
+            / per_specimen(in_order[k + (order[k] == "baseline")])
+            for k in range(0, len(order), 2)
+        ]
+        print(
+            "speed-up of each pair of neighbouring runs: " + ", ".join(f"{r:.2f}x" for r in ratios)
+        )
         speed_up = per_specimen(old) / per_specimen(new)
         print(
             f"baseline: per specimen {per_specimen(old):.0f} s, {hours(per_specimen(old)):.2f} h;"

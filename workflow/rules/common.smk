@@ -263,6 +263,7 @@ def makes_donor_maps():
         for name, experiment in EXPERIMENTS.items()
     )
 
+
 TABLE_NAMES = (
     "metrics",
     "table1_robustness_cv",

@@ -53,8 +53,8 @@ rule prepare:
         mesh=raw_mesh,
         checked=CHECKED,
     output:
-        mesh="resources/prepared/{specimen}.ply",
         **({"donor_map": donor_map_path("{specimen}")} if makes_donor_maps() else {}),
+        mesh="resources/prepared/{specimen}.ply",
     log:
         "logs/prepare/{specimen}.log",
     benchmark:
