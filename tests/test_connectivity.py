@@ -36,6 +36,7 @@ def test_other_faces_get_their_own_answer():
     # The options are part of the key.
     n = int(faces.max()) + 1
     assert boundary_faces(faces, n, "leg").sum() > boundary_faces(faces, n, "none").sum() == 0
+    assert boundary_faces(faces, n, mode="none").sum() == 0
 
 
 def test_a_mask_that_keeps_every_face_is_the_kept_answer_and_others_are_not():

@@ -56,8 +56,8 @@ def _copied(value):
 
 
 def by_faces(function):
-    """Keep `function(faces, *options)`'s answers by the faces' content (see the module's
-    text); the options must be hashable (numbers, strings, None).
+    """Keep `function(faces, *options, **named)`'s answers by the faces' content (see the
+    module's text); the options must be hashable (numbers, strings, None).
 
     Examples
     --------
@@ -74,16 +74,16 @@ def by_faces(function):
     lock = threading.Lock()
 
     @functools.wraps(function)
-    def kept(faces, *options):
+    def kept(faces, *options, **named):
         if len(faces) > MAX_CACHED_FACES:
-            return function(faces, *options)
-        key = (faces_key(faces), options)
+            return function(faces, *options, **named)
+        key = (faces_key(faces), options, tuple(sorted(named.items())))
         with lock:
             answer = answers.get(key)
             if answer is not None:
                 answers.move_to_end(key)
         if answer is None:
-            answer = function(faces, *options)
+            answer = function(faces, *options, **named)
             with lock:
                 answers[key] = answer
                 while len(answers) > CACHED_MESHES:
