@@ -80,8 +80,8 @@ from .vector import LANES  # noqa: E402
 # milliseconds on a 10,000-vertex tooth.
 GEODESIC_BATCH = 64
 # Sources per batch of patches on one thread: no other thread waits for the last batch,
-# and each batch makes work arrays as long as the mesh, so fewer, larger batches (about
-# 25 ms each on a 10,000-face molar at the paper's bandwidths; 1.5 % of the kernel saved).
+# and each batch makes work arrays as long as the mesh, so fewer, larger batches (measured
+# in docs/performance.md, "The study").
 GEODESIC_BATCH_ONE_THREAD = 512
 EUCLIDEAN_BATCH = 4
 # A batch of patches makes work arrays as long as the mesh (counted: about 270 bytes a vertex;
