@@ -11,7 +11,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import trapezoid
 
 from .errors import MeshError, ParameterError
 from .mesh import Mesh
@@ -137,7 +136,7 @@ def elevation_profile(mesh: Mesh) -> ElevationProfile:
     percent = np.sort((values - values.min()) / spread * 100)
     n = len(percent)
     cumulated = np.arange(1, n + 1) * 100 / n
-    auc = float(trapezoid(percent, cumulated))
+    auc = float(np.trapezoid(percent, cumulated))
     centre = int(np.argmin(np.abs(percent - percent.mean())))
     window = int(round(n / 100))
     steps = np.arange(1, window + 1)
