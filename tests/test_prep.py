@@ -162,18 +162,105 @@ def every_faces_lattice(mesh, order):
     return np.einsum("lk,fkd->fld", lattice, mesh.vertices[mesh.faces]).reshape(-1, 3)
 
 
-@pytest.mark.parametrize("order", [1, 2, 3, 4])
-def test_hausdorff_samples_are_every_faces_lattice_points_each_once(tooth, order):
-    from dnekit.prep import _lattice_samples
+@pytest.mark.parametrize("order", [2, 3, 4])
+def test_hausdorff_samples_on_faces_are_each_faces_own_lattice_points(tooth, order):
+    from dnekit.prep import _lattice_points
 
-    with_stray = Mesh(np.vstack([tooth.vertices, [[9.0, 9.0, 9.0]]]), tooth.faces)
-    samples = _lattice_samples(with_stray, order)
-    assert len(np.unique(samples, axis=0)) == len(samples)  # no point twice
+    every = every_faces_lattice(tooth, order).reshape(tooth.n_faces, -1, 3)
+    steps = [(i, j, order - i - j) for i in range(order + 1) for j in range(order + 1 - i)]
+    not_corner = [k for k, step in enumerate(steps) if max(step) < order]
+    some = np.array([0, 7, 7, tooth.n_faces - 1])  # any faces, in any order, bit for bit
     assert np.array_equal(
-        np.unique(samples, axis=0), np.unique(every_faces_lattice(tooth, order), axis=0)
-    )  # the same points, bit for bit; the unused vertex not among them
-    faces, vertices, edges_ = tooth.n_faces, tooth.n_vertices, len(edges(tooth.faces))
-    assert len(samples) == {1: vertices, 3: vertices + 2 * edges_ + faces}.get(order, len(samples))
+        _lattice_points(tooth, np.arange(tooth.n_faces), order), every[:, not_corner]
+    )
+    assert np.array_equal(_lattice_points(tooth, some, order), every[some][:, not_corner])
+
+
+def largest_distance_of_every_sample(first, second):
+    """The sampled Hausdorff distance by definition: every lattice point of order 3 of every
+    face (corners included, shared points repeated) asked of libigl's tree, both ways."""
+    import igl
+
+    def largest(points_of, surface):
+        tree = igl.AABB()
+        vertices = np.ascontiguousarray(surface.vertices, dtype=np.float64)
+        faces = np.ascontiguousarray(surface.faces, dtype=np.int64)
+        tree.init(vertices, faces)
+        points = np.ascontiguousarray(every_faces_lattice(points_of, 3))
+        return tree.squared_distance(vertices, faces, points)[0].max()
+
+    return float(np.sqrt(max(largest(first, second), largest(second, first))))
+
+
+def hausdorff_cases(tooth):
+    coarse = decimate(tooth, 1000)
+    vertices, faces = tooth.vertices, tooth.faces
+    twice = Mesh(
+        np.vstack([vertices, vertices + [3.0, 0, 0]]), np.vstack([faces, faces + len(vertices)])
+    )
+    # A degenerate face (three corners on a line) and a vertex no face uses.
+    squashed = vertices.copy()
+    a, b, c = faces[5]
+    squashed[c] = 0.5 * (squashed[a] + squashed[b])
+    odd = Mesh(np.vstack([squashed, [[50.0, 50.0, 50.0]]]), faces)
+    far = Mesh(vertices + 1e4, faces)
+    return {
+        "coarser": (tooth, coarse),
+        "re-meshed": (tooth, remesh(tooth, 3, "isotropic")),
+        "noisy": (tooth, add_uniform_noise(tooth, 0.02, seed=4)),
+        "moved apart": (tooth, Mesh(vertices + [0.0, 0.0, 5.0], faces)),
+        "two components": (twice, coarse),
+        "degenerate face, stray vertex": (odd, coarse),
+        "far from the origin": (
+            far,
+            Mesh(decimate(tooth, 2000).vertices + 1e4, decimate(tooth, 2000).faces),
+        ),
+        "itself": (tooth, tooth),
+    }
+
+
+def test_the_sampled_hausdorff_distance_is_every_samples_largest_exact_distance(tooth):
+    # The bounds only decide which samples are asked: the answer is the definition's, bit
+    # for bit, whatever the meshes.
+    for name, (first, second) in hausdorff_cases(tooth).items():
+        expected = largest_distance_of_every_sample(first, second)
+        assert hausdorff_distance(first, second) == expected, name
+        assert hausdorff_distance(second, first) == expected, name
+
+
+def test_a_walks_bound_is_never_below_the_exact_distance_to_its_triangle():
+    import igl
+
+    from dnekit.kernels.nearest import _to_triangle, triangle_frames
+
+    rng = np.random.default_rng(11)
+    triangles = rng.normal(size=(400, 3, 3))
+    triangles[:40, 2] = 0.5 * (triangles[:40, 0] + triangles[:40, 1])  # on a line
+    triangles[40:60, 1] = triangles[40:60, 0]  # two corners the same
+    triangles[60:70] = triangles[60:70, :1]  # a point
+    vertices = triangles.reshape(-1, 3)
+    faces = np.arange(len(vertices)).reshape(-1, 3)
+    frames = triangle_frames(vertices, faces)
+    inside = 0
+    for t in range(len(faces)):
+        points = triangles[t].mean(axis=0) + rng.normal(size=(20, 3)) * rng.choice([0.01, 1, 10])
+        exact = igl.point_mesh_squared_distance(points, triangles[t], np.array([[0, 1, 2]]))[0]
+        bound = np.array([_to_triangle(*p, frames, t) for p in points])
+        assert np.all(bound >= exact * (1 - 1e-12) - 1e-12), t
+        # Where the projection falls inside a proper triangle the bound is the distance.
+        normal = np.cross(triangles[t, 1] - triangles[t, 0], triangles[t, 2] - triangles[t, 0])
+        if np.linalg.norm(normal) > 1e-3:
+            projected = points - np.outer((points - triangles[t, 0]) @ normal, normal) / (
+                normal @ normal
+            )
+            weights = igl.barycentric_coordinates(
+                projected,
+                *(np.repeat(triangles[t, k][None], len(points), axis=0) for k in range(3)),
+            )
+            within = (weights > 1e-9).all(axis=1)
+            inside += within.sum()
+            np.testing.assert_allclose(bound[within], exact[within], rtol=1e-9, atol=1e-12)
+    assert inside > 100
 
 
 def test_a_sampled_surface_reused_gives_the_same_distance(tooth):
