@@ -227,3 +227,22 @@ def test_moments_stop_after_the_last_eight_with_a_weight_bit_for_bit(kept):
         sums,
     )
     assert sums[0, 0].tobytes() == whole.tobytes()
+
+
+def test_compiled_add_at_is_numpys_add_at_bit_for_bit():
+    from dnekit.kernels.scatter import add_at
+
+    rng = np.random.default_rng(5)
+    index = rng.integers(0, 50, size=3000)  # every row many times, in no order
+    for dtype in (np.float32, np.float64):
+        for shape in ((3000,), (3000, 3)):
+            values = (rng.normal(size=shape) * 10.0 ** rng.integers(-6, 6, size=shape)).astype(
+                dtype
+            )
+            expected = np.zeros((50,) + shape[1:], dtype=dtype)
+            np.add.at(expected, index, values)
+            got = np.zeros_like(expected)
+            add_at(got, index, values)
+            assert got.tobytes() == expected.tobytes(), (dtype, shape)
+    with pytest.raises(IndexError, match="outside 0..49"):
+        add_at(np.zeros(50), np.array([3, 50]), np.ones(2))

@@ -172,6 +172,7 @@ def vcg_mean_curvature_single(vertices: np.ndarray, faces: np.ndarray) -> np.nda
 
 def _vcg_curvature_and_area_single(vertices: np.ndarray, faces: np.ndarray):
     """`vcg_mean_curvature_single` and each vertex's mixed area (single precision)."""
+    from .kernels.scatter import add_at
     from .rvcg import vcg_vertex_normals
 
     f32 = np.float32
@@ -218,8 +219,8 @@ def _vcg_curvature_and_area_single(vertices: np.ndarray, faces: np.ndarray):
     shares = np.where(acute[:, None], acute_shares, obtuse_shares).astype(f32)
     n = len(vertices)
     area = np.zeros(n, dtype=f32)
-    # np.add.at adds one element at a time in the order given: VCGlib's face order.
-    np.add.at(area, faces.ravel(), shares.ravel())
+    # One element at a time in the order given: VCGlib's face order.
+    add_at(area, faces.ravel(), shares.ravel())
 
     c0, c1, c2 = (c.astype(f32)[:, None] for c in (cot0, cot1, cot2))
     with np.errstate(invalid="ignore"):
@@ -234,7 +235,7 @@ def _vcg_curvature_and_area_single(vertices: np.ndarray, faces: np.ndarray):
     # VCGlib skips a face with a zero angle at its first or second corner.
     laplacian[(angle0 == 0) | (angle1 == 0)] = 0
     contribution = np.zeros((n, 3), dtype=f32)
-    np.add.at(contribution, faces.ravel(), laplacian.reshape(-1, 3))
+    add_at(contribution, faces.ravel(), laplacian.reshape(-1, 3))
     normals = vcg_vertex_normals(vertices, faces).astype(f32)
     along = (
         contribution[:, 0] * normals[:, 0] + contribution[:, 1] * normals[:, 1]

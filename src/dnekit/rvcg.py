@@ -85,6 +85,8 @@ def vcg_vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     >>> vcg_vertex_normals(V, np.array([[0, 1, 2]]))[0].tolist()
     [0.0, 0.0, 1.0]
     """
+    from .kernels.scatter import add_at
+
     corners = np.asarray(vertices, dtype=np.float32)[faces]
     first = corners[:, 1] - corners[:, 0]
     second = corners[:, 2] - corners[:, 0]
@@ -93,8 +95,8 @@ def vcg_vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     normal[:, 1] = first[:, 2] * second[:, 0] - first[:, 0] * second[:, 2]
     normal[:, 2] = first[:, 0] * second[:, 1] - first[:, 1] * second[:, 0]
     sums = np.zeros((len(vertices), 3), dtype=np.float32)
-    # np.add.at adds element by element in the order given: face order, as VCGlib does.
-    np.add.at(sums, faces.ravel(), np.repeat(normal, 3, axis=0))
+    # Added element by element in the order given: face order, as VCGlib does.
+    add_at(sums, faces.ravel(), np.repeat(normal, 3, axis=0))
     length = np.sqrt(sums[:, 0] * sums[:, 0] + sums[:, 1] * sums[:, 1] + sums[:, 2] * sums[:, 2])
     positive = length > 0
     sums[positive] /= length[positive, None]
