@@ -518,9 +518,10 @@ def hausdorff_distance(
     """Symmetric Hausdorff distance between two surfaces, estimated from samples.
 
     ``sampled`` (the default): each surface sampled on a barycentric lattice (corners, two
-    points on each edge, the centre of each face) and every sample's exact distance to
-    the other surface (libigl's AABB tree), both ways; either surface may be given as a
-    `SampledSurface`, to reuse its samples and tree. ``meshlab``: MeshLab's filter
+    points on each edge, the centre of each face) and the largest of the samples' exact
+    distances to the other surface (libigl's AABB tree), both ways, asked only of the
+    samples that can reach it (`SampledSurface`); either surface may be given as a
+    `SampledSurface`, to reuse its tree and neighbourhoods. ``meshlab``: MeshLab's filter
     (vertices, edges and about 10 random samples a face), three to four times slower; the
     two agree where the largest distance is at a vertex, as at a cusp that a coarser mesh
     cuts off (tested).
