@@ -21,7 +21,6 @@ from __future__ import annotations
 import argparse
 import hashlib
 import os
-import platform
 import subprocess
 import sys
 import tempfile
@@ -29,7 +28,7 @@ import time
 import warnings
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+from side_by_side import ROOT, alternated, machine, sources
 
 
 def child(folder: Path, donors: int) -> None:
@@ -90,45 +89,24 @@ def main() -> None:
     if arguments.child:
         child(arguments.child, arguments.donors)
         return
-    print(
-        f"machine: {platform.machine()}, {len(os.sched_getaffinity(0))} cores, "
-        f"Python {platform.python_version()}"
-    )
+    print(machine())
     with tempfile.TemporaryDirectory(prefix="dnekit_hausdorff_") as scratch:
         scratch = Path(scratch)
-        sources = {"this": ROOT}
-        if arguments.baseline:
-            checkout = scratch / "baseline"
-            subprocess.run(
-                ["git", "worktree", "add", "--detach", str(checkout), arguments.baseline],
-                cwd=ROOT,
-                check=True,
-                capture_output=True,
-            )
-            sources = {"baseline": checkout, "this": ROOT}
-        try:
-            for source in sources.values():  # each code's kernels compiled, the inputs made
+        with sources(arguments.baseline, scratch) as labelled:
+            for source in labelled.values():  # each code's kernels compiled, the inputs made
                 run(source, scratch, arguments.donors)
-            results = {label: [] for label in sources}
-            order = []
-            for r in range(arguments.rounds):
-                for label in sources if r % 2 == 0 else reversed(list(sources)):
-                    results[label].append(run(sources[label], scratch, arguments.donors))
-                    order.append(f"{label} {results[label][-1][0]:.1f}")
-            print("each run in the order run (ms a transfer):", ", ".join(order))
-            for label, values in results.items():
-                mean = sum(ms for ms, _ in values) / len(values)
-                print(f"{label}: {mean:.1f} ms a transfer, distances {values[0][1]}")
-            digests = {digest for values in results.values() for _, digest in values}
-            print("the same distances bit for bit:", len(digests) == 1)
-        finally:
-            if arguments.baseline:
-                subprocess.run(
-                    ["git", "worktree", "remove", "--force", str(scratch / "baseline")],
-                    cwd=ROOT,
-                    check=False,
-                    capture_output=True,
-                )
+            results, order = alternated(
+                labelled, lambda source: run(source, scratch, arguments.donors), arguments.rounds
+            )
+        print(
+            "each run in the order run (ms a transfer):",
+            ", ".join(f"{label} {ms:.1f}" for label, (ms, _) in order),
+        )
+        for label, values in results.items():
+            mean = sum(ms for ms, _ in values) / len(values)
+            print(f"{label}: {mean:.1f} ms a transfer, distances {values[0][1]}")
+        digests = {digest for values in results.values() for _, digest in values}
+        print("the same distances bit for bit:", len(digests) == 1)
 
 
 if __name__ == "__main__":

@@ -19,14 +19,13 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+from side_by_side import ROOT, alternated, machine, sources
 
 JOB = """
 import snakemake.script  # what Snakemake's script preamble imports
@@ -68,43 +67,22 @@ def main() -> None:
     parser.add_argument("--baseline")
     parser.add_argument("--rounds", type=int, default=6)
     arguments = parser.parse_args()
-    print(
-        f"machine: {platform.machine()}, {len(os.sched_getaffinity(0))} cores, "
-        f"Python {platform.python_version()}"
-    )
+    print(machine())
     with tempfile.TemporaryDirectory(prefix="dnekit_job_start_") as scratch:
         scratch = Path(scratch)
         mesh = prepare(scratch)
-        sources = {"this": ROOT}
-        if arguments.baseline:
-            checkout = scratch / "baseline"
-            subprocess.run(
-                ["git", "worktree", "add", "--detach", str(checkout), arguments.baseline],
-                cwd=ROOT,
-                check=True,
-                capture_output=True,
-            )
-            sources = {"baseline": checkout, "this": ROOT}
-        try:
-            for source in sources.values():  # each code's kernels compiled first
+        with sources(arguments.baseline, scratch) as labelled:
+            for source in labelled.values():  # each code's kernels compiled first
                 run(source, mesh)
-            results = {label: [] for label in sources}
-            order = []
-            for r in range(arguments.rounds):
-                for label in sources if r % 2 == 0 else reversed(list(sources)):
-                    results[label].append(run(sources[label], mesh))
-                    order.append(f"{label} {results[label][-1]:.2f}")
-            print("each process in the order run (s):", ", ".join(order))
-            for label, values in results.items():
-                print(f"{label}: {sum(values) / len(values):.2f} s a job")
-        finally:
-            if arguments.baseline:
-                subprocess.run(
-                    ["git", "worktree", "remove", "--force", str(scratch / "baseline")],
-                    cwd=ROOT,
-                    check=False,
-                    capture_output=True,
-                )
+            results, order = alternated(
+                labelled, lambda source: run(source, mesh), arguments.rounds
+            )
+        print(
+            "each process in the order run (s):",
+            ", ".join(f"{label} {seconds:.2f}" for label, seconds in order),
+        )
+        for label, values in results.items():
+            print(f"{label}: {sum(values) / len(values):.2f} s a job")
 
 
 if __name__ == "__main__":

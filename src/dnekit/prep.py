@@ -460,13 +460,13 @@ class SampledSurface:
                     break
                 picked = what[chunk]
                 asked.append(picked)
-                exact = self.exact_squared_distances(other.samples(picked, weights))
+                exact = self.exact_squared_distances(other.samples(picked))
                 largest = max(largest, float(exact.max()))
                 if rough:
                     break
 
         used_vertices = (vertex_bound[other.used], -1 - other.used)
-        faces = np.arange(len(other.faces))[:, None] * len(weights)
+        face_codes = np.arange(len(other.faces))[:, None] * len(weights)
 
         def face_points(columns: np.ndarray, floor: float) -> tuple[np.ndarray, np.ndarray]:
             bounds = np.full((len(other.faces), len(columns)), np.inf)
@@ -474,7 +474,7 @@ class SampledSurface:
                 other.vertices, other.faces, np.ascontiguousarray(weights[columns]),
                 vertex_face, *walk, floor, bounds,
             )  # fmt: skip
-            return bounds.reshape(-1), (faces + columns).reshape(-1)
+            return bounds.reshape(-1), (face_codes + columns).reshape(-1)
 
         # Where the largest distance lies, roughly, in three stages: the vertices' largest
         # bounds asked exactly give a floor, under which the faces' inner points' walks may
@@ -485,15 +485,16 @@ class SampledSurface:
         for columns, last in ((inner, False), (on_edges, True)):
             candidates.append(face_points(columns, largest - slack))
             done = np.concatenate(asked)
-            candidates = [(b[~np.isin(w, done)], w[~np.isin(w, done)]) for b, w in candidates]
+            fresh = [~np.isin(w, done) for _, w in candidates]  # not asked yet
+            candidates = [(b[k], w[k]) for (b, w), k in zip(candidates, fresh, strict=True)]
             ask(candidates, rough=not last)
         return largest
 
-    def samples(self, what: np.ndarray, weights: np.ndarray) -> np.ndarray:
-        """The samples named by `what` (-1 - vertex for a vertex, face * len(weights) +
-        point for a point of a face's lattice)."""
+    def samples(self, what: np.ndarray) -> np.ndarray:
+        """The samples named by `what` (-1 - vertex for a vertex, face * (points a face) +
+        point for a point of a face's lattice, in `_lattice`'s order)."""
         vertex = what < 0
-        face, point = np.divmod(what[~vertex], len(weights))
+        face, point = np.divmod(what[~vertex], len(_lattice(HAUSDORFF_LATTICE_ORDER)[0]))
         on_faces = _lattice_points(self.mesh, face, HAUSDORFF_LATTICE_ORDER)
         return np.concatenate(
             [self.vertices[-1 - what[vertex]], on_faces[np.arange(len(face)), point]]

@@ -84,6 +84,16 @@ def _walk(px, py, pz, face, best, frames, faces, vertices, rings, floor):
     return face, best
 
 
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def _walk_from(points, u, start_face, frames, faces, vertices, rings, face, bound):
+    """Point u's walk from `start_face` to the end, into face[u] and bound[u]."""
+    p = points[u]
+    face[u], bound[u] = _walk(
+        p[0], p[1], p[2], start_face, _to_triangle(p[0], p[1], p[2], frames, start_face),
+        frames, faces, vertices, rings, -np.inf,
+    )  # fmt: skip
+
+
 @njit(cache=True, nogil=True, error_model="numpy")
 def vertex_bounds(
     points, roots, root_faces, vstart, varound, frames, faces, vertices, rings, face, bound
@@ -101,12 +111,7 @@ def vertex_bounds(
         if seen[root]:
             continue
         seen[root] = True
-        p = points[root]
-        f = root_faces[r]
-        face[root], bound[root] = _walk(
-            p[0], p[1], p[2], f, _to_triangle(p[0], p[1], p[2], frames, f),
-            frames, faces, vertices, rings, -np.inf,
-        )  # fmt: skip
+        _walk_from(points, root, root_faces[r], frames, faces, vertices, rings, face, bound)
         head = 0
         tail = 1
         queue[0] = root
@@ -115,17 +120,11 @@ def vertex_bounds(
             head += 1
             for k in range(vstart[v], vstart[v + 1]):
                 u = varound[k]
-                if seen[u]:
-                    continue
-                seen[u] = True
-                p = points[u]
-                f = face[v]
-                face[u], bound[u] = _walk(
-                    p[0], p[1], p[2], f, _to_triangle(p[0], p[1], p[2], frames, f),
-                    frames, faces, vertices, rings, -np.inf,
-                )  # fmt: skip
-                queue[tail] = u
-                tail += 1
+                if not seen[u]:
+                    seen[u] = True
+                    _walk_from(points, u, face[v], frames, faces, vertices, rings, face, bound)
+                    queue[tail] = u
+                    tail += 1
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
