@@ -100,3 +100,27 @@ def test_leave_one_genus_out_never_predicts_a_genus_from_itself(sample):
     assert (grouped.validation == "leave-one-genus-out").all()
     # Harder than leave-one-out: the insectivore's only genus can never be predicted.
     assert (grouped.accuracy <= plain.accuracy + 1e-12).all()
+
+
+def test_the_one_way_criteria_are_statsmodels_and_do_not_depend_on_the_order():
+    import statsmodels.api as sm
+
+    from dnekit.diet import one_way_information
+
+    rng = np.random.default_rng(44)
+    groups = np.array(["browse", "fruit", "insect"] * 9 + ["fruit"] * 4)
+    values = rng.normal(size=len(groups)) + (groups == "insect") * 1.5
+    design = pd.get_dummies(pd.Series(groups), drop_first=True, dtype=float).to_numpy()
+    fit = sm.OLS(values, sm.add_constant(design, has_constant="add")).fit()
+    aic, bic = one_way_information(values, groups)
+    assert aic == pytest.approx(fit.aic, rel=1e-12) and bic == pytest.approx(fit.bic, rel=1e-12)
+    # The correctly rounded sums: any order of the specimens gives the same bits.
+    for _ in range(5):
+        order = rng.permutation(len(values))
+        assert one_way_information(values[order], groups[order]) == (aic, bic)
+    # Two groups: the penalty counts two parameters.
+    two = np.where(groups == "insect", "insect", "other")
+    fit = sm.OLS(values, sm.add_constant((two == "other").astype(float))).fit()
+    assert one_way_information(values, two)[0] == pytest.approx(fit.aic, rel=1e-12)
+    constant = np.where(groups == "insect", 1.0, 2.0)
+    assert one_way_information(constant, groups) == (-np.inf, -np.inf)

@@ -4,8 +4,9 @@ The paper's last suggestion is to characterize teeth by ariaDNE over a range of 
 and to choose the bandwidth by model-selection criteria. Here:
 
 - `bandwidth_selection`: for each bandwidth of an eps-profile, the one-way diet model of
-  ariaDNE (statsmodels OLS on the standardized values, so that AIC and BIC compare the same
-  response across bandwidths) and the leave-one-out accuracy of a linear discriminant
+  ariaDNE (least squares on the standardized values, so that AIC and BIC compare the same
+  response across bandwidths; in closed form with correctly rounded sums, the same bits on
+  every processor) and the leave-one-out accuracy of a linear discriminant
   analysis on it (scikit-learn); the bandwidth each criterion prefers, and how sure that
   choice is (a seeded bootstrap over specimens);
 - `diet_models`: linear discriminant analysis on (a) ariaDNE at a chosen bandwidth, (b) the
@@ -69,17 +70,42 @@ def cross_validated(
     return predicted
 
 
-def _criteria(values: np.ndarray, diets: np.ndarray) -> tuple[float, float, float]:
-    import statsmodels.api as sm
+def one_way_information(values: np.ndarray, groups: np.ndarray) -> tuple[float, float]:
+    """AIC and BIC of the one-way Gaussian model value ~ C(group) fitted by least squares
+    (what statsmodels' OLS gives for an intercept and one indicator per other group), in
+    closed form: the fitted values are the groups' means. Every sum is math.fsum, correctly
+    rounded and so independent of the order and of the processor's kernels (OpenBLAS's
+    products change their last bits with the processor: issue 44)."""
+    import math
 
-    spread = values.std(ddof=1)
-    standardized = (values - values.mean()) / (spread if spread > 0 else 1.0)
-    # The one-way model value ~ C(diet): an intercept and one indicator per other diet.
-    design = pd.get_dummies(pd.Series(diets), drop_first=True, dtype=float)
-    fit = sm.OLS(standardized, sm.add_constant(design.to_numpy(), has_constant="add")).fit()
+    values = np.asarray(values, dtype=float)
+    n = len(values)
+    residuals = np.empty(n)
+    labels = pd.Series(groups).to_numpy()
+    names = pd.unique(labels)
+    for name in names:
+        members = labels == name
+        inside = values[members]
+        residuals[members] = inside - math.fsum(inside) / len(inside)
+    ssr = math.fsum(residuals * residuals)
+    if ssr == 0:  # every group constant: a perfect fit, as statsmodels says (-inf)
+        return -math.inf, -math.inf
+    log_likelihood = -n / 2 * (math.log(2 * math.pi) + math.log(ssr / n) + 1)
+    parameters = len(names)  # the intercept and one indicator per other group
+    return -2 * log_likelihood + 2 * parameters, -2 * log_likelihood + math.log(n) * parameters
+
+
+def _criteria(values: np.ndarray, diets: np.ndarray) -> tuple[float, float, float]:
+    import math
+
+    values = np.asarray(values, dtype=float)
+    mean = math.fsum(values) / len(values)
+    spread = math.sqrt(math.fsum((values - mean) ** 2) / (len(values) - 1))
+    standardized = (values - mean) / (spread if spread > 0 else 1.0)
+    aic, bic = one_way_information(standardized, diets)
     model = _pipeline(_scaler(), _lda())
     accuracy = float((cross_validated(model, values[:, None], diets) == diets).mean())
-    return float(fit.aic), float(fit.bic), accuracy
+    return aic, bic, accuracy
 
 
 def _choices(table: pd.DataFrame) -> dict[str, float]:
@@ -105,7 +131,7 @@ def bandwidth_selection(
     Returns
     -------
     criteria : per bandwidth: n, aic, bic (of the one-way model on standardized ariaDNE,
-        statsmodels OLS) and loo_accuracy (LDA, scikit-learn, leave-one-out)
+        as statsmodels' OLS defines them) and loo_accuracy (LDA, scikit-learn, leave-one-out)
     chosen : per criterion: the bandwidth chosen on the whole sample, the 2.5 and 97.5
         percentiles of the bandwidth chosen over the bootstrap (specimens resampled within
         each diet), the share of bootstrap samples choosing the same bandwidth, and how many
