@@ -31,12 +31,24 @@ def run_table(args, rows_for, more_outputs=None) -> int:
         extra = more_outputs() if more_outputs is not None else []
         if args.record is not None:
             extra.append((args.record, batch.record_bytes(_record(args, measured))))
-        batch.write_table(measured.rows, args.output, extra)
+        rows = measured.rows
+        if getattr(args, "spreadsheet_safe", False):
+            rows = batch.spreadsheet_safe(rows)
+        batch.write_table(rows, args.output, extra)
     return 1 if measured.failures or not measured.rows else 0
 
 
 # Options that are where the command writes, not how it measures.
-_NOT_SETTINGS = ("run", "debug", "command_words", "meshes", "output", "record", "per_vertex")
+_NOT_SETTINGS = (
+    "run",
+    "debug",
+    "command_words",
+    "meshes",
+    "output",
+    "record",
+    "per_vertex",
+    "spreadsheet_safe",
+)
 
 
 def _record(args, measured) -> dict:
@@ -58,7 +70,7 @@ def run_check(args) -> int:
     from .check import check_file, measurable, summary_lines
 
     rows = [check_file(path) for path in args.meshes]
-    batch.write_csv(args.output, rows)
+    batch.write_csv(args.output, batch.spreadsheet_safe(rows) if args.spreadsheet_safe else rows)
     print("\n".join(summary_lines(rows)), file=sys.stderr)
     return 0 if all(measurable(row) for row in rows) else 1
 
@@ -244,5 +256,14 @@ def run_app(args) -> int:
     with warnings.catch_warnings():
         # The web server's libraries' own deprecations are not the user's business.
         warnings.simplefilter("ignore", DeprecationWarning)
-        serve(args.port, not args.no_browser, args.settings, args.max_file_mb)
+        warnings.filterwarnings("ignore", message="render.download is deprecated")
+        serve(
+            args.port,
+            not args.no_browser,
+            args.settings,
+            args.max_file_mb,
+            token=args.token,
+            max_session_mb=args.max_session_mb,
+            max_workers=args.workers,
+        )
     return 0

@@ -29,6 +29,9 @@ CONVENTIONS = ("molar", "morphotester", "doolkit", "exact")
 PREPARATIONS = ("none", "decimate", "smooth")
 PREPARED_FOLDER = "prepared"
 SETTINGS_VERSION = 1
+TOKEN_KEY = "token"
+# A spreadsheet runs a cell that begins so (OWASP's rule); the app's tables never do.
+SPREADSHEET_SAFE = "--spreadsheet-safe"
 
 
 @dataclass(frozen=True)
@@ -47,6 +50,8 @@ class AppSettings:
     smooth_method: str = "hc_laplacian"
     smooth_iterations: int = 3
     max_file_mb: float = 200.0
+    # Every file of one session (meshes, prepared copies, views, maps) together.
+    max_session_mb: float = 2000.0
     version: int = field(default=SETTINGS_VERSION)
 
     def checked(self) -> AppSettings:
@@ -71,12 +76,23 @@ class AppSettings:
             raise ParameterError(f"unknown preparation: {self.prepare}, {self.smooth_method}")
         if self.prepare_faces < 4 or self.smooth_iterations < 1:
             raise ParameterError("a preparation needs at least 4 faces and 1 iteration")
+        if not (0 < self.max_file_mb <= self.max_session_mb < float("inf")):
+            raise ParameterError(
+                "the limits must be positive numbers, a file's no larger than a session's: "
+                f"max_file_mb {self.max_file_mb:g}, max_session_mb {self.max_session_mb:g}"
+            )
         return self
 
 
 def settings_from(data: dict) -> AppSettings:
-    """Settings from a saved file's or a run record's JSON (its ``settings``)."""
+    """Settings from a saved file's or a run record's JSON (its ``settings``); a saved
+    file's ``token`` (the app's fixed secret, `load_token`) is not a measuring setting."""
+    if not isinstance(data, dict):
+        raise ParameterError("not settings of dnekit app: not a JSON object")
     data = data.get("settings", data)
+    if not isinstance(data, dict):
+        raise ParameterError("not settings of dnekit app: its settings are not an object")
+    data = {k: v for k, v in data.items() if k != TOKEN_KEY}
     known = {f.name for f in fields(AppSettings)}
     unknown = sorted(set(data) - known)
     if unknown:
@@ -84,14 +100,45 @@ def settings_from(data: dict) -> AppSettings:
     values = dict(data)
     for name in ("metrics", "bandwidths"):
         if name in values:
+            if not isinstance(values[name], list | tuple):
+                raise ParameterError(f"not settings of dnekit app: {name} is not a list")
             values[name] = tuple(values[name])
-    return AppSettings(**values).checked()
+    try:
+        return AppSettings(**values).checked()
+    except TypeError as error:  # a number where a text was expected, and so on
+        raise ParameterError(f"not settings of dnekit app: {error}") from None
 
 
 def save_settings(settings: AppSettings, path: Path) -> None:
+    """Write the settings; a fixed token the file holds is kept, and the file is then
+    readable by its owner only."""
     from .writing import write_atomically
 
-    write_atomically(Path(path), (json.dumps(asdict(settings), indent=1) + "\n").encode())
+    path = Path(path)
+    data = asdict(settings)
+    token = load_token(path) if path.is_file() else None
+    if token:
+        data[TOKEN_KEY] = token
+    write_atomically(path, (json.dumps(data, indent=1) + "\n").encode())
+    if token:
+        path.chmod(0o600)
+
+
+def load_token(path: Path) -> str | None:
+    """The fixed secret the settings file gives the app (``"token"``), for a lab server
+    whose address is bookmarked; None where it gives none."""
+    path = Path(path)
+    if not path.is_file():
+        return None
+    try:
+        token = json.loads(path.read_text()).get(TOKEN_KEY)
+    except (ValueError, AttributeError):
+        return None  # load_settings says what is wrong with the file
+    if token is None:
+        return None
+    from .app_guard import checked_token
+
+    return checked_token(token, f"{path}: token")
 
 
 def load_settings(path: Path) -> AppSettings:
@@ -140,11 +187,15 @@ def measured_name(settings: AppSettings, name: str) -> str:
 def preparation_arguments(settings: AppSettings, name: str) -> list[str]:
     """The `dnekit prep` command (without its program name) that prepares one mesh."""
     target = measured_name(settings, name)
+    # The files after "--": a name that begins with "-" is not an option.
     if settings.prepare == "decimate":
-        return ["prep", "decimate", name, target, "--faces", str(settings.prepare_faces)]
-    return ["prep", "smooth", name, target, "--method", settings.smooth_method] + [
+        return ["prep", "decimate", "--faces", str(settings.prepare_faces), "--", name, target]
+    return ["prep", "smooth", "--method", settings.smooth_method] + [
         "--iterations",
         str(settings.smooth_iterations),
+        "--",
+        name,
+        target,
     ]
 
 
@@ -157,9 +208,9 @@ def commands(settings: AppSettings, names: list[str]) -> list[str]:
         if settings.prepare == "none"
         else [shlex.join(["dnekit", *preparation_arguments(settings, name)]) for name in names]
     )
-    words = ["dnekit", "metrics", *metric_arguments(settings), "--keep-going"]
+    words = ["dnekit", "metrics", *metric_arguments(settings), "--keep-going", SPREADSHEET_SAFE]
     measured = [measured_name(settings, name) for name in names]
-    return [*prepared, shlex.join([*words, "--output", "dnekit-metrics.csv", *measured])]
+    return [*prepared, shlex.join([*words, "--output", "dnekit-metrics.csv", "--", *measured])]
 
 
 def command_line(settings: AppSettings, names: list[str]) -> str:
@@ -167,12 +218,28 @@ def command_line(settings: AppSettings, names: list[str]) -> str:
     return commands(settings, names)[-1]
 
 
-def run_record(settings: AppSettings, folder: Path, names: list[str], failures: dict) -> dict:
+def run_record(
+    settings: AppSettings,
+    folder: Path,
+    names: list[str],
+    failures: dict,
+    digests: dict | None = None,
+    groups: dict | None = None,
+    given_names: dict | None = None,
+) -> dict:
     """The batch layer's run record (`dnekit.batch.run_record`) of a table of the app: every
-    setting, and the commands that reproduce it in the folder that holds the meshes."""
+    setting, and the commands that reproduce it in the folder that holds the meshes; with
+    the SHA-256 the app already has (`digests`), each file's group, and the name a file was
+    given where the app kept it under another (a second file of one name)."""
     from .batch import run_record as record
 
-    return record(names, failures, asdict(settings), commands(settings, names), folder)
+    made = record(names, failures, asdict(settings), commands(settings, names), folder, digests)
+    for mesh in made["meshes"]:
+        if groups and groups.get(mesh["file"]):
+            mesh["group"] = groups[mesh["file"]]
+        if given_names and given_names.get(mesh["file"], mesh["file"]) != mesh["file"]:
+            mesh["given_name"] = given_names[mesh["file"]]
+    return made
 
 
 def measure_file(folder: str, name: str, settings: dict) -> tuple[str, object, list[str]]:

@@ -352,13 +352,18 @@ def sha256_of(path: Path) -> str:
 
 
 def run_record(
-    files: list[str], failures: dict, settings: dict, commands: list[str], folder=None
+    files: list[str],
+    failures: dict,
+    settings: dict,
+    commands: list[str],
+    folder=None,
+    digests: dict | None = None,
 ) -> dict:
     """What produced a table: dnekit's and the libraries' versions, the lock file's hash,
     each mesh's SHA-256 and size (`files` as the commands name them, in `folder` or the
     working directory), every setting, the files that failed and why, and the commands that
     reproduce the table byte for byte, run one after the other there (``command``: the
-    last, the one that measures)."""
+    last, the one that measures). `digests` gives SHA-256s already known, by file."""
     from .summary import lock_digest, versions
 
     where = Path(folder) if folder is not None else Path()
@@ -369,7 +374,7 @@ def run_record(
         "meshes": [
             {
                 "file": str(name),
-                "sha256": sha256_of(where / name),
+                "sha256": (digests or {}).get(name) or sha256_of(where / name),
                 "bytes": (where / name).stat().st_size,
             }
             for name in files
@@ -383,6 +388,32 @@ def run_record(
 
 def record_bytes(record: dict) -> bytes:
     return (json.dumps(record, indent=1) + "\n").encode()
+
+
+# The first characters that make a spreadsheet read a cell as a formula (OWASP's CSV rule).
+FORMULA_STARTS = ("=", "+", "-", "@", "\t", "\r")
+
+
+def is_number_text(value) -> bool:
+    try:
+        float(value)
+    except (TypeError, ValueError):
+        return False
+    return True
+
+
+def safe_text(value):
+    """A text cell that a spreadsheet would run (it begins with one of FORMULA_STARTS and is
+    not a number) after an apostrophe, which spreadsheets show as text; anything else as it
+    is."""
+    if isinstance(value, str) and value.startswith(FORMULA_STARTS) and not is_number_text(value):
+        return "'" + value
+    return value
+
+
+def spreadsheet_safe(rows: Rows) -> Rows:
+    """The rows with every text cell `safe_text`."""
+    return [{key: safe_text(value) for key, value in row.items()} for row in rows]
 
 
 def csv_bytes(rows: Rows) -> bytes:

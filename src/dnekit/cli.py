@@ -90,8 +90,15 @@ def _one_line_warning(message, category, filename, lineno, file=None, line=None)
     print(f"dnekit: warning: {message}", file=sys.stderr)
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """argparse's parser, whose usage errors are one line (the usage is in --help)."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="dnekit", description="Dental topography metrics on triangle meshes."
     )
     parser.add_argument("--version", action="version", version=f"dnekit {__version__}")
@@ -106,6 +113,13 @@ def _parser() -> argparse.ArgumentParser:
         "--keep-going",
         action="store_true",
         help="on a bad file, report it and still write the other files' rows",
+    )
+    common.add_argument(
+        "--spreadsheet-safe",
+        action="store_true",
+        help="write a text cell that begins with =, +, -, @, a tab or a carriage return "
+        "after an apostrophe, so that no spreadsheet runs it as a formula (OWASP's rule; "
+        "numbers are left as they are)",
     )
     common.add_argument(
         "--record",
@@ -299,7 +313,7 @@ def _app_command(commands, common) -> None:
         "the internet) and open it in the browser: add meshes, choose metrics and a "
         "convention, measure, download the table, the run record and the settings.",
     )
-    app.add_argument("--port", type=options.at_least_one, default=8765, help="default 8765")
+    app.add_argument("--port", type=options.port, default=8765, help="default 8765")
     app.add_argument("--no-browser", action="store_true", help="do not open a browser")
     app.add_argument(
         "--settings",
@@ -309,9 +323,29 @@ def _app_command(commands, common) -> None:
     )
     app.add_argument(
         "--max-file-mb",
-        type=real,
+        type=options.positive_mb,
         default=None,
-        help="the largest mesh file accepted (default: the settings', 200 MB)",
+        help="the largest mesh file accepted, counted as it arrives (default: the settings', "
+        "200 MB)",
+    )
+    app.add_argument(
+        "--max-session-mb",
+        type=options.positive_mb,
+        default=None,
+        help="the most one session (one tab) may hold on disk (default: the settings', 2000 MB)",
+    )
+    app.add_argument(
+        "--workers",
+        type=options.at_least_one,
+        default=None,
+        help="the most worker processes of every tab together (default: the cores)",
+    )
+    app.add_argument(
+        "--token",
+        default=None,
+        help="a fixed secret for the app's address (16 to 128 letters, digits, - or _), for a "
+        "bookmarked lab server; default: a new one at each start, or the settings' 'token'. "
+        "Other users of the machine can read a command line: prefer the settings file",
     )
     app.set_defaults(run=actions.run_app)
 

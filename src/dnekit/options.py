@@ -181,3 +181,23 @@ def at_least_one(text: str) -> int:
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
     return value
+
+
+def port(text: str) -> int:
+    """A TCP port a user's server may listen on: 1 to 65535."""
+    value = int(text)
+    if not 1 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"a port is a whole number from 1 to 65535, got {value}")
+    return value
+
+
+def positive_mb(text: str) -> float:
+    """A size in megabytes: a positive, finite number."""
+    import math
+
+    from .presets import real
+
+    value = real(text)
+    if not (value > 0 and math.isfinite(value)):
+        raise argparse.ArgumentTypeError(f"must be a positive number of megabytes, got {text}")
+    return value

@@ -38,11 +38,11 @@ def free_port() -> int:
 
 
 class App:
-    """`dnekit app` started as a user starts it, stopped by its pid."""
+    """`dnekit app` started as a user starts it (the address with its secret read from the
+    first line it prints), stopped by its pid."""
 
     def __init__(self, settings: Path, *options: str):
         self.port = free_port()
-        self.url = f"http://127.0.0.1:{self.port}/"
         started = time.perf_counter()
         self.process = subprocess.Popen(
             [sys.executable, "-m", "dnekit.cli", "app", "--port", str(self.port), "--no-browser"]
@@ -50,16 +50,27 @@ class App:
             stdout=subprocess.PIPE,
             stderr=subprocess.STDOUT,
         )
-        while True:
-            try:
-                with urllib.request.urlopen(self.url, timeout=1) as answer:
-                    assert answer.status == 200
-                    break
-            except OSError:
-                assert self.process.poll() is None, self.process.stdout.read().decode()
-                assert time.perf_counter() - started < 30, "the app did not answer"
-                time.sleep(0.05)
+        line = self.process.stdout.readline().decode()
+        assert line.startswith(f"http://127.0.0.1:{self.port}/?token="), line
+        self.url = line.strip()
+        self.token = self.url.split("token=", 1)[1]
+        self.base = f"http://127.0.0.1:{self.port}/"
+        request = urllib.request.Request(
+            self.base, headers={"Authorization": f"token {self.token}"}
+        )
+        with urllib.request.urlopen(request, timeout=5) as answer:
+            assert answer.status == 200
         self.answered_after = time.perf_counter() - started
+
+    def root(self) -> Path:
+        """The app's own temporary folder (its owner file names the app's pid)."""
+        import tempfile
+
+        for folder in Path(tempfile.gettempdir()).glob("dnekit-app-*"):
+            owner = folder / "owner"
+            if owner.is_file() and owner.read_text().strip() == str(self.process.pid):
+                return folder
+        raise AssertionError("the app's folder was not found")
 
     def stop(self) -> str:
         self.process.terminate()
@@ -104,6 +115,15 @@ def open_page(browser, app):  # noqa: F811 (the fixture)
     page.wait_for_selector("#meshes", state="attached", timeout=30_000)
     page.wait_for_timeout(500)
     return context, page, seen
+
+
+def six_digits(cell: str) -> str:
+    """A CSV cell as the page shows it by default: a decimal number to six significant digits."""
+    try:
+        number = float(cell)
+    except ValueError:
+        return cell
+    return f"{number:.6g}" if any(c in cell for c in ".en") else cell
 
 
 def downloaded(page, button: str) -> bytes:
@@ -156,11 +176,33 @@ def test_the_app_measures_as_the_command_does_and_keeps_its_settings(browser, tm
         lines = table.decode().splitlines()
         header, rows = lines[0].split(","), [line.split(",") for line in lines[1:]]
         assert [row[0] for row in rows] == TEETH and "ariadne_0.06" in "".join(header)
-        # The table on the page holds the same cells, and says how each file went.
+        # The table on the page holds the same cells to six significant digits, the long
+        # columns (the nine numbers of the rotation, the warnings) hidden, and says how
+        # each file went.
         shown = page.locator("#results tbody tr")
         assert shown.count() == 3
+        columns = [
+            c.text_content() for c in page.locator("#results thead tr").first.locator("th").all()
+        ]
+        assert "rotation" in header and "rotation" not in columns and columns[0] == "file"
+        assert set(columns) <= set(header) and len(columns) >= len(header) - 3
         for k, row in enumerate(rows):
-            assert [cell.text_content() for cell in shown.nth(k).locator("td").all()] == row
+            cells = dict(zip(header, row, strict=True))
+            expected = [six_digits(cells[c]) for c in columns]
+            assert [cell.text_content() for cell in shown.nth(k).locator("td").all()] == expected
+        page.fill("#digits", "3")
+        page.check("#long_columns")
+        page.wait_for_function(
+            "[...document.querySelectorAll('#results thead th')]"
+            ".some(t => t.textContent == 'rotation')"
+        )
+        first = dict(zip(header, rows[0], strict=True))
+        shown_first = shown.first.locator("td").all()
+        columns = [
+            c.text_content() for c in page.locator("#results thead tr").first.locator("th").all()
+        ]
+        value = shown_first[columns.index("dne")].text_content()
+        assert value == f"{float(first['dne']):.3g}" and value != first["dne"]
         statuses = [
             row.locator("td").last.text_content() for row in page.locator("#files tbody tr").all()
         ]
