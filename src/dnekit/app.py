@@ -136,9 +136,16 @@ def serve(
     """Run the app on 127.0.0.1 only, behind its guard, until interrupted (SIGINT or
     SIGTERM): then its workers stop and its temporary folder is removed within a second or
     two. A folder left by an app that was killed is removed at the next start."""
+    import warnings
+
+    import shiny  # noqa: F401 (its import sets its warnings' filters, then ours)
     import uvicorn
 
     from .app_guard import Guard, checked_token, new_token
+
+    # The page's download buttons are Shiny's classic pair (ui.download_button and
+    # render.download), which still work: its notice is for programmers, not the user.
+    warnings.filterwarnings("ignore", message="render.download is deprecated")
     from .app_workers import Workers, default_limit
 
     settings_file = Path(settings_file or app_runs.default_settings_file())
@@ -161,7 +168,8 @@ def serve(
             proxy_headers=False,
             server_header=False,
             timeout_graceful_shutdown=1,
-            lifespan="on",
+            # Shiny's lifespan only runs its on_shutdown callbacks; serve cleans up itself.
+            lifespan="off",
         )
         server = uvicorn.Server(config)
         url = app_url(port, token)

@@ -6,9 +6,9 @@ Each job is given the session's folder and server-side names only: the mesh's st
 a key of the server's for the files it writes (``views/KEY.html``, ``maps/KEY.LAYER.DPI.png``),
 so that no name a page sent becomes part of a path, and no file name is too long for the
 files derived from it. A mesh above `VIEW_FACES` faces is shown on a copy decimated to that
-many (`dnekit prep decimate --method staged`), which the view's title and the page say: a
-browser draws a few hundred thousand triangles, not millions, and the layers of a raw scan
-would take minutes.
+many (`dnekit prep decimate --method fast`), which the view's title and the page say: a
+browser draws a hundred thousand triangles smoothly, not millions, and the layers of a raw
+scan would take minutes.
 """
 
 from __future__ import annotations
@@ -42,22 +42,32 @@ def check_added(folder: str, name: str) -> dict:
     return row
 
 
-def shown_mesh(path: Path):
-    """The mesh the view and maps draw, and a note when it is a decimated copy."""
-    from .formats import load_mesh
+def shown_mesh(folder: Path, name: str, key: str):
+    """The mesh the view and maps draw, and a note when it is a decimated copy: the copy is
+    made once (fast-simplification's quadric, seconds for millions of faces: a picture
+    needs no more) and kept as ``shown/KEY.ply`` for the other layers and the downloads."""
+    import json
+
+    from .formats import load_mesh, save_ply
     from .prep import decimate
 
+    copy, about = folder / "shown" / f"{key}.ply", folder / "shown" / f"{key}.json"
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # the check of the file said it all
-        mesh = load_mesh(path)
-    if mesh.n_faces <= VIEW_FACES:
-        return mesh, ""
-    copy = decimate(mesh, VIEW_FACES, method="staged")
+        if copy.is_file() and about.is_file():
+            return load_mesh(copy), json.loads(about.read_text())["note"]
+        mesh = load_mesh(folder / name)
+        if mesh.n_faces <= VIEW_FACES:
+            return mesh, ""
+        shown = decimate(mesh, VIEW_FACES, method="fast")
     note = (
-        f"shown on a copy decimated to {copy.n_faces:,} of its {mesh.n_faces:,} faces "
+        f"shown on a copy decimated to {shown.n_faces:,} of its {mesh.n_faces:,} faces "
         "(the layers are the copy's; the table's values are the whole mesh's)"
     )
-    return copy, note
+    copy.parent.mkdir(exist_ok=True)
+    save_ply(copy, shown)
+    about.write_text(json.dumps({"note": note}))
+    return load_mesh(copy), note
 
 
 def view(folder: str, name: str, key: str, settings: dict) -> dict:
@@ -67,7 +77,7 @@ def view(folder: str, name: str, key: str, settings: dict) -> dict:
     from .view import energy_figure, write_page
 
     root = Path(folder)
-    mesh, note = shown_mesh(root / name)
+    mesh, note = shown_mesh(root, name, key)
     figure, _ = energy_figure(
         mesh, settings["bandwidths"][0], settings["distance"], workers=available_cores()
     )
@@ -89,7 +99,7 @@ def draw_map(folder: str, name: str, key: str, layer: str, settings: dict, suffi
     target = root / "maps" / f"{key}.{layer}.{dpi}{suffix}"
     if not target.is_file():
         target.parent.mkdir(exist_ok=True)
-        mesh, _ = shown_mesh(root / name)
+        mesh, _ = shown_mesh(root, name, key)
         map_of(
             mesh,
             layer,

@@ -29,7 +29,6 @@ from .errors import DnekitError, ParameterError
 from .metrics import METRICS
 
 POLL_SECONDS = 0.25
-IDLE_POLL_SECONDS = 1.0
 CHECK_SHOWN = ("file", "group", "measurable", "problem", "warnings", "vertices", "faces")
 SMALL_FILE_BYTES = 1_000_000  # a run record or a sample sheet is read by the server itself
 MAX_GROUP_TEXT = 100
@@ -118,6 +117,7 @@ class Session:
         if not hasattr(session, "_file_upload_manager"):
             raise RuntimeError("this version of Shiny keeps its uploads elsewhere: refused")
         session._file_upload_manager = self.uploads  # every byte through ours
+        self.uploads.on_start = self.bump  # an upload begun: the poll watches it
         context.uploads[self.id] = self.uploads
         context.workers.attach(self.id)
         self.added = reactive.value([])  # stored names, in the order added
@@ -176,6 +176,7 @@ def poll(state: Session) -> None:
 
     @reactive.effect
     def _poll():
+        state.tick.get()  # anything started (a check, a run, a Show, an upload) wakes it
         with reactive.isolate():
             changed = take_checks(state)
             current = state.run.get()
@@ -187,19 +188,18 @@ def poll(state: Session) -> None:
                 state.refusals.set([*state.refusals.get(), refusal_row(reason)])
                 state.say(f"Not added: {reason}")
                 changed = True
+            running = current is not None and bool(current.pending)
+            busy = state.checking or running or state.look.get("jobs") or state.uploads.busy()
             if changed:
                 state.bump()
-            busy = (
-                state.checking
-                or (current is not None and current.pending)
-                or state.look.get("jobs")
-            )
-        reactive.invalidate_later(POLL_SECONDS if busy else IDLE_POLL_SECONDS)
+        # Nothing is sent to an idle page: it is polled only while something is under way.
+        if busy:
+            reactive.invalidate_later(POLL_SECONDS)
 
 
 def refusal_row(reason: str) -> dict:
     name, _, why = reason.partition(": ")
-    return {"file": name, "measurable": "no", "problem": why or reason}
+    return {"file": name, "measurable": 0, "problem": why or reason}
 
 
 # --- Adding files -------------------------------------------------------------------------------
@@ -245,8 +245,6 @@ def add(state: Session, infos) -> None:
             continue
         stored = stored_name(name, set(names))
         received.path.replace(state.path(stored))
-        if stored != name:
-            state.say(f"A second file named {name} was added: it is kept as {stored}.")
         names.append(stored)
         state.given[stored] = name
         state.keys[stored] = f"f{len(state.keys) + 1}"
@@ -270,7 +268,7 @@ def take_checks(state: Session) -> bool:
     for name in done:
         kind, row = outcome_of(state.checking.pop(name))
         if kind != "ok":
-            checks[name] = {"file": name, "measurable": "no", "problem": f"not checked: {row}"}
+            checks[name] = {"file": name, "measurable": 0, "problem": f"not checked: {row}"}
             continue
         twin = next(
             (
@@ -290,6 +288,8 @@ def take_checks(state: Session) -> bool:
             continue
         state.digests[name] = row.pop("sha256")
         checks[name] = row
+        if name != state.given[name]:
+            state.say(f"A second file named {state.given[name]} was added: it is kept as {name}.")
     state.checks.set(checks)
     state.added.set(names)
     return True
@@ -615,11 +615,11 @@ def look(state: Session, input, output) -> None:
     @render.text
     def look_progress():
         state.tick.get()
+        said = state.look.get("said", "")
         if state.look.get("jobs"):
-            return f"Showing {state.look['name']}: " + ", ".join(
-                f"the {part} is being drawn" for part in state.look["jobs"]
-            )
-        return state.look.get("said", "")
+            drawn = ", ".join(f"the {part} is being drawn" for part in state.look["jobs"])
+            return f"Showing {state.look['name']}: {drawn}." + (f" {said}" if said else "")
+        return said
 
     @render.ui
     def view():
@@ -654,23 +654,31 @@ def measured_key(state: Session, measured: str, stored: str) -> str:
 
 
 def start_look(state: Session, measured: str, stored: str, layer: str) -> None:
-    """The view and the map of one measured file, each a job of the workers."""
+    """The view, then the map, of one measured file: jobs of the workers, one after the
+    other (the map reads the view's decimated copy of a large mesh rather than make its own)."""
     workers, settings = state.context.workers, asdict(state.run.get().settings)
     workers.cancel(state.look.get("jobs", {}).values())
-    key, folder = measured_key(state, measured, stored), str(state.folder)
-    state.look = {
-        "name": measured,
-        "stored": stored,
-        "layer": layer,
-        "settings": settings,
-        "jobs": {
-            "3D view": workers.submit(state.id, app_jobs.view, folder, measured, key, settings),
-            "map": workers.submit(
-                state.id, app_jobs.draw_map, folder, measured, key, layer, settings, ".png", 100
-            ),
-        },
-    }
+    key = measured_key(state, measured, stored)
+    state.look = {"name": measured, "stored": stored, "layer": layer, "key": key}
+    state.look["settings"] = settings
+    view_job = workers.submit(state.id, app_jobs.view, str(state.folder), measured, key, settings)
+    state.look["jobs"] = {"3D view": view_job}
     state.bump()
+
+
+def submit_map(state: Session, suffix: str, dpi: int):
+    look = state.look
+    return state.context.workers.submit(
+        state.id,
+        app_jobs.draw_map,
+        str(state.folder),
+        look["name"],
+        look["key"],
+        look["layer"],
+        look["settings"],
+        suffix,
+        dpi,
+    )
 
 
 def take_look(state: Session) -> bool:
@@ -685,6 +693,7 @@ def take_look(state: Session) -> bool:
         else:
             state.look["view"] = value["view"]
             state.look["said"] = f"{state.look['name']}: {value['note']}" if value["note"] else ""
+            jobs["map"] = submit_map(state, ".png", 100)
     if done and not jobs:
         state.look.pop("jobs", None)
     return bool(done)
@@ -696,19 +705,7 @@ def map_download(state: Session, suffix: str):
 
         if "map" not in state.look:
             raise ParameterError("choose a specimen and a map first, and Show")
-        look = state.look
-        key = measured_key(state, look["name"], look["stored"])
-        job = state.context.workers.submit(
-            state.id,
-            app_jobs.draw_map,
-            str(state.folder),
-            look["name"],
-            key,
-            look["layer"],
-            look["settings"],
-            suffix,
-            300,
-        )
+        job = submit_map(state, suffix, 300)
         made = await asyncio.wrap_future(job)
         yield state.path(made).read_bytes()
 

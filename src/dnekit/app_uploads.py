@@ -51,15 +51,15 @@ def clean_name(given: object) -> str:
         raise Refused("a file without a name")
     name = given.replace("\\", "/").rsplit("/", 1)[-1]
     if any(unicodedata.category(c) == "Cc" for c in name):
-        raise Refused(f"{name!r}: a file name with a control character")
+        raise Refused(f"{clean_or_given(name)}: a file name with a control character")
     if name in ("", ".", "..") or not name.strip():
-        raise Refused(f"{given!r}: not a file name")
+        raise Refused(f"{clean_or_given(given) or '(empty)'}: not a file name")
     if len(name.encode("utf-8", "surrogatepass")) > NAME_MAX_BYTES:
         raise Refused(f"{name[:40]}...: a file name longer than {NAME_MAX_BYTES} bytes")
     try:
         name.encode("utf-8")
     except UnicodeEncodeError:
-        raise Refused(f"{name!r}: a file name that is not Unicode text") from None
+        raise Refused(f"{clean_or_given(name)!a}: a file name that is not Unicode text") from None
     return name
 
 
@@ -141,6 +141,7 @@ class SessionUploads:
         self._received: dict[str, Received] = {}
         self._refused: dict[str, str] = {}  # datapath of a dropped file: its reason
         self.notices: list[str] = []  # refusals of files that never reached the input
+        self.on_start = None  # called when a selection's upload begins
         self._counter = 0
 
     # Shiny's FileUploadManager interface.
@@ -155,6 +156,8 @@ class SessionUploads:
         folder = self.folder / job_id
         folder.mkdir(parents=True)
         self._operations[job_id] = UploadOperation(self, job_id, folder, file_infos)
+        if self.on_start is not None:
+            self.on_start()
         return job_id
 
     def get_upload_operation(self, job_id: str) -> UploadOperation | None:
@@ -169,6 +172,10 @@ class SessionUploads:
         shutil.rmtree(self.folder, ignore_errors=True)
 
     # Ours.
+    def busy(self) -> bool:
+        """A selection still arriving, or a refusal not yet shown."""
+        return bool(self._operations or self.notices)
+
     def _limit(self, declared) -> tuple[int, str | None]:
         """The bytes the next file may have, and the reason it is dropped unread if its
         declared size is already beyond them."""

@@ -22,7 +22,8 @@ def _background() -> None:
     """A worker gives way to the server, and loads the metrics' modules at its start rather
     than at its first job."""
     os.nice(10)
-    from . import app_jobs  # noqa: F401
+    # What the first check, measurement and Show would otherwise import while the user waits.
+    from . import app_jobs, batch, layers, maps, view  # noqa: F401
 
 
 def default_limit() -> int:

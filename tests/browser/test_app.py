@@ -11,11 +11,9 @@ from __future__ import annotations
 import json
 import shlex
 import shutil
-import socket
 import subprocess
 import sys
 import time
-import urllib.request
 from pathlib import Path
 
 import pytest
@@ -24,62 +22,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from chromium import ARTEFACTS, browser  # noqa: E402, F401 (browser: the fixture)
 
+from app_process import App  # noqa: E402
 from conftest import data_mesh  # noqa: E402
 from dnekit.batch import sha256_of  # noqa: E402
 
 pytestmark = [pytest.mark.browser, pytest.mark.xdist_group("browser")]
 TEETH = ["molar_Tooth.ply", "signdne_low.ply", "Cercocebus_atys_89373.ply"]
-
-
-def free_port() -> int:
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        return probe.getsockname()[1]
-
-
-class App:
-    """`dnekit app` started as a user starts it (the address with its secret read from the
-    first line it prints), stopped by its pid."""
-
-    def __init__(self, settings: Path, *options: str):
-        self.port = free_port()
-        started = time.perf_counter()
-        self.process = subprocess.Popen(
-            [sys.executable, "-m", "dnekit.cli", "app", "--port", str(self.port), "--no-browser"]
-            + ["--settings", str(settings), *options],
-            stdout=subprocess.PIPE,
-            stderr=subprocess.STDOUT,
-        )
-        line = self.process.stdout.readline().decode()
-        assert line.startswith(f"http://127.0.0.1:{self.port}/?token="), line
-        self.url = line.strip()
-        self.token = self.url.split("token=", 1)[1]
-        self.base = f"http://127.0.0.1:{self.port}/"
-        request = urllib.request.Request(
-            self.base, headers={"Authorization": f"token {self.token}"}
-        )
-        with urllib.request.urlopen(request, timeout=5) as answer:
-            assert answer.status == 200
-        self.answered_after = time.perf_counter() - started
-
-    def root(self) -> Path:
-        """The app's own temporary folder (its owner file names the app's pid)."""
-        import tempfile
-
-        for folder in Path(tempfile.gettempdir()).glob("dnekit-app-*"):
-            owner = folder / "owner"
-            if owner.is_file() and owner.read_text().strip() == str(self.process.pid):
-                return folder
-        raise AssertionError("the app's folder was not found")
-
-    def stop(self) -> str:
-        self.process.terminate()
-        try:
-            self.process.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            self.process.kill()
-            self.process.wait()
-        return self.process.stdout.read().decode(errors="replace")
 
 
 def workers_of(pid: int) -> list[int]:
