@@ -29,6 +29,7 @@ class ShinyClient:
             additional_headers=headers,
             origin=f"http://127.0.0.1:{port}" if origin == "" else origin,
             open_timeout=10,
+            legacy=True,  # a connection kept open across calls, closed by close()
         )
         self.session_id = json.loads(self.socket.recv(timeout=10))["config"]["sessionId"]
         self.values: dict = {}

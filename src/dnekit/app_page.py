@@ -121,7 +121,11 @@ def page(settings: app_runs.AppSettings):
 
     return ui.page_sidebar(
         _sidebar(settings),
-        ui.head_content(ui.tags.link(rel="icon", href="favicon.ico", type="image/svg+xml")),
+        ui.head_content(
+            ui.tags.link(rel="icon", href="favicon.ico", type="image/svg+xml"),
+            # One line a row: a wide table scrolls sideways rather than grow each row.
+            ui.tags.style("#results td, #results th { white-space: nowrap; }"),
+        ),
         ui.output_ui("message"),
         ui.h4("Files"),
         ui.p(

@@ -314,7 +314,7 @@ def groups_from_sheet(state: Session, info, column: str) -> None:
     try:
         if received.size > SMALL_FILE_BYTES:
             raise Refused(f"{given}: a sample sheet above 1 MB")
-        sheet = read_sample_sheet(received.path)
+        sheet = read_sample_sheet(received.path, files_must_exist=False)
     except (Refused, DnekitError, OSError, ValueError) as error:
         # The sheet's problems, named by the file the user gave (not the server's copy).
         state.say(f"Not read: {str(error).replace(str(received.path), given)}")
@@ -594,10 +594,7 @@ def look(state: Session, input, output) -> None:
 
     from .presets import MAP_LAYERS
 
-    @reactive.effect
-    def _measured_choices():
-        state.tick.get()
-        ui.update_select("look_file", choices=list(offered_files(state)))
+    offer_choices(state, "look_file", lambda: list(offered_files(state)))
 
     @reactive.effect
     @reactive.event(input.look)
@@ -646,6 +643,22 @@ def look(state: Session, input, output) -> None:
             ),
             id=f"download_map_{suffix[1:]}",
         )
+
+
+def offer_choices(state: Session, select: str, choices) -> None:
+    """Keep a select's choices those the server offers now (`choices()`), sent only when
+    they change, so that the user's own choice stays."""
+    from shiny import reactive, ui
+
+    sent: dict = {}
+
+    @reactive.effect
+    def _offer():
+        state.tick.get()
+        offered = choices()
+        if offered != sent.get("choices"):
+            sent["choices"] = offered
+            ui.update_select(select, choices=offered)
 
 
 def measured_key(state: Session, measured: str, stored: str) -> str:
@@ -773,10 +786,7 @@ def plot_by_group(state: Session, input, output) -> None:
             return []
         return [c for c in numeric_columns(current.rows()) if c != "file"]
 
-    @reactive.effect
-    def _metric_choices():
-        state.tick.get()
-        ui.update_select("plot_metric", choices=plotted())
+    offer_choices(state, "plot_metric", plotted)
 
     def values_of(metric: str) -> list[tuple[str, float]]:
         current = state.run.get()
@@ -801,6 +811,7 @@ def plot_by_group(state: Session, input, output) -> None:
             drawn["job"] = job(".png")
         except ParameterError as error:
             state.say(f"Not plotted: {error}")
+        state.bump()
 
     @render.image
     def group_plot():

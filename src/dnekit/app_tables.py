@@ -8,25 +8,40 @@ from __future__ import annotations
 import io
 import math
 import numbers
+import re
 
-from .batch import Rows, is_number_text, safe_text
+from .batch import Rows, safe_text
 
+NUMBER = re.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?")
+SPECIAL = {"nan": math.nan, "inf": math.inf, "-inf": -math.inf}
 LONG_TEXT = 40  # a column with a longer cell is hidden unless the long columns are shown
 ALWAYS_LONG = ("rotation", "warnings")
 
 
+def as_number(value):
+    """The number a cell holds (the batch layer's rows hold numbers as their exact text), or
+    None for text. An integer stays an integer."""
+    if isinstance(value, bool) or value is None:
+        return None
+    if isinstance(value, numbers.Integral):
+        return int(value)
+    if isinstance(value, numbers.Real):
+        return float(value)
+    if isinstance(value, str):
+        text = value.strip()
+        if text.lower() in SPECIAL:
+            return SPECIAL[text.lower()]
+        if NUMBER.fullmatch(text):
+            return float(text) if any(c in text for c in ".eE") else int(text)
+    return None
+
+
 def shown_value(value, digits: int) -> str:
     """A cell as the page shows it: a number to `digits` significant digits."""
-    if isinstance(value, bool) or value is None:
+    number = as_number(value)
+    if number is None or isinstance(number, int):
         return "" if value is None else str(value)
-    if isinstance(value, numbers.Integral):
-        return str(value)
-    if isinstance(value, numbers.Real):
-        value = float(value)
-        return f"{value:.{digits}g}" if math.isfinite(value) else str(value)
-    if isinstance(value, str) and value.strip() and is_number_text(value) and "." in value:
-        return f"{float(value):.{digits}g}"
-    return str(value)
+    return f"{number:.{digits}g}" if math.isfinite(number) else str(value)
 
 
 def long_columns(rows: Rows) -> list[str]:
@@ -62,16 +77,15 @@ def numeric_columns(rows: Rows) -> list[str]:
         return []
     found = []
     for column in rows[0]:
-        cells = [row.get(column) for row in rows]
-        filled = [c for c in cells if c not in ("", None)]
-        real = [c for c in filled if isinstance(c, numbers.Real) and not isinstance(c, bool)]
-        if filled and len(real) == len(filled):
+        filled = [row.get(column) for row in rows if row.get(column) not in ("", None)]
+        if filled and all(as_number(cell) is not None for cell in filled):
             found.append(column)
     return found
 
 
 def xlsx_bytes(rows: Rows, sheet: str = "dnekit metrics") -> bytes:
-    """The rows as a workbook: numbers as numeric cells (an empty cell for NaN, which a
+    """The rows as a workbook: numbers as numeric cells (to 16 significant digits, as
+    openpyxl writes them and spreadsheets keep them; an empty cell for NaN, which a
     spreadsheet has no number for), text as text cells, never a formula."""
     from openpyxl import Workbook
 
@@ -87,12 +101,9 @@ def xlsx_bytes(rows: Rows, sheet: str = "dnekit metrics") -> bytes:
 
 
 def _xlsx_cell(value):
-    if isinstance(value, bool):
-        return str(value)
-    if isinstance(value, numbers.Integral):
-        return int(value)
-    if isinstance(value, numbers.Real):
-        return float(value) if math.isfinite(value) else None
+    number = as_number(value)
+    if number is not None:
+        return number if math.isfinite(number) else None
     if value is None:
         return None
     text = safe_text(str(value))

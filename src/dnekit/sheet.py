@@ -36,9 +36,10 @@ class SampleSheetError(DnekitError, ValueError):
     """A sample sheet that cannot be used; the message lists every problem, line by line."""
 
 
-def read_sample_sheet(path) -> pd.DataFrame:
+def read_sample_sheet(path, files_must_exist: bool = True) -> pd.DataFrame:
     """The specimens of a sample sheet: specimen_id, path, genus, diet ('unknown' for an
-    empty one), source ('real' for an empty one), notes.
+    empty one), source ('real' for an empty one), notes. With `files_must_exist` False
+    (the app, whose meshes come as uploads) the paths are names only, never looked up.
 
     Raises
     ------
@@ -74,7 +75,7 @@ def read_sample_sheet(path) -> pd.DataFrame:
         record = dict(zip(header, fields, strict=True))
         specimen = record["specimen_id"]
         where = f"line {line} ({specimen or 'no id'})"
-        problems += [f"{where}: {problem}" for problem in _problems(record)]
+        problems += [f"{where}: {problem}" for problem in _problems(record, files_must_exist)]
         folded = specimen.casefold()
         if specimen and folded in seen:
             problems.append(
@@ -126,7 +127,7 @@ def _rows(path: Path) -> tuple[list[tuple[int, list[str]]], list[str]]:
     return rows, [name.strip() for name in header]
 
 
-def _problems(record: dict) -> list[str]:
+def _problems(record: dict, files_must_exist: bool = True) -> list[str]:
     problems = []
     specimen = record["specimen_id"]
     if not specimen:
@@ -138,7 +139,7 @@ def _problems(record: dict) -> list[str]:
         )
     if not record["path"]:
         problems.append("empty path")
-    elif not Path(record["path"]).is_file():
+    elif files_must_exist and not Path(record["path"]).is_file():
         problems.append(f"no such file {record['path']}")
     if not record["genus"]:
         problems.append("empty genus")

@@ -8,6 +8,7 @@ settings are saved, the app restarted and the settings found again. Every reques
 
 from __future__ import annotations
 
+import io
 import json
 import shlex
 import shutil
@@ -17,6 +18,7 @@ import time
 from pathlib import Path
 
 import pytest
+from openpyxl import load_workbook
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
@@ -160,7 +162,56 @@ def test_the_app_measures_as_the_command_does_and_keeps_its_settings(browser, tm
         }
         assert "broken.ply" in record["failed"] and record["settings"]["orient"] == "cervix"
         xlsx = downloaded(page, "#download_xlsx")
-        assert xlsx[:2] == b"PK"  # a zip: the workbook
+        workbook = load_workbook(io.BytesIO(xlsx)).active
+        cells = [list(row) for row in workbook.iter_rows()]
+        assert [c.value for c in cells[0]] == header
+        assert all(c.data_type != "f" for row in cells for c in row)  # no formula
+        dne = header.index("dne")
+        assert cells[1][0].value == TEETH[0]
+        # Numbers to 16 significant digits, as spreadsheets keep them (the CSV has them all).
+        assert [row[dne].value for row in cells[1:]] == pytest.approx(
+            [float(r[dne]) for r in rows], rel=1e-15
+        )
+        assert {row[dne].data_type for row in cells[1:]} == {"n"}  # numbers as numbers
+
+        # Groups: typed in the files' table, then from a sample sheet; a metric by group.
+        group_cell = page.locator("#files tbody tr").nth(1).locator("td").nth(1)
+        group_cell.dblclick()
+        group_cell.locator("textarea").fill("typed group")
+        group_cell.locator("textarea").press("Enter")
+        page.wait_for_function(
+            "document.querySelectorAll('#files tbody tr')[1].children[1].textContent"
+            " == 'typed group'"
+        )
+        sheet = tmp_path / "specimens.tsv"
+        sheet.write_text(
+            "specimen_id\tpath\tgenus\tdiet\n"
+            "molar\tteeth/molar_Tooth.ply\tAlouatta\tfolivore\n"
+            "Cercocebus_atys_89373\telsewhere/Cercocebus_atys_89373.ply\tCercocebus\thard-object\n"
+        )
+        page.select_option("#sheet_column", "diet")
+        page.set_input_files("#sheet", str(sheet))
+        page.wait_for_function(
+            "document.querySelector('#app-message').textContent.includes('2 of 4 files matched')"
+        )
+        groups = [
+            row.locator("td").nth(1).text_content() for row in page.locator("#files tbody tr").all()
+        ]
+        assert groups == ["folivore", "typed group", "hard-object", ""]
+        page.select_option("#plot_metric", "dne")
+        page.select_option("#plot_kind", "box")
+        page.click("#plot")
+        page.wait_for_selector("#group_plot img", timeout=60_000)
+        assert page.get_attribute("#group_plot img", "src").startswith("data:image/png")
+        assert downloaded(page, "#download_plot_png")[:8] == b"\x89PNG\r\n\x1a\n"
+        svg = downloaded(page, "#download_plot_svg")
+        assert b"<svg" in svg[:400] and b"hard-object" in svg and b"typed group" in svg
+        assert downloaded(page, "#download_plot_svg") == svg  # the same bytes again
+        page.screenshot(path=str(ARTEFACTS / "app_groups.png"), full_page=True)
+        record = json.loads(downloaded(page, "#download_record"))
+        assert {m["file"]: m.get("group") for m in record["meshes"]}[
+            "molar_Tooth.ply"
+        ] == "folivore"
 
         # A run cancelled at once stops its workers, says so, and the next run works.
         page.click("#run")
@@ -259,4 +310,61 @@ def test_the_app_measures_as_the_command_does_and_keeps_its_settings(browser, tm
         assert workers_of(again.process.pid) == []
     finally:
         log = again.stop()
+    assert "Traceback" not in log, log[-3000:]
+
+
+EVIL_PAGE = """<!DOCTYPE html><html><body><script>
+const app = "127.0.0.1:PORT", tried = {};
+async function attempt() {
+  for (const [name, url] of [["page", `http://${app}/`], ["icon", `http://${app}/favicon.ico`]]) {
+    try { const r = await fetch(url, {credentials: "include"}); tried[name] = r.status; }
+    catch (e) { tried[name] = "refused"; }
+    try { await fetch(url, {credentials: "include", mode: "no-cors"}); }
+    catch (e) { tried[name + "_blind"] = "refused"; }
+  }
+  await new Promise(done => {
+    const socket = new WebSocket(`ws://${app}/websocket/`);
+    socket.onopen = () => { tried.socket = "open"; socket.send('{"method":"init","data":{}}'); };
+    socket.onmessage = m => { tried.message = m.data; };
+    socket.onclose = () => { tried.socket = tried.socket || "closed"; done(); };
+    setTimeout(done, 5000);
+  });
+  document.title = "done " + JSON.stringify(tried);
+}
+attempt();
+</script></body></html>"""
+
+
+def test_another_origin_cannot_open_a_session_beside_the_users_tab(browser, tmp_path):  # noqa: F811
+    """The user's own tab is open (its cookie set) in the same browser; a page served from
+    another origin then tries the app's page, icon and WebSocket: every one is refused, and
+    no second session (so no folder) is made."""
+    import http.server
+    import threading
+
+    app = App(tmp_path / "settings.json")
+    context, page, seen = open_page(browser, app)
+    (tmp_path / "evil").mkdir()
+    (tmp_path / "evil" / "index.html").write_text(EVIL_PAGE.replace("PORT", str(app.port)))
+    handler = lambda *a: http.server.SimpleHTTPRequestHandler(*a, directory=str(tmp_path / "evil"))  # noqa: E731
+    evil = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    threading.Thread(target=evil.serve_forever, daemon=True).start()
+    try:
+        sessions = app.root() / "sessions"
+        assert len(list(sessions.iterdir())) == 1  # the user's own tab
+        other = context.new_page()
+        other.goto(f"http://127.0.0.1:{evil.server_address[1]}/index.html")
+        other.wait_for_function("document.title.startsWith('done')", timeout=20_000)
+        tried = json.loads(other.title()[5:])
+        assert tried["page"] == "refused" and tried["icon"] == "refused", tried  # no CORS
+        assert tried["socket"] == "closed" and "message" not in tried, tried
+        assert len(list(sessions.iterdir())) == 1
+        # The user's tab still works, with no console error (the icon included).
+        page.click("#all_metrics")
+        page.wait_for_timeout(300)
+        assert seen["errors"] == [] and seen["requests"] == []
+        context.close()
+    finally:
+        evil.shutdown()
+        log = app.stop()
     assert "Traceback" not in log, log[-3000:]
