@@ -25,6 +25,15 @@ from dnekit.app_uploads import Refused, SessionUploads, clean_name, stored_name
 from dnekit.errors import ParameterError
 
 TOKEN = "t" * 20 + "-secret_0123456789"
+
+
+def run_async(coroutine):
+    """Run a coroutine to its end in a thread of its own (a browser test of the same process
+    may hold this thread's event loop)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(1) as thread:
+        return thread.submit(asyncio.run, coroutine).result()
 PORT = 8123
 
 
@@ -53,7 +62,7 @@ def call(guard, scope_type="http", path="/", headers=(), query=b"", method="GET"
         "method": method,
         "headers": [(k.encode(), v.encode()) for k, v in headers],
     }
-    asyncio.run(guard(scope, receive, send))
+    run_async(guard(scope, receive, send))
     if sent and sent[0]["type"] == "websocket.close":
         return 403, {}, b"", bool(reached)
     start = sent[0]
@@ -187,7 +196,7 @@ def upload_through(manager, sizes_and_bodies, limit_mb=1.0):
             chunk = chunks.pop(0)
             return {"type": "http.request", "body": chunk, "more_body": bool(chunks)}
 
-        answers.append(asyncio.run(manager.receive(job, receive)))
+        answers.append(run_async(manager.receive(job, receive)))
     return job, answers
 
 

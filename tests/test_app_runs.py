@@ -69,7 +69,8 @@ def test_the_recorded_commands_reproduce_the_rows_byte_for_byte(folder, settings
     again.mkdir()
     for name in TEETH:
         shutil.copy(data_mesh(name), again / name)
-    assert run_commands(again, app_runs.commands(settings, TEETH)) == batch.csv_bytes(rows)
+    expected = batch.csv_bytes(batch.spreadsheet_safe(rows))  # what the app downloads
+    assert run_commands(again, app_runs.commands(settings, TEETH)) == expected
 
 
 def test_the_convention_sets_every_preset():
