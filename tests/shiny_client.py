@@ -30,6 +30,7 @@ class ShinyClient:
             origin=f"http://127.0.0.1:{port}" if origin == "" else origin,
             open_timeout=10,
             legacy=True,  # a connection kept open across calls, closed by close()
+            ping_interval=None,  # the server's own answers are timed, not the client's pings
         )
         self.session_id = json.loads(self.socket.recv(timeout=10))["config"]["sessionId"]
         self.values: dict = {}

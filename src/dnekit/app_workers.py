@@ -26,6 +26,11 @@ def _background() -> None:
     from . import app_jobs, batch, layers, maps, view  # noqa: F401
 
 
+def _stopped(pool) -> None:
+    pool.stop()
+    pool.join(timeout=5)
+
+
 def default_limit() -> int:
     from .batch import available_cores
 
@@ -64,10 +69,6 @@ class Workers:
         with self._lock:
             self._owned.get(owner, set()).discard(future)
 
-    def busy(self, owner: str) -> int:
-        with self._lock:
-            return sum(not f.done() for f in self._owned.get(owner, ()))
-
     def cancel(self, futures) -> None:
         """Stop these jobs: queued ones never start, running ones lose their worker."""
         for future in list(futures):
@@ -94,8 +95,8 @@ class Workers:
                 pool, self._pool = self._pool, None
             else:
                 return
-        pool.stop()
-        pool.join(timeout=5)
+        # Stopped beside the server's loop, which goes on answering the other tabs.
+        threading.Thread(target=_stopped, args=(pool,), daemon=True).start()
 
     def stop(self) -> None:
         """Every worker stopped now (the app is ending)."""
@@ -103,5 +104,4 @@ class Workers:
             pool, self._pool = self._pool, None
             self._owned.clear()
         if pool is not None:
-            pool.stop()
-            pool.join(timeout=5)
+            _stopped(pool)
