@@ -10,7 +10,16 @@ import time
 
 from websockets.sync.client import connect
 
-OUTPUTS = ("files", "message", "progress", "results", "failures", "look_progress", "view")
+OUTPUTS = (
+    "files",
+    "message",
+    "progress",
+    "results",
+    "failures",
+    "look_progress",
+    "view",
+    "map_image",
+)
 
 
 class ShinyClient:
@@ -114,6 +123,16 @@ class ShinyClient:
                 return answers
         self.call("uploadEnd", job["jobId"], input_id)
         return answers
+
+    def download(self, output: str) -> tuple[int, dict, bytes]:
+        """A download button's file: (status, headers, bytes)."""
+        connection = http.client.HTTPConnection("127.0.0.1", self.port, timeout=60)
+        path = f"/session/{self.session_id}/download/{output}?w="
+        connection.request("GET", path, headers={"Authorization": f"token {self.token}"})
+        answer = connection.getresponse()
+        body = answer.read()
+        connection.close()
+        return answer.status, dict(answer.getheaders()), body
 
     def table(self, output: str) -> list[dict]:
         """A data grid's rows as {column: cell}."""

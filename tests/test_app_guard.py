@@ -34,6 +34,8 @@ def run_async(coroutine):
 
     with ThreadPoolExecutor(1) as thread:
         return thread.submit(asyncio.run, coroutine).result()
+
+
 PORT = 8123
 
 
@@ -405,6 +407,15 @@ def test_no_value_the_page_sends_is_a_path_and_no_file_replaces_another(live, tm
         answers = client.upload("meshes", [("big.ply", b"x" * 1_500_000, 10)])
         assert answers[0][0] == 413 and "stopped at 1 MB" in answers[0][1]
         assert folder_tree(folder) == before  # nothing of it kept
+        # The same sent chunked (no length at all), and under a Content-Length that lies:
+        # the server reads what the header says, and no more is taken.
+        chunked = client.upload("meshes", [("big2.ply", b"x" * 1_500_000, 10)], chunked=True)
+        assert chunked[0][0] == 413 and folder_tree(folder) == before
+        infos = [{"name": "lying.ply", "size": 10, "type": ""}]
+        job = client.call("uploadInit", infos)["value"]
+        status, _ = client.post("/" + job["uploadUrl"], b"y" * 2_000_000, length=10)
+        assert status == 200 and sum(folder_tree(folder).values()) == 10
+        client.call("uploadEnd", job["jobId"], "meshes")
         client.upload(
             "meshes", [("huge.ply", b"x" * 1_200_000, 1_200_000), ("tooth.ply", low, len(low))]
         )
@@ -422,13 +433,14 @@ def test_no_value_the_page_sends_is_a_path_and_no_file_replaces_another(live, tm
 
         client.wait_for(settled, 60, "the checks")
         files = {r["file"]: r for r in client.table("files")}
+        assert files["lying.ply"]["measurable"] == 0  # its ten bytes: no mesh
         assert files["a?b.ply"]["problem"] == "a file name with a control character"
         assert files["é" * 40 + "..."]["problem"] == "a file name longer than 255 bytes"
         assert files["big.ply"]["problem"].startswith("stopped at 1 MB, beyond the limit")
         assert files["huge.ply"]["problem"] == "larger than 1 MB"
         assert {files[n]["status"] for n in ("a?b.ply", "big.ply", "huge.ply")} == {"left out"}
         kept = sorted(n for n, r in files.items() if r["status"] != "left out")
-        assert kept == ["tooth (2).ply", "tooth.ply"]
+        assert kept == ["lying.ply", "tooth (2).ply", "tooth.ply"]
         assert (folder / "tooth.ply").read_bytes() == low
         assert (folder / "tooth (2).ply").read_bytes() == tooth
         message = client.text("message")
@@ -438,7 +450,7 @@ def test_no_value_the_page_sends_is_a_path_and_no_file_replaces_another(live, tm
         client.update(**page_inputs())
         client.click("run")
         client.wait_for(lambda c: str(c.values.get("progress", "")).startswith("Done"), 120, "done")
-        assert client.values["progress"] == "Done: 2 of 2 files measured."
+        assert client.values["progress"] == "Done: 2 of 3 files measured."
         before = folder_tree(folder)
         for look_file, layer in (
             ("../../../etc/passwd", "dne"),
@@ -582,3 +594,76 @@ def test_sigterm_during_a_show_stops_the_app_at_once_and_leaves_nothing(tmp_path
         again.stop()
         shutil.rmtree(alive)
         shutil.rmtree(unknown)
+
+
+@pytest.mark.slow
+def test_a_name_of_255_bytes_is_measured_shown_and_downloaded(live):
+    from urllib.parse import unquote
+
+    from shiny_client import ShinyClient
+
+    name = "dent d'" + "é" * 121 + ".ply"  # 253 bytes
+    assert len(name.encode()) == 253
+    client = ShinyClient(live.port, live.token)
+    try:
+        low = data_mesh("signdne_low.ply").read_bytes()
+        client.upload("meshes", [(name, low, len(low)), ("=HYPERLINK(1).ply", low, len(low))])
+        client.wait_for(lambda c: any(r["file"] == name for r in c.table("files")), 30, "added")
+        measured_and_shown(client, name, timeout=120)
+        client.wait_for(lambda c: c.values.get("map_image"), 120, "the map")
+        assert "views/f1.html" in client.text("view")  # the server's key, not the name
+        status, headers, png = client.download("download_map_png")
+        assert status == 200 and png[:8] == b"\x89PNG\r\n\x1a\n"
+        given = unquote(headers["content-disposition"].split("''", 1)[1])
+        assert given.endswith(".dne.png") and len(given.encode()) <= 255 and given[:7] == "dent d'"
+        status, _, table = client.download("download_csv")
+        lines = table.decode().splitlines()
+        assert status == 200 and lines[1].startswith(name + ",")
+        assert lines[2].startswith("'=HYPERLINK(1).ply,")  # written so that it never runs
+    finally:
+        client.close()
+
+
+def test_an_option_out_of_range_is_one_line():
+    for words in (
+        ["--port", "65536"],
+        ["--port", "0"],
+        ["--max-file-mb", "-1"],
+        ["--workers", "0"],
+    ):
+        done = subprocess.run(
+            [sys.executable, "-m", "dnekit.cli", "app", "--no-browser", *words],
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
+        assert done.returncode == 2 and done.stdout == "", words
+        assert len(done.stderr.splitlines()) == 1 and "Traceback" not in done.stderr, done.stderr
+        assert done.stderr.startswith(f"dnekit app: error: argument {words[0]}"), done.stderr
+    done = subprocess.run(
+        [sys.executable, "-m", "dnekit.cli", "app", "--no-browser", "--token", "short"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert done.returncode == 1 and done.stderr.count("\n") == 1 and "16 to 128" in done.stderr
+
+
+@pytest.mark.slow
+def test_the_workers_are_capped_for_every_session_together_and_stop_by_owner():
+    from dnekit.app_workers import Workers
+
+    workers = Workers(1)
+    try:
+        first = [workers.submit("a", os.getpid) for _ in range(3)]
+        second = [workers.submit("b", os.getpid) for _ in range(3)]
+        pids = {job.result(timeout=60) for job in first + second}
+        assert len(pids) == 1 and os.getpid() not in pids  # one process for both owners
+        slow = workers.submit("a", time.sleep, 30)
+        kept = workers.submit("b", os.getpid)
+        time.sleep(1.0)
+        workers.cancel_owner("a")  # a's running job loses its worker, b's goes on
+        assert slow.cancelled() or slow.done()
+        assert kept.result(timeout=60) > 0
+    finally:
+        workers.stop()
