@@ -120,6 +120,14 @@ def test_protocol_cv_is_each_specimens_spread_over_the_protocols():
     assert cv.loc["s1"].max_percent_change_from_reference == pytest.approx(
         100 * (3.0 / 1.1 - 1), rel=1e-14
     )
+    # A change is its size, either way: s5's farthest protocol (mixed, 1.1) lies below its
+    # reference (3.2), further than scaled's 10 % above it.
+    assert cv.loc["s5"].max_percent_change_from_reference == pytest.approx(
+        100 * (1 - 1.1 / 3.2), rel=1e-14
+    )
+    assert list(cv.n_protocols) == [3] * 8 and cv.loc["s5"]["mean"] == pytest.approx(
+        (3.2 + 3.52 + 1.1) / 3, rel=1e-14
+    )
 
 
 def test_an_absent_reference_protocol_is_an_error():

@@ -104,6 +104,13 @@ def test_settings_are_saved_loaded_and_taken_from_a_run_record(folder, tmp_path)
         ({"bandwidths": (0.08, 0.08)}, "given twice"),
         ({"bandwidths": (-1.0,)}, "positive"),
         ({"prepare": "melt"}, "unknown preparation"),
+        ({"orient": "sideways"}, "unknown distance or orientation: geodesic, sideways"),
+        ({"distance": "manhattan"}, "unknown distance or orientation: manhattan, cervix"),
+        ({"smooth_method": "sandpaper"}, "unknown preparation"),
+        ({"prepare_faces": 3}, "at least 4 faces"),
+        ({"smooth_iterations": 0}, "1 iteration"),
+        ({"max_file_mb": 0.0}, "the limits must be positive"),
+        ({"max_file_mb": 300.0, "max_session_mb": 200.0}, "no larger than a session's"),
     ],
 )
 def test_bad_settings_are_refused_with_the_reason(change, reason):

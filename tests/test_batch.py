@@ -140,3 +140,24 @@ def test_a_record_may_not_be_the_table_or_an_input(tmp_path):
     )
     assert main(["dne", tooth, "--record", tooth]) == 1
     assert not (tmp_path / "t.csv").exists()
+
+
+def test_a_table_for_standard_output_is_printed_only_after_its_files_are_written(
+    tmp_path, monkeypatch, capsys
+):
+    """All or nothing, standard output included: a run record that cannot be written
+    leaves nothing printed."""
+
+    rows = [{"file": "a.ply", "dne": 1.5}]
+
+    def fails(pairs):
+        raise OSError(28, "No space left on device", str(pairs[0][0]))
+
+    monkeypatch.setattr(batch, "write_all_atomically", fails)
+    with pytest.raises(OSError, match="No space left"):
+        batch.write_table(rows, None, [(tmp_path / "record.json", b"{}")])
+    assert capsys.readouterr().out == ""
+    monkeypatch.undo()
+    batch.write_table(rows, "-", [(tmp_path / "record.json", b"{}")])
+    assert capsys.readouterr().out == "file,dne\na.ply,1.5\n"
+    assert (tmp_path / "record.json").read_bytes() == b"{}"

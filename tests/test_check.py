@@ -152,3 +152,19 @@ def test_check_command_writes_every_row_summarizes_and_sets_its_status(bad_input
     )
     rows = list(csv.DictReader(out.open()))
     assert len(rows) == 2 and all(row["measurable"] == "1" for row in rows)
+
+
+def test_degenerate_faces_count_repeated_corners_and_zero_areas(tmp_path):
+    """A face with a repeated corner and a face of three distinct but collinear corners
+    are both degenerate; the real Cercocebus molar holds two faces of repeated corners."""
+    from dnekit.check import check_mesh
+    from dnekit.shapes import grid
+
+    vertices, faces = grid(4, 1.0)
+    vertices = np.vstack([vertices, [[2.0, 0, 0], [3.0, 0, 0], [4.0, 0, 0]]])
+    n = len(vertices)
+    faces = np.vstack([faces, [[n - 3, n - 2, n - 1]], [[0, 1, 1]]])  # collinear, repeated
+    row = check_mesh(Mesh(vertices, faces))
+    assert row["degenerate_faces"] == 2 and row["duplicate_faces"] == 0
+    assert check_mesh(Mesh(*grid(4, 1.0)))["degenerate_faces"] == 0
+    assert check_file(data_mesh("Cercocebus_atys_89373.ply"))["degenerate_faces"] == 2

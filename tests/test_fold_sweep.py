@@ -133,6 +133,13 @@ def test_paper_contrast_says_where_dne_reaches_the_paper():
     dne = quality[quality.metric == "dne"].sort_values("fold_level")
     expected = 0.001 + (0.5 - dne.cv.iloc[0]) / (dne.cv.iloc[1] - dne.cv.iloc[0]) * 0.011
     assert found["fold_fraction"] == pytest.approx(expected, rel=1e-12)
-    assert contrast["n"] == 3 and found["ariadne_cv_there"] > 0
+    assert contrast["n"] == 3
+    # ariaDNE's own curve there and at the largest level, not DNE's.
+    aria_curve = quality[quality.metric == "ariadne_0.08"].sort_values("fold_level")
+    assert len(aria_curve) == len(dne) and not np.allclose(aria_curve.cv, dne.cv)
+    there = np.interp(expected, aria_curve.fold_fraction, aria_curve.cv)
+    assert found["ariadne_cv_there"] == pytest.approx(there, rel=1e-12)
+    assert found["ariadne_cv_largest"] == pytest.approx(aria_curve.cv.iloc[-1], rel=1e-12)
+    assert found["dne_cv_largest"] == pytest.approx(dne.cv.iloc[-1], rel=1e-12)
     none = paper_contrast(quality, dne_paper=5.0, ariadne_paper=0.03)
     assert none["maps"]["stretch"]["fold_fraction"] is None

@@ -194,6 +194,7 @@ def largest_distance_of_every_sample(first, second):
 
 def hausdorff_cases(tooth):
     coarse = decimate(tooth, 1000)
+    colobus = load_mesh(data_mesh("Colobus_guereza_1938-9-9-4.ply"))
     vertices, faces = tooth.vertices, tooth.faces
     twice = Mesh(
         np.vstack([vertices, vertices + [3.0, 0, 0]]), np.vstack([faces, faces + len(vertices)])
@@ -206,6 +207,9 @@ def hausdorff_cases(tooth):
     far = Mesh(vertices + 1e4, faces)
     return {
         "coarser": (tooth, coarse),
+        # Loose bounds: hundreds of samples reach the largest distance before it is found
+        # (asking only the first of them misses it by 14 % here).
+        "decimated to 100 faces": (colobus, decimate(colobus, 100)),
         "re-meshed": (tooth, remesh(tooth, 3, "isotropic")),
         "noisy": (tooth, add_uniform_noise(tooth, 0.02, seed=4)),
         "moved apart": (tooth, Mesh(vertices + [0.0, 0.0, 5.0], faces)),

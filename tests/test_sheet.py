@@ -70,3 +70,25 @@ def test_sheets_that_cannot_be_read_are_one_clear_error(tmp_path):
     assert "not a regular file" in problems("/dev/zero")
     assert "not a regular file" in problems(tmp_path)
     assert "no such sample sheet" in problems(tmp_path / "none.tsv")
+
+
+def test_a_non_orientable_surface_is_never_offered_a_repair(tmp_path):
+    """A Möbius strip cannot be oriented: the study stops on it even with prepare.repair,
+    where a surface whose winding only disagrees is repaired."""
+    import damaged
+    from dnekit.check import check_file
+    from dnekit.formats import save_ply
+    from dnekit.sheet_check import specimen_problems
+
+    save_ply(tmp_path / "mobius.ply", damaged.mobius())
+    strip = check_file(tmp_path / "mobius.ply")
+    assert strip["orientable"] == 0 and strip["measurable"] == 0
+    for repair in (False, True):
+        assert specimen_problems(strip, {}, repair=repair) == [strip["problem"]]
+    flipped = {**strip, "orientable": 1, "problem": "faces wound both ways"}
+    assert specimen_problems(flipped, {}, repair=True) == []
+    assert specimen_problems(flipped, {}, repair=False) == [
+        "faces wound both ways (or set prepare.repair: true to repair it within the study)"
+    ]
+    unread = {"measurable": 0, "problem": "not a PLY file", "orientable": "", "vertices": ""}
+    assert specimen_problems(unread, {}, repair=True) == ["not a PLY file"]

@@ -258,3 +258,28 @@ def test_metrics_all_on_a_closed_surface_measures_what_applies_and_says_what_not
     # A single metric's command refuses it, with the reason.
     assert main(["rfi", str(sphere)]) == 1
     assert "RFI compares an open crown surface" in capsys.readouterr().err
+
+
+def test_a_face_whose_last_corner_repeats_its_first_is_not_used():
+    from dnekit.topology import usable_faces
+
+    faces = np.array([[0, 1, 2], [3, 4, 3], [5, 5, 6], [7, 8, 8], [2, 1, 3]])
+    assert usable_faces(faces).tolist() == [True, False, False, False, True]
+
+
+def test_a_real_tooth_with_repeated_corners_reads_without_a_false_non_manifold_warning():
+    """Cercocebus_atys_89373.ply holds one face [a, b, a] and one [a, b, b]: left out of the
+    topology, they make no edge of three faces."""
+    import warnings
+
+    from conftest import data_mesh
+    from dnekit.formats import load_mesh
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        mesh = load_mesh(data_mesh("Cercocebus_atys_89373.ply"))
+    faces = mesh.faces
+    assert ((faces[:, 2] == faces[:, 0]) & (faces[:, 0] != faces[:, 1])).sum() == 1
+    assert not [w for w in caught if "non-manifold" in str(w.message)], [
+        str(w.message) for w in caught
+    ]
