@@ -333,3 +333,32 @@ def test_bad_options_are_rejected():
         ariadne(mesh, 0.1, "manhattan")
     with pytest.raises(ParameterError, match="cut_thresh"):
         ariadne(mesh, 0.1, cut_thresh=1.0)
+
+
+def test_the_compiled_kernels_are_what_ariadne_runs(monkeypatch):
+    """ariaDNE's default engine runs dnekit.kernels, not the NumPy fallback (a module moved
+    without its kernels' import path would fall back silently: same values, many times
+    slower)."""
+    import warnings
+
+    kernels = importlib.import_module("dnekit.kernels")
+    from dnekit.ariadne import _kernels
+
+    assert _kernels() is kernels
+    calls = {"geodesic_sums": 0, "euclidean_sums": 0}
+    for name in calls:
+        original = getattr(kernels, name)
+
+        def counted(*args, _name=name, _original=original, **kwargs):
+            calls[_name] += 1
+            return _original(*args, **kwargs)
+
+        monkeypatch.setattr(kernels, name, counted)
+    clean = clean_mesh(load_mesh(data_mesh("signdne_low.ply")))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        (geodesic,) = ariadne(clean, 0.08, "geodesic")
+        (euclidean,) = ariadne(clean, 0.08, "euclidean", engine="direct")
+    assert calls == {"geodesic_sums": 1, "euclidean_sums": 1}
+    (reference,) = ariadne(clean, 0.08, "geodesic", engine="numpy")
+    assert geodesic.total == pytest.approx(reference.total, rel=1e-12)

@@ -159,9 +159,9 @@ def serve(
     tempfile.tempdir = str(root)
     workers = Workers(max_workers or default_limit())
     try:
-        application, _ = make_app(settings_file, max_file_mb, root, workers, max_session_mb)
+        application, context = make_app(settings_file, max_file_mb, root, workers, max_session_mb)
         config = uvicorn.Config(
-            Guard(application, port, token, _.receive_upload),
+            Guard(application, port, token, context.receive_upload),
             host="127.0.0.1",
             port=port,
             log_level="warning",
