@@ -667,3 +667,17 @@ def test_the_workers_are_capped_for_every_session_together_and_stop_by_owner():
         assert kept.result(timeout=60) > 0
     finally:
         workers.stop()
+
+
+@pytest.mark.slow
+def test_a_second_app_on_a_port_in_use_says_so_in_one_line(live):
+    done = subprocess.run(
+        [sys.executable, "-m", "dnekit.cli", "app", "--no-browser", "--port", str(live.port)],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert done.returncode == 1 and done.stdout == "", done.stdout
+    assert done.stderr.startswith(f"dnekit: error: port {live.port} of 127.0.0.1 is in use")
+    assert "Traceback" not in done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1, done.stderr

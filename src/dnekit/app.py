@@ -149,6 +149,7 @@ def serve(
     from .app_workers import Workers, default_limit
 
     settings_file = Path(settings_file or app_runs.default_settings_file())
+    _check_port_free(port)
     saved_token = app_runs.load_token(settings_file)
     token = checked_token(token, "--token") if token else saved_token or new_token()
     remove_stale_roots()
@@ -186,6 +187,24 @@ def serve(
     finally:
         workers.stop()
         shutil.rmtree(root, ignore_errors=True)
+
+
+def _check_port_free(port: int) -> None:
+    """A port another program listens on is said at once, in dnekit's words."""
+    import socket
+
+    from .errors import ParameterError
+
+    with socket.socket() as probe:
+        # As the server binds it: a port left in TIME_WAIT by the last app is free.
+        probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            probe.bind(("127.0.0.1", port))
+        except OSError as error:
+            raise ParameterError(
+                f"port {port} of 127.0.0.1 is in use ({error.strerror}): another app is "
+                "running there, or choose another port with --port"
+            ) from None
 
 
 def _serve_until_stopped(server, started) -> None:

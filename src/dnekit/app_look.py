@@ -181,10 +181,18 @@ def plot_by_group(state: Session, input, output) -> None:
     def values_of(metric: str) -> list[tuple[str, float]]:
         current = state.run.get()
         groups = measured_groups(state, current)
-        return [
-            (groups.get(str(row["file"])) or "(no group)", float(row[metric]))
-            for row in current.rows()
-        ]
+        from .app_tables import as_number
+
+        values = []
+        for row in current.rows():
+            number = as_number(row.get(metric))  # an empty cell (not measured) is NaN
+            values.append(
+                (
+                    groups.get(str(row["file"])) or "(no group)",
+                    float("nan") if number is None else float(number),
+                )
+            )
+        return values
 
     def job(suffix: str):
         metric, kind = input.plot_metric(), input.plot_kind()
