@@ -90,11 +90,13 @@ def _function_lengths(path: Path) -> dict[str, int]:
     return {
         node.name: node.end_lineno - node.lineno + 1
         for node in ast.walk(tree)
-        if isinstance(node, ast.FunctionDef)
+        if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef)
     }
 
 
-@pytest.mark.parametrize("module", ["cli.py", "cli_prep.py", "batch.py", "actions.py"])
+@pytest.mark.parametrize(
+    "module", ["cli.py", "cli_prep.py", "cli_app.py", "batch.py", "actions.py"]
+)
 def test_the_command_line_is_argument_parsing_in_short_functions(module):
     path = ROOT / "src" / "dnekit" / module
     if module == "cli.py":
@@ -161,3 +163,13 @@ def test_a_table_for_standard_output_is_printed_only_after_its_files_are_written
     batch.write_table(rows, "-", [(tmp_path / "record.json", b"{}")])
     assert capsys.readouterr().out == "file,dne\na.ply,1.5\n"
     assert (tmp_path / "record.json").read_bytes() == b"{}"
+
+
+@pytest.mark.parametrize(
+    "module", sorted(p.name for p in (ROOT / "src" / "dnekit").glob("app*.py")), ids=str
+)
+def test_the_app_is_small_modules_of_short_functions(module):
+    """The app's server was one function of 362 lines: its parts stay apart."""
+    path = ROOT / "src" / "dnekit" / module
+    assert len(path.read_text().splitlines()) <= 600
+    assert {name: n for name, n in _function_lengths(path).items() if n > 80} == {}

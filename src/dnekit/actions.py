@@ -266,11 +266,4 @@ def run_app(args) -> int:
             max_session_mb=args.max_session_mb,
             max_workers=args.workers,
         )
-    # Everything the app made is gone (serve's own clean-up): the interpreter's teardown of
-    # the compiled libraries (up to a second on a busy machine) is skipped, so that Ctrl-C
-    # and SIGTERM end the app at once.
-    import os
-
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(0)
+    return 0

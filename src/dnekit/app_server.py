@@ -36,6 +36,7 @@ def server_for(context):
         state = Session(context, session)
         add_files(state, input)
         measure(state, input, output)
+        show(state, input, output)
         keep_settings(state, input)
         look(state, input, output)
         export(state, input, output)
@@ -100,7 +101,7 @@ def chosen_settings(state: Session, input) -> app_runs.AppSettings:
 
 
 def measure(state: Session, input, output) -> None:
-    from shiny import reactive, render, ui
+    from shiny import reactive, ui
 
     @reactive.effect
     @reactive.event(input.all_metrics)
@@ -135,6 +136,12 @@ def measure(state: Session, input, output) -> None:
             current.cancel()
         state.context.workers.cancel(state.look.pop("jobs", {}).values())
         state.bump()
+
+
+def show(state: Session, input, output) -> None:
+    """What the page shows of the session: its messages, its files, the progress, the
+    files that failed and the results."""
+    from shiny import render, ui
 
     @render.ui
     def message():

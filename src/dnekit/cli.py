@@ -18,7 +18,7 @@ import sys
 import warnings
 from pathlib import Path
 
-from . import __version__, actions, cli_prep, options
+from . import __version__, actions, cli_app, cli_prep, options
 from .arguments import check_arguments
 from .batch import per_vertex_names  # noqa: F401  (where callers have always found it)
 from .errors import DnekitError
@@ -86,19 +86,19 @@ def main(argv: list[str] | None = None) -> int:
             signal.signal(signal.SIGTERM, previous)
 
 
+SPREADSHEET_SAFE_HELP = (
+    "write a text cell that begins with =, +, -, @, a tab or a carriage return after an "
+    "apostrophe, so that no spreadsheet runs it as a formula (OWASP's rule; numbers are left "
+    "as they are)"
+)
+
+
 def _one_line_warning(message, category, filename, lineno, file=None, line=None):
     print(f"dnekit: warning: {message}", file=sys.stderr)
 
 
-class OneLineParser(argparse.ArgumentParser):
-    """argparse's parser, whose usage errors are one line (the usage is in --help)."""
-
-    def error(self, message: str):
-        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
-
-
 def _parser() -> argparse.ArgumentParser:
-    parser = OneLineParser(
+    parser = options.OneLineParser(
         prog="dnekit", description="Dental topography metrics on triangle meshes."
     )
     parser.add_argument("--version", action="version", version=f"dnekit {__version__}")
@@ -114,13 +114,7 @@ def _parser() -> argparse.ArgumentParser:
         action="store_true",
         help="on a bad file, report it and still write the other files' rows",
     )
-    common.add_argument(
-        "--spreadsheet-safe",
-        action="store_true",
-        help="write a text cell that begins with =, +, -, @, a tab or a carriage return "
-        "after an apostrophe, so that no spreadsheet runs it as a formula (OWASP's rule; "
-        "numbers are left as they are)",
-    )
+    common.add_argument("--spreadsheet-safe", action="store_true", help=SPREADSHEET_SAFE_HELP)
     common.add_argument(
         "--record",
         type=Path,
@@ -138,7 +132,7 @@ def _parser() -> argparse.ArgumentParser:
         _view_command,
         cli_prep.prep_commands,
         cli_prep.synth_commands,
-        _app_command,
+        cli_app.app_command,
     ):
         add(commands, common)
     for metric in METRICS.values():
@@ -161,6 +155,7 @@ def _check_command(commands, common) -> None:
     )
     check.add_argument("meshes", nargs="+", metavar="MESH", help="PLY, OBJ, STL or OFF files")
     check.add_argument("--output", "-o", type=Path, help="CSV file (default: standard output)")
+    check.add_argument("--spreadsheet-safe", action="store_true", help=SPREADSHEET_SAFE_HELP)
     check.set_defaults(run=actions.run_check)
 
 
@@ -302,52 +297,6 @@ def _view_command(commands, common) -> None:
         "in that folder",
     )
     view.set_defaults(run=actions.run_view)
-
-
-def _app_command(commands, common) -> None:
-    """app: the local web application."""
-    app = commands.add_parser(
-        "app",
-        help="every metric, view and table in the browser (a local web application)",
-        description="Start dnekit's app on this machine (127.0.0.1 only; nothing is asked of "
-        "the internet) and open it in the browser: add meshes, choose metrics and a "
-        "convention, measure, download the table, the run record and the settings.",
-    )
-    app.add_argument("--port", type=options.port, default=8765, help="default 8765")
-    app.add_argument("--no-browser", action="store_true", help="do not open a browser")
-    app.add_argument(
-        "--settings",
-        type=Path,
-        default=None,
-        help="the settings file (default ~/.config/dnekit/app-settings.json)",
-    )
-    app.add_argument(
-        "--max-file-mb",
-        type=options.positive_mb,
-        default=None,
-        help="the largest mesh file accepted, counted as it arrives (default: the settings', "
-        "200 MB)",
-    )
-    app.add_argument(
-        "--max-session-mb",
-        type=options.positive_mb,
-        default=None,
-        help="the most one session (one tab) may hold on disk (default: the settings', 2000 MB)",
-    )
-    app.add_argument(
-        "--workers",
-        type=options.at_least_one,
-        default=None,
-        help="the most worker processes of every tab together (default: the cores)",
-    )
-    app.add_argument(
-        "--token",
-        default=None,
-        help="a fixed secret for the app's address (16 to 128 letters, digits, - or _), for a "
-        "bookmarked lab server; default: a new one at each start, or the settings' 'token'. "
-        "Other users of the machine can read a command line: prefer the settings file",
-    )
-    app.set_defaults(run=actions.run_app)
 
 
 def _metric_command(commands, common, metric: Metric) -> None:
