@@ -16,6 +16,7 @@ nav:
   - Getting started: getting-started.md
   - Your own specimens: specimens.md
   - Commands: commands.md
+  - Python: python.md
   - The app: app.md
   - Methods: methods.md
   - The study workflow: workflow.md

@@ -11,6 +11,7 @@ from pathlib import Path
 HELP_MARKER = "<!-- dnekit-help -->"
 MAPS_MARKER = "<!-- dnekit-maps -->"
 SCREENSHOTS_MARKER = "<!-- dnekit-app-screenshots -->"
+RUN_MARKER = "<!-- dnekit-run -->"  # the page's Python blocks are run, and what they print shown
 ROOT = Path(__file__).resolve().parents[1]
 MAP_TOOTH = ROOT / "tests" / "data" / "meshes" / "molar_Tooth.ply"
 SCREENSHOTS = ROOT / "test-artefacts" / "browser"
@@ -88,7 +89,37 @@ def _screenshots() -> str:
     return "\n\n".join(f"![{shot.stem}](screenshots/{shot.name})" for shot in shots)
 
 
+def _run_blocks(markdown: str) -> str:
+    """Each ```python block of the page run in turn (one namespace, in the repository's
+    folder), followed by what it printed: the example cannot drift from the code, and an
+    error stops the build."""
+    import contextlib
+    import io
+    import re
+
+    namespace: dict = {}
+    found = []
+
+    def run(match) -> str:
+        code = match.group(1)
+        printed = io.StringIO()
+        here = os.getcwd()
+        os.chdir(ROOT)
+        try:
+            with contextlib.redirect_stdout(printed):
+                exec(compile(code, f"python.md block {len(found) + 1}", "exec"), namespace)
+        finally:
+            os.chdir(here)
+        found.append(code)
+        shown = printed.getvalue().rstrip()
+        return match.group(0) + (f"\n\n```text\n{shown}\n```" if shown else "")
+
+    return re.sub(r"```python\n(.*?)```", run, markdown.replace(RUN_MARKER, ""), flags=re.S)
+
+
 def on_page_markdown(markdown, page, config, files):
+    if RUN_MARKER in markdown:
+        markdown = _run_blocks(markdown)
     for marker, text in (
         (HELP_MARKER, _helps),
         (MAPS_MARKER, _maps),

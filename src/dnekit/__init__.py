@@ -1,5 +1,6 @@
 """dnekit: dental topography on triangle meshes (ariaDNE, DNE, RFI, OPCR)."""
 
+from .api import measure
 from .ariadne import DEFAULT_BANDWIDTHS, AriadneResult, ariadne, truncation_radius
 from .clean import CleaningReport, CleanMesh, clean_mesh
 from .errors import (
@@ -34,6 +35,7 @@ __all__ = [
     "ariadne",
     "clean_mesh",
     "load_mesh",
+    "measure",
     "save_ply",
     "truncation_radius",
 ]

@@ -7,33 +7,11 @@ from __future__ import annotations
 
 import io
 import math
-import numbers
-import re
 
-from .batch import Rows, safe_text
+from .batch import Rows, as_number, safe_text
 
-NUMBER = re.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?")
-SPECIAL = {"nan": math.nan, "inf": math.inf, "-inf": -math.inf}
 LONG_TEXT = 40  # a column with a longer cell is hidden unless the long columns are shown
 ALWAYS_LONG = ("rotation", "warnings")
-
-
-def as_number(value):
-    """The number a cell holds (the batch layer's rows hold numbers as their exact text), or
-    None for text. An integer stays an integer."""
-    if isinstance(value, bool) or value is None:
-        return None
-    if isinstance(value, numbers.Integral):
-        return int(value)
-    if isinstance(value, numbers.Real):
-        return float(value)
-    if isinstance(value, str):
-        text = value.strip()
-        if text.lower() in SPECIAL:
-            return SPECIAL[text.lower()]
-        if NUMBER.fullmatch(text):
-            return float(text) if any(c in text for c in ".eE") else int(text)
-    return None
 
 
 def shown_value(value, digits: int) -> str:

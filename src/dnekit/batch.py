@@ -14,7 +14,10 @@ import csv
 import hashlib
 import io
 import json
+import math
+import numbers
 import os
+import re
 import sys
 import warnings
 from collections.abc import Callable, Iterable
@@ -388,6 +391,28 @@ def run_record(
 
 def record_bytes(record: dict) -> bytes:
     return (json.dumps(record, indent=1) + "\n").encode()
+
+
+NUMBER = re.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?")
+SPECIAL = {"nan": math.nan, "inf": math.inf, "-inf": -math.inf}
+
+
+def as_number(value):
+    """The number a cell holds (the batch layer's rows hold numbers as their exact text), or
+    None for text. An integer stays an integer."""
+    if isinstance(value, bool) or value is None:
+        return None
+    if isinstance(value, numbers.Integral):
+        return int(value)
+    if isinstance(value, numbers.Real):
+        return float(value)
+    if isinstance(value, str):
+        text = value.strip()
+        if text.lower() in SPECIAL:
+            return SPECIAL[text.lower()]
+        if NUMBER.fullmatch(text):
+            return float(text) if any(c in text for c in ".eE") else int(text)
+    return None
 
 
 # The first characters that make a spreadsheet read a cell as a formula (OWASP's CSV rule).
