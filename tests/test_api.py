@@ -97,3 +97,16 @@ def test_import_dnekit_loads_nothing_heavy():
         text=True,
     )
     assert done.stdout.strip() == "[]", done.stdout + done.stderr
+
+
+def test_what_is_said_of_a_mesh_object_names_the_mesh():
+    from dnekit.shapes import icosphere
+
+    ball = dnekit.Mesh(*icosphere(2), path="ball.ply")
+    with pytest.warns(UserWarning) as said:
+        frame = dnekit.measure([ball], ["dne", "rfi"])
+    assert list(frame.file) == ["ball.ply"]
+    assert said and all("dnekit-measure-" not in str(w.message) for w in said)
+    assert any(str(w.message).startswith("ball.ply: not measured") for w in said), [
+        str(w.message) for w in said
+    ]

@@ -14,10 +14,11 @@ import contextlib
 import io
 import math
 import tempfile
+import warnings
 from collections.abc import Iterable
 from pathlib import Path
 
-from .errors import ParameterError
+from .errors import DnekitError, ParameterError
 
 
 def _arguments(paths: list[str], chosen: dict) -> list[str]:
@@ -147,10 +148,28 @@ def measure(
             raise ParameterError("dnekit.measure: no mesh given")
         parsed = _parsed(_arguments(paths, chosen))
         picked = [METRICS[name] for name in batch.chosen_metrics(parsed.metrics)]
-        measured = batch.measure_each(
-            parsed.meshes, lambda path: [batch.metrics_row(picked, parsed, path)], keep_going
-        )
+        # What is said of a mesh object names the mesh, not its temporary file.
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            try:
+                measured = batch.measure_each(
+                    parsed.meshes,
+                    lambda path: [batch.metrics_row(picked, parsed, path)],
+                    keep_going,
+                )
+            except DnekitError as error:
+                error.args = (_named(str(error), folder),)
+                raise
+        for warning in caught:
+            warnings.warn(_named(str(warning.message), folder), warning.category, stacklevel=2)
     return _frame(measured, folder)
+
+
+def _named(text: str, folder: str) -> str:
+    """`text` with the temporary files of mesh objects named by their own names."""
+    import re
+
+    return re.sub(re.escape(folder) + r"/\d+/", "", text)
 
 
 def _frame(measured, folder: str):
@@ -164,7 +183,9 @@ def _frame(measured, folder: str):
         frame = pd.DataFrame({c: _column([row.get(c, "") for row in rows]) for c in columns})
         # A mesh object's row names the mesh, not its temporary file.
         frame["file"] = [_shown(str(f), folder) for f in frame["file"]]
-    frame.attrs["failures"] = {_shown(p, folder): reason for p, reason in measured.failures}
+    frame.attrs["failures"] = {
+        _shown(p, folder): _named(reason, folder) for p, reason in measured.failures
+    }
     return frame
 
 
