@@ -126,3 +126,14 @@ def test_a_file_that_is_not_settings_is_refused_with_its_name(tmp_path):
     path.write_text("{not json")
     with pytest.raises(ParameterError, match="settings.json: not dnekit app settings"):
         app_runs.load_settings(path)
+
+
+def test_a_prepared_copys_name_fits_in_255_bytes():
+    settings = app_runs.AppSettings(prepare="smooth")
+    long = "é" * 125 + ".obj"  # 254 bytes
+    prepared = app_runs.measured_name(settings, long)
+    assert prepared.startswith("prepared/") and prepared.endswith(".ply")
+    assert len(prepared.split("/", 1)[1].encode()) <= 255
+    assert app_runs.measured_name(settings, "tooth.obj") == "prepared/tooth.obj.ply"
+    assert app_runs.measured_name(settings, "tooth.PLY") == "prepared/tooth.PLY"
+    assert app_runs.measured_name(app_runs.AppSettings(), long) == long

@@ -181,7 +181,12 @@ def measured_name(settings: AppSettings, name: str) -> str:
     `PREPARED_FOLDER`."""
     if settings.prepare == "none":
         return name
-    return f"{PREPARED_FOLDER}/{name if name.lower().endswith('.ply') else name + '.ply'}"
+    if name.lower().endswith(".ply"):
+        return f"{PREPARED_FOLDER}/{name}"
+    stem = name
+    while len((stem + ".ply").encode("utf-8")) > 255:  # within a file name's 255 bytes
+        stem = stem[:-1]
+    return f"{PREPARED_FOLDER}/{stem}.ply"
 
 
 def preparation_arguments(settings: AppSettings, name: str) -> list[str]:
