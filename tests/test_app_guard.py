@@ -571,7 +571,14 @@ def test_sigterm_during_a_show_stops_the_app_at_once_and_leaves_nothing(tmp_path
     assert took <= 2.0, took
     assert "Traceback" not in log, log[-3000:]
     assert not root.exists()
-    assert not [c for c in children if c.is_running() and c.status() != psutil.STATUS_ZOMBIE]
+
+    def alive():
+        return [c for c in children if c.is_running() and c.status() != psutil.STATUS_ZOMBIE]
+
+    deadline = time.monotonic() + 2.0  # the workers, killed by the app, are gone too
+    while alive() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not alive(), [c.cmdline() for c in alive()]
 
     # Killed outright, an app leaves its folder: the next start removes it, and only it
     # (not a live app's, nor a folder it cannot tell is an app's).

@@ -26,9 +26,9 @@ def _background() -> None:
     from . import app_jobs, batch, layers, maps, view  # noqa: F401
 
 
-def _stopped(pool) -> None:
+def _stopped(pool, wait: float = 5.0) -> None:
     pool.stop()
-    pool.join(timeout=5)
+    pool.join(timeout=wait)
 
 
 def default_limit() -> int:
@@ -104,4 +104,8 @@ class Workers:
             pool, self._pool = self._pool, None
             self._owned.clear()
         if pool is not None:
-            _stopped(pool)
+            _stopped(pool, wait=1.0)
+        # Any worker still alive (one being replaced as the pool stopped) goes too.
+        for child in multiprocessing.active_children():
+            child.kill()
+            child.join(timeout=1)
