@@ -419,19 +419,11 @@ def as_number(value):
 FORMULA_STARTS = ("=", "+", "-", "@", "\t", "\r")
 
 
-def is_number_text(value) -> bool:
-    try:
-        float(value)
-    except (TypeError, ValueError):
-        return False
-    return True
-
-
 def safe_text(value):
     """A text cell that a spreadsheet would run (it begins with one of FORMULA_STARTS and is
     not a number) after an apostrophe, which spreadsheets show as text; anything else as it
     is."""
-    if isinstance(value, str) and value.startswith(FORMULA_STARTS) and not is_number_text(value):
+    if isinstance(value, str) and value.startswith(FORMULA_STARTS) and as_number(value) is None:
         return "'" + value
     return value
 
