@@ -688,3 +688,33 @@ def test_a_second_app_on_a_port_in_use_says_so_in_one_line(live):
     assert done.stderr.startswith(f"dnekit: error: port {live.port} of 127.0.0.1 is in use")
     assert "Traceback" not in done.stderr
     assert len(done.stderr.strip().splitlines()) == 1, done.stderr
+
+
+def test_an_upload_that_cannot_be_stored_is_said_and_leaves_nothing(tmp_path, monkeypatch):
+    import builtins
+
+    manager = SessionUploads(tmp_path, lambda: 1e6, 5e6)
+    real_open = builtins.open
+
+    class Full:
+        def __init__(self, stream):
+            self.stream = stream
+
+        def write(self, chunk):
+            raise OSError(28, "No space left on device")
+
+        def close(self):
+            self.stream.close()
+
+    monkeypatch.setattr(
+        builtins,
+        "open",
+        lambda p, mode="r", *a, **k: (
+            Full(real_open(p, mode, *a, **k)) if mode == "xb" else real_open(p, mode, *a, **k)
+        ),
+    )
+    _, answers = upload_through(manager, [(5, b"bytes")])
+    monkeypatch.undo()
+    assert answers == [(507, "m0.ply: could not be stored (No space left on device)")]
+    assert [f for f in tmp_path.rglob("*") if f.is_file()] == []
+    assert manager.notices == ["m0.ply: could not be stored (No space left on device)"]

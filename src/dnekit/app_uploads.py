@@ -204,8 +204,10 @@ class SessionUploads:
         self._counter += 1
         path = operation.folder / f"{self._counter}"
         info["datapath"] = str(path)
-        count, stream = 0, None if dropped else open(path, "xb")
+        count, stream = 0, None
         try:
+            if not dropped:
+                stream = open(path, "xb")
             while True:
                 message = await receive()
                 if message["type"] == "http.disconnect":
@@ -220,13 +222,19 @@ class SessionUploads:
                     stream.write(chunk)
                 if not message.get("more_body", False):
                     break
-        except (Refused, ConnectionError) as error:
+        except (Refused, ConnectionError, OSError) as error:
             # Nothing of a stopped file is kept, and the selection is over.
             if stream is not None:
                 stream.close()
-                path.unlink(missing_ok=True)
+            path.unlink(missing_ok=True)
             self._operations.pop(job_id, None)
-            return (413, str(error)) if isinstance(error, Refused) else None
+            if isinstance(error, Refused):
+                return 413, str(error)
+            if isinstance(error, ConnectionError):
+                return None
+            reason = f"{clean_or_given(info.get('name'))}: could not be stored ({error.strerror})"
+            self.notices.append(reason)
+            return 507, reason
         if stream is not None:
             stream.close()
             self._received[str(path)] = Received(str(info.get("name")), path, count)
