@@ -72,19 +72,15 @@ class Started:
             self.token = line.strip().split("token=", 1)[1]
 
     def stop(self) -> None:
-        self.process.terminate()
-        try:
-            self.process.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            self.process.kill()
-            self.process.wait()
+        from app_process import stop
+
+        stop(self.process)
 
 
 def show_timed(app: Started, mesh: Path, limit: float) -> tuple[float, float]:
     """(seconds from the Show click to the view, the slowest click of another session
     answered meanwhile), after the mesh is added and measured (DNE alone)."""
-    from shiny_client import ShinyClient
-    from test_app_guard import page_inputs
+    from shiny_client import ShinyClient, page_inputs
 
     client = ShinyClient(app.port, app.token)
     data = mesh.read_bytes()
@@ -124,7 +120,7 @@ def show_timed(app: Started, mesh: Path, limit: float) -> tuple[float, float]:
 
 
 def wavy_sheet(path: Path, faces: int) -> Path:
-    from test_app_guard import wavy_surface
+    from shiny_client import wavy_surface
 
     return wavy_surface(path, int(round((faces / 2) ** 0.5)))
 

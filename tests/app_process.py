@@ -54,10 +54,15 @@ class App:
         raise AssertionError("the app's folder was not found")
 
     def stop(self) -> str:
-        self.process.terminate()
-        try:
-            self.process.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            self.process.kill()
-            self.process.wait()
+        stop(self.process)
         return self.process.stdout.read().decode(errors="replace")
+
+
+def stop(process: subprocess.Popen) -> None:
+    """An app's process ended by its pid: SIGTERM, then SIGKILL after ten seconds."""
+    process.terminate()
+    try:
+        process.wait(timeout=10)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        process.wait()

@@ -7,6 +7,7 @@ from __future__ import annotations
 import http.client
 import json
 import time
+from pathlib import Path
 
 from websockets.sync.client import connect
 
@@ -146,3 +147,40 @@ class ShinyClient:
 
     def close(self) -> None:
         self.socket.close()
+
+
+def page_inputs(**chosen) -> dict:
+    """Every input of the page as a browser sends it, DNE alone chosen."""
+    from dnekit.app_page import families, family_id
+
+    inputs = {family_id(f): (["dne"] if "dne" in names else []) for f, names in families().items()}
+    inputs.update(
+        convention="molar",
+        bandwidths="0.08",
+        distance="geodesic",
+        orient="none",
+        prepare="none",
+        prepare_faces=10000,
+        smooth_method="hc_laplacian",
+        smooth_iterations=3,
+        digits=6,
+        long_columns=False,
+        map_layer="dne",
+        look_file="",
+    )
+    return {**inputs, **chosen}
+
+
+def wavy_surface(path: Path, n: int) -> Path:
+    """An open wavy sheet of (n + 1)^2 vertices and 2 n^2 faces, as a binary PLY."""
+    import numpy as np
+
+    from dnekit.formats import save_ply
+    from dnekit.mesh import Mesh
+    from dnekit.shapes import grid
+
+    vertices, faces = grid(n, 10.0)
+    vertices = np.array(vertices, dtype=float)
+    vertices[:, 2] = 0.8 * np.sin(0.9 * vertices[:, 0]) * np.cos(0.7 * vertices[:, 1])
+    save_ply(path, Mesh(vertices, faces))
+    return path

@@ -23,6 +23,7 @@ from dnekit import app_runs, batch
 from dnekit.app_guard import Guard, checked_token, cookie_name
 from dnekit.app_uploads import Refused, SessionUploads, clean_name, stored_name
 from dnekit.errors import ParameterError
+from shiny_client import page_inputs, wavy_surface
 
 TOKEN = "t" * 20 + "-secret_0123456789"
 
@@ -356,28 +357,6 @@ def test_the_app_refuses_other_hosts_origins_and_requests_without_its_secret(liv
     assert list(sessions.iterdir()) == []
 
 
-def page_inputs(**chosen) -> dict:
-    """Every input of the page as a browser sends it, DNE alone chosen."""
-    from dnekit.app_page import families, family_id
-
-    inputs = {family_id(f): (["dne"] if "dne" in names else []) for f, names in families().items()}
-    inputs.update(
-        convention="molar",
-        bandwidths="0.08",
-        distance="geodesic",
-        orient="none",
-        prepare="none",
-        prepare_faces=10000,
-        smooth_method="hc_laplacian",
-        smooth_iterations=3,
-        digits=6,
-        long_columns=False,
-        map_layer="dne",
-        look_file="",
-    )
-    return {**inputs, **chosen}
-
-
 @pytest.mark.slow
 def test_no_value_the_page_sends_is_a_path_and_no_file_replaces_another(live, tmp_path):
     from shiny_client import ShinyClient
@@ -472,21 +451,6 @@ def test_no_value_the_page_sends_is_a_path_and_no_file_replaces_another(live, tm
     while folder.exists() and time.monotonic() < deadline:
         time.sleep(0.1)
     assert not folder.exists()  # a closed session's files go
-
-
-def wavy_surface(path: Path, n: int) -> Path:
-    """An open wavy sheet of (n + 1)^2 vertices and 2 n^2 faces, as a binary PLY."""
-    import numpy as np
-
-    from dnekit.formats import save_ply
-    from dnekit.mesh import Mesh
-    from dnekit.shapes import grid
-
-    vertices, faces = grid(n, 10.0)
-    vertices = np.array(vertices, dtype=float)
-    vertices[:, 2] = 0.8 * np.sin(0.9 * vertices[:, 0]) * np.cos(0.7 * vertices[:, 1])
-    save_ply(path, Mesh(vertices, faces))
-    return path
 
 
 def measured_and_shown(client, name: str, timeout: float = 300) -> None:

@@ -89,7 +89,7 @@ class Guard:
         self.origins = {f"http://{host}" for host in self.hosts}
         self.cookie = cookie_name(port)
 
-    def refusal(self, scope, headers: dict[str, str], query: dict[str, str]) -> str | None:
+    def refusal(self, headers: dict[str, str], query: dict[str, str]) -> str | None:
         """Why this request is refused, or None."""
         if headers.get("host", "").lower() not in self.hosts:
             return "not addressed to this app (its Host header)"
@@ -123,7 +123,7 @@ class Guard:
             key = name.decode("latin-1").lower()
             headers[key] = value.decode("latin-1") if key not in headers else "\0"
         query = dict(parse_qsl(scope.get("query_string", b"").decode("latin-1")))
-        reason = self.refusal(scope, headers, query)
+        reason = self.refusal(headers, query)
         if reason is not None:
             if kind == "websocket":
                 # Closed before it is accepted: the server answers the handshake with 403.

@@ -13,7 +13,6 @@ scan would take minutes.
 
 from __future__ import annotations
 
-import hashlib
 import warnings
 from pathlib import Path
 
@@ -22,17 +21,10 @@ from .app_runs import measure_file  # noqa: F401 (a job of the workers)
 VIEW_FACES = 100_000
 
 
-def sha256_of(path: Path) -> str:
-    digest = hashlib.sha256()
-    with open(path, "rb") as stream:
-        for block in iter(lambda: stream.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
-
-
 def check_added(folder: str, name: str) -> dict:
     """`dnekit check`'s row of an added file, with its SHA-256 (to tell a second copy of the
     same file from another file of the same name)."""
+    from .batch import sha256_of
     from .check import check_file
 
     path = Path(folder) / name

@@ -181,7 +181,7 @@ def plot_by_group(state: Session, input, output) -> None:
     def values_of(metric: str) -> list[tuple[str, float]]:
         current = state.run.get()
         groups = measured_groups(state, current)
-        from .app_tables import as_number
+        from .batch import as_number
 
         values = []
         for row in current.rows():
