@@ -344,7 +344,8 @@ def summary_markdown(
         f"Fitted on the {int((specimens.diet != 'unknown').sum())} specimens of known diet; "
         f"{int((specimens.diet == 'unknown').sum())} of unknown diet are classified. The "
         "bandwidth each criterion chooses (AIC and BIC of the one-way diet model of "
-        "standardized ariaDNE, statsmodels OLS; leave-one-out accuracy of an LDA on ariaDNE, "
+        "standardized ariaDNE, least squares as statsmodels' OLS defines them, with correctly "
+        "rounded sums; leave-one-out accuracy of an LDA on ariaDNE, "
         "scikit-learn), with the 2.5-97.5 % range of its choice over a bootstrap of "
         "specimens:",
         "",
