@@ -8,7 +8,7 @@ min_version("8.0")
 configfile: "config/config.yaml"
 
 
-from dnekit.settings import check_settings
+from dnekit.study.settings import check_settings
 
 # Every problem of the settings at once, each with where it is; then the defaults filled in.
 check_settings(

@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 import dnekit
-from dnekit.shapes import grid
+from dnekit.mesh.shapes import grid
 
 MESHES = Path(__file__).resolve().parents[1] / "tests" / "data" / "meshes"
 BANDWIDTHS = ["0.02", "0.04", "0.06", "0.08", "0.10", "0.12"]

@@ -9,7 +9,7 @@ Printed: the import of the command line (`import dnekit.cli` in a fresh process,
 fresh process) on the shared 10,000-face tooth (best of `--repeats`) and on that tooth's
 surface Loop-subdivided four times (2,047,744 faces, built once by
 benchmarks/bench_engines.py's `subdivided`; one run, with its peak memory); then
-`dnekit.sheet_check.check_specimens` of a sheet of `--specimens` distinct files (copies of
+`dnekit.study.sheet_check.check_specimens` of a sheet of `--specimens` distinct files (copies of
 the shared teeth), with an empty cache (the study's first start) and with the cache it
 wrote (every later start, and each cluster job).
 """
@@ -82,7 +82,7 @@ def main() -> None:
 
         import pandas as pd
 
-        from dnekit.sheet_check import check_specimens
+        from dnekit.study.sheet_check import check_specimens
 
         sources = sorted(MESHES.glob("*.ply"))
         rows = []

@@ -30,10 +30,11 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from bench_engines import subdivided  # noqa: E402
-from dnekit.concave_hull import concave_hull, jsonlite_rounded, polygon_area  # noqa: E402
-from dnekit.formats import load_mesh  # noqa: E402
-from dnekit.rfi import doolkit_footprint, projected_area  # noqa: E402
-from dnekit.rvcg import rvcg_read  # noqa: E402
+from dnekit.mesh.formats import load_mesh  # noqa: E402
+from dnekit.mesh.rvcg import rvcg_read  # noqa: E402
+from dnekit.metrics.concave_hull import concave_hull  # noqa: E402
+from dnekit.metrics.polygons import jsonlite_rounded, polygon_area  # noqa: E402
+from dnekit.metrics.rfi import doolkit_footprint, projected_area  # noqa: E402
 
 
 def best(repeats: int, function, *arguments, **options) -> float:

@@ -8,7 +8,7 @@ Builds the surfaces itself: the shared `signdne_normal` tooth Loop-subdivided 1 
 (MeshLab's filter; 32k, 128k, 512k and 2M faces) beside `signdne_high` (20k faces). On one
 core, each engine alone at each default bandwidth (the direct engine only up to
 `--largest-direct` vertices: beyond, it takes minutes) gives the seconds that
-`dnekit.engine_costs` models; the constants are fitted by least squares and printed beside
+`dnekit.metrics.engine_costs` models; the constants are fitted by least squares and printed beside
 those in the module, with the split `auto` makes at each size for the six default
 bandwidths, and then, side by side, the direct engine, the transform and `auto` on the six
 bandwidths together, with the largest relative difference in any vertex's curvature.
@@ -28,12 +28,12 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
-from dnekit import engine_costs  # noqa: E402
-from dnekit.ariadne import DEFAULT_BANDWIDTHS, DEFAULT_TOLERANCE, _weighted_sums, ariadne  # noqa: E402
-from dnekit.clean import clean_mesh  # noqa: E402
-from dnekit.distances import spatial_order  # noqa: E402
-from dnekit.formats import load_mesh  # noqa: E402
-from dnekit.gauss_transform import padding  # noqa: E402
+from dnekit.mesh.clean import clean_mesh  # noqa: E402
+from dnekit.mesh.distances import spatial_order  # noqa: E402
+from dnekit.mesh.formats import load_mesh  # noqa: E402
+from dnekit.metrics import engine_costs  # noqa: E402
+from dnekit.metrics.ariadne import DEFAULT_BANDWIDTHS, DEFAULT_TOLERANCE, _weighted_sums, ariadne  # noqa: E402
+from dnekit.metrics.gauss_transform import padding  # noqa: E402
 
 MESHES = ROOT / "tests" / "data" / "meshes"
 
@@ -156,7 +156,7 @@ def main() -> None:
     design = np.array([[row[3], row[4]] for row in transform_rows])
     took = np.array([row[5] for row in transform_rows])
     (spread_seconds, fft_seconds), *_ = np.linalg.lstsq(design, took, rcond=None)
-    print("\n# fitted constants (in dnekit.engine_costs now)")
+    print("\n# fitted constants (in dnekit.metrics.engine_costs now)")
     print(f"DIRECT_PAIR_SECONDS = {pair_seconds:.3g}  ({engine_costs.DIRECT_PAIR_SECONDS:.3g})")
     print(f"SPREAD_SECONDS = {spread_seconds:.3g}  ({engine_costs.SPREAD_SECONDS:.3g})")
     print(f"FFT_SECONDS = {fft_seconds:.3g}  ({engine_costs.FFT_SECONDS:.3g})")

@@ -8,7 +8,7 @@ Run from the repository root, after `./run true` has built the environment:
 Printed, best of `--repeats`: the Jacobi eigen-decomposition of 3 x 3 matrices (the compiled
 kernel and its NumPy reference) against LAPACK's `eigh`, on ariaDNE's own covariance
 matrices of a 20,000-face tooth (six bandwidths) and on random symmetric matrices; the C
-library's functions through `dnekit.libm` (Python's math, and the compiled loop) against
+library's functions through `dnekit.numerics.libm` (Python's math, and the compiled loop) against
 NumPy's SIMD ufuncs, per element; connected components by NumPy against scipy's; the disk
 map's sparse solve by libigl against SuperLU.
 """
@@ -40,7 +40,7 @@ def best(repeats: int, function, *arguments) -> float:
 def covariances(path: Path) -> np.ndarray:
     """The weighted covariance matrices ariaDNE decomposes, every vertex and bandwidth."""
     from dnekit import clean_mesh, load_mesh
-    from dnekit.ariadne import DEFAULT_BANDWIDTHS, _weighted_sums
+    from dnekit.metrics.ariadne import DEFAULT_BANDWIDTHS, _weighted_sums
 
     clean = clean_mesh(load_mesh(path))
     sums = _weighted_sums(
@@ -58,8 +58,8 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5)
     repeats = parser.parse_args().repeats
     print(f"# {platform.node()} {platform.machine()}, {os.cpu_count()} cores")
-    from dnekit import libm
-    from dnekit.eigen import eigen_decomposition, symmetric_eigen
+    from dnekit.numerics import libm
+    from dnekit.numerics.eigen import eigen_decomposition, symmetric_eigen
 
     rng = np.random.default_rng(0)
     random = rng.normal(size=(200_000, 3, 3))
@@ -99,7 +99,7 @@ def main() -> None:
     from scipy.sparse.csgraph import connected_components
 
     from dnekit import load_mesh
-    from dnekit.geometry import component_labels, edges
+    from dnekit.mesh.geometry import component_labels, edges
 
     tooth = load_mesh(MESHES / "signdne_high.ply")
     pairs = edges(tooth.faces)
@@ -114,8 +114,8 @@ def main() -> None:
     # The disk map's system: interior vertices at the weighted mean of their neighbours.
     from scipy.sparse.linalg import spsolve
 
-    from dnekit.geometry import boundary_vertices
-    from dnekit.linear import solve_symmetric
+    from dnekit.mesh.geometry import boundary_vertices
+    from dnekit.numerics.linear import solve_symmetric
 
     weights = rng.uniform(0.5, 2.0, n)
     adjacency = sp.coo_matrix(

@@ -28,9 +28,10 @@ from pathlib import Path
 import pandas as pd
 
 from dnekit import Mesh, clean_mesh, load_mesh
-from dnekit.experiments import correspondence_remeshing, protocols, remeshing_quality
 from dnekit.prep import decimate
-from dnekit.synthetic import synthetic_sample
+from dnekit.study.experiments.perturbations import protocols
+from dnekit.study.experiments.remeshing import correspondence_remeshing, remeshing_quality
+from dnekit.study.synthetic import synthetic_sample
 
 LEVELS = (0, 0.001, 0.003, 0.01, 0.03)
 PROTOCOLS = ("shan2019", "morphotester_1.1.1", "devries2024", "morley_berthaume2023")

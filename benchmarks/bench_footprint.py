@@ -5,7 +5,7 @@ Run from the repository root, after `./run true` has built the environment:
     ./run python benchmarks/bench_footprint.py [--levels 4]
 
 On `signdne_normal` Loop-subdivided `--levels` times (4: 2,047,744 faces), the cells of the
-plane cut along the outline are found as `dnekit.rfi` finds them; then points (the cells'
+plane cut along the outline are found as `dnekit.metrics.rfi` finds them; then points (the cells'
 own, and more drawn in the footprint's box, for surfaces cut into more cells) are located
 both ways: the candidates in each triangle's bounding box and the exact test on them
 (`_covered_by_boxes`), and a query of an STRtree of every triangle. Printed for each
@@ -27,8 +27,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from bench_engines import subdivided  # noqa: E402
-from dnekit import rfi  # noqa: E402
-from dnekit.formats import load_mesh  # noqa: E402
+from dnekit.mesh.formats import load_mesh  # noqa: E402
+from dnekit.metrics import rfi  # noqa: E402
 
 
 def unit_corners_and_cells(mesh):

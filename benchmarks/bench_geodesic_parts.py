@@ -5,7 +5,7 @@ Run from the repository root, after `./run true` has built the environment:
     ./run python benchmarks/bench_geodesic_parts.py [--repeats 5]
 
 The mesh is what the paper profile measures: a synthetic molar of the default sample
-(`dnekit.synthetic`, 60,000 raw faces) prepared as the study prepares it (cleaned, MeshLab's
+(`dnekit.study.synthetic`, 60,000 raw faces) prepared as the study prepares it (cleaned, MeshLab's
 quadric to 10,000 faces), ariaDNE at the paper's four bandwidths (0.04, 0.06, 0.08, 0.10)
 by geodesic distance, one thread. Each part of the lane patches is timed cumulatively over
 every patch (the centre and its reach; the window's Dijkstra from the centre; the sources'
@@ -33,11 +33,12 @@ from numba import njit
 
 from bench_ariadne import best_of
 from bench_fold_sweep import prepared
-from dnekit import ariadne, clean_mesh, kernels, load_mesh
+from dnekit import clean_mesh, kernels, load_mesh
 from dnekit.kernels import patches
 from dnekit.kernels.dijkstra import _pair_buffers, dijkstra_scratch
 from dnekit.kernels.vector import LANES, _moments, _weights
-from dnekit.synthetic import synthetic_sample
+from dnekit.metrics.ariadne import ariadne
+from dnekit.study.synthetic import synthetic_sample
 
 PAPER_BANDWIDTHS = (0.04, 0.06, 0.08, 0.10)
 TOLERANCES = (1e-16, 1e-12, 1e-8)

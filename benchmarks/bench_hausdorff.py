@@ -39,9 +39,9 @@ def child(folder: Path, donors: int) -> None:
     sys.path.insert(0, str(ROOT / "benchmarks"))
     from bench_fold_sweep import prepared
     from dnekit import Mesh, load_mesh
-    from dnekit.correspondence import crown_map, transfer
     from dnekit.prep import SampledSurface, hausdorff_distance
-    from dnekit.synthetic import synthetic_sample
+    from dnekit.prep.correspondence import crown_map, transfer
+    from dnekit.study.synthetic import synthetic_sample
 
     warnings.simplefilter("ignore")
     cache = folder / "transfers.npz"

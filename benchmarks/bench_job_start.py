@@ -30,8 +30,8 @@ from side_by_side import ROOT, alternated, machine, sources
 JOB = """
 import snakemake.script  # what Snakemake's script preamble imports
 from dnekit import load_mesh
-from dnekit.experiments import Context, lookup
-from dnekit.jobs import workflow_job
+from dnekit.study.experiments import Context, lookup
+from dnekit.study.jobs import workflow_job
 from dnekit.writing import write_csv
 import warnings
 warnings.simplefilter("ignore")
@@ -46,7 +46,7 @@ def prepare(folder: Path) -> Path:
     sys.path.insert(0, str(ROOT / "benchmarks"))
     from bench_fold_sweep import prepared
     from dnekit import load_mesh, save_ply
-    from dnekit.synthetic import synthetic_sample
+    from dnekit.study.synthetic import synthetic_sample
 
     sheet = Path(synthetic_sample(folder / "sample", 20190401, individuals=1))
     mesh = prepared(load_mesh(sorted(sheet.parent.glob("*.ply"))[0]))

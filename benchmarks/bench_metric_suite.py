@@ -20,8 +20,8 @@ from types import SimpleNamespace
 
 from bench_ariadne import best_of
 from dnekit import load_mesh
-from dnekit.metrics import METRICS, defaults
-from dnekit.orient import cervix_orientation
+from dnekit.mesh.orient import cervix_orientation
+from dnekit.metrics.registry import METRICS, defaults
 
 MESHES = Path(__file__).resolve().parents[1] / "tests" / "data" / "meshes"
 

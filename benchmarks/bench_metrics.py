@@ -18,9 +18,9 @@ import numpy as np
 import shapely
 
 import dnekit
-from dnekit.dne import dne, dne_vertex_normals
-from dnekit.opc import opc, opc_bins, opcr
-from dnekit.rfi import rfi
+from dnekit.metrics.dne import dne, dne_vertex_normals
+from dnekit.metrics.opc import opc, opc_bins, opcr
+from dnekit.metrics.rfi import rfi
 
 MESHES = Path(__file__).resolve().parents[1] / "tests" / "data" / "meshes"
 
@@ -85,7 +85,7 @@ def main() -> None:
 
     seconds, result = best_of(lambda: dne(tooth, preset="molar"))
     print(f"DNE (molar preset): {seconds * 1000:.1f} ms (target <= 50 ms), DNE {result.dne:.4f}")
-    no_exclusions = dnekit.dne.dne_options(
+    no_exclusions = dnekit.metrics.dne.dne_options(
         "morphotester", boundary="none", condition="none", outlier_percent=0
     )
     fast, value = best_of(lambda: dne(tooth, no_exclusions).dne)
@@ -100,7 +100,7 @@ def main() -> None:
         f"OPCR, 8 rotations (molar preset): {seconds * 1000:.1f} ms (target <= 300 ms), "
         f"OPCR {result.opcr}"
     )
-    adjacency = dnekit.opc.face_adjacency(tooth.faces)
+    adjacency = dnekit.metrics.opc.face_adjacency(tooth.faces)
     cross = np.cross(
         tooth.vertices[tooth.faces[:, 1]] - tooth.vertices[tooth.faces[:, 0]],
         tooth.vertices[tooth.faces[:, 2]] - tooth.vertices[tooth.faces[:, 0]],

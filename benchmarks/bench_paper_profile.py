@@ -83,7 +83,7 @@ def run_profile(source: Path, folder: Path) -> dict:
     `folder`: the wall time, each job's seconds, the mean prepare job and the tables."""
     copy_workflow(source, folder)
     sys.path.insert(0, str(ROOT / "src"))
-    from dnekit.synthetic import GENERA
+    from dnekit.study.synthetic import GENERA
 
     specimens = [f"{genus}_01" for genus in list(GENERA)[:2]]
     targets = [

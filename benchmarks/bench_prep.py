@@ -14,9 +14,9 @@ from pathlib import Path
 import numpy as np
 
 import dnekit
-from dnekit.correspondence import crown_map, transfer
+from dnekit.mesh.shapes import grid
 from dnekit.prep import add_uniform_noise, decimate, hausdorff_distance, remesh, smooth
-from dnekit.shapes import grid
+from dnekit.prep.correspondence import crown_map, transfer
 
 MESHES = Path(__file__).resolve().parents[1] / "tests" / "data" / "meshes"
 

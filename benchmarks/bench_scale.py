@@ -33,7 +33,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from bench_commands import baseline_environment  # noqa: E402
 from bench_engines import subdivided  # noqa: E402
-from dnekit.metrics import METRICS  # noqa: E402
+from dnekit.metrics.registry import METRICS  # noqa: E402
 
 SIZES = {"128k": 2, "512k": 3, "2M": 4}
 # Every registered metric but ariaDNE (timed on its own above) in one `dnekit metrics` row,

@@ -7,7 +7,7 @@ Run from the repository root, after `./run true` has built the environment:
 
 Each mesh (default: four of the shared teeth) is Loop-subdivided `--levels` times (MeshLab's
 filter; 16 times the faces at 2 levels) to stand in for a raw scan, and a synthetic molar of
-300,000 faces with its scan-like roughness is made (`--synthetic`, `dnekit.synthetic`);
+300,000 faces with its scan-like roughness is made (`--synthetic`, `dnekit.study.synthetic`);
 each is decimated to 10,000 faces by MeshLab's quadric edge collapse alone (`--method
 quadric`, the paper's MeshLab step) and by `--method staged` with each intermediate factor
 (fast-simplification, border kept, to factor x 10,000 faces, then the quadric). Every
@@ -46,12 +46,12 @@ sys.path.insert(0, str(ROOT / "src"))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from bench_engines import subdivided  # noqa: E402
-from dnekit import prep  # noqa: E402
-from dnekit.ariadne import DEFAULT_BANDWIDTHS  # noqa: E402
-from dnekit.formats import load_mesh  # noqa: E402
-from dnekit.mesh import Mesh  # noqa: E402
-from dnekit.metrics import study_values  # noqa: E402
+from dnekit.mesh.core import Mesh  # noqa: E402
+from dnekit.mesh.formats import load_mesh  # noqa: E402
+from dnekit.metrics.ariadne import DEFAULT_BANDWIDTHS  # noqa: E402
+from dnekit.metrics.registry import study_values  # noqa: E402
 from dnekit.prep import decimate  # noqa: E402
+from dnekit.prep import decimation as prep  # noqa: E402
 from dnekit.presets import STAGED_INTERMEDIATE_FACTOR  # noqa: E402
 
 MESHES = ROOT / "tests" / "data" / "meshes"
@@ -135,7 +135,7 @@ def staged_with(agg: float, raw: Mesh, factor: float) -> Mesh:
 
 
 def synthetic_scan(n_faces: int) -> Mesh:
-    from dnekit import synthetic
+    from dnekit.study import synthetic
 
     params = synthetic.individual(
         synthetic.GENERA["synthetic_alouatta"][1], np.random.default_rng(3)

@@ -31,9 +31,9 @@ import dnekit
 
 # The real teeth, prepared as the Avizo stand-in's comparison prepares them (same folder).
 from compare_smoothing_on_real_teeth import MESHES, TEETH, prepared
-from dnekit.dne import dne
+from dnekit.metrics.dne import dne
 from dnekit.prep import decimate, smooth
-from dnekit.synthetic import synthetic_sample
+from dnekit.study.synthetic import synthetic_sample
 
 LEVELS = (20_000, 16_000, 12_000, 8_000, 4_000, 2_000)
 ANALYSIS_FACES = 10_000

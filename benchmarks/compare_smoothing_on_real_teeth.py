@@ -21,8 +21,9 @@ from pathlib import Path
 
 import numpy as np
 
-from dnekit import Mesh, ariadne, clean_mesh, load_mesh
-from dnekit.dne import dne
+from dnekit import Mesh, clean_mesh, load_mesh
+from dnekit.metrics.ariadne import ariadne
+from dnekit.metrics.dne import dne
 from dnekit.prep import smooth
 
 MESHES = Path(__file__).resolve().parents[1] / "tests" / "data" / "meshes"

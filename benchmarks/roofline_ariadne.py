@@ -20,10 +20,10 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
-from dnekit import DEFAULT_BANDWIDTHS, ariadne, clean_mesh, kernels, load_mesh
-from dnekit.ariadne import truncation_radius
-from dnekit.distances import spatial_order
-from dnekit.geometry import edge_graph
+from dnekit import DEFAULT_BANDWIDTHS, clean_mesh, kernels, load_mesh
+from dnekit.mesh.distances import spatial_order
+from dnekit.mesh.geometry import edge_graph
+from dnekit.metrics.ariadne import ariadne, truncation_radius
 
 MESH = Path(__file__).resolve().parents[1] / "tests" / "data" / "meshes" / "signdne_high.ply"
 

@@ -1,6 +1,6 @@
 """MkDocs hooks: the Commands page ends with every command's help, generated from dnekit's
 own parser, so that the page cannot drift from the program; the Methods page shows each
-metric's map on a real tooth, drawn by `dnekit.maps` while the site is built (never
+metric's map on a real tooth, drawn by `dnekit.inspection.maps` while the site is built (never
 committed as images); the app's page shows the screenshots its browser test took."""
 
 import argparse
@@ -45,10 +45,10 @@ def _helps() -> str:
 def _draw_maps(folder: Path) -> dict[str, Path]:
     """Every map layer of the shared molar, turned by its cervix: one computation of the
     layers, one picture each."""
-    from dnekit.formats import load_mesh
-    from dnekit.layers import mesh_layers
-    from dnekit.maps import render_map
-    from dnekit.orient import cervix_orientation
+    from dnekit.inspection.layers import mesh_layers
+    from dnekit.inspection.maps import render_map
+    from dnekit.mesh.formats import load_mesh
+    from dnekit.mesh.orient import cervix_orientation
     from dnekit.presets import MAP_LAYERS
 
     mesh = load_mesh(MAP_TOOTH)

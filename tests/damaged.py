@@ -17,7 +17,7 @@ def tooth() -> Mesh:
 
 def interior_edge(mesh: Mesh) -> tuple[int, int, np.ndarray]:
     """An edge far from the margin (its two faces' vertices all interior), and its faces."""
-    from dnekit.geometry import boundary_vertices
+    from dnekit.mesh.geometry import boundary_vertices
 
     on_border = boundary_vertices(mesh.faces, mesh.n_vertices)
     top = np.argsort(-mesh.vertices[:, 2])
@@ -107,6 +107,6 @@ def mobius(segments: int = 24, width: float = 0.3) -> Mesh:
 
 
 def sphere() -> Mesh:
-    from dnekit.shapes import icosphere
+    from dnekit.mesh.shapes import icosphere
 
     return Mesh(*icosphere(3), path="sphere")

@@ -72,9 +72,10 @@ def digest(value) -> str:
 
 def study_steps() -> dict[str, str]:
     from dnekit import Mesh, clean_mesh
-    from dnekit.experiments import EXPERIMENTS, Context, sin_surfaces
     from dnekit.prep import decimate
-    from dnekit.synthetic import GENERA, Roughness, individual, synthetic_molar
+    from dnekit.study.experiments import EXPERIMENTS, Context
+    from dnekit.study.experiments.perturbations import sin_surfaces
+    from dnekit.study.synthetic import GENERA, Roughness, individual, synthetic_molar
 
     config = yaml.safe_load(CONFIG.read_text())
     seed, synthetic = config["seed"], config["specimens"]["synthetic"]
@@ -84,7 +85,7 @@ def study_steps() -> dict[str, str]:
         specimen = f"{genus}_01"
         if specimen not in (SPECIMEN, DONOR):
             continue
-        # As dnekit.synthetic.synthetic_sample draws each molar.
+        # As dnekit.study.synthetic.synthetic_sample draws each molar.
         rng = np.random.default_rng([seed, genus_number, 1])
         shape = individual(GENERA[genus][1], rng)
         raw = synthetic_molar(
@@ -134,7 +135,7 @@ def statistics_steps(numbers: dict) -> dict[str, str]:
     """The tables' statistics on a sample of 28 specimens in four diets (values drawn from
     the configuration's seed): what rule tables and rule diet_inference fit. The numbers of
     the steps in `TOLERANCES` go to `numbers`."""
-    from dnekit import diet, tables
+    from dnekit.study import diet, tables
 
     config = yaml.safe_load(CONFIG.read_text())
     rng = np.random.default_rng(config["seed"])

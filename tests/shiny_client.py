@@ -151,7 +151,7 @@ class ShinyClient:
 
 def page_inputs(**chosen) -> dict:
     """Every input of the page as a browser sends it, DNE alone chosen."""
-    from dnekit.app_page import families, family_id
+    from dnekit.app.page import families, family_id
 
     inputs = {family_id(f): (["dne"] if "dne" in names else []) for f, names in families().items()}
     inputs.update(
@@ -175,9 +175,9 @@ def wavy_surface(path: Path, n: int) -> Path:
     """An open wavy sheet of (n + 1)^2 vertices and 2 n^2 faces, as a binary PLY."""
     import numpy as np
 
-    from dnekit.formats import save_ply
-    from dnekit.mesh import Mesh
-    from dnekit.shapes import grid
+    from dnekit.mesh.core import Mesh
+    from dnekit.mesh.formats import save_ply
+    from dnekit.mesh.shapes import grid
 
     vertices, faces = grid(n, 10.0)
     vertices = np.array(vertices, dtype=float)

@@ -6,11 +6,11 @@ import pandas as pd
 import pytest
 
 from conftest import data_mesh
-from dnekit import agreement
 from dnekit.errors import ParameterError
-from dnekit.experiments import EXPERIMENTS, Context, measure
-from dnekit.formats import load_mesh
-from dnekit.protocols import apply_protocol
+from dnekit.mesh.formats import load_mesh
+from dnekit.prep.protocols import apply_protocol
+from dnekit.study import agreement
+from dnekit.study.experiments import EXPERIMENTS, Context, measure
 
 # Shrout & Fleiss (1979), Table 2: six targets, four judges; their Table 4 gives the
 # mean squares (between targets 11.24, between judges 32.49, residual 1.02) and

@@ -100,7 +100,7 @@ def test_import_dnekit_loads_nothing_heavy():
 
 
 def test_what_is_said_of_a_mesh_object_names_the_mesh():
-    from dnekit.shapes import icosphere
+    from dnekit.mesh.shapes import icosphere
 
     ball = dnekit.Mesh(*icosphere(2), path="ball.ply")
     with pytest.warns(UserWarning) as said:

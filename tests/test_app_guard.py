@@ -19,9 +19,10 @@ from pathlib import Path
 import pytest
 
 from conftest import data_mesh
-from dnekit import app_runs, batch
-from dnekit.app_guard import Guard, checked_token, cookie_name
-from dnekit.app_uploads import Refused, SessionUploads, clean_name, stored_name
+from dnekit.app import runs as app_runs
+from dnekit.app.guard import Guard, checked_token, cookie_name
+from dnekit.app.uploads import Refused, SessionUploads, clean_name, stored_name
+from dnekit.commands import batch
 from dnekit.errors import ParameterError
 from shiny_client import page_inputs, wavy_surface
 
@@ -259,7 +260,7 @@ ROWS = [
 def test_the_exports_hold_no_text_a_spreadsheet_would_run():
     from openpyxl import load_workbook
 
-    from dnekit.app_tables import xlsx_bytes
+    from dnekit.app.tables import xlsx_bytes
 
     safe = batch.spreadsheet_safe(ROWS)
     assert [r["file"] for r in safe] == ["'" + ROWS[0]["file"], "'+a.ply", "'\tb.ply", "plain.ply"]
@@ -622,7 +623,7 @@ def test_an_option_out_of_range_is_one_line():
 
 @pytest.mark.slow
 def test_the_workers_are_capped_for_every_session_together_and_stop_by_owner():
-    from dnekit.app_workers import Workers
+    from dnekit.app.workers import Workers
 
     workers = Workers(1)
     try:

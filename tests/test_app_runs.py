@@ -1,4 +1,4 @@
-"""The app's settings, run record and measurement of one file (`dnekit.app_runs`), without a
+"""The app's settings, run record and measurement of one file (`dnekit.app.runs`), without a
 browser: the commands it records reproduce its rows byte for byte, with and without a
 preparation; settings survive a file; bad settings are refused with the reason."""
 
@@ -12,7 +12,8 @@ from dataclasses import asdict
 import pytest
 
 from conftest import data_mesh
-from dnekit import app_runs, batch
+from dnekit.app import runs as app_runs
+from dnekit.commands import batch
 from dnekit.errors import ParameterError
 
 TEETH = ["molar_Tooth.ply", "signdne_low.ply"]

@@ -5,14 +5,9 @@ import pytest
 
 from conftest import TEST_DATA, data_mesh
 from dnekit import Mesh, MeshError, ParameterError, load_mesh
-from dnekit.arc import (
-    HEMISPHERE_CURVATURE,
-    arc,
-    face_max_magnitude,
-    vcg_mean_curvature,
-)
-from dnekit.rvcg import rvcg_read
-from dnekit.shapes import grid, hemisphere, icosphere
+from dnekit.mesh.rvcg import rvcg_read
+from dnekit.mesh.shapes import grid, hemisphere, icosphere
+from dnekit.metrics.arc import HEMISPHERE_CURVATURE, arc, face_max_magnitude, vcg_mean_curvature
 
 
 def tooth():

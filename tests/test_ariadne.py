@@ -6,10 +6,10 @@ import pytest
 
 from ariadne_oracle import oracle_ariadne
 from conftest import data_mesh, data_mesh_names
-from dnekit import DEFAULT_BANDWIDTHS, Mesh, ParameterError, ariadne, clean_mesh, load_mesh
-from dnekit.ariadne import DEFAULT_TOLERANCE
-from dnekit.geometry import boundary_vertices, edge_graph
-from dnekit.shapes import grid, icosphere
+from dnekit import DEFAULT_BANDWIDTHS, Mesh, ParameterError, clean_mesh, load_mesh
+from dnekit.mesh.geometry import boundary_vertices, edge_graph
+from dnekit.mesh.shapes import grid, icosphere
+from dnekit.metrics.ariadne import DEFAULT_TOLERANCE, ariadne
 
 DISTANCES = ("geodesic", "euclidean")
 
@@ -236,7 +236,7 @@ def test_compiled_engine_matches_numpy_engine_without_truncation(distance):
 def test_heap_and_bucket_dijkstra_give_the_same_result(monkeypatch):
     clean = clean_mesh(load_mesh(data_mesh("signdne_low.ply")))
     buckets = ariadne(clean, DEFAULT_BANDWIDTHS, "geodesic")
-    ariadne_module = importlib.import_module("dnekit.ariadne")
+    ariadne_module = importlib.import_module("dnekit.metrics.ariadne")
     lengths = edge_graph(clean.vertices, clean.faces).data
     assert ariadne_module.bucket_width(lengths, 0.73, clean.n_vertices) > 0
     monkeypatch.setattr(ariadne_module, "MAX_BUCKETS_PER_VERTEX", 0)
@@ -342,7 +342,7 @@ def test_the_compiled_kernels_are_what_ariadne_runs(monkeypatch):
     import warnings
 
     kernels = importlib.import_module("dnekit.kernels")
-    from dnekit.ariadne import _kernels
+    from dnekit.metrics.ariadne import _kernels
 
     assert _kernels() is kernels
     calls = {"geodesic_sums": 0, "euclidean_sums": 0}

@@ -239,7 +239,7 @@ def test_opcr_of_a_mesh_without_usable_normals_is_an_error_not_a_hang(tmp_path, 
     # Refused when read, before any work (once it was an endless loop in OPCR).
     one_error(capsys, "tiny.off", "below 1e-75, where areas and curvatures underflow: rescale")
     from dnekit import Mesh
-    from dnekit.opc import opcr
+    from dnekit.metrics.opc import opcr
 
     with pytest.raises(MeshError, match="no face has a usable normal"):
         opcr(Mesh(mesh.vertices * 1e-170, mesh.faces))
@@ -248,7 +248,7 @@ def test_opcr_of_a_mesh_without_usable_normals_is_an_error_not_a_hang(tmp_path, 
 def test_rfi_far_from_the_origin_and_huge(tmp_path):
     mesh = load_mesh(data_mesh("signdne_low.ply"))
     from dnekit import Mesh
-    from dnekit.rfi import rfi
+    from dnekit.metrics.rfi import rfi
 
     reference = rfi(mesh)
     for scale in (1e150, 1e-100):
@@ -402,7 +402,8 @@ def test_preset_works_for_opcr_too(tooth, tmp_path):
 def test_a_stopped_threaded_run_exits_promptly_with_one_line(tmp_path, signal_number, status, line):
     import psutil
 
-    from dnekit import ariadne, load_mesh
+    from dnekit import load_mesh
+    from dnekit.metrics.ariadne import ariadne
 
     # 30 bandwidths reaching most of the tooth: about 8 s of work on two threads.
     bandwidths = [f"{0.12 + 0.02 * k:.2f}" for k in range(30)]
@@ -609,7 +610,7 @@ def test_every_valid_ply_layout_reads_the_same_mesh(tmp_path):
     [["rfi"], ["rfi", "--preset", "molar"], ["slope"], ["opc"], ["shape-indices"], ["relief-rate"]],
 )
 def test_metric_suite_bad_input_is_one_line_and_no_output(tmp_path, capsys, command):
-    from dnekit.shapes import grid, icosphere
+    from dnekit.mesh.shapes import grid, icosphere
 
     out = tmp_path / "out.csv"
     # A closed surface to a footprint metric: refused (RFI), or the orientation by its
@@ -629,7 +630,7 @@ def test_metric_suite_bad_input_is_one_line_and_no_output(tmp_path, capsys, comm
 
 
 def test_an_upside_down_crown_is_one_warning_and_flagged(tmp_path, capsys):
-    from dnekit.shapes import grid
+    from dnekit.mesh.shapes import grid
 
     vertices, faces = grid(8)
     vertices[:, 2] = 0.4 * np.exp(-8 * ((vertices[:, 0] - 0.5) ** 2 + (vertices[:, 1] - 0.5) ** 2))
@@ -878,7 +879,7 @@ def test_every_metric_is_scale_consistent_or_a_clear_refusal(tmp_path):
     line that names the file and says to rescale; never a traceback, a hang or a silent
     wrong value."""
     from dnekit import Mesh
-    from dnekit.formats import save_ply
+    from dnekit.mesh.formats import save_ply
 
     tooth = load_mesh(data_mesh("signdne_low.ply"))
     rng = np.random.default_rng(7)
@@ -940,8 +941,8 @@ def test_flipped_faces_are_refused_by_count_and_prep_repair_repairs_them(tmp_pat
     mesh in one line that counts the conflicts and names the repair, which restores the
     tooth's own values (as `prep orient` does)."""
     from dnekit import Mesh
-    from dnekit.dne import dne
-    from dnekit.formats import save_ply
+    from dnekit.mesh.formats import save_ply
+    from dnekit.metrics.dne import dne
 
     tooth = load_mesh(data_mesh("signdne_low.ply"))
     faces = tooth.faces.copy()
@@ -959,7 +960,7 @@ def test_flipped_faces_are_refused_by_count_and_prep_repair_repairs_them(tmp_pat
         assert f"{len(flipped)} {said}" in capsys.readouterr().err
         assert dne(load_mesh(out)).dne == pytest.approx(dne(tooth).dne, rel=1e-12)
     # A grid with every other face flipped: refused, never an IndexError.
-    from dnekit.shapes import grid
+    from dnekit.mesh.shapes import grid
 
     vertices, grid_faces = grid(6)
     grid_faces[::2] = grid_faces[::2, ::-1]

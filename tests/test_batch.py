@@ -1,15 +1,14 @@
-"""The batch layer (`dnekit.batch`) that the command line, the app and the workflow share:
+"""The batch layer (`dnekit.commands.batch`) that the command line, the app and the workflow share:
 options with the commands' defaults, keep-going, the rows of `dnekit metrics` and
-all-or-nothing writing; and the command line left as argument parsing."""
+all-or-nothing writing."""
 
-import ast
 from pathlib import Path
 
 import pytest
 
 from conftest import data_mesh
-from dnekit import batch
 from dnekit.cli import main
+from dnekit.commands import batch
 from dnekit.errors import MeshError, ParameterError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -75,34 +74,14 @@ def test_a_table_and_its_extra_files_are_written_together_or_not_at_all(tmp_path
 
 
 def test_a_metric_that_does_not_apply_is_a_mesh_error_naming_the_file(tmp_path):
-    from dnekit.formats import save_ply
-    from dnekit.mesh import Mesh
-    from dnekit.shapes import icosphere
+    from dnekit.mesh.core import Mesh
+    from dnekit.mesh.formats import save_ply
+    from dnekit.mesh.shapes import icosphere
 
     ball = tmp_path / "ball.ply"
     save_ply(ball, Mesh(*icosphere(2)))
     with pytest.raises(MeshError, match="ball.ply.*closed|closed.*ball.ply"):
         batch.metric_columns(batch.METRICS["rfi"], batch.options_for("rfi"), str(ball))
-
-
-def _function_lengths(path: Path) -> dict[str, int]:
-    tree = ast.parse(path.read_text())
-    return {
-        node.name: node.end_lineno - node.lineno + 1
-        for node in ast.walk(tree)
-        if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef)
-    }
-
-
-@pytest.mark.parametrize(
-    "module", ["cli.py", "cli_prep.py", "cli_app.py", "batch.py", "actions.py"]
-)
-def test_the_command_line_is_argument_parsing_in_short_functions(module):
-    path = ROOT / "src" / "dnekit" / module
-    if module == "cli.py":
-        assert len(path.read_text().splitlines()) <= 400
-    too_long = {name: n for name, n in _function_lengths(path).items() if n > 80}
-    assert too_long == {}
 
 
 def test_a_commands_run_record_reproduces_its_table(tmp_path):
@@ -163,13 +142,3 @@ def test_a_table_for_standard_output_is_printed_only_after_its_files_are_written
     batch.write_table(rows, "-", [(tmp_path / "record.json", b"{}")])
     assert capsys.readouterr().out == "file,dne\na.ply,1.5\n"
     assert (tmp_path / "record.json").read_bytes() == b"{}"
-
-
-@pytest.mark.parametrize(
-    "module", sorted(p.name for p in (ROOT / "src" / "dnekit").glob("app*.py")), ids=str
-)
-def test_the_app_is_small_modules_of_short_functions(module):
-    """The app's server was one function of 362 lines: its parts stay apart."""
-    path = ROOT / "src" / "dnekit" / module
-    assert len(path.read_text().splitlines()) <= 600
-    assert {name: n for name, n in _function_lengths(path).items() if n > 80} == {}

@@ -11,12 +11,12 @@ import pytest
 import damaged
 from conftest import data_mesh, data_mesh_names
 from dnekit import Mesh, load_mesh
-from dnekit.check import CHECK_COLUMNS, check_file, metric_columns
 from dnekit.cli import main
-from dnekit.formats import save_ply
-from dnekit.metrics import METRICS
-from dnekit.orient import faces_down
-from dnekit.rvcg import rvcg_read
+from dnekit.inspection.check import CHECK_COLUMNS, check_file, metric_columns
+from dnekit.mesh.formats import save_ply
+from dnekit.mesh.orient import faces_down
+from dnekit.mesh.rvcg import rvcg_read
+from dnekit.metrics.registry import METRICS
 
 PLY_HEADER = (
     "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
@@ -157,8 +157,8 @@ def test_check_command_writes_every_row_summarizes_and_sets_its_status(bad_input
 def test_degenerate_faces_count_repeated_corners_and_zero_areas(tmp_path):
     """A face with a repeated corner and a face of three distinct but collinear corners
     are both degenerate; the real Cercocebus molar holds two faces of repeated corners."""
-    from dnekit.check import check_mesh
-    from dnekit.shapes import grid
+    from dnekit.inspection.check import check_mesh
+    from dnekit.mesh.shapes import grid
 
     vertices, faces = grid(4, 1.0)
     vertices = np.vstack([vertices, [[2.0, 0, 0], [3.0, 0, 0], [4.0, 0, 0]]])

@@ -3,7 +3,7 @@ does not."""
 
 import pandas as pd
 
-from dnekit import claims
+from dnekit.study import claims
 
 
 def cv_table(values):

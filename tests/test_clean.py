@@ -3,8 +3,8 @@ import pytest
 
 from conftest import data_mesh
 from dnekit import EmptyMeshError, Mesh, clean_mesh, load_mesh
-from dnekit.geometry import face_areas
-from dnekit.shapes import grid
+from dnekit.mesh.geometry import face_areas
+from dnekit.mesh.shapes import grid
 
 STRIP = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0], [0, 2, 0]], dtype=float)
 

@@ -118,7 +118,7 @@ def test_command_exits_with_its_status_and_all_its_output(tmp_path):
     # The command leaves by os._exit after flushing (dnekit.cli.run): every row, message and
     # status must still come out, through a pipe as into a file.
     import dnekit
-    from dnekit.shapes import grid
+    from dnekit.mesh.shapes import grid
 
     vertices, faces = grid(40)
     vertices[:, 2] = 0.1 * np.sin(5 * vertices[:, 0])
@@ -284,7 +284,7 @@ def test_metric_suite_commands_reproduce_molars_vignette(tmp_path):
 
 
 def test_metrics_all_gives_every_registered_metric_in_one_row(tmp_path):
-    from dnekit.metrics import METRICS
+    from dnekit.metrics.registry import METRICS
 
     tooth = str(data_mesh("molar_Tooth.ply"))
     out = tmp_path / "all.csv"

@@ -10,18 +10,18 @@ import numpy as np
 import pytest
 
 from conftest import TEST_DATA
-from dnekit.concave_hull import (
-    concave_hull,
+from dnekit.errors import MeshError, ParameterError
+from dnekit.mesh.core import Mesh
+from dnekit.mesh.formats import load_mesh
+from dnekit.mesh.rvcg import rvcg_read, vcg_area
+from dnekit.metrics.concave_hull import concave_hull
+from dnekit.metrics.polygons import (
     convex_hull_order,
     jsonlite_rounded,
     orientation_sign,
     polygon_area,
 )
-from dnekit.errors import MeshError, ParameterError
-from dnekit.formats import load_mesh
-from dnekit.mesh import Mesh
-from dnekit.rfi import doolkit_footprint, rfi
-from dnekit.rvcg import rvcg_read, vcg_area
+from dnekit.metrics.rfi import doolkit_footprint, rfi
 
 DOOLKIT = TEST_DATA / "doolkit"
 SURFACES = sorted(p.name for p in DOOLKIT.glob("*.ply"))

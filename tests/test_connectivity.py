@@ -1,12 +1,12 @@
-"""Answers kept by a mesh's faces (`dnekit.connectivity`): the same as computed afresh,
+"""Answers kept by a mesh's faces (`dnekit.mesh.connectivity`): the same as computed afresh,
 safe to change, and never an answer for other faces."""
 
 import numpy as np
 
-from dnekit import connectivity
-from dnekit.geometry import boundary_edges, boundary_faces, edge_face_groups, edges
-from dnekit.opc import face_adjacency
-from dnekit.shapes import grid
+from dnekit.mesh import connectivity
+from dnekit.mesh.geometry import boundary_edges, boundary_faces, edge_face_groups, edges
+from dnekit.mesh.shapes import grid
+from dnekit.metrics.opc import face_adjacency
 
 
 def test_a_kept_answer_is_the_fresh_one_and_a_caller_may_change_it():

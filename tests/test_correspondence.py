@@ -5,18 +5,18 @@ import pytest
 
 from conftest import data_mesh
 from dnekit import Mesh, clean_mesh, load_mesh
-from dnekit.correspondence import (
+from dnekit.errors import MeshError
+from dnekit.mesh.geometry import boundary_edges, face_areas
+from dnekit.mesh.shapes import grid, icosphere
+from dnekit.prep import decimate, hausdorff_distance, remesh
+from dnekit.prep.correspondence import (
     crown_map,
     disk_map,
     read_donor_map,
     transfer,
     write_donor_map,
 )
-from dnekit.errors import MeshError
-from dnekit.geometry import boundary_edges, face_areas
-from dnekit.prep import decimate, hausdorff_distance, remesh
-from dnekit.shapes import grid, icosphere
-from dnekit.synthetic import DEFAULT_ROUGHNESS, GENERA, synthetic_molar
+from dnekit.study.synthetic import DEFAULT_ROUGHNESS, GENERA, synthetic_molar
 
 
 def prepared(name):
@@ -203,8 +203,8 @@ def numpy_grid_points(grid, points_uv):
 
 def numpy_misfit(source, target):
     # The Procrustes misfit by NumPy's sums (the reference of the compiled sums).
-    from dnekit.eigen import symmetric_eigen
-    from dnekit.geometry import matrix_product
+    from dnekit.mesh.geometry import matrix_product
+    from dnekit.numerics.eigen import symmetric_eigen
 
     x = source - source.mean(axis=0)
     y = target - target.mean(axis=0)
@@ -215,8 +215,8 @@ def numpy_misfit(source, target):
 
 
 def test_the_turn_searchs_compiled_loops_give_numpys_bits(target):
-    from dnekit.correspondence import _misfits
     from dnekit.kernels.transfer import _pairwise_sum
+    from dnekit.prep.correspondence import _misfits
 
     rng = np.random.default_rng(3)
     grid = crown_map(target).grid

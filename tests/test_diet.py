@@ -4,14 +4,14 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from dnekit import ariadne
-from dnekit.diet import UNKNOWN, bandwidth_selection, diet_models
-from dnekit.dne import dne
-from dnekit.opc import opcr
-from dnekit.orient import cervix_orientation
+from dnekit.mesh.orient import cervix_orientation
+from dnekit.metrics.ariadne import ariadne
+from dnekit.metrics.dne import dne
+from dnekit.metrics.opc import opcr
+from dnekit.metrics.rfi import rfi
 from dnekit.prep import decimate
-from dnekit.rfi import rfi
-from dnekit.synthetic import GENERA, individual, synthetic_molar
+from dnekit.study.diet import UNKNOWN, bandwidth_selection, diet_models
+from dnekit.study.synthetic import GENERA, individual, synthetic_molar
 
 # One worker builds the sample once for the whole module.
 pytestmark = pytest.mark.xdist_group("diet")
@@ -105,7 +105,7 @@ def test_leave_one_genus_out_never_predicts_a_genus_from_itself(sample):
 def test_the_one_way_criteria_are_statsmodels_and_do_not_depend_on_the_order():
     import statsmodels.api as sm
 
-    from dnekit.diet import one_way_information
+    from dnekit.study.diet import one_way_information
 
     rng = np.random.default_rng(44)
     groups = np.array(["browse", "fruit", "insect"] * 9 + ["fruit"] * 4)

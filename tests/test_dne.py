@@ -3,7 +3,9 @@ import pytest
 
 from conftest import conformance_rows, data_mesh
 from dnekit import Mesh, ParameterError, load_mesh
-from dnekit.dne import (
+from dnekit.mesh.rvcg import rvcg_read
+from dnekit.mesh.shapes import grid, icosphere
+from dnekit.metrics.dne import (
     BOUNDARY,
     DEGENERATE,
     dne,
@@ -11,8 +13,6 @@ from dnekit.dne import (
     dne_vertex_normals,
     face_energy,
 )
-from dnekit.rvcg import rvcg_read
-from dnekit.shapes import grid, icosphere
 
 
 def decimals(printed: str) -> int:

@@ -7,8 +7,8 @@ doolkit computes in double precision, 1e-6 where a step runs in VCGlib's single 
 import numpy as np
 import pytest
 
-from dnekit import arc, dne, opc, relief, rfi, slope
-from dnekit.rvcg import vcg_area
+from dnekit.mesh.rvcg import vcg_area
+from dnekit.metrics import arc, dne, opc, relief, rfi, slope
 from test_concave_hull import SURFACES, doolkit_values, read_as_doolkit
 
 DOUBLE, SINGLE, EXACT = 1e-9, 1e-6, 0.0
@@ -119,7 +119,7 @@ def seamed_tooth(folder):
     vertex and rounds to single precision; read as written, the seam is a boundary through
     the crown, the stray vertex counts where vertices do and every digit is kept."""
     from conftest import data_mesh
-    from dnekit.formats import load_mesh
+    from dnekit.mesh.formats import load_mesh
 
     mesh = load_mesh(data_mesh("molar_Tooth.ply"))
     vertices, faces = mesh.vertices, mesh.faces.copy()
@@ -156,9 +156,9 @@ def test_every_preset_bearing_column_comes_from_its_programs_reading(
 
     from dnekit.cli import main
     from dnekit.errors import DnekitError
-    from dnekit.formats import load_mesh
-    from dnekit.metrics import METRICS, defaults
-    from dnekit.rvcg import rvcg_read
+    from dnekit.mesh.formats import load_mesh
+    from dnekit.mesh.rvcg import rvcg_read
+    from dnekit.metrics.registry import METRICS, defaults
     from test_cli import read_rows
 
     path = seamed_tooth(tmp_path)
@@ -190,8 +190,8 @@ def test_single_precision_overflow_is_a_clear_refusal():
     # doolkit's arithmetic is Rvcg's single precision: a crown in units that overflow it is
     # refused by name, never measured as inf or nan.
     from dnekit.errors import MeshError
-    from dnekit.mesh import Mesh
-    from dnekit.shapes import hemisphere
+    from dnekit.mesh.core import Mesh
+    from dnekit.mesh.shapes import hemisphere
 
     vertices, faces = hemisphere(8, 24)
     huge = Mesh(vertices * 1e25, faces, path="huge.ply")

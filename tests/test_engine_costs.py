@@ -7,8 +7,10 @@ import numpy as np
 import pytest
 
 from conftest import data_mesh
-from dnekit import Mesh, ParameterError, ariadne, clean_mesh, engine_costs, load_mesh
-from dnekit.shapes import grid
+from dnekit import Mesh, ParameterError, clean_mesh, load_mesh
+from dnekit.mesh.shapes import grid
+from dnekit.metrics import engine_costs
+from dnekit.metrics.ariadne import ariadne
 
 
 def unit_sheet(n):

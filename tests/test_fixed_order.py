@@ -1,6 +1,6 @@
 """The building blocks whose bits do not depend on the processor (docs/testing.md, "The same
-tables on every processor"): the C library's functions on arrays (dnekit.libm), Jacobi
-eigen-decompositions (dnekit.eigen), products summed in a fixed order and libigl's sparse
+tables on every processor"): the C library's functions on arrays (dnekit.numerics.libm), Jacobi
+eigen-decompositions (dnekit.numerics.eigen), products summed in a fixed order and libigl's sparse
 solves, each against the library computation it replaces."""
 
 import math
@@ -10,11 +10,11 @@ import pandas as pd
 import pytest
 import scipy.sparse as sp
 
-from dnekit import libm
-from dnekit.eigen import eigen_decomposition, symmetric_eigen
-from dnekit.geometry import dot, matrix_product, norm, rows_times
-from dnekit.linear import solve_symmetric
-from dnekit.shapes import grid
+from dnekit.mesh.geometry import dot, matrix_product, norm, rows_times
+from dnekit.mesh.shapes import grid
+from dnekit.numerics import libm
+from dnekit.numerics.eigen import eigen_decomposition, symmetric_eigen
+from dnekit.numerics.linear import solve_symmetric
 
 SPECIAL = [0.0, -0.0, 1.0, -1.0, 2.0, -2.0, math.inf, -math.inf, math.nan, 1e-310, 709.9, -800.0]
 
@@ -102,7 +102,7 @@ def test_fixed_order_products_equal_blas_products_to_rounding():
 
 def test_symmetric_solves_agree_with_superlu():
     vertices, faces = grid(30)
-    from dnekit.geometry import boundary_vertices, edges
+    from dnekit.mesh.geometry import boundary_vertices, edges
 
     pairs = edges(faces)
     n = len(vertices)
@@ -135,7 +135,7 @@ def test_one_way_anova_is_statsmodels_anova():
     import statsmodels.formula.api as smf
     from statsmodels.stats.anova import anova_lm
 
-    from dnekit.tables import one_way_anova
+    from dnekit.study.tables import one_way_anova
 
     rng = np.random.default_rng(6)
     diets = np.repeat(["folivore", "frugivore", "hard_object", "insectivore"], [7, 5, 9, 3])

@@ -9,15 +9,10 @@ import pytest
 
 from conftest import data_mesh
 from dnekit import Mesh, clean_mesh, load_mesh
-from dnekit.correspondence import _signed_areas, best_turn, crown_map, inject_folds, transfer
-from dnekit.fold_sweep import (
-    crossing,
-    one_outlier_factor,
-    paper_contrast,
-    quality_table,
-)
-from dnekit.geometry import boundary_edges
+from dnekit.mesh.geometry import boundary_edges
 from dnekit.prep import decimate
+from dnekit.prep.correspondence import _signed_areas, best_turn, crown_map, inject_folds, transfer
+from dnekit.study.fold_sweep import crossing, one_outlier_factor, paper_contrast, quality_table
 
 
 def prepared(name):

@@ -10,18 +10,11 @@ import numpy as np
 import pytest
 
 from conftest import data_mesh, data_mesh_names
-from dnekit import (
-    DEFAULT_BANDWIDTHS,
-    Mesh,
-    ParameterError,
-    ariadne,
-    clean_mesh,
-    engine_costs,
-    gauss_transform,
-    load_mesh,
-)
-from dnekit.distances import spatial_order
-from dnekit.shapes import grid, icosphere
+from dnekit import DEFAULT_BANDWIDTHS, Mesh, ParameterError, clean_mesh, load_mesh
+from dnekit.mesh.distances import spatial_order
+from dnekit.mesh.shapes import grid, icosphere
+from dnekit.metrics import engine_costs, gauss_transform
+from dnekit.metrics.ariadne import ariadne
 
 
 def assert_transform_agrees(clean, bandwidths, direct=None, transform=None):

@@ -3,7 +3,7 @@ import pytest
 
 from conftest import data_mesh, data_mesh_names
 from dnekit import load_mesh
-from dnekit.geometry import (
+from dnekit.mesh.geometry import (
     boundary_vertices,
     edge_face_groups,
     edge_graph,
@@ -13,7 +13,7 @@ from dnekit.geometry import (
     vertex_areas,
     vertex_normals,
 )
-from dnekit.shapes import grid, icosphere
+from dnekit.mesh.shapes import grid, icosphere
 
 
 def test_vertex_normal_is_unweighted_sum_of_unit_face_normals():

@@ -14,10 +14,10 @@ from scipy.sparse.csgraph import dijkstra
 
 from conftest import data_mesh
 from dnekit import DEFAULT_BANDWIDTHS, clean_mesh, kernels, load_mesh
-from dnekit.ariadne import bucket_width, truncation_radius
-from dnekit.distances import spatial_order
-from dnekit.geometry import edge_graph
-from dnekit.shapes import grid
+from dnekit.mesh.distances import spatial_order
+from dnekit.mesh.geometry import edge_graph
+from dnekit.mesh.shapes import grid
+from dnekit.metrics.ariadne import bucket_width, truncation_radius
 
 
 def bumpy(n=30, seed=0):

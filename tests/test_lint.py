@@ -58,3 +58,4 @@ def test_the_documentation_builds_without_a_warning(tmp_path):
         assert f"usage: dnekit {name}" in commands, name
     api = (tmp_path / "site" / "api" / "index.html").read_text()
     assert "dnekit.experiments.register" in api and "dnekit.metrics.register" in api
+    assert "dnekit.families.dne" in api and "dnekit.study.experiments.registry.register" in api

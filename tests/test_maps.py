@@ -12,8 +12,8 @@ import pytest
 from conftest import data_mesh
 from dnekit import load_mesh
 from dnekit.cli import main
-from dnekit.layers import mesh_layers
-from dnekit.maps import render_map
+from dnekit.inspection.layers import mesh_layers
+from dnekit.inspection.maps import render_map
 
 
 @pytest.fixture(scope="module")

@@ -3,7 +3,8 @@ import pytest
 
 from conftest import conformance_rows, data_mesh
 from dnekit import Mesh, MeshError, ParameterError, load_mesh
-from dnekit.opc import (
+from dnekit.mesh.shapes import grid, icosphere
+from dnekit.metrics.opc import (
     edge_adjacent_face_pairs,
     face_adjacency,
     opc,
@@ -11,7 +12,6 @@ from dnekit.opc import (
     opc_count,
     opcr,
 )
-from dnekit.shapes import grid, icosphere
 
 
 def test_molar_values_for_tooth():

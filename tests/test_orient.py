@@ -9,10 +9,10 @@ from conftest import data_mesh
 from dnekit import Mesh, load_mesh
 from dnekit.cli import main
 from dnekit.errors import MeshError
-from dnekit.opc import opcr
-from dnekit.orient import cervix_orientation, faces_down
-from dnekit.rfi import rfi
-from dnekit.shapes import icosphere
+from dnekit.mesh.orient import cervix_orientation, faces_down
+from dnekit.mesh.shapes import icosphere
+from dnekit.metrics.opc import opcr
+from dnekit.metrics.rfi import rfi
 
 MOLARS = (
     "molar_Tooth.ply",

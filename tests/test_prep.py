@@ -4,18 +4,10 @@ import pytest
 from conftest import conformance_rows, data_mesh
 from dnekit import Mesh, ParameterError, load_mesh
 from dnekit.cli import main
-from dnekit.geometry import boundary_edges, edges
-from dnekit.prep import (
-    PrepError,
-    _apply,
-    _meshlab,
-    add_uniform_noise,
-    decimate,
-    hausdorff_distance,
-    remesh,
-    smooth,
-)
-from dnekit.shapes import grid, icosphere
+from dnekit.mesh.geometry import boundary_edges, edges
+from dnekit.mesh.shapes import grid, icosphere
+from dnekit.prep import PrepError, add_uniform_noise, decimate, hausdorff_distance, remesh, smooth
+from dnekit.prep.meshlab import apply_filter, meshset_of
 
 
 def edge_face_counts(faces):
@@ -68,7 +60,7 @@ def test_staged_decimation_of_a_dense_surface_keeps_the_quadrics_surface_quality
     import pymeshlab
     from scipy.spatial import cKDTree
 
-    from dnekit.geometry import face_normals
+    from dnekit.mesh.geometry import face_normals
 
     meshes = pymeshlab.MeshSet()
     meshes.load_new_mesh(str(data_mesh("signdne_normal.ply")))
@@ -94,7 +86,7 @@ def test_the_configuration_names_when_the_workflow_decimates_in_stages():
 
     import yaml
 
-    from dnekit.settings import check_settings
+    from dnekit.study.settings import check_settings
 
     schema = Path(__file__).resolve().parents[1] / "workflow" / "schemas" / "config.schema.yaml"
     config = yaml.safe_load((schema.parents[2] / "config" / "config.yaml").read_text())
@@ -164,7 +156,7 @@ def every_faces_lattice(mesh, order):
 
 @pytest.mark.parametrize("order", [2, 3, 4])
 def test_hausdorff_samples_on_faces_are_each_faces_own_lattice_points(tooth, order):
-    from dnekit.prep import _lattice_points
+    from dnekit.prep.hausdorff import _lattice_points
 
     every = every_faces_lattice(tooth, order).reshape(tooth.n_faces, -1, 3)
     steps = [(i, j, order - i - j) for i in range(order + 1) for j in range(order + 1 - i)]
@@ -394,7 +386,9 @@ def test_a_failing_filter_names_filter_mesh_and_message():
         match="ball.ply: MeshLab filter meshing_decimation_quadric_"
         "edge_collapse failed: .*nosuchparameter",
     ):
-        _apply(_meshlab(mesh), mesh, "meshing_decimation_quadric_edge_collapse", nosuchparameter=1)
+        apply_filter(
+            meshset_of(mesh), mesh, "meshing_decimation_quadric_edge_collapse", nosuchparameter=1
+        )
 
 
 def test_prep_command_takes_the_staged_intermediate_factor(tmp_path, capsys):

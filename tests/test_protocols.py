@@ -4,13 +4,13 @@ import numpy as np
 import pytest
 
 from conftest import data_mesh
-from dnekit.clean import clean_mesh
 from dnekit.errors import ParameterError
-from dnekit.formats import load_mesh
-from dnekit.mesh import Mesh
+from dnekit.mesh.clean import clean_mesh
+from dnekit.mesh.core import Mesh
+from dnekit.mesh.formats import load_mesh
 from dnekit.prep import decimate, molar_clean, smooth
-from dnekit.protocols import PROTOCOLS, Protocol, Step, apply_protocol, register, unregister
-from dnekit.repair import repair
+from dnekit.prep.protocols import PROTOCOLS, Protocol, Step, apply_protocol, register, unregister
+from dnekit.prep.repair import repair
 
 
 def tooth() -> Mesh:

@@ -9,10 +9,10 @@ import pytest
 from conftest import data_mesh
 from dnekit import Mesh
 from dnekit.cli import main
-from dnekit.experiments import measure
-from dnekit.metrics import METRICS, Metric, label_order, register, unregister
-from dnekit.shapes import grid
-from dnekit.tables import robustness, table1
+from dnekit.mesh.shapes import grid
+from dnekit.metrics.registry import METRICS, Metric, label_order, register, unregister
+from dnekit.study.experiments import measure
+from dnekit.study.tables import robustness, table1
 
 
 @pytest.fixture
@@ -83,8 +83,8 @@ def test_a_registered_metric_is_everywhere(crown_height, tmp_path):
 @pytest.fixture
 def stretch():
     """An experiment of a test's own: the specimen stretched along z (a CV perturbation)."""
-    from dnekit.experiments import Experiment, register, rows_table, variant_rows
-    from dnekit.experiments import unregister as unregister_experiment
+    from dnekit.study.experiments import Experiment, register, rows_table, variant_rows
+    from dnekit.study.experiments import unregister as unregister_experiment
 
     def run(mesh, specimen_id, settings, context):
         rows = []
@@ -104,8 +104,8 @@ def stretch():
 
 
 def test_a_registered_experiment_is_in_table1_its_cv_table_and_the_ranking(stretch):
-    from dnekit.experiments import METRIC_COLUMNS, Context, cv_experiments, lookup
-    from dnekit.tables import split_table1_column, supplementary_cv_tables
+    from dnekit.study.experiments import METRIC_COLUMNS, Context, cv_experiments, lookup
+    from dnekit.study.tables import split_table1_column, supplementary_cv_tables
 
     assert lookup("stretch") is stretch and cv_experiments()[-1] == "stretch"
     vertices, faces = grid(10)
@@ -130,7 +130,7 @@ def test_a_registered_experiment_is_in_table1_its_cv_table_and_the_ranking(stret
 
 def test_an_unknown_experiment_is_an_error_not_a_default():
     from dnekit.errors import ParameterError
-    from dnekit.experiments import lookup
+    from dnekit.study.experiments import lookup
 
     with pytest.raises(ParameterError, match="no experiment 'diet_typo' is registered"):
         lookup("diet_typo")
@@ -138,7 +138,7 @@ def test_an_unknown_experiment_is_an_error_not_a_default():
 
 def test_an_unknown_plugin_is_an_error_that_names_it():
     from dnekit.errors import ParameterError
-    from dnekit.jobs import load_plugins
+    from dnekit.study.jobs import load_plugins
 
     with pytest.raises(ParameterError, match="cannot import 'no_such_plugin_module'"):
         load_plugins(["no_such_plugin_module"])

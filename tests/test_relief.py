@@ -7,7 +7,8 @@ import pytest
 
 from conftest import data_mesh
 from dnekit import Mesh, MeshError, ParameterError, load_mesh
-from dnekit.relief import (
+from dnekit.mesh.shapes import grid, hemisphere, revolution
+from dnekit.metrics.relief import (
     elevation,
     elevation_profile,
     face_elevations,
@@ -15,7 +16,6 @@ from dnekit.relief import (
     relief_rate,
     shape_indices,
 )
-from dnekit.shapes import grid, hemisphere, revolution
 
 
 def ramp(n=100, rise=1.0):

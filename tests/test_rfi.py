@@ -3,9 +3,9 @@ import pytest
 
 from conftest import conformance_rows, data_mesh, data_mesh_names
 from dnekit import Mesh, MeshError, ParameterError, load_mesh
-from dnekit import rfi as rfi_module
-from dnekit.rfi import alpha_hull_footprint, projected_area, rfi
-from dnekit.shapes import grid, hemisphere, icosphere, revolution
+from dnekit.mesh.shapes import grid, hemisphere, icosphere, revolution
+from dnekit.metrics import rfi as rfi_module
+from dnekit.metrics.rfi import alpha_hull_footprint, projected_area, rfi
 
 
 def turned(vertices, degrees):

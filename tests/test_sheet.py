@@ -2,7 +2,7 @@
 
 import pytest
 
-from dnekit.sheet import SampleSheetError, read_sample_sheet
+from dnekit.study.sheet import SampleSheetError, read_sample_sheet
 
 HEADER = "specimen_id\tpath\tgenus\tdiet\tsource\tnotes\n"
 
@@ -76,9 +76,9 @@ def test_a_non_orientable_surface_is_never_offered_a_repair(tmp_path):
     """A Möbius strip cannot be oriented: the study stops on it even with prepare.repair,
     where a surface whose winding only disagrees is repaired."""
     import damaged
-    from dnekit.check import check_file
-    from dnekit.formats import save_ply
-    from dnekit.sheet_check import specimen_problems
+    from dnekit.inspection.check import check_file
+    from dnekit.mesh.formats import save_ply
+    from dnekit.study.sheet_check import specimen_problems
 
     save_ply(tmp_path / "mobius.ply", damaged.mobius())
     strip = check_file(tmp_path / "mobius.ply")

@@ -5,8 +5,8 @@ import pytest
 
 from conftest import data_mesh
 from dnekit import Mesh, MeshError, ParameterError, load_mesh
-from dnekit.shapes import grid, hemisphere, revolution
-from dnekit.slope import angularity, face_inclinations, inclination, slope
+from dnekit.mesh.shapes import grid, hemisphere, revolution
+from dnekit.metrics.slope import angularity, face_inclinations, inclination, slope
 
 
 def turned_about_z(vertices, degrees):
@@ -112,7 +112,7 @@ def test_bad_input_is_one_clear_error():
 
 
 def test_a_vertex_without_a_normal_leaves_only_its_faces_out_of_angularity():
-    from dnekit.slope import face_angularity
+    from dnekit.metrics.slope import face_angularity
 
     V, F = grid(5)
     V[:, 2] = 0.3 * np.sin(2 * V[:, 0]) * np.cos(V[:, 1])

@@ -5,10 +5,11 @@ import pandas as pd
 import pytest
 
 from dnekit import Mesh, ParameterError
-from dnekit.experiments import measure, noise, replicate_seed, triangle_count
-from dnekit.metrics import METRICS
-from dnekit.shapes import grid, icosphere
-from dnekit.tables import (
+from dnekit.mesh.shapes import grid, icosphere
+from dnekit.metrics.registry import METRICS
+from dnekit.study.experiments import measure, replicate_seed
+from dnekit.study.experiments.perturbations import noise, triangle_count
+from dnekit.study.tables import (
     anova_and_tukey,
     beside_published,
     coefficients_of_variation,

@@ -4,8 +4,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from dnekit import claims, summary, tables
-from dnekit.experiments import AFFECTED_COLUMNS, METRIC_COLUMNS, TRANSFER_COLUMNS
+from dnekit import provenance
+from dnekit.study import claims, summary, tables
+from dnekit.study.experiments import AFFECTED_COLUMNS, METRIC_COLUMNS, TRANSFER_COLUMNS
 
 SPECIMENS = pd.DataFrame(
     {
@@ -145,10 +146,10 @@ def test_the_summary_page_holds_every_section_and_the_provenance(study, tmp_path
         "predictions": pd.DataFrame({"specimen_id": ["d"], "predicted_diet": ["folivore"]}),
     }
     (tmp_path / "dnekit-lock.sha256").write_text("ab" * 32 + "\n")
-    assert summary.lock_digest(tmp_path) == "ab" * 32
-    assert summary.lock_digest(tmp_path / "absent").startswith("none")
+    assert provenance.lock_digest(tmp_path) == "ab" * 32
+    assert provenance.lock_digest(tmp_path / "absent").startswith("none")
     page = summary.summary_markdown(
-        study, findings, beside, note, SPECIMENS, CONFIG, diet, summary.provenance("0123")
+        study, findings, beside, note, SPECIMENS, CONFIG, diet, provenance.provenance("0123")
     )
     for heading in (
         "# ariaDNE robustness study: summary",
@@ -167,5 +168,7 @@ def test_the_summary_page_holds_every_section_and_the_provenance(study, tmp_path
 
 
 def test_the_config_hash_is_stable_and_sees_every_change():
-    assert summary.config_hash(CONFIG) == summary.config_hash(dict(CONFIG))
-    assert summary.config_hash(CONFIG) != summary.config_hash({**CONFIG, "distance": "euclidean"})
+    assert provenance.config_hash(CONFIG) == provenance.config_hash(dict(CONFIG))
+    assert provenance.config_hash(CONFIG) != provenance.config_hash(
+        {**CONFIG, "distance": "euclidean"}
+    )

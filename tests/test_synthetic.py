@@ -3,11 +3,12 @@ import csv
 import numpy as np
 import pytest
 
-from dnekit import ParameterError, ariadne, load_mesh
+from dnekit import ParameterError, load_mesh
 from dnekit.cli import main
-from dnekit.dne import dne
-from dnekit.geometry import boundary_edges, connected_components, face_areas
-from dnekit.synthetic import (
+from dnekit.mesh.geometry import boundary_edges, connected_components, face_areas
+from dnekit.metrics.ariadne import ariadne
+from dnekit.metrics.dne import dne
+from dnekit.study.synthetic import (
     GENERA,
     MolarParameters,
     sin_surface,
@@ -126,7 +127,8 @@ def test_synth_commands(tmp_path):
 
 
 def test_trimmed_sin_surfaces_have_no_sliver_tilted_vertex():
-    from dnekit.experiments import SLIVER_CURVATURE, replicate_seed
+    from dnekit.study.experiments import replicate_seed
+    from dnekit.study.experiments.perturbations import SLIVER_CURVATURE
 
     # The study's own seeds: 2 of these 20 literal surfaces have a vertex that a hull
     # sliver tilts; no trimmed one does.
@@ -159,7 +161,7 @@ def smoothing_ratios(mesh):
 @pytest.mark.parametrize("genus", sorted(GENERA))
 def test_smoothing_lowers_dne_of_every_genus_as_on_real_teeth(genus):
     from dnekit.prep import decimate
-    from dnekit.synthetic import DEFAULT_ROUGHNESS
+    from dnekit.study.synthetic import DEFAULT_ROUGHNESS
 
     # As the workflow prepares it: generated rough at 60,000 faces, decimated to 10,000.
     mesh = decimate(
@@ -174,7 +176,7 @@ def test_smoothing_lowers_dne_of_every_genus_as_on_real_teeth(genus):
 
 def test_roughness_gives_smoothing_something_to_remove():
     from dnekit.prep import decimate
-    from dnekit.synthetic import DEFAULT_ROUGHNESS, Roughness
+    from dnekit.study.synthetic import DEFAULT_ROUGHNESS, Roughness
 
     params = GENERA["synthetic_ateles"][1]
     ratios = {

@@ -1,5 +1,5 @@
-"""Topology diagnosed as it is (dnekit.topology), repaired where it can be (dnekit.repair),
-and every refusal's advice followed to a result.
+"""Topology diagnosed as it is (dnekit.mesh.topology), repaired where it can be
+(dnekit.prep.repair), and every refusal's advice followed to a result.
 
 The damaged teeth are tests/damaged.py's: a pinched fold (four faces on one edge in two
 consistent pairs, as in real molars that were once refused as wound inconsistently), a
@@ -11,13 +11,13 @@ import pytest
 import damaged
 from dnekit import load_mesh
 from dnekit.cli import main
-from dnekit.dne import dne
 from dnekit.errors import MeshError, MeshReadError
-from dnekit.formats import save_ply
-from dnekit.geometry import boundary_faces, longest_boundary_loop
-from dnekit.opc import face_adjacency, linked_pairs, opcr
-from dnekit.repair import repair
-from dnekit.topology import coherent_orientation, non_manifold_vertices, topology
+from dnekit.mesh.formats import save_ply
+from dnekit.mesh.geometry import boundary_faces, longest_boundary_loop
+from dnekit.mesh.topology import coherent_orientation, non_manifold_vertices, topology
+from dnekit.metrics.dne import dne
+from dnekit.metrics.opc import face_adjacency, linked_pairs, opcr
+from dnekit.prep.repair import repair
 
 
 def saved(tmp_path, mesh, name):
@@ -115,7 +115,7 @@ def test_five_percent_flipped_faces_are_refused_and_repaired_to_the_tooths_value
 
 
 def test_repeated_faces_are_repaired_to_the_tooth_and_its_metrics():
-    from dnekit.rfi import rfi
+    from dnekit.metrics.rfi import rfi
 
     repaired, report = repair(damaged.duplicated_tooth(40))
     tooth = damaged.tooth()
@@ -237,7 +237,7 @@ def test_metrics_all_on_a_closed_surface_measures_what_applies_and_says_what_not
     import io
 
     from conftest import data_mesh
-    from dnekit.metrics import METRICS
+    from dnekit.metrics.registry import METRICS
 
     sphere = saved(tmp_path, damaged.sphere(), "sphere.ply")
     tooth = str(data_mesh("molar_Tooth.ply"))
@@ -261,7 +261,7 @@ def test_metrics_all_on_a_closed_surface_measures_what_applies_and_says_what_not
 
 
 def test_a_face_whose_last_corner_repeats_its_first_is_not_used():
-    from dnekit.topology import usable_faces
+    from dnekit.mesh.topology import usable_faces
 
     faces = np.array([[0, 1, 2], [3, 4, 3], [5, 5, 6], [7, 8, 8], [2, 1, 3]])
     assert usable_faces(faces).tolist() == [True, False, False, False, True]
@@ -273,7 +273,7 @@ def test_a_real_tooth_with_repeated_corners_reads_without_a_false_non_manifold_w
     import warnings
 
     from conftest import data_mesh
-    from dnekit.formats import load_mesh
+    from dnekit.mesh.formats import load_mesh
 
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")

@@ -13,8 +13,8 @@ import pytest
 from conftest import data_mesh, data_mesh_names
 from dnekit import clean_mesh, load_mesh
 from dnekit.cli import main
-from dnekit.layers import mesh_layers
-from dnekit.view import LAYERS
+from dnekit.inspection.layers import mesh_layers
+from dnekit.inspection.view import LAYERS
 
 
 class Scripts(HTMLParser):
@@ -209,8 +209,8 @@ def test_view_refuses_a_page_that_is_not_html(tmp_path, capsys):
 
 def test_a_closed_surface_has_every_layer_but_the_footprint_and_the_margin(tmp_path):
     from dnekit import Mesh
-    from dnekit.formats import save_ply
-    from dnekit.shapes import icosphere
+    from dnekit.mesh.formats import save_ply
+    from dnekit.mesh.shapes import icosphere
 
     save_ply(tmp_path / "ball.ply", Mesh(*icosphere(2)))
     assert main(["view", str(tmp_path / "ball.ply"), "-o", str(tmp_path / "ball.html")]) == 0
@@ -223,8 +223,8 @@ def test_a_closed_surface_has_every_layer_but_the_footprint_and_the_margin(tmp_p
 
 def test_a_file_name_is_text_in_the_title_never_markup(tmp_path):
     from dnekit import Mesh
-    from dnekit.formats import save_ply
-    from dnekit.shapes import hemisphere
+    from dnekit.mesh.formats import save_ply
+    from dnekit.mesh.shapes import hemisphere
 
     hostile = tmp_path / "<a href=javascript:alert(1)>x<b>.ply"
     save_ply(hostile, Mesh(*hemisphere(8, 16)))

@@ -191,7 +191,7 @@ def test_summary_prints_published_values_beside_ours(studies):
 def test_metrics_have_one_row_per_variant_metric_and_bandwidth(studies):
     metrics = pd.read_csv(studies[0] / "results" / "metrics.csv")
     counts = metrics.groupby("experiment").size().to_dict()
-    from dnekit.metrics import METRICS
+    from dnekit.metrics.registry import METRICS
 
     # Every variant of a tooth gets ariaDNE at each bandwidth and every other metric of the
     # registry (DNE, RFI, OPCR, OPC, slope, ARC, ...: 13 values); the sin-surfaces ariaDNE
@@ -223,7 +223,7 @@ def test_metrics_have_one_row_per_variant_metric_and_bandwidth(studies):
 
 
 def test_every_metric_is_ranked_under_every_perturbation(studies):
-    from dnekit.metrics import METRICS
+    from dnekit.metrics.registry import METRICS
 
     results = studies[0] / "results"
     ranking = pd.read_csv(results / "robustness.csv")
@@ -263,7 +263,7 @@ def test_every_metric_is_ranked_under_every_perturbation(studies):
 
 
 def test_protocols_are_compared_with_the_reference_and_summarized_first(studies):
-    from dnekit.agreement import intraclass_correlation
+    from dnekit.study.agreement import intraclass_correlation
 
     results = studies[0] / "results"
     metrics = pd.read_csv(results / "metrics.csv")
@@ -448,7 +448,7 @@ def job_counts(snakemake_output: str) -> dict[str, int]:
 
 def test_adding_a_specimen_runs_only_its_jobs_and_the_aggregates(studies, tmp_path):
     from dnekit import save_ply
-    from dnekit.synthetic import GENERA, synthetic_molar
+    from dnekit.study.synthetic import GENERA, synthetic_molar
 
     study = tmp_path / "study"
     shutil.copytree(studies[0], study, symlinks=True)  # keeps times and .snakemake records
@@ -582,7 +582,7 @@ def test_prepare_repair_repairs_each_specimen_first_and_records_it(tmp_path):
     repaired first, every experiment reads the repair, and the changes are recorded."""
     import damaged
     from dnekit import load_mesh, save_ply
-    from dnekit.dne import dne
+    from dnekit.metrics.dne import dne
 
     copy_workflow(tmp_path)
     flipped, count = damaged.flipped_tooth(0.05)
@@ -614,7 +614,7 @@ def test_prepare_protocol_prepares_every_specimen_by_the_protocol(tmp_path):
     mesh as given; an unknown protocol stops the workflow before any job."""
     from conftest import data_mesh
     from dnekit import load_mesh, save_ply
-    from dnekit.protocols import apply_protocol
+    from dnekit.prep.protocols import apply_protocol
 
     copy_workflow(tmp_path)
     for name in ("signdne_high", "signdne_normal"):

@@ -23,7 +23,7 @@ from .errors import DnekitError, ParameterError
 
 def _arguments(paths: list[str], chosen: dict) -> list[str]:
     """`dnekit metrics`'s words for these files and options."""
-    from .cli import _parser
+    from .commands.parser import build_parser as _parser
 
     parser = _parser()
     command = next(
@@ -61,8 +61,8 @@ def _word(value) -> str:
 
 def _parsed(words: list[str]):
     """The command's parsed arguments, or ParameterError with argparse's reason."""
-    from .arguments import check_arguments
-    from .cli import _parser
+    from .commands.arguments import check_arguments
+    from .commands.parser import build_parser as _parser
 
     said = io.StringIO()
     try:
@@ -81,7 +81,7 @@ def _column(cells: list):
     (NaN for an empty cell), or text."""
     import pandas as pd
 
-    from .batch import as_number
+    from .commands.batch import as_number
 
     filled = [c for c in cells if c not in ("", None)]
     numbers = [as_number(c) for c in filled]
@@ -121,15 +121,15 @@ def measure(
     Examples
     --------
     >>> import dnekit
-    >>> from dnekit.shapes import hemisphere
+    >>> from dnekit.mesh.shapes import hemisphere
     >>> frame = dnekit.measure([dnekit.Mesh(*hemisphere(6, 24))], ["dne", "rfi"])
     >>> list(frame.columns[:3]), len(frame)
     (['file', 'dne', 'dne_convex'], 1)
     """
-    from . import batch
-    from .formats import save_ply
-    from .mesh import Mesh
-    from .metrics import METRICS
+    from .commands import batch
+    from .mesh.core import Mesh
+    from .mesh.formats import save_ply
+    from .metrics.registry import METRICS
 
     names = [metrics] if isinstance(metrics, str) else list(metrics)
     chosen = {"metrics": ",".join(names), "keep_going": keep_going, **options}

@@ -16,12 +16,12 @@ from .errors import ParameterError
 # The paper's bandwidth: the default of `dnekit view`, of `dnekit ariadne --bandwidth`, and
 # the ariaDNE that the robustness ratios are taken to.
 PAPER_BANDWIDTH = 0.08
-# ariaDNE's engines (dnekit.ariadne): auto chooses; direct = the compiled kernels; numpy =
+# ariaDNE's engines (dnekit.metrics.ariadne): auto chooses; direct = the compiled kernels; numpy =
 # the readable reference; nufft = Gauss transforms (Euclidean only).
 ARIADNE_ENGINES = ("auto", "direct", "numpy", "nufft")
 # The command line refuses an ariaDNE run the cost model expects to take longer (seconds).
 ARIADNE_MAX_SECONDS = 900.0
-# How the orientation-dependent metrics find the occlusal plane (`dnekit.orient`).
+# How the orientation-dependent metrics find the occlusal plane (`dnekit.mesh.orient`).
 ORIENTATIONS = ("cervix", "none")
 # Mesh preparation (`dnekit.prep`).
 DECIMATION_METHODS = ("quadric", "fast", "staged")
@@ -39,7 +39,7 @@ SMOOTHING_METHODS = (
 )
 NOISE_FRAMES = ("unit_area", "raw")
 REMESH_METHODS = ("correspondence", "isotropic", "poisson")
-# OPC and OPCR (`dnekit.opc`): each program's smallest patch.
+# OPC and OPCR (`dnekit.metrics.opc`): each program's smallest patch.
 OPC_PRESETS = {
     "molar": {"min_faces": 3},
     "morphotester": {"min_faces": 5},

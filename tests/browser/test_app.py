@@ -26,7 +26,7 @@ from chromium import ARTEFACTS, browser  # noqa: E402, F401 (browser: the fixtur
 
 from app_process import App  # noqa: E402
 from conftest import data_mesh  # noqa: E402
-from dnekit.batch import sha256_of  # noqa: E402
+from dnekit.commands.batch import sha256_of  # noqa: E402
 
 pytestmark = [pytest.mark.browser, pytest.mark.xdist_group("browser")]
 TEETH = ["molar_Tooth.ply", "signdne_low.ply", "Cercocebus_atys_89373.ply"]

@@ -23,7 +23,7 @@ from chromium import ARTEFACTS, Visit, browser  # noqa: E402, F401 (browser: the
 
 from conftest import data_mesh  # noqa: E402
 from dnekit.cli import main  # noqa: E402
-from dnekit.view import LAYERS  # noqa: E402
+from dnekit.inspection.view import LAYERS  # noqa: E402
 
 pytestmark = [pytest.mark.browser, pytest.mark.xdist_group("browser")]
 

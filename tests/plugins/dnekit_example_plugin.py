@@ -9,11 +9,11 @@ PYTHONPATH) brings both into the study; tests/test_workflow.py runs it so.
 """
 
 import numpy as np
-
 from dnekit.experiments import Experiment, measure, register, rows_table, variant_rows
-from dnekit.mesh import Mesh
-from dnekit.metrics import Metric
-from dnekit.metrics import register as register_metric
+
+from dnekit.mesh.core import Mesh
+from dnekit.metrics.registry import Metric
+from dnekit.metrics.registry import register as register_metric
 
 
 def crown_height(mesh: Mesh) -> float:

@@ -4,11 +4,11 @@ from pathlib import Path
 
 import pandas as pd
 import yaml
-from dnekit.experiments import EXPERIMENTS
-from dnekit.jobs import load_plugins
-from dnekit.protocols import PROTOCOLS
-from dnekit.sheet import read_sample_sheet
-from dnekit.synthetic import GENERA
+from dnekit.study.experiments import EXPERIMENTS
+from dnekit.study.jobs import load_plugins
+from dnekit.prep.protocols import PROTOCOLS
+from dnekit.study.sheet import read_sample_sheet
+from dnekit.study.synthetic import GENERA
 from snakemake.exceptions import WorkflowError
 
 # Modules that register metrics or experiments of one's own (config.yaml, plugins).
@@ -33,7 +33,7 @@ def synthetic_specimens():
 
 
 def real_specimens():
-    # Every problem of the sheet at once, line by line (dnekit.sheet). A specimen of
+    # Every problem of the sheet at once, line by line (dnekit.study.sheet). A specimen of
     # unknown diet (a fossil) gets every metric and experiment, is left out of the ANOVA,
     # Tukey and model fitting, and is classified.
     table = read_sample_sheet(config["specimens"]["sheet"])
@@ -58,7 +58,7 @@ def specimen_table():
     return table.set_index("specimen_id", drop=False)
 
 
-# Every specimen of the sheet is read before any job (dnekit.sheet_check): a problem stops
+# Every specimen of the sheet is read before any job (dnekit.study.sheet_check): a problem stops
 # the study with every problem of every specimen at once (specimens.on_problem: stop), or
 # leaves those specimens out, listed with their reasons (exclude). The synthetic molars are
 # made by the workflow itself, and checked by rule specimen_checks once they are.
@@ -87,7 +87,7 @@ def experiments_on(specimen, table):
 
 def usable_specimens(table):
     """The specimens the study can use, and the check rows of those it leaves out."""
-    from dnekit.sheet_check import check_specimens, problems_message
+    from dnekit.study.sheet_check import check_specimens, problems_message
 
     current, excluded = table, []
     while True:
@@ -209,7 +209,7 @@ def prepared_path(specimen):
 
 def donor_map_path(specimen):
     """Where rule prepare writes a specimen's crown map as a re-meshing donor
-    (`dnekit.correspondence.write_donor_map`): made once a specimen, read by the jobs of
+    (`dnekit.prep.correspondence.write_donor_map`): made once a specimen, read by the jobs of
     every specimen it is carried onto."""
     return f"resources/prepared/{specimen}.donor_map.npz"
 
@@ -309,7 +309,7 @@ def raw_mesh(wildcards):
 
 
 def config_hash():
-    from dnekit.summary import config_hash as digest
+    from dnekit.provenance import config_hash as digest
 
     return digest(config)
 

@@ -1,4 +1,4 @@
-# One rule per registered experiment (dnekit.experiments.EXPERIMENTS), one job per specimen
+# One rule per registered experiment (dnekit.study.experiments.EXPERIMENTS), one job per specimen
 # it runs on: a job computes all its variants and bandwidths.
 for _name, _experiment in EXPERIMENTS.items():
 

@@ -2,10 +2,10 @@
 
 import pandas as pd
 
-from dnekit import diet, plots
-from dnekit.jobs import workflow_job
-from dnekit.metrics import label_order
-from dnekit.sheet import read_specimen_table
+from dnekit.metrics.registry import label_order
+from dnekit.study import diet, plots
+from dnekit.study.jobs import workflow_job
+from dnekit.study.sheet import read_specimen_table
 from dnekit.writing import write_csv
 
 

@@ -1,11 +1,11 @@
 """Run one registered experiment on one specimen and write its tables (one rule per
-experiment of `dnekit.experiments.EXPERIMENTS`; an unknown rule is an error)."""
+experiment of `dnekit.study.experiments.EXPERIMENTS`; an unknown rule is an error)."""
 
 from pathlib import Path
 
 from dnekit import load_mesh
-from dnekit.experiments import Context, lookup
-from dnekit.jobs import workflow_job
+from dnekit.study.experiments import Context, lookup
+from dnekit.study.jobs import workflow_job
 from dnekit.writing import write_csv
 
 specimen = snakemake.wildcards.specimen
@@ -13,7 +13,7 @@ with workflow_job(snakemake, f"specimen {specimen}, {snakemake.rule}") as log:
     experiment = lookup(snakemake.rule)
     mesh = load_mesh(snakemake.input.mesh)
     if experiment.donor_maps:
-        from dnekit.correspondence import read_donor_map as load_donor
+        from dnekit.prep.correspondence import read_donor_map as load_donor
     else:
         load_donor = load_mesh
     donors = {

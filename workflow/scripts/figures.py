@@ -3,10 +3,11 @@
 import pandas as pd
 import yaml
 
-from dnekit import agreement, fold_sweep, load_mesh, plots, tables
-from dnekit.energies import face_energies
-from dnekit.jobs import workflow_job
-from dnekit.sheet import read_specimen_table
+from dnekit import load_mesh
+from dnekit.inspection.energies import face_energies
+from dnekit.study import agreement, fold_sweep, plots, tables
+from dnekit.study.jobs import workflow_job
+from dnekit.study.sheet import read_specimen_table
 
 with workflow_job(snakemake, "figures"):
     out = snakemake.output

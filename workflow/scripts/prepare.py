@@ -2,9 +2,9 @@
 a registered protocol (config prepare.protocol)."""
 
 from dnekit import Mesh, clean_mesh, load_mesh, save_ply
-from dnekit.jobs import workflow_job
 from dnekit.prep import decimate, preparation_method
-from dnekit.protocols import apply_protocol
+from dnekit.prep.protocols import apply_protocol
+from dnekit.study.jobs import workflow_job
 
 with workflow_job(snakemake, f"specimen {snakemake.wildcards.specimen}") as log:
     mesh = load_mesh(snakemake.input.mesh)
@@ -30,7 +30,7 @@ with workflow_job(snakemake, f"specimen {snakemake.wildcards.specimen}") as log:
         )
     save_ply(snakemake.output.mesh, prepared)
     if hasattr(snakemake.output, "donor_map"):
-        from dnekit.correspondence import write_donor_map
+        from dnekit.prep.correspondence import write_donor_map
 
         # From the mesh as the other jobs read it back.
         write_donor_map(snakemake.output.donor_map, load_mesh(snakemake.output.mesh))

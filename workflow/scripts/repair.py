@@ -3,9 +3,9 @@
 from pathlib import Path
 
 from dnekit import load_mesh
-from dnekit.formats import ply
-from dnekit.jobs import workflow_job
-from dnekit.repair import repair
+from dnekit.mesh.formats import ply
+from dnekit.prep.repair import repair
+from dnekit.study.jobs import workflow_job
 from dnekit.writing import write_all_atomically
 
 specimen = snakemake.wildcards.specimen

@@ -1,8 +1,9 @@
 """The sin-surface experiments of one construction: re-triangulated surfaces and noisy
 copies of one surface (rule sin_surfaces)."""
 
-from dnekit.experiments import rows_table, sin_surfaces
-from dnekit.jobs import workflow_job
+from dnekit.study.experiments import rows_table
+from dnekit.study.experiments.perturbations import sin_surfaces
+from dnekit.study.jobs import workflow_job
 from dnekit.writing import write_csv
 
 construction = snakemake.wildcards.construction

@@ -4,8 +4,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from dnekit.jobs import workflow_job
-from dnekit.sheet_check import (
+from dnekit.study.jobs import workflow_job
+from dnekit.study.sheet_check import (
     SpecimenProblems,
     check_specimens,
     excluded_table,

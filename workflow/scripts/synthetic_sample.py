@@ -2,8 +2,8 @@
 
 from pathlib import Path
 
-from dnekit.jobs import workflow_job
-from dnekit.synthetic import DEFAULT_ROUGHNESS, Roughness, synthetic_sample
+from dnekit.study.jobs import workflow_job
+from dnekit.study.synthetic import DEFAULT_ROUGHNESS, Roughness, synthetic_sample
 
 with workflow_job(snakemake, "synthetic sample"):
     settings = snakemake.params.roughness

@@ -5,10 +5,11 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
-from dnekit import claims, fold_sweep, summary, tables
-from dnekit.experiments import EXPERIMENTS, METRIC_COLUMNS, QUALITY_COLUMNS
-from dnekit.jobs import workflow_job
-from dnekit.sheet import read_specimen_table
+from dnekit import provenance
+from dnekit.study import claims, fold_sweep, summary, tables
+from dnekit.study.experiments import EXPERIMENTS, METRIC_COLUMNS, QUALITY_COLUMNS
+from dnekit.study.jobs import workflow_job
+from dnekit.study.sheet import read_specimen_table
 from dnekit.writing import write_all_atomically
 
 
@@ -80,7 +81,7 @@ with workflow_job(snakemake, "tables") as log:
         specimens,
         snakemake.params.config,
         diet,
-        summary.provenance(snakemake.params.config_hash),
+        provenance.provenance(snakemake.params.config_hash),
         pd.read_csv(inputs.excluded, dtype=str, keep_default_na=False),
         contrast,
     )

@@ -7,7 +7,7 @@ For each vertex i (a "source") and each bandwidth eps_k, the kernels return
 
 over every vertex j other than i, with d geodesic (shortest path along mesh edges) or
 Euclidean, as an (n_bandwidths, n, 10) array. They compute what the NumPy engine of
-`dnekit.ariadne` computes (the reference the tests compare them with), each source's sums
+`dnekit.metrics.ariadne` computes (the reference the tests compare them with), each source's sums
 apart and without n-wide rows:
 
 - geodesic: the distances from 16 neighbouring sources at once, one lane of a vector

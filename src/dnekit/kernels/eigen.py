@@ -1,4 +1,4 @@
-"""The compiled `dnekit.eigen.symmetric_eigen`: each matrix alone, by the same rotations
+"""The compiled `dnekit.numerics.eigen.symmetric_eigen`: each matrix alone, by the same rotations
 in the same order (the same bits as the NumPy reference, tested), without its arrays."""
 
 from __future__ import annotations
@@ -7,8 +7,6 @@ import math
 
 import numpy as np
 from numba import njit
-
-from ..eigen import MAX_SWEEPS, QUIET_SWEEPS
 
 
 @njit(cache=True, nogil=True)
@@ -48,8 +46,11 @@ def _rotate(a, v, p, q, r, quiet):
 
 
 @njit(cache=True, nogil=True)
-def symmetric_eigen_stack(matrices, values, vectors):
-    """values[i] (ascending) and vectors[i] (columns) of each symmetric matrices[i]."""
+def symmetric_eigen_stack(matrices, values, vectors, max_sweeps, quiet_sweeps):
+    """values[i] (ascending) and vectors[i] (columns) of each symmetric matrices[i].
+
+    The sweep counts are `dnekit.numerics.eigen`'s, passed in so that no kernel imports
+    dnekit (the kernels are the bottom layer)."""
     a = np.empty((3, 3))
     v = np.empty((3, 3))
     diagonal = np.empty(3)
@@ -59,10 +60,10 @@ def symmetric_eigen_stack(matrices, values, vectors):
             for q in range(3):
                 a[p, q] = matrices[i, p, q]
                 v[p, q] = 1.0 if p == q else 0.0
-        for sweep in range(MAX_SWEEPS):
+        for sweep in range(max_sweeps):
             if a[0, 1] == 0.0 and a[0, 2] == 0.0 and a[1, 2] == 0.0:
                 break
-            quiet = sweep >= QUIET_SWEEPS
+            quiet = sweep >= quiet_sweeps
             _rotate(a, v, 0, 1, 2, quiet)
             _rotate(a, v, 0, 2, 1, quiet)
             _rotate(a, v, 1, 2, 0, quiet)

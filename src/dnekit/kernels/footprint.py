@@ -1,4 +1,4 @@
-"""The compiled point-in-triangle test of `dnekit.rfi`'s exact footprint: which cells of the
+"""The compiled point-in-triangle test of `dnekit.metrics.rfi`'s exact footprint: which cells of the
 plane cut along the outline a projected triangle covers, by exact orientation signs (the
 answer GEOS's robust predicate gives, without building a polygon a candidate pair)."""
 
@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .concave_hull import _orientation
+from .orientation import orientation
 
 # The exact sign's products stay clear of underflow and overflow where every coordinate is
 # 0 or of a magnitude between these (the footprint works in a frame of unit extent).
@@ -27,11 +27,11 @@ def _point_in_triangle(c, px, py):
     exact = _in_range(px) and _in_range(py)
     for k in range(3):
         exact = exact and _in_range(c[k, 0]) and _in_range(c[k, 1])
-    if not exact or _orientation(c[0, 0], c[0, 1], c[1, 0], c[1, 1], c[2, 0], c[2, 1]) == 0:
+    if not exact or orientation(c[0, 0], c[0, 1], c[1, 0], c[1, 1], c[2, 0], c[2, 1]) == 0:
         return -1
-    first = _orientation(c[0, 0], c[0, 1], c[1, 0], c[1, 1], px, py)
-    second = _orientation(c[1, 0], c[1, 1], c[2, 0], c[2, 1], px, py)
-    third = _orientation(c[2, 0], c[2, 1], c[0, 0], c[0, 1], px, py)
+    first = orientation(c[0, 0], c[0, 1], c[1, 0], c[1, 1], px, py)
+    second = orientation(c[1, 0], c[1, 1], c[2, 0], c[2, 1], px, py)
+    third = orientation(c[2, 0], c[2, 1], c[0, 0], c[0, 1], px, py)
     negative = first < 0 or second < 0 or third < 0
     positive = first > 0 or second > 0 or third > 0
     return 0 if negative and positive else 1

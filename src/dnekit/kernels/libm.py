@@ -1,4 +1,4 @@
-"""Loops of `dnekit.libm`: each element by the C library's function (numba compiles
+"""Loops of `dnekit.numerics.libm`: each element by the C library's function (numba compiles
 math.acos and the others to calls of the C library's, one element at a time; no vector
 library is used, so no processor-dependent code). Arguments are flat float64 arrays of
 equal length; the result goes to `out`.

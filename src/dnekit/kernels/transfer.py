@@ -1,4 +1,4 @@
-"""The compiled inner loops of the turn search of `dnekit.correspondence.best_turn`: the
+"""The compiled inner loops of the turn search of `dnekit.prep.correspondence.best_turn`: the
 target's surface read bilinearly from its grid, and the sums of the Procrustes misfit.
 
 Each is the same arithmetic in the same order as the NumPy code it replaces (tested bit for

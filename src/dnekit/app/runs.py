@@ -1,0 +1,281 @@
+"""What the app (`dnekit.app`) measures and records, apart from its page: the settings a lab
+keeps, the options they give the batch layer (`dnekit.commands.batch`), the `dnekit metrics` command
+line that reproduces a table byte for byte, the run record, and the measurement of one file
+in a worker process.
+
+The app saves each added mesh under its own file name in one folder and measures it there,
+so its table's ``file`` column is what ``dnekit metrics`` writes when run in that folder on
+the same names: the command of `command_line`.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import os
+import shlex
+import warnings
+from dataclasses import asdict, dataclass, field, fields
+from pathlib import Path
+
+from ..errors import DnekitError, ParameterError
+from ..metrics.registry import METRICS
+from ..presets import PAPER_BANDWIDTH
+
+# The conventions of the programs (what `--preset`, `--opc-preset` and `--rfi-preset` take):
+# exact is dnekit's own footprint for RFI, the other metrics then molaR's.
+CONVENTIONS = ("molar", "morphotester", "doolkit", "exact")
+PREPARATIONS = ("none", "decimate", "smooth")
+PREPARED_FOLDER = "prepared"
+SETTINGS_VERSION = 1
+TOKEN_KEY = "token"
+# A spreadsheet runs a cell that begins so (OWASP's rule); the app's tables never do.
+SPREADSHEET_SAFE = "--spreadsheet-safe"
+
+
+@dataclass(frozen=True)
+class AppSettings:
+    """Every choice of the app's page: saved to a file and loaded again, so that a lab
+    measures the same way next month."""
+
+    metrics: tuple[str, ...] = ("ariadne", "dne", "rfi", "opcr")
+    convention: str = "molar"
+    bandwidths: tuple[float, ...] = (PAPER_BANDWIDTH,)
+    distance: str = "geodesic"
+    orient: str = "cervix"
+    # An optional preparation before measuring (`dnekit prep`): none, decimate or smooth.
+    prepare: str = "none"
+    prepare_faces: int = 10_000
+    smooth_method: str = "hc_laplacian"
+    smooth_iterations: int = 3
+    max_file_mb: float = 200.0
+    # Every file of one session (meshes, prepared copies, views, maps) together.
+    max_session_mb: float = 2000.0
+    version: int = field(default=SETTINGS_VERSION)
+
+    def checked(self) -> AppSettings:
+        """The settings, or a ParameterError saying what is wrong with them."""
+        from ..mesh.distances import DISTANCES
+        from ..presets import ORIENTATIONS
+
+        unknown = sorted(set(self.metrics) - set(METRICS))
+        if unknown or not self.metrics:
+            raise ParameterError(f"unknown metrics {', '.join(unknown) or '(none chosen)'}")
+        if self.convention not in CONVENTIONS:
+            raise ParameterError(f"unknown convention {self.convention!r}")
+        if self.distance not in DISTANCES or self.orient not in ORIENTATIONS:
+            raise ParameterError(f"unknown distance or orientation: {self.distance}, {self.orient}")
+        if not self.bandwidths or any(not (b > 0) for b in self.bandwidths):
+            raise ParameterError("bandwidths must be positive numbers")
+        if len(set(self.bandwidths)) < len(self.bandwidths):
+            raise ParameterError("a bandwidth is given twice")
+        from ..presets import SMOOTHING_METHODS
+
+        if self.prepare not in PREPARATIONS or self.smooth_method not in SMOOTHING_METHODS:
+            raise ParameterError(f"unknown preparation: {self.prepare}, {self.smooth_method}")
+        if self.prepare_faces < 4 or self.smooth_iterations < 1:
+            raise ParameterError("a preparation needs at least 4 faces and 1 iteration")
+        if not (0 < self.max_file_mb <= self.max_session_mb < float("inf")):
+            raise ParameterError(
+                "the limits must be positive numbers, a file's no larger than a session's: "
+                f"max_file_mb {self.max_file_mb:g}, max_session_mb {self.max_session_mb:g}"
+            )
+        return self
+
+
+def settings_from(data: dict) -> AppSettings:
+    """Settings from a saved file's or a run record's JSON (its ``settings``); a saved
+    file's ``token`` (the app's fixed secret, `load_token`) is not a measuring setting."""
+    if not isinstance(data, dict):
+        raise ParameterError("not settings of dnekit app: not a JSON object")
+    data = data.get("settings", data)
+    if not isinstance(data, dict):
+        raise ParameterError("not settings of dnekit app: its settings are not an object")
+    data = {k: v for k, v in data.items() if k != TOKEN_KEY}
+    known = {f.name for f in fields(AppSettings)}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise ParameterError(f"not settings of dnekit app: {', '.join(unknown)}")
+    values = dict(data)
+    for name in ("metrics", "bandwidths"):
+        if name in values:
+            if not isinstance(values[name], list | tuple):
+                raise ParameterError(f"not settings of dnekit app: {name} is not a list")
+            values[name] = tuple(values[name])
+    try:
+        return AppSettings(**values).checked()
+    except TypeError as error:  # a number where a text was expected, and so on
+        raise ParameterError(f"not settings of dnekit app: {error}") from None
+
+
+def save_settings(settings: AppSettings, path: Path) -> None:
+    """Write the settings; a fixed token the file holds is kept, and the file is then
+    readable by its owner only."""
+    from ..writing import write_atomically
+
+    path = Path(path)
+    data = asdict(settings)
+    token = load_token(path) if path.is_file() else None
+    if token:
+        data[TOKEN_KEY] = token
+    write_atomically(path, (json.dumps(data, indent=1) + "\n").encode())
+    if token:
+        path.chmod(0o600)
+
+
+def load_token(path: Path) -> str | None:
+    """The fixed secret the settings file gives the app (``"token"``), for a lab server
+    whose address is bookmarked; None where it gives none."""
+    path = Path(path)
+    if not path.is_file():
+        return None
+    try:
+        token = json.loads(path.read_text()).get(TOKEN_KEY)
+    except (ValueError, AttributeError):
+        return None  # load_settings says what is wrong with the file
+    if token is None:
+        return None
+    from .guard import checked_token
+
+    return checked_token(token, f"{path}: token")
+
+
+def load_settings(path: Path) -> AppSettings:
+    """The saved settings, the defaults where no file was saved yet."""
+    path = Path(path)
+    if not path.is_file():
+        return AppSettings()
+    try:
+        return settings_from(json.loads(path.read_text()))
+    except (ValueError, TypeError) as error:
+        raise ParameterError(f"{path}: not dnekit app settings ({error})") from None
+
+
+def default_settings_file() -> Path:
+    base = os.environ.get("XDG_CONFIG_HOME") or Path.home() / ".config"
+    return Path(base) / "dnekit" / "app-settings.json"
+
+
+def metric_arguments(settings: AppSettings) -> list[str]:
+    """The `dnekit metrics` options that give these settings (the files apart)."""
+    preset = "molar" if settings.convention == "exact" else settings.convention
+    arguments = ["--metrics", ",".join(settings.metrics), "--preset", preset]
+    arguments += ["--opc-preset", preset, "--rfi-preset", settings.convention]
+    arguments += ["--bandwidth", *(f"{b:g}" for b in settings.bandwidths)]
+    arguments += ["--distance", settings.distance, "--orient", settings.orient]
+    return arguments
+
+
+def options(settings: AppSettings, workers: int = 1):
+    """The batch layer's options for these settings: `dnekit metrics`'s parsed arguments."""
+    from ..commands.parser import build_parser as _parser
+
+    return _parser().parse_args(
+        ["metrics", "<mesh>", *metric_arguments(settings), "--workers", str(workers)]
+    )
+
+
+def measured_name(settings: AppSettings, name: str) -> str:
+    """The file a mesh is measured as: itself, or its prepared copy (binary PLY) in
+    `PREPARED_FOLDER`."""
+    if settings.prepare == "none":
+        return name
+    if name.lower().endswith(".ply"):
+        return f"{PREPARED_FOLDER}/{name}"
+    stem = name
+    while len((stem + ".ply").encode("utf-8")) > 255:  # within a file name's 255 bytes
+        stem = stem[:-1]
+    return f"{PREPARED_FOLDER}/{stem}.ply"
+
+
+def preparation_arguments(settings: AppSettings, name: str) -> list[str]:
+    """The `dnekit prep` command (without its program name) that prepares one mesh."""
+    target = measured_name(settings, name)
+    # The files after "--": a name that begins with "-" is not an option.
+    if settings.prepare == "decimate":
+        return ["prep", "decimate", "--faces", str(settings.prepare_faces), "--", name, target]
+    return ["prep", "smooth", "--method", settings.smooth_method] + [
+        "--iterations",
+        str(settings.smooth_iterations),
+        "--",
+        name,
+        target,
+    ]
+
+
+def commands(settings: AppSettings, names: list[str]) -> list[str]:
+    """The commands that reproduce the app's table byte for byte, run one after the other
+    in the folder that holds the meshes under these names: each mesh's preparation, if one
+    was chosen, then `dnekit metrics` (the last)."""
+    prepared = (
+        []
+        if settings.prepare == "none"
+        else [shlex.join(["dnekit", *preparation_arguments(settings, name)]) for name in names]
+    )
+    words = ["dnekit", "metrics", *metric_arguments(settings), "--keep-going", SPREADSHEET_SAFE]
+    measured = [measured_name(settings, name) for name in names]
+    return [*prepared, shlex.join([*words, "--output", "dnekit-metrics.csv", "--", *measured])]
+
+
+def command_line(settings: AppSettings, names: list[str]) -> str:
+    """The `dnekit metrics` command of `commands` (the last)."""
+    return commands(settings, names)[-1]
+
+
+def run_record(
+    settings: AppSettings,
+    folder: Path,
+    names: list[str],
+    failures: dict,
+    digests: dict | None = None,
+    groups: dict | None = None,
+    given_names: dict | None = None,
+) -> dict:
+    """The batch layer's run record (`dnekit.commands.batch.run_record`) of a table of the
+    app: every setting, and the commands that reproduce it in the folder that holds the meshes; with
+    the SHA-256 the app already has (`digests`), each file's group, and the name a file was
+    given where the app kept it under another (a second file of one name)."""
+    from ..commands.batch import run_record as record
+
+    made = record(names, failures, asdict(settings), commands(settings, names), folder, digests)
+    for mesh in made["meshes"]:
+        if groups and groups.get(mesh["file"]):
+            mesh["group"] = groups[mesh["file"]]
+        if given_names and given_names.get(mesh["file"], mesh["file"]) != mesh["file"]:
+            mesh["given_name"] = given_names[mesh["file"]]
+    return made
+
+
+def measure_file(folder: str, name: str, settings: dict) -> tuple[str, object, list[str]]:
+    """One mesh's row of `dnekit metrics`, measured in a worker process: ("ok", row,
+    warnings) or ("error", the one-line reason, warnings). Run in `folder`, on the file's
+    name, as the reproducing command is."""
+    from ..commands import batch
+
+    os.chdir(folder)
+    chosen = AppSettings(**settings)
+    parsed = options(chosen)
+    metrics = [METRICS[metric] for metric in batch.chosen_metrics(",".join(chosen.metrics))]
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            if chosen.prepare != "none":
+                _prepare(chosen, name)
+            row = batch.metrics_row(metrics, parsed, measured_name(chosen, name))
+        except DnekitError as error:
+            return "error", str(error), [str(w.message) for w in caught]
+    return "ok", row, [str(w.message) for w in caught]
+
+
+def _prepare(settings: AppSettings, name: str) -> None:
+    """The mesh's prepared copy, as its `dnekit prep` command makes it."""
+    from ..commands import actions
+    from ..commands.arguments import check_arguments
+    from ..commands.parser import build_parser as _parser
+
+    Path(PREPARED_FOLDER).mkdir(exist_ok=True)
+    arguments = _parser().parse_args(preparation_arguments(settings, name))
+    check_arguments(arguments)
+    with contextlib.redirect_stderr(io.StringIO()):  # the command's report of what it did
+        getattr(actions, arguments.action)(arguments)

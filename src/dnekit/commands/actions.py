@@ -1,0 +1,248 @@
+"""What each `dnekit` command does with its parsed arguments (`dnekit.cli` builds them).
+
+The commands that measure files hand their rows to the batch layer (`dnekit.commands.batch`): every
+mesh is computed before anything is written, a bad file stops the command with a one-line
+message and no output, or, with --keep-going, is reported while the good files' rows are
+still written (exit status 1). The others (check, prep, view, map, synth) act on one input.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from ..errors import ParameterError
+from ..metrics.registry import METRICS
+from . import batch, options
+
+
+def _report(path: str, message: str) -> None:
+    print(f"dnekit: error: {message}", file=sys.stderr)
+
+
+def run_table(args, rows_for, more_outputs=None) -> int:
+    """Measure every mesh of the command (`batch.measure_each`), then write all rows at once
+    with the (path, bytes) that more_outputs() gives, all or none. Exit status 1 when a file
+    failed (with --keep-going) or no row was made."""
+    measured = batch.measure_each(
+        args.meshes, rows_for, args.keep_going, _report, progress=sys.stderr.isatty()
+    )
+    if measured.rows:
+        extra = more_outputs() if more_outputs is not None else []
+        if args.record is not None:
+            extra.append((args.record, batch.record_bytes(_record(args, measured))))
+        rows = measured.rows
+        if getattr(args, "spreadsheet_safe", False):
+            rows = batch.spreadsheet_safe(rows)
+        batch.write_table(rows, args.output, extra)
+    return 1 if measured.failures or not measured.rows else 0
+
+
+# Options that are where the command writes, not how it measures.
+_NOT_SETTINGS = (
+    "run",
+    "debug",
+    "command_words",
+    "meshes",
+    "output",
+    "record",
+    "per_vertex",
+    "spreadsheet_safe",
+)
+
+
+def _record(args, measured) -> dict:
+    """The run record of a measuring command: its options and its own command line."""
+    import shlex
+
+    settings = {
+        name: str(value) if isinstance(value, Path) else value
+        for name, value in vars(args).items()
+        if name not in _NOT_SETTINGS
+    }
+    command = shlex.join(["dnekit", *args.command_words])
+    return batch.run_record(
+        [str(path) for path in args.meshes], dict(measured.failures), settings, [command]
+    )
+
+
+def run_check(args) -> int:
+    from ..inspection.check import check_file, measurable, summary_lines
+
+    rows = [check_file(path) for path in args.meshes]
+    batch.write_csv(args.output, batch.spreadsheet_safe(rows) if args.spreadsheet_safe else rows)
+    print("\n".join(summary_lines(rows)), file=sys.stderr)
+    return 0 if all(measurable(row) for row in rows) else 1
+
+
+def run_ariadne(args) -> int:
+    per_vertex = {}
+
+    def rows_for(path):
+        results = batch.ariadne_results(args, path)
+        if args.per_vertex is not None:
+            per_vertex[path] = results
+        return batch.ariadne_rows(path, results)
+
+    def tables():
+        names = batch.per_vertex_names(args.meshes)
+        return [
+            (args.per_vertex / names[path], batch.csv_bytes(batch.vertex_rows(results)))
+            for path, results in per_vertex.items()
+        ]
+
+    return run_table(args, rows_for, tables if args.per_vertex is not None else None)
+
+
+def run_dne(args) -> int:
+    metric = METRICS["dne"]
+
+    def rows_for(path):
+        mesh = batch.read_mesh(path, metric.reads_as_rvcg(args))
+        return [{"file": path, "preset": args.preset, **metric.columns(mesh, args)}]
+
+    return run_table(args, rows_for)
+
+
+def run_metric(args) -> int:
+    metric = METRICS[args.metric]
+    return run_table(args, lambda path: [batch.metric_row(metric, args, path)])
+
+
+def run_rfi(args) -> int:
+    args.workers = options.available_cores()
+    return run_table(args, lambda path: [batch.rfi_row(args, path)])
+
+
+def run_opcr(args) -> int:
+    metric = METRICS["opcr"]
+    return run_table(
+        args, lambda path: [{"file": path, **batch.metric_columns(metric, args, path)}]
+    )
+
+
+def run_metrics(args) -> int:
+    chosen = [METRICS[name] for name in batch.chosen_metrics(args.metrics)]
+    return run_table(args, lambda path: [batch.metrics_row(chosen, args, path)])
+
+
+def _count(n: int, one: str, many: str) -> str:
+    return f"{n:,} {one if n == 1 else many}"
+
+
+def _prepared(args, mesh):
+    """The mesh after `dnekit prep OPERATION`, saying on standard error what it changed."""
+    from .. import prep
+
+    if args.operation == "orient":
+        result, turned = prep.orient_coherently(mesh)
+        print(f"{args.input}: {_count(turned, 'face', 'faces')} turned", file=sys.stderr)
+        return result
+    if args.operation == "repair":
+        from ..prep.repair import repair
+
+        result, report = repair(mesh)
+        changes = report.changes()
+        said = "; ".join(changes) if changes else "nothing to repair"
+        print(f"{args.input}: {said}", file=sys.stderr)
+        return result
+    if args.operation == "decimate":
+        if args.intermediate_factor is not None and args.method != "staged":
+            raise ParameterError("--intermediate-factor applies to --method staged only")
+        return prep.decimate(mesh, args.faces, args.method, args.intermediate_factor)
+    if args.operation == "smooth":
+        return prep.smooth(mesh, args.method, args.iterations, args.step)
+    if args.operation == "noise":
+        return prep.add_uniform_noise(mesh, args.amplitude, args.seed, args.frame)
+    if args.operation == "protocol":
+        from ..prep.protocols import apply_protocol
+
+        result, steps = apply_protocol(mesh, args.name)
+        for line in steps:
+            print(f"{args.input}: {line}", file=sys.stderr)
+        return result
+    return prep.remesh(mesh, args.seed, args.method)
+
+
+def run_prep(args) -> int:
+    from ..mesh.formats import load_mesh, save_ply
+
+    if args.output.suffix.lower() != ".ply":
+        raise ParameterError(f"{args.output}: prep writes binary PLY; name the output .ply")
+    mesh = load_mesh(args.input, check_winding=args.operation not in ("orient", "repair"))
+    result = _prepared(args, mesh)
+    save_ply(args.output, result)
+    print(
+        f"{args.output}: {_count(result.n_vertices, 'vertex', 'vertices')}, "
+        f"{_count(result.n_faces, 'face', 'faces')}",
+        file=sys.stderr,
+    )
+    return 0
+
+
+def run_protocol(args) -> int:
+    from ..prep.protocols import listing, protocol_named
+
+    if args.list:
+        if args.name is not None:
+            raise ParameterError("prep protocol --list takes no NAME, IN or OUT")
+        print(listing())
+        return 0
+    if args.output is None:
+        raise ParameterError("prep protocol needs NAME IN OUT (or --list)")
+    protocol_named(args.name)
+    return run_prep(args)
+
+
+def run_view(args) -> int:
+    from ..inspection.view import energy_figure, write_page
+    from ..mesh.formats import load_mesh
+
+    if args.output.suffix.lower() not in (".html", ".htm"):
+        raise ParameterError(f"{args.output}: view writes an HTML page; name it .html")
+    figure, _ = energy_figure(
+        load_mesh(args.mesh),
+        args.bandwidth,
+        args.distance,
+        args.metric,
+        workers=options.available_cores(),
+    )
+    write_page(figure, args.output, args.js)
+    print(f"{args.output}: page of {args.mesh}", file=sys.stderr)
+    return 0
+
+
+def run_map(args) -> int:
+    from ..inspection.maps import map_of
+    from ..mesh.formats import load_mesh
+
+    angles = None if args.angles is None else tuple(args.angles)
+    map_of(
+        load_mesh(args.mesh),
+        args.metric,
+        args.output,
+        args.orient,
+        args.bandwidth,
+        args.distance,
+        options.available_cores(),
+        view=args.view,
+        angles=angles,
+        log=args.log,
+        dpi=args.dpi,
+        units=args.units,
+    )
+    print(f"{args.output}: map of {args.mesh} ({args.metric})", file=sys.stderr)
+    return 0
+
+
+def run_synth(args) -> int:
+    from ..mesh.formats import save_ply
+    from ..study.synthetic import sin_surface, synthetic_sample
+
+    if args.kind == "sin":
+        save_ply(args.output, sin_surface(args.points, args.seed))
+        print(f"{args.output}: synthetic sin-surface of {args.points} points", file=sys.stderr)
+    else:
+        sheet = synthetic_sample(args.output, args.seed, args.individuals, args.faces)
+        print(f"{sheet}: synthetic sample sheet", file=sys.stderr)
+    return 0
