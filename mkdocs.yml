@@ -25,6 +25,7 @@ nav:
   - Diet inference: diet.md
   - Clusters: clusters.md
   - Performance: performance.md
+  - Architecture: architecture.md
   - Extending dnekit: extending.md
   - Tests: testing.md
   - API: api.md

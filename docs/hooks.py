@@ -1,7 +1,8 @@
 """MkDocs hooks: the Commands page ends with every command's help, generated from dnekit's
 own parser, so that the page cannot drift from the program; the Methods page shows each
 metric's map on a real tooth, drawn by `dnekit.inspection.maps` while the site is built (never
-committed as images); the app's page shows the screenshots its browser test took."""
+committed as images); the app's page shows the screenshots its browser test took; the
+Architecture page shows the layers as the code's imports draw them (tools/layers.py)."""
 
 import argparse
 import os
@@ -11,6 +12,7 @@ from pathlib import Path
 HELP_MARKER = "<!-- dnekit-help -->"
 MAPS_MARKER = "<!-- dnekit-maps -->"
 SCREENSHOTS_MARKER = "<!-- dnekit-app-screenshots -->"
+LAYERS_MARKER = "<!-- dnekit-layers -->"
 RUN_MARKER = "<!-- dnekit-run -->"  # the page's Python blocks are run, and what they print shown
 ROOT = Path(__file__).resolve().parents[1]
 MAP_TOOTH = ROOT / "tests" / "data" / "meshes" / "molar_Tooth.ply"
@@ -66,6 +68,9 @@ def on_files(files, config):
     for layer, path in _draw_maps(folder).items():
         files.append(File.generated(config, f"maps/{layer}.png", abs_src_path=str(path)))
         _drawn[layer] = f"maps/{layer}.png"
+    layers_picture = folder / "layers.svg"
+    layers_picture.write_text(_layers().picture(_layers().import_graph()))
+    files.append(File.generated(config, "layers.svg", abs_src_path=str(layers_picture)))
     for shot in sorted(SCREENSHOTS.glob("app_*.png")):
         files.append(File.generated(config, f"screenshots/{shot.name}", abs_src_path=str(shot)))
     return files
@@ -77,6 +82,38 @@ def _maps() -> str:
         for layer, path in _drawn.items()
     ]
     return "\n".join(["| layer | what it shows | molaR's example molar |", "|---|---|---|", *rows])
+
+
+def _layers():
+    """tools/layers.py: the layers and the import graph, read from the source."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("dnekit_layers", ROOT / "tools" / "layers.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _layer_table() -> str:
+    """Each layer's modules, from the code, with the imports that leave each group."""
+    layers = _layers()
+    graph = layers.import_graph()
+    order = {name: layer for layer, name, _ in layers.LAYERS}
+    rows = ["| layer | folder | modules | imports into the layers below |", "|---|---|---|---|"]
+    for layer, group, _ in reversed(layers.LAYERS):
+        members = sorted(m for m in graph if layers.group_of(m) == group)
+        below = sorted(
+            {layers.group_of(t) for m in members for t in graph[m]} - {group},
+            key=lambda g: -order[g],
+        )
+        names = ", ".join(f"`{m.removeprefix('dnekit.')}`" for m in members)
+        rows.append(f"| {layer} | {group} | {names} | {', '.join(below) or 'none'} |")
+    wrong = layers.wrong_imports(graph) + [" <-> ".join(c) for c in layers.circles(graph)]
+    rows += [
+        "",
+        f"Imports against the order: {len(wrong)}" + (": " + "; ".join(wrong) if wrong else "."),
+    ]
+    return "\n".join(rows)
 
 
 def _screenshots() -> str:
@@ -124,6 +161,7 @@ def on_page_markdown(markdown, page, config, files):
         (HELP_MARKER, _helps),
         (MAPS_MARKER, _maps),
         (SCREENSHOTS_MARKER, _screenshots),
+        (LAYERS_MARKER, _layer_table),
     ):
         if marker in markdown:
             markdown = markdown.replace(marker, text())

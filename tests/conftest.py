@@ -3,6 +3,7 @@
 They are part of the repository, so a missing one is an error, never a skipped test."""
 
 import csv
+import shutil
 from pathlib import Path
 
 import pytest
@@ -42,19 +43,32 @@ def conformance_rows(name: str) -> list[dict]:
 
 
 @pytest.fixture(scope="session")
-def small_study(tmp_path_factory):
+def small_study(tmp_path_factory, worker_id):
     """The CI regression study (tests/workflow_small.yaml) run once locally with --cores 2.
 
-    Shared by tests/test_workflow.py and the cluster test, which compares its SLURM run
-    with this one (both are in the xdist group "workflow", so one worker builds it once).
-    Tests may add to it (the report) but must not change its tables; copy it first.
+    Built once for the whole run, whichever worker asks first (the others wait for it on a
+    lock in the run's shared temporary folder): tests/test_workflow.py, the report's browser
+    test and the cluster tests, which compare their SLURM runs with it, read it from
+    different workers. Tests may add to it (the report) but must not change its tables;
+    copy it first.
     """
+    import fcntl
+
     from test_workflow import copy_workflow, snakemake
 
-    folder = tmp_path_factory.mktemp("small_study")
-    copy_workflow(folder)
-    done = snakemake(folder, "--cores", "2")
-    assert done.returncode == 0, done.stderr[-3000:]
+    # Under xdist each worker's basetemp is a folder of the run's own; alone, basetemp is.
+    shared = tmp_path_factory.getbasetemp()
+    shared = shared.parent if worker_id != "master" else shared
+    folder, built = shared / "small_study", shared / "small_study.built"
+    with open(shared / "small_study.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not built.exists():
+            shutil.rmtree(folder, ignore_errors=True)  # a build that failed in another worker
+            folder.mkdir()
+            copy_workflow(folder)
+            done = snakemake(folder, "--cores", "2")
+            assert done.returncode == 0, done.stderr[-3000:]
+            built.touch()
     return folder
 
 

@@ -126,11 +126,9 @@ def _write_configuration(folder: Path, accounting_port: int | None) -> Path:
                 "SelectTypeParameters=CR_Core_Memory",
                 *(
                     [
-                        # No slurmdbd: sacct cannot answer, so the executor asks squeue, which
-                        # sees a job until MinJobAge after it ends.
+                        # No slurmdbd: sacct cannot answer, so the executor asks squeue.
                         "AccountingStorageType=accounting_storage/none",
                         "JobAcctGatherType=jobacct_gather/none",
-                        "MinJobAge=600",
                     ]
                     if accounting_port is None
                     else [
@@ -146,6 +144,9 @@ def _write_configuration(folder: Path, accounting_port: int | None) -> Path:
                         "JobAcctGatherFrequency=5",
                     ]
                 ),
+                # squeue sees a job until MinJobAge after it ends (where the executor is
+                # told to ask squeue rather than sacct).
+                "MinJobAge=600",
                 "MpiDefault=none",
                 "ReturnToService=2",
                 "SchedulerType=sched/backfill",

@@ -2,16 +2,17 @@
 
 Marked `cluster`: `./run pytest -m "not cluster"` leaves it out. Skips, with the reason,
 where the cluster cannot be had (no root, no apt, packages not installable, no executor).
-Two clusters, each for one test:
+One cluster for both tests, as most sites run it: slurmdbd on MariaDB, accounts enforced
+(root's default account is the one the documentation says to give).
 
-- without accounting (status from squeue, no accounts): two jobs are made to fail while the
-  study runs, one cancelled with scancel, the process of another killed; the run must name
-  both with their SLURM logs and leave no output of theirs;
-- with accounting (slurmdbd on MariaDB; the profile unchanged, so status from sacct, and
-  the account the documentation says to give): the node fails during the run (slurmd and
-  every job process killed at once) and comes back once the controller has marked it
-  down; the run must report the node failure and the jobs' NODE_FAIL state must be the
-  cluster's own record.
+- status from squeue and no account given (as on a cluster without accounting, where
+  sacct cannot answer; the jobs go to root's default account): two jobs are made to fail
+  while the study runs, one cancelled with scancel, the process of another killed; the
+  run must name both with their SLURM logs and leave no output of theirs;
+- the profile unchanged (status from sacct) with the account given: the node fails during
+  the run (slurmd and every job process killed at once) and comes back once the controller
+  has marked it down; the run must report the node failure and the jobs' NODE_FAIL state
+  must be the cluster's own record.
 
 Either way the rerun must complete with tables byte-identical to `--cores 2`.
 """
@@ -43,12 +44,13 @@ from determinism_probe import narrowed_environment  # noqa: E402
 from test_workflow import copy_workflow  # noqa: E402
 
 # The local run it is compared with is tests/test_workflow.py's study (conftest's
-# small_study), built once by the worker of this group.
-pytestmark = [pytest.mark.cluster, pytest.mark.xdist_group("workflow")]
+# small_study, built once for the run by whichever worker asks first). The two tests run
+# one after the other on one worker (their own group), beside the workflow's group.
+pytestmark = [pytest.mark.cluster, pytest.mark.xdist_group("cluster")]
 
 PROFILE = "workflow/profiles/slurm"
-# No accounting on the test cluster: squeue answers (MinJobAge 600 s), there are no
-# accounts, and a short first check keeps the small study's short jobs from idling.
+# As on a cluster without accounting: status from squeue (MinJobAge 600 s), no account
+# given; a short first check keeps the small study's short jobs from idling.
 CLUSTER_ARGUMENTS = [
     "--slurm-status-command",
     "squeue",
@@ -128,13 +130,15 @@ def snakemake(folder: Path, environment: dict, *arguments: str) -> subprocess.Co
     )
 
 
-def started_cluster(accounting: bool):
-    """A one-node cluster for one test, skipped with the reason where it cannot be had."""
+@pytest.fixture(scope="module")
+def cluster():
+    """The one-node cluster of both tests (with accounting), skipped with the reason where
+    it cannot be had; exactly the daemons it started are gone after the last test."""
     try:
         import snakemake_executor_plugin_slurm  # noqa: F401
     except ImportError:
         pytest.skip("snakemake-executor-plugin-slurm is not installed")
-    context = one_node_cluster(accounting=accounting)
+    context = one_node_cluster(accounting=True)
     try:
         started = context.__enter__()
     except Unavailable as reason:
@@ -143,24 +147,11 @@ def started_cluster(accounting: bool):
         yield started
     finally:
         context.__exit__(None, None, None)
-        # Exactly the daemons started are gone.
         for name, pid in started.pids.items():
             assert (
                 not Path(f"/proc/{pid}").exists()
                 or Path(f"/proc/{pid}/stat").read_text().split()[2] == "Z"
             ), name
-
-
-@pytest.fixture
-def cluster():
-    """Without accounting: squeue answers."""
-    yield from started_cluster(accounting=False)
-
-
-@pytest.fixture
-def accounting_cluster():
-    """With slurmdbd on MariaDB, as most sites run it: sacct answers, accounts are enforced."""
-    yield from started_cluster(accounting=True)
 
 
 def test_study_on_slurm_survives_faults_and_matches_the_local_run(cluster, small_study, tmp_path):
@@ -255,14 +246,12 @@ def sacct_states(cluster, job_ids: list[str]) -> dict[str, str]:
     return dict(line.split("|", 1) for line in out.splitlines())
 
 
-def test_study_on_an_accounting_cluster_survives_a_node_failure(
-    accounting_cluster, small_study, tmp_path
-):
+def test_study_on_an_accounting_cluster_survives_a_node_failure(cluster, small_study, tmp_path):
     """The profile as it is (status from sacct, one retry, no SLURM requeue) with the account
     the docs say to give; the node fails during the run; the run reports the jobs' node
     failure (its resubmission, excluding the failed and only node, cannot be placed); once the
     node is back, a rerun completes the same tables."""
-    cluster, local, remote = accounting_cluster, small_study, tmp_path / "slurm"
+    local, remote = small_study, tmp_path / "slurm"
     remote.mkdir()
     copy_workflow(remote)
     arguments = [
