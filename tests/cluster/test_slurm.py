@@ -20,6 +20,7 @@ Either way the rerun must complete with tables byte-identical to `--cores 2`.
 from __future__ import annotations
 
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -239,6 +240,12 @@ class NodeFailure(threading.Thread):
         start_slurmd(self.cluster)
 
 
+def _not_copied(folder: str, names: list[str]) -> list[str]:
+    """What a copy of the local study leaves out: another worker's Snakemake may be writing
+    its report or holding its lock meanwhile (tests/test_workflow.py)."""
+    return [name for name in names if name in ("locks", "incomplete", "log", "report.html")]
+
+
 def sacct_states(cluster, job_ids: list[str]) -> dict[str, str]:
     out = cluster.command(
         "sacct", "-X", "--noheader", "--parsable2", "--format=JobID,State", "-j", ",".join(job_ids)
@@ -250,10 +257,22 @@ def test_study_on_an_accounting_cluster_survives_a_node_failure(cluster, small_s
     """The profile as it is (status from sacct, one retry, no SLURM requeue) with the account
     the docs say to give; the node fails during the run; the run reports the jobs' node
     failure (its resubmission, excluding the failed and only node, cannot be placed); once the
-    node is back, a rerun completes the same tables."""
+    node is back, a rerun completes the same tables.
+
+    The study from scratch through SLURM is the test above; here the local study is copied
+    (its times and .snakemake records kept) without the outputs of every `remeshing` job and
+    the summary (an output of the rule of the tables), so that SLURM runs those jobs, the
+    tables are made again from them, and the node fails under one of them."""
     local, remote = small_study, tmp_path / "slurm"
-    remote.mkdir()
-    copy_workflow(remote)
+    shutil.copytree(local, remote, symlinks=True, ignore=_not_copied)
+    rerun = [
+        path
+        for folder in (remote / "results" / "experiments").glob(f"{KILLED_RULE}*")
+        for path in folder.glob("*.csv")
+    ]
+    assert len(rerun) >= 2
+    for path in [*rerun, remote / "results" / "summary.md"]:
+        path.unlink()
     arguments = [
         "--workflow-profile",
         PROFILE,
@@ -291,6 +310,7 @@ def test_study_on_an_accounting_cluster_survives_a_node_failure(cluster, small_s
     # The node is back: the rerun completes only what is missing.
     second = snakemake(remote, cluster.environment, *arguments)
     assert second.returncode == 0, second.stderr[-3000:]
+    assert all(path.is_file() for path in rerun)
     ours, theirs = tables(remote), tables(local)
     assert len(ours) > 30 and sorted(ours) == sorted(theirs)
     for name in theirs:

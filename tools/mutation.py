@@ -1,0 +1,152 @@
+"""Mutation testing of chosen modules with mutmut: how many small, plausible bugs put into a
+module its tests catch (docs/testing.md, "Tests that catch mistakes"). A tool run by hand or
+nightly, not in the suite: minutes a module.
+
+    ./run python tools/mutation.py                      # every module of MODULES
+    ./run python tools/mutation.py study/agreement.py   # some of them (paths under src/dnekit)
+
+mutmut (the `mutation` dependency group of pyproject.toml) is installed into a side
+environment of its own, `.mutation-venv`, layered over .venv (a .pth file), so that the
+project's environment stays what requirements.lock says. Each module is mutated in a clean
+copy of HEAD beside the repository (so that ../shared resolves as it does here), against the
+fast tests that cover it (`-m "not slow"`; mutmut runs, for each mutant, the tests that ran
+its function). Printed, and written to mutation/<module>.txt with every surviving mutant's
+diff: the counts (killed, survived, not covered by these tests) and the score, killed /
+(killed + survived).
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tempfile
+import tomllib
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+SIDE = ROOT / ".mutation-venv"
+# The modules issue 47 names, with the test files that exercise them.
+MODULES = {
+    "study/tables.py": ["tests/test_summary.py", "tests/test_registry.py", "tests/test_diet.py"],
+    "study/frames.py": ["tests/test_summary.py", "tests/test_registry.py", "tests/test_diet.py"],
+    "study/agreement.py": ["tests/test_agreement.py", "tests/test_summary.py"],
+    "inspection/check.py": ["tests/test_check.py", "tests/test_sheet.py"],
+    "mesh/topology.py": ["tests/test_topology.py", "tests/test_io.py"],
+    "prep/repair.py": ["tests/test_topology.py", "tests/test_prep.py"],
+    "commands/batch.py": ["tests/test_batch.py", "tests/test_api.py", "tests/test_cli.py"],
+    "app/runs.py": ["tests/test_app_runs.py", "tests/test_app_guard.py"],
+    "prep/hausdorff.py": ["tests/test_prep.py"],
+}
+
+
+def side_environment() -> Path:
+    """.mutation-venv with the `mutation` group installed, built once."""
+    python = SIDE / "bin" / "python"
+    wanted = tomllib.loads((ROOT / "pyproject.toml").read_text())["dependency-groups"]["mutation"]
+    stamp = SIDE / "installed"
+    if python.is_file() and stamp.is_file() and stamp.read_text() == repr(wanted):
+        return python
+    subprocess.run([sys.base_prefix + "/bin/python3", "-m", "venv", str(SIDE)], check=True)
+    site = subprocess.run(
+        [sys.executable, "-c", "import site; print(site.getsitepackages()[0])"],
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout.strip()
+    own_site = next((SIDE / "lib").glob("python3.*")) / "site-packages"
+    (own_site / "dnekit-environment.pth").write_text(site + "\n")
+    subprocess.run([str(python), "-m", "pip", "install", "--quiet", *wanted], check=True)
+    stamp.write_text(repr(wanted))
+    return python
+
+
+def copy_of_head(folder: Path) -> None:
+    archive = subprocess.run(["git", "archive", "HEAD"], cwd=ROOT, check=True, capture_output=True)
+    subprocess.run(["tar", "-x", "-C", str(folder)], input=archive.stdout, check=True)
+
+
+def configure(folder: Path, module: str, tests: list[str]) -> None:
+    """The [tool.mutmut] table of the copy: the module, its tests, pytest without xdist."""
+
+    def listed(items):
+        return "[" + ", ".join(f'"{item}"' for item in items) + "]"
+
+    table = (
+        "\n[tool.mutmut]\n"
+        f"source_paths = {listed([f'src/dnekit/{module}'])}\n"
+        'also_copy = ["src", "tests"]\n'
+        "pytest_add_cli_args = "
+        + listed(
+            ["-o", "addopts=", "-p", "no:shiny-test", "-p", "no:cacheprovider", "-m", "not slow"]
+        )
+        + "\n"
+        f"pytest_add_cli_args_test_selection = {listed(tests)}\n"
+    )
+    with open(folder / "pyproject.toml", "a") as stream:
+        stream.write(table)
+
+
+def mutate(python: Path, module: str, tests: list[str]) -> dict[str, int]:
+    mutmut = [str(python), "-m", "mutmut"]
+    with tempfile.TemporaryDirectory(prefix="dnekit-mutation-", dir=ROOT.parent) as scratch:
+        folder = Path(scratch)
+        copy_of_head(folder)
+        configure(folder, module, tests)
+        env = {**os.environ, "PYTHONPATH": ""}
+        run = subprocess.run(
+            [*mutmut, "run", "--max-children", str(len(os.sched_getaffinity(0)))],
+            cwd=folder,
+            env=env,
+            capture_output=True,
+            text=True,
+        )
+        listed = subprocess.run(
+            [*mutmut, "results", "--all", "true"],
+            cwd=folder,
+            env=env,
+            capture_output=True,
+            text=True,
+        ).stdout
+        states = [line.rsplit(": ", 1)[1] for line in listed.splitlines() if ": " in line]
+        counts = {state: states.count(state) for state in ("killed", "survived", "no tests")}
+        survivors = [
+            line.split(":")[0].strip() for line in listed.splitlines() if line.endswith("survived")
+        ]
+        shown = [
+            subprocess.run(
+                [*mutmut, "show", name], cwd=folder, env=env, capture_output=True, text=True
+            ).stdout
+            for name in survivors
+        ]
+        report = ROOT / "mutation" / (module.replace("/", "_") + ".txt")
+        report.parent.mkdir(exist_ok=True)
+        report.write_text(
+            f"# {module} against {' '.join(tests)} (-m 'not slow')\n# {counts}\n\n"
+            + "\n".join(shown)
+        )
+        if run.returncode != 0 and not states:
+            raise SystemExit(
+                f"mutmut failed on {module}:\n{run.stdout[-3000:]}{run.stderr[-3000:]}"
+            )
+    return counts
+
+
+def main() -> None:
+    chosen = sys.argv[1:] or list(MODULES)
+    python = side_environment()
+    print("| module | mutants | killed | survived | not covered by its tests | score |")
+    print("|---|---|---|---|---|---|")
+    for module in chosen:
+        counts = mutate(python, module, MODULES[module])
+        tested = counts["killed"] + counts["survived"]
+        score = counts["killed"] / tested if tested else float("nan")
+        print(
+            f"| `{module}` | {sum(counts.values())} | {counts['killed']} | {counts['survived']} "
+            f"| {counts['no tests']} | {score:.0%} |",
+            flush=True,
+        )
+
+
+if __name__ == "__main__":
+    main()
