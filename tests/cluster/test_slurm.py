@@ -61,6 +61,8 @@ CLUSTER_ARGUMENTS = [
     "--configfile",
     "config/config.yaml",
 ]
+# sacct shows the jobs since midnight unless told: every job of the test cluster.
+SINCE = "2000-01-01T00:00:00"
 # The jobs made to fail: (rule, how).
 CANCELLED_RULE, KILLED_RULE = "triangle_count", "remeshing"
 
@@ -246,6 +248,21 @@ def _not_copied(folder: str, names: list[str]) -> list[str]:
     return [name for name in names if name in ("locks", "incomplete", "log", "report.html")]
 
 
+def last_job(cluster) -> int:
+    """The largest job id the cluster has given so far (0 before any)."""
+    out = cluster.command("sacct", "-X", "--noheader", "--parsable2", "-S", SINCE, "--format=JobID")
+    return max((int(line.split("_")[0]) for line in out.split()), default=0)
+
+
+def accounts_of_jobs_after(cluster, job: int) -> dict[str, str]:
+    """{job id: its account} of every job after `job`, from the cluster's accounting."""
+    out = cluster.command(
+        "sacct", "-X", "--noheader", "--parsable2", "-S", SINCE, "--format=JobID,Account"
+    )
+    pairs = (line.split("|", 1) for line in out.split())
+    return {jobid: account for jobid, account in pairs if int(jobid.split("_")[0]) > job}
+
+
 def sacct_states(cluster, job_ids: list[str]) -> dict[str, str]:
     out = cluster.command(
         "sacct", "-X", "--noheader", "--parsable2", "--format=JobID,State", "-j", ",".join(job_ids)
@@ -284,6 +301,7 @@ def test_study_on_an_accounting_cluster_survives_a_node_failure(cluster, small_s
         "--configfile",
         "config/config.yaml",
     ]
+    before = last_job(cluster)
     failure = NodeFailure(cluster, KILLED_RULE)
     failure.start()
     first = snakemake(remote, cluster.environment, *arguments)
@@ -303,9 +321,9 @@ def test_study_on_an_accounting_cluster_survives_a_node_failure(cluster, small_s
     ]
     assert reported, log[-3000:]
     assert not (remote / "results" / "summary.md").exists()
-    # Every job charged to the account given.
-    accounts = cluster.command("sacct", "-X", "--noheader", "--parsable2", "--format=Account")
-    assert set(accounts.split()) == {ACCOUNT}
+    # Every job of this test charged to the account given (the cluster's earlier jobs,
+    # the test above's, went to root's default account).
+    assert set(accounts_of_jobs_after(cluster, before).values()) == {ACCOUNT}
 
     # The node is back: the rerun completes only what is missing.
     second = snakemake(remote, cluster.environment, *arguments)
