@@ -2,10 +2,10 @@
 (`dnekit.commands.actions`, and the app's `dnekit.app.launch.run_app`).
 
 The measuring commands share the batch layer (`dnekit.commands.batch`) with the app and the
-workflow's scripts. Every command computes all its
-meshes before it writes anything, and writes its tables atomically: a bad file stops the
-command with a one-line message and no output, or, with --keep-going, is reported while the
-good files' rows are still written (exit status 1).
+workflow's scripts. Every command computes all its meshes before it writes anything, and
+writes its tables atomically: a bad file stops the command with a one-line message and no
+output, or, with --keep-going, is reported while the good files' rows are still written
+(exit status 1).
 """
 
 from __future__ import annotations
