@@ -26,18 +26,38 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 SIDE = ROOT / ".mutation-venv"
-# The modules issue 47 names, with the test files that exercise them.
-MODULES = {
-    "study/tables.py": ["tests/test_summary.py", "tests/test_registry.py", "tests/test_diet.py"],
-    "study/frames.py": ["tests/test_summary.py", "tests/test_registry.py", "tests/test_diet.py"],
-    "study/agreement.py": ["tests/test_agreement.py", "tests/test_summary.py"],
-    "inspection/check.py": ["tests/test_check.py", "tests/test_sheet.py"],
-    "mesh/topology.py": ["tests/test_topology.py", "tests/test_io.py"],
-    "prep/repair.py": ["tests/test_topology.py", "tests/test_prep.py"],
-    "commands/batch.py": ["tests/test_batch.py", "tests/test_api.py", "tests/test_cli.py"],
-    "app/runs.py": ["tests/test_app_runs.py", "tests/test_app_guard.py"],
-    "prep/hausdorff.py": ["tests/test_prep.py"],
-}
+# The modules issue 47 names.
+MODULES = (
+    "study/tables.py",
+    "study/frames.py",
+    "study/agreement.py",
+    "inspection/check.py",
+    "mesh/topology.py",
+    "prep/repair.py",
+    "commands/batch.py",
+    "app/runs.py",
+    "prep/hausdorff.py",
+)
+
+
+# A module whose names the tests import from another that re-exports them.
+REEXPORTED_BY = {"study/frames.py": "study/tables.py"}
+
+
+def tests_of(module: str) -> list[str]:
+    """The test files that name the module (its dotted path, or its name imported from its
+    folder): mutmut then runs, for each mutant, those of their tests that ran its function."""
+    import re
+
+    module = REEXPORTED_BY.get(module, module)
+    dotted = "dnekit." + module.removesuffix(".py").replace("/", ".")
+    folder, name = dotted.rsplit(".", 1)
+    imported = re.compile(rf"from {re.escape(folder)} import [^\n]*\b{name}\b")
+    return sorted(
+        str(path.relative_to(ROOT))
+        for path in (ROOT / "tests").glob("test_*.py")
+        if dotted in (text := path.read_text()) or imported.search(text)
+    )
 
 
 def side_environment() -> Path:
@@ -67,7 +87,8 @@ def copy_of_head(folder: Path) -> None:
 
 
 def configure(folder: Path, module: str, tests: list[str]) -> None:
-    """The [tool.mutmut] table of the copy: the module, its tests, pytest without xdist."""
+    """The [tool.mutmut] table of the copy: the module, its tests, pytest without xdist, and
+    what the tests read besides the code (mutmut runs them in mutants/, a copy of these)."""
 
     def listed(items):
         return "[" + ", ".join(f'"{item}"' for item in items) + "]"
@@ -75,7 +96,7 @@ def configure(folder: Path, module: str, tests: list[str]) -> None:
     table = (
         "\n[tool.mutmut]\n"
         f"source_paths = {listed([f'src/dnekit/{module}'])}\n"
-        'also_copy = ["src", "tests"]\n'
+        'also_copy = ["src", "tests", "config", "workflow", "Snakefile", "docs", "mkdocs.yml"]\n'
         "pytest_add_cli_args = "
         + listed(
             ["-o", "addopts=", "-p", "no:shiny-test", "-p", "no:cacheprovider", "-m", "not slow"]
@@ -125,7 +146,7 @@ def mutate(python: Path, module: str, tests: list[str]) -> dict[str, int]:
             f"# {module} against {' '.join(tests)} (-m 'not slow')\n# {counts}\n\n"
             + "\n".join(shown)
         )
-        if run.returncode != 0 and not states:
+        if not states:
             raise SystemExit(
                 f"mutmut failed on {module}:\n{run.stdout[-3000:]}{run.stderr[-3000:]}"
             )
@@ -138,7 +159,7 @@ def main() -> None:
     print("| module | mutants | killed | survived | not covered by its tests | score |")
     print("|---|---|---|---|---|---|")
     for module in chosen:
-        counts = mutate(python, module, MODULES[module])
+        counts = mutate(python, module, tests_of(module))
         tested = counts["killed"] + counts["survived"]
         score = counts["killed"] / tested if tested else float("nan")
         print(
