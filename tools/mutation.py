@@ -64,7 +64,7 @@ def side_environment() -> Path:
     """.mutation-venv with the `mutation` group installed, built once."""
     python = SIDE / "bin" / "python"
     wanted = tomllib.loads((ROOT / "pyproject.toml").read_text())["dependency-groups"]["mutation"]
-    stamp = SIDE / "installed"
+    stamp = SIDE / "installed-2"
     if python.is_file() and stamp.is_file() and stamp.read_text() == repr(wanted):
         return python
     subprocess.run([sys.base_prefix + "/bin/python3", "-m", "venv", str(SIDE)], check=True)
@@ -75,7 +75,8 @@ def side_environment() -> Path:
         text=True,
     ).stdout.strip()
     own_site = next((SIDE / "lib").glob("python3.*")) / "site-packages"
-    (own_site / "dnekit-environment.pth").write_text(site + "\n")
+    # addsitedir, not a bare path: .venv's own .pth files (dnekit's editable install) count.
+    (own_site / "dnekit-environment.pth").write_text(f"import site; site.addsitedir({site!r})\n")
     subprocess.run([str(python), "-m", "pip", "install", "--quiet", *wanted], check=True)
     stamp.write_text(repr(wanted))
     return python
@@ -146,10 +147,11 @@ def mutate(python: Path, module: str, tests: list[str]) -> dict[str, int]:
             f"# {module} against {' '.join(tests)} (-m 'not slow')\n# {counts}\n\n"
             + "\n".join(shown)
         )
-        if not states:
-            raise SystemExit(
-                f"mutmut failed on {module}:\n{run.stdout[-3000:]}{run.stderr[-3000:]}"
+        if not sum(counts.values()):  # mutmut stopped before any mutant: say why
+            report.write_text(
+                f"# {module}: no mutant run\n\n{run.stdout[-6000:]}{run.stderr[-6000:]}"
             )
+            counts["failed"] = f"mutmut ran no mutant (its output: {report.relative_to(ROOT)})"
     return counts
 
 
@@ -160,6 +162,9 @@ def main() -> None:
     print("|---|---|---|---|---|---|")
     for module in chosen:
         counts = mutate(python, module, tests_of(module))
+        if "failed" in counts:
+            print(f"| `{module}` | {counts['failed']} | | | | |", flush=True)
+            continue
         tested = counts["killed"] + counts["survived"]
         score = counts["killed"] / tested if tested else float("nan")
         print(
