@@ -86,6 +86,9 @@ QUIET = frozenset({"dnekit.experiments"})
 class MovedModules(importlib.abc.MetaPathFinder, importlib.abc.Loader):
     """Finds an old path, and loads it as the module at its new one."""
 
+    def __init__(self):
+        self.real_specs = {}  # old path -> the spec of its module, while it is being loaded
+
     def find_spec(self, fullname, path=None, target=None):
         if fullname not in MOVED:
             return None
@@ -101,12 +104,13 @@ class MovedModules(importlib.abc.MetaPathFinder, importlib.abc.Loader):
                 stacklevel=2,  # warnings skips importlib's own frames: the importer's line
             )
         module = importlib.import_module(new)
-        self.real_spec = module.__spec__
+        self.real_specs[spec.name] = module.__spec__
         return module
 
     def exec_module(self, module):
-        # Python gives the module the old path's spec on the way; give its own back.
-        module.__spec__ = self.real_spec
+        # Python gives the module the old path's spec on the way (named by the old path);
+        # give its own back.
+        module.__spec__ = self.real_specs.pop(module.__spec__.name)
 
 
 def install() -> None:
