@@ -135,8 +135,37 @@ def test_hausdorff_distance_of_a_lifted_vertex_is_its_height():
         assert hausdorff_distance(flat, bump, method) == pytest.approx(0.037, rel=1e-6)
         assert hausdorff_distance(bump, flat, method) == pytest.approx(0.037, rel=1e-6)
     assert hausdorff_distance(flat, flat) < 1e-15
-    with pytest.raises(ParameterError, match="choose one of sampled, meshlab"):
+    with pytest.raises(ParameterError, match="unknown Hausdorff method 'metro'; choose one of"):
         hausdorff_distance(flat, bump, "metro")
+
+
+def farthest_at_a_face_centre():
+    """A triangle and three small ones in its corners: the farthest of the triangle's
+    samples from them is its centre (0.534; the points on its edges reach 0.45)."""
+    corners = np.array([[0.0, 0, 0], [1, 0, 0], [0.5, np.sqrt(3) / 2, 0]])
+    patches = [
+        [c, c + 0.05 * (corners[(k + 1) % 3] - c), c + 0.05 * (corners[(k + 2) % 3] - c)]
+        for k, c in enumerate(corners)
+    ]
+    return Mesh(corners, [[0, 1, 2]]), Mesh(np.reshape(patches, (-1, 3)), np.arange(9).reshape(3, 3))
+
+
+def farthest_on_an_edge():
+    """A triangle over two small ones at its base's ends and one across its top: the farthest
+    point is the base's midpoint, 0.12 from the top one (inside the face, less)."""
+    a, b, c = [0.0, 0, 0], [1.0, 0, 0], [0.5, 0.3, 0]
+    patches = [a, [0.05, 0, 0], [0.05, 0.015, 0], b, [0.95, 0.015, 0], [0.95, 0, 0]]
+    patches += [[0.2, 0.12, 0], [0.8, 0.12, 0], c]
+    return Mesh([a, b, c], [[0, 1, 2]]), Mesh(patches, np.arange(9).reshape(3, 3))
+
+
+def test_meshlabs_hausdorff_distance_samples_faces_and_edges():
+    # Vertices alone would give 0.45 and 0.11: MeshLab's samples on the face and on the
+    # edges reach further (its random face samples not the centre itself).
+    triangle, corners = farthest_at_a_face_centre()
+    assert 0.47 < hausdorff_distance(triangle, corners, "meshlab") < 0.534049
+    triangle, top = farthest_on_an_edge()
+    assert hausdorff_distance(triangle, top, "meshlab") == pytest.approx(0.12, abs=1e-7)
 
 
 def test_sampled_hausdorff_distance_agrees_with_meshlabs(tooth):
@@ -212,6 +241,8 @@ def hausdorff_cases(tooth):
             Mesh(decimate(tooth, 2000).vertices + 1e4, decimate(tooth, 2000).faces),
         ),
         "itself": (tooth, tooth),
+        "farthest at a face's centre": farthest_at_a_face_centre(),
+        "farthest on an edge": farthest_on_an_edge(),
     }
 
 
@@ -222,6 +253,9 @@ def test_the_sampled_hausdorff_distance_is_every_samples_largest_exact_distance(
         expected = largest_distance_of_every_sample(first, second)
         assert hausdorff_distance(first, second) == expected, name
         assert hausdorff_distance(second, first) == expected, name
+    assert largest_distance_of_every_sample(*farthest_at_a_face_centre()) == pytest.approx(
+        np.sqrt(1 / 3) - 0.05 * np.sqrt(0.75), rel=1e-12
+    )
 
 
 def test_a_walks_bound_is_never_below_the_exact_distance_to_its_triangle():

@@ -13,6 +13,13 @@ fast tests that cover it (`-m "not slow"`; mutmut runs, for each mutant, the tes
 its function). Printed, and written to mutation/<module>.txt with every surviving mutant's
 diff: the counts (killed, survived, not covered by these tests) and the score, killed /
 (killed + survived).
+
+A survivor that cannot change a result (a conversion to the dtype an array already has, a
+tolerance that only decides how much work is done, ...) is listed, with why, in the
+module's ledger, tools/mutants/<module>.tsv: one line a mutant (its function, the line it
+removes, the line it adds, the reason or the key of a reason given at the file's top as
+`# KEY: text`). The report names every survivor not in the ledger (the work left) and
+every ledger line that no survivor matches any more (stale: the code or the tests moved).
 """
 
 from __future__ import annotations
@@ -82,6 +89,40 @@ def side_environment() -> Path:
     return python
 
 
+LEDGERS = ROOT / "tools" / "mutants"
+
+
+def survivor_key(shown: str) -> tuple[str, str, str]:
+    """(function, removed line, added line) of a mutant as `mutmut show` prints it: what
+    the ledger names it by (mutmut's numbers move whenever a function changes)."""
+    name = shown.split(":", 1)[0].removeprefix("# ").strip()
+    function = name.split("__mutmut_")[0].rsplit(".", 1)[-1]
+    function = function.removeprefix("x_").replace("ǁ", ".").strip(".")
+    lines = shown.splitlines()
+    removed = [ln[1:].strip() for ln in lines if ln.startswith("-") and not ln.startswith("---")]
+    added = [ln[1:].strip() for ln in lines if ln.startswith("+") and not ln.startswith("+++")]
+    return function, " / ".join(removed), " / ".join(added)
+
+
+def ledger_of(module: str) -> dict[tuple[str, str, str], str]:
+    """The module's ledger: each listed survivor's key and the reason it cannot change a
+    result (a `# KEY: text` line at the top gives a reason that many lines name)."""
+    path = LEDGERS / (module.replace("/", "_").removesuffix(".py") + ".tsv")
+    if not path.is_file():
+        return {}
+    reasons, ledger = {}, {}
+    for number, line in enumerate(path.read_text().splitlines(), 1):
+        if line.startswith("# ") and ": " in line and " " not in line[2:].split(":")[0]:
+            key, text = line[2:].split(": ", 1)
+            reasons[key] = text
+        elif line.strip() and not line.startswith("#"):
+            fields = line.split("\t")
+            if len(fields) != 4 or not fields[3].strip():
+                raise SystemExit(f"{path}:{number}: want function, removed, added, reason")
+            ledger[tuple(fields[:3])] = reasons.get(fields[3], fields[3])
+    return ledger
+
+
 def copy_of_head(folder: Path) -> None:
     archive = subprocess.run(["git", "archive", "HEAD"], cwd=ROOT, check=True, capture_output=True)
     subprocess.run(["tar", "-x", "-C", str(folder)], input=archive.stdout, check=True)
@@ -141,11 +182,20 @@ def mutate(python: Path, module: str, tests: list[str]) -> dict[str, int]:
             ).stdout
             for name in survivors
         ]
+        ledger = ledger_of(module)
+        keys = [survivor_key(text) for text in shown]
+        open_ = [text for text, key in zip(shown, keys, strict=True) if key not in ledger]
+        stale = sorted(set(ledger) - set(keys))
+        counts["explained"] = len(shown) - len(open_)
         report = ROOT / "mutation" / (module.replace("/", "_") + ".txt")
         report.parent.mkdir(exist_ok=True)
         report.write_text(
-            f"# {module} against {' '.join(tests)} (-m 'not slow')\n# {counts}\n\n"
-            + "\n".join(shown)
+            f"# {module} against {' '.join(tests)} (-m 'not slow')\n# {counts}\n"
+            + "".join(f"# stale ledger line: {' | '.join(key)}\n" for key in stale)
+            + "\n# survivors not in the ledger (function, removed, added, then the diff):\n"
+            + "".join(
+                "\n# " + "\t".join(survivor_key(text)) + "\n" + text for text in open_
+            )
         )
         if not sum(counts.values()):  # mutmut stopped before any mutant: say why
             report.write_text(
@@ -158,17 +208,21 @@ def mutate(python: Path, module: str, tests: list[str]) -> dict[str, int]:
 def main() -> None:
     chosen = sys.argv[1:] or list(MODULES)
     python = side_environment()
-    print("| module | mutants | killed | survived | not covered by its tests | score |")
-    print("|---|---|---|---|---|---|")
+    print(
+        "| module | mutants | killed | survived | of them listed as harmless "
+        "| not covered by its tests | score |"
+    )
+    print("|---|---|---|---|---|---|---|")
     for module in chosen:
         counts = mutate(python, module, tests_of(module))
         if "failed" in counts:
-            print(f"| `{module}` | {counts['failed']} | | | | |", flush=True)
+            print(f"| `{module}` | {counts['failed']} | | | | | |", flush=True)
             continue
         tested = counts["killed"] + counts["survived"]
         score = counts["killed"] / tested if tested else float("nan")
         print(
-            f"| `{module}` | {sum(counts.values())} | {counts['killed']} | {counts['survived']} "
+            f"| `{module}` | {counts['killed'] + counts['survived'] + counts['no tests']} "
+            f"| {counts['killed']} | {counts['survived']} | {counts['explained']} "
             f"| {counts['no tests']} | {score:.0%} |",
             flush=True,
         )
