@@ -18,7 +18,7 @@ import layers  # noqa: E402
 GRAPH = layers.import_graph()
 # What `import dnekit` and `dnekit --help` never load (the command line may load SciPy,
 # which the metrics' registry imports).
-HEAVY = ("pymeshlab", "plotly", "shiny", "numba", "matplotlib")
+HEAVY = ("pymeshlab", "plotly", "shiny", "numba", "matplotlib", "dendropy")
 
 
 def test_every_import_goes_down_a_layer_or_stays_in_its_folder():

@@ -147,7 +147,9 @@ def farthest_at_a_face_centre():
         [c, c + 0.05 * (corners[(k + 1) % 3] - c), c + 0.05 * (corners[(k + 2) % 3] - c)]
         for k, c in enumerate(corners)
     ]
-    return Mesh(corners, [[0, 1, 2]]), Mesh(np.reshape(patches, (-1, 3)), np.arange(9).reshape(3, 3))
+    return Mesh(corners, [[0, 1, 2]]), Mesh(
+        np.reshape(patches, (-1, 3)), np.arange(9).reshape(3, 3)
+    )
 
 
 def farthest_on_an_edge():

@@ -193,9 +193,7 @@ def mutate(python: Path, module: str, tests: list[str]) -> dict[str, int]:
             f"# {module} against {' '.join(tests)} (-m 'not slow')\n# {counts}\n"
             + "".join(f"# stale ledger line: {' | '.join(key)}\n" for key in stale)
             + "\n# survivors not in the ledger (function, removed, added, then the diff):\n"
-            + "".join(
-                "\n# " + "\t".join(survivor_key(text)) + "\n" + text for text in open_
-            )
+            + "".join("\n# " + "\t".join(survivor_key(text)) + "\n" + text for text in open_)
         )
         if not sum(counts.values()):  # mutmut stopped before any mutant: say why
             report.write_text(

@@ -246,3 +246,59 @@ def run_synth(args) -> int:
         sheet = synthetic_sample(args.output, args.seed, args.individuals, args.faces)
         print(f"{sheet}: synthetic sample sheet", file=sys.stderr)
     return 0
+
+
+def run_compare(args) -> int:
+    """Group effects with the phylogeny (`dnekit.study.compare`): the table of every trait,
+    with --contrasts the pairs' and with --record the run record, all written or none."""
+    import shlex
+    import warnings
+
+    from ..study.compare import compare, read_trait_table
+    from ..study.trees import TreeWarning
+
+    table = read_trait_table(args.table, args.sheet)
+    traits = [t.strip() for t in args.traits.split(",")] if args.traits else None
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", TreeWarning)
+        result, pairs, matched = compare(
+            table, args.tree, args.taxon, args.group, traits, args.permutations, args.seed
+        )
+    for warning in caught:
+        print(f"dnekit: warning: {warning.message}", file=sys.stderr)
+    if matched["missing"]:
+        print(
+            f"dnekit: warning: {len(matched['missing'])} taxa of {args.table} are not in the "
+            f"tree and are left out: {', '.join(map(str, matched['missing']))}",
+            file=sys.stderr,
+        )
+    unused = matched["unused"]
+    if unused:
+        shown = ", ".join(unused[:20]) + (
+            f" and {len(unused) - 20} more" if len(unused) > 20 else ""
+        )
+        print(f"dnekit: {len(unused)} tips of the tree have no specimens (pruned): {shown}",
+              file=sys.stderr)  # fmt: skip
+    extra = []
+    if args.contrasts is not None:
+        extra.append((args.contrasts, batch.csv_bytes(pairs.to_dict("records"))))
+    if args.record is not None:
+        left_out = (*_NOT_SETTINGS, "table", "tree", "contrasts", "action")
+        settings = {
+            k: str(v) if isinstance(v, Path) else v
+            for k, v in vars(args).items()
+            if k not in left_out
+        }
+        files = [str(p) for p in (args.table, args.tree, args.sheet) if p is not None]
+        record = batch.run_record(
+            files, {}, settings, [shlex.join(["dnekit", *args.command_words])]
+        )
+        record["phylogeny"] = matched
+        extra.append((args.record, batch.record_bytes(record)))
+    batch.write_table(result.to_dict("records"), args.output, extra)
+    print(
+        f"{args.output}: {len(result)} traits over {len(matched['taxa'])} taxa "
+        f"({result['n_specimens'].iloc[0]} specimens)",
+        file=sys.stderr,
+    )
+    return 0

@@ -14,7 +14,7 @@ from pathlib import Path
 from ..metrics import METRICS, RFI_PRESETS, Metric
 from ..presets import JS_MODES, MAP_LAYERS, MAP_VIEWS, OPC_PRESETS, ORIENTATIONS, VIEW_METRICS, real
 from ..provenance import __version__
-from . import options, parser_app, parser_prep
+from . import options, parser_app, parser_compare, parser_prep
 
 SPREADSHEET_SAFE_HELP = (
     "write a text cell that begins with =, +, -, @, a tab or a carriage return after an "
@@ -60,6 +60,7 @@ def build_parser() -> argparse.ArgumentParser:
         _view_command,
         parser_prep.prep_commands,
         parser_prep.synth_commands,
+        parser_compare.compare_command,
         parser_app.app_command,
     ):
         add(commands, common)
