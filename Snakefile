@@ -23,6 +23,7 @@ include: "workflow/rules/common.smk"
 include: "workflow/rules/synthetic.smk"
 include: "workflow/rules/prepare.smk"
 include: "workflow/rules/experiments.smk"
+include: "workflow/rules/phylogeny.smk"
 include: "workflow/rules/tables.smk"
 include: "workflow/rules/figures.smk"
 
@@ -40,6 +41,7 @@ localrules:
 rule all:
     input:
         TABLES,
+        PHYLOGENY_OUTPUTS,
         "results/specimen_checks.csv",
         "results/summary.md",
         expand("results/figures/{name}.png", name=FIGURES),

@@ -23,6 +23,7 @@ nav:
   - Configuration: configuration.md
   - The paper and this reproduction: paper.md
   - Diet inference: diet.md
+  - Diet with the phylogeny: phylogeny.md
   - Clusters: clusters.md
   - Performance: performance.md
   - Architecture: architecture.md

@@ -80,3 +80,19 @@ diet_inference:
   bootstrap: 100            # bootstrap samples over specimens for the choice of eps
   choose_by: bic            # the criterion whose eps model (a) uses: aic, bic or loo_accuracy
   validation: leave_one_out # or leave_one_genus_out: no genus predicted from itself
+
+# Beyond the paper: the diet comparison with the phylogeny (docs/phylogeny.md): PGLS, Pagel's
+# lambda, Blomberg's K and the phylogenetic ANOVA over genus means, on the seven genera cut
+# from the 10kTrees consensus tree (config/trees/README.md).
+phylogeny:
+  tree: config/trees/platyrrhini_10ktrees_genera.nwk
+  taxon: genus
+  names:                    # the synthetic genera stand for their living namesakes
+    synthetic_alouatta: Alouatta
+    synthetic_ateles: Ateles
+    synthetic_brachyteles: Brachyteles
+    synthetic_callicebus: Callicebus
+    synthetic_chiropotes: Chiropotes
+    synthetic_pithecia: Pithecia
+    synthetic_saimiri: Saimiri
+  permutations: 1000

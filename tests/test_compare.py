@@ -60,7 +60,8 @@ def test_one_row_a_trait_with_every_method(tmp_path, capsys):
     groups = ["f", "f", "g", "g", "g", "h", "h"]
     assert float(dne["anova_f"]) == pytest.approx(one_way_anova(means, groups)[0], rel=1e-12)
     assert float(dne["pgls_bm_p"]) < 0.01 and 0 <= float(dne["lambda"]) <= 1
-    assert float(dne["blomberg_k_p"]) * 201 == pytest.approx(round(float(dne["blomberg_k_p"]) * 201))
+    shuffles_reaching_k = float(dne["blomberg_k_p"]) * 201  # (1 + reaching) / (1 + 200)
+    assert shuffles_reaching_k == pytest.approx(round(shuffles_reaching_k))
     assert list(next(csv.DictReader(open(pairs)))) == list(PAIR_COLUMNS)
     saved = json.loads(record.read_text())
     assert saved["phylogeny"]["missing"] == ["Notagenus"]

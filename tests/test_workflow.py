@@ -99,6 +99,9 @@ def test_tables_are_written_and_byte_identical(studies):
             "protocol_cv.csv",
             "remeshing_quality.csv",
             "remeshing_quality_transfers.csv",
+            "phylo_diet.csv",
+            "phylo_signal.csv",
+            "phylo_taxa.csv",
         ]
     )
     for name in names:
@@ -142,6 +145,42 @@ def test_claims_are_computed_from_the_tables(studies):
     row = found.set_index("claim_id").loc["per_tooth_cv_remeshing_ariadne_0.08"]
     assert row.n_tested == 7 and row.n_holding == (cv["ariadne_0.08"] < cv.dne).sum()
     assert row.holds == ("yes" if row.n_holding == 7 else "no")
+
+
+def test_the_diet_comparison_knows_the_tree(studies):
+    from dnekit.study.compare import COLUMNS
+    from dnekit.study.phylo_diet import SIGNAL_COLUMNS
+
+    results = studies[0] / "results"
+    compared = pd.read_csv(results / "phylo_diet.csv")
+    anova = pd.read_csv(results / "anova.csv")
+    assert list(compared.columns) == list(COLUMNS)
+    assert list(pd.read_csv(results / "phylo_signal.csv").columns) == list(SIGNAL_COLUMNS)
+    # Every metric and bandwidth of the diet table, over the genera the tree has: Saimiri,
+    # the sample's one insectivore, is left out (a diet of one genus has nothing to test).
+    assert sorted(compared.trait) == sorted(anova.metric)
+    assert set(compared.n_taxa) == {6} and set(compared.n_groups) == {3}
+    taxa = pd.read_csv(results / "phylo_taxa.csv")
+    assert sorted(taxa.genus) == ["Alouatta", "Ateles", "Brachyteles", "Callicebus",
+                                  "Chiropotes", "Pithecia"]  # fmt: skip
+    # The genus means' ANOVA recomputed from the means themselves.
+    from dnekit.study.phylo import one_way_anova
+
+    row = compared.set_index("trait").loc["dne"]
+    assert row.anova_f == pytest.approx(one_way_anova(taxa.dne.to_numpy(), list(taxa.diet))[0])
+    assert 0 <= row["lambda"] <= 1 and 0 < row.blomberg_k_p <= 1 and 0 < row.phylo_anova_p <= 1
+    tree = (results / "phylo_tree.nwk").read_text()
+    assert "Saimiri" not in tree and tree.count(",") == 5
+    claims = pd.read_csv(results / "claims.csv").set_index("claim_id")
+    significant = set(anova.metric[anova.p < 0.05]) & set(compared.trait)
+    for column in ("pgls_bm", "pgls_lambda"):
+        claim = claims.loc[f"anova_survives_phylogeny_{column}"]
+        tested = compared[compared.trait.isin(significant) & compared.trait.str.match(
+            r"ariadne_|dne$|rfi$|opcr$")]  # fmt: skip
+        assert claim.n_tested == len(tested)
+        assert claim.n_holding == (tested[f"{column}_p"] < 0.05).sum()
+    summary = (results / "summary.md").read_text()
+    assert "## Beyond the paper: diet with the phylogeny" in summary
 
 
 def test_correspondence_remeshing_uses_the_panel_of_donors(studies):
@@ -384,6 +423,7 @@ def test_figures_and_report(studies):
             "robustness",
             "protocol_agreement",
             "remeshing_quality",
+            "phylo_diet",
         )
     )
     for name in figures:

@@ -33,3 +33,11 @@ experiments:
   # three times; Morley & Berthaume's measures the 20,000-face mesh as it is).
   protocols: {names: [shan2019, devries2024], reference: shan2019, bandwidths: [0.08]}
 diet_inference: {components: 2, bootstrap: 20, choose_by: bic, validation: leave_one_out}
+phylogeny:
+  tree: config/trees/platyrrhini_10ktrees_genera.nwk
+  taxon: genus
+  names: {synthetic_alouatta: Alouatta, synthetic_ateles: Ateles,
+          synthetic_brachyteles: Brachyteles, synthetic_callicebus: Callicebus,
+          synthetic_chiropotes: Chiropotes, synthetic_pithecia: Pithecia,
+          synthetic_saimiri: Saimiri}
+  permutations: 200

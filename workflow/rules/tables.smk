@@ -18,6 +18,7 @@ rule specimen_table:
 rule tables:
     input:
         **every_experiment_output(),
+        **({"phylo_diet": "results/phylo_diet.csv"} if PHYLOGENY else {}),
         sin=expand(
             "results/experiments/sin_surface/synthetic_sin_surfaces_{construction}.csv",
             construction=SIN_CONSTRUCTIONS,

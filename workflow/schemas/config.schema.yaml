@@ -17,6 +17,33 @@ properties:
       bootstrap: {type: integer, minimum: 0}
       choose_by: {type: string, enum: [aic, bic, loo_accuracy]}
       validation: {type: string, enum: [leave_one_out, leave_one_genus_out]}
+  phylogeny:
+    type: object
+    description: >-
+      the diet comparison with a tree (results/phylo_diet.csv, results/phylo_signal.csv;
+      docs/phylogeny.md); left out, the study makes none
+    required: [tree]
+    additionalProperties: false
+    properties:
+      tree: {type: string, description: a Newick or Nexus file with branch lengths}
+      taxon:
+        type: string
+        enum: [genus]
+        default: genus
+        description: >-
+          the sample sheet's column whose values are the tree's tips or their genera (the
+          sheet has no species column; `dnekit compare --taxon` takes any column of a table)
+      names:
+        type: object
+        description: the sheet's taxa renamed to the tree's (a sheet's label -> a tip or a genus)
+        additionalProperties: {type: string}
+        default: {}
+      permutations:
+        type: integer
+        minimum: 0
+        maximum: 100000
+        default: 1000
+        description: shuffles for Blomberg's K and Brownian simulations for the phylogenetic ANOVA
   seed: {type: integer}
   specimens:
     type: object

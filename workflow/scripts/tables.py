@@ -47,6 +47,7 @@ with workflow_job(snakemake, "tables") as log:
         for experiment in claims.PAPER_PERTURBATIONS
         if (cv := results.get(f"supplementary_cv_{experiment}")) is not None
     }
+    phylo_diet = pd.read_csv(inputs.phylo_diet) if hasattr(inputs, "phylo_diet") else None
     results["claims"] = claims.all_claims(
         teeth_cv,
         table1,
@@ -56,6 +57,7 @@ with workflow_job(snakemake, "tables") as log:
         results["anova"],
         tukey,
         paper,
+        phylo_diet,
     )
     ours = {
         "table1": table1,
@@ -84,6 +86,7 @@ with workflow_job(snakemake, "tables") as log:
         provenance.provenance(snakemake.params.config_hash),
         pd.read_csv(inputs.excluded, dtype=str, keep_default_na=False),
         contrast,
+        phylo_diet,
     )
     out = {Path(path).name: Path(path) for path in snakemake.output}
     files = [(out["summary.md"], page.encode())]

@@ -293,7 +293,7 @@ def run_compare(args) -> int:
         record = batch.run_record(
             files, {}, settings, [shlex.join(["dnekit", *args.command_words])]
         )
-        record["phylogeny"] = matched
+        record["phylogeny"] = {k: v for k, v in matched.items() if k not in ("means", "phylogeny")}
         extra.append((args.record, batch.record_bytes(record)))
     batch.write_table(result.to_dict("records"), args.output, extra)
     print(

@@ -266,6 +266,35 @@ def anova_significant(anova: pd.DataFrame) -> dict:
     )
 
 
+# The phylogenetic tests of the diet claim, by the column of results/phylo_diet.csv.
+PHYLO_TESTS = {"pgls_bm_p": "Brownian motion", "pgls_lambda_p": "Pagel's lambda"}
+
+
+def anova_survives_phylogeny(anova: pd.DataFrame, phylo_diet: pd.DataFrame) -> list[dict]:
+    """For each PGLS of results/phylo_diet.csv: of the metrics whose one-way ANOVA on diet
+    gives p < 0.05 (the paper's claim), those whose diet effect stays p < 0.05 over genus
+    means with the tree."""
+    significant = anova.metric[(anova.p < SIGNIFICANCE) & anova.metric.isin(_claimed(anova.metric))]
+    rows = []
+    for column, model in PHYLO_TESTS.items():
+        tested = phylo_diet[phylo_diet.trait.isin(significant)]
+        kept = tested.trait[tested[column] < SIGNIFICANCE].tolist()
+        lost = tested.trait[~(tested[column] < SIGNIFICANCE)].tolist()
+        rows.append(
+            _row(
+                f"anova_survives_phylogeny_{column.removesuffix('_p')}",
+                f"Each diet effect the ANOVA finds survives the phylogeny (PGLS of genus means "
+                f"under {model}, p < 0.05)",
+                "not tested (the paper's ANOVA treats specimens as independent)",
+                f"{len(kept)} of {len(tested)} metrics"
+                + (f" (lost: {', '.join(lost)})" if lost else ""),
+                len(kept),
+                len(tested),
+            )
+        )
+    return rows
+
+
 def tukey_separation(tukey: pd.DataFrame, published: dict | None = None) -> dict:
     """At eps >= 0.08, ariaDNE separates Fo-Fr, Fo-H and Fr-H (Tukey p < 0.05).
 
@@ -337,11 +366,14 @@ def all_claims(
     anova: pd.DataFrame,
     tukey: pd.DataFrame,
     published: dict | None = None,
+    phylo_diet: pd.DataFrame | None = None,
 ) -> pd.DataFrame:
     """Every claim, those that do not hold first (then those that hold, then those not
     applicable), in a stable order within each group.
 
-    `cv_tables` maps experiment -> supplementary CV table of the teeth.
+    `cv_tables` maps experiment -> supplementary CV table of the teeth; `phylo_diet`
+    (results/phylo_diet.csv, where the study has a tree) adds whether the diet effects
+    survive the phylogeny.
     """
     rows = []
     for experiment in PAPER_PERTURBATIONS:
@@ -360,6 +392,8 @@ def all_claims(
         tukey_separation(tukey, published),
         no_metric_separates_fo_i(tukey),
     ]
+    if phylo_diet is not None:
+        rows += anova_survives_phylogeny(anova, phylo_diet)
     groups = sorted({split_table1_column(c)[1] for c in table1.columns} - {TEETH})
     for suffix in groups:
         for experiment in ("remeshing", "noise"):

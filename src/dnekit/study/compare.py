@@ -118,6 +118,8 @@ def numeric_traits(table: pd.DataFrame, exclude) -> list[str]:
 
 def _check_groups(means: pd.DataFrame, group: str) -> None:
     sizes = means.groupby(group).size()
+    if len(sizes) == 0:
+        raise CompareError(f"no taxon with a {group} is in the tree")
     if len(sizes) < 2:
         raise CompareError(f"every taxon in the tree is in one {group} group ({sizes.index[0]})")
     alone = [f"{g} ({means.index[means[group] == g][0]})" for g, n in sizes.items() if n < 2]
@@ -137,11 +139,14 @@ def compare(
     traits=None,
     permutations: int = 1000,
     seed: int = 0,
+    drop_lone_groups: bool = False,
 ) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
     """The comparison table (one row a trait, `COLUMNS`), the contrasts of every pair of
     traits (`PAIR_COLUMNS`) and what was matched ({"missing": taxa of the table that the
     tree lacks, "unused": tips without specimens, "taxa": those compared, "tree": the
-    pruned tree in Newick})."""
+    pruned tree in Newick and as a `Phylogeny`, "means": the taxon means compared,
+    "dropped": {group: taxon} of the groups of one taxon, left out with
+    `drop_lone_groups`, which are otherwise an error})."""
     if group not in table.columns:
         raise CompareError(f"the table has no column {group!r} (it has {_names(table.columns)})")
     # A specimen of unknown group (a fossil's diet) is not in the comparison.
@@ -159,6 +164,15 @@ def compare(
     except TreeError as error:
         raise CompareError(str(error)) from None
     means = means.loc[list(phylogeny.taxa)]
+    dropped = {}
+    if drop_lone_groups:
+        sizes = means.groupby(group).size()
+        lone = means[means[group].isin(sizes.index[sizes == 1])]
+        dropped = dict(zip(lone[group], lone.index, strict=True))
+        if dropped:
+            kept = [t for t in phylogeny.taxa if t not in lone.index]
+            phylogeny, _ = tree_of_taxa(tree_path, kept)
+            means = means.loc[list(phylogeny.taxa)]
     _check_groups(means, group)
     constant = [t for t in traits if np.ptp(means[t].to_numpy(dtype=float)) == 0]
     if constant:
@@ -173,7 +187,8 @@ def compare(
         row["n_specimens"] = int(means["n_specimens"].sum())
     pairs = _pairs(phylogeny, means, traits)
     matched = {"missing": match.missing, "unused": match.unused, "taxa": list(phylogeny.taxa),
-               "tree": phylogeny.newick}  # fmt: skip
+               "tree": phylogeny.newick, "dropped": dropped, "means": means,
+               "phylogeny": phylogeny}  # fmt: skip
     return (
         pd.DataFrame(rows, columns=list(COLUMNS)),
         pd.DataFrame(pairs, columns=PAIR_COLUMNS),

@@ -218,16 +218,20 @@ def summary_markdown(
     provenance_line: str,
     excluded: pd.DataFrame | None = None,
     remeshing_contrast: dict | None = None,
+    phylo_diet: pd.DataFrame | None = None,
 ) -> str:
     """The whole page. `tables` is `dnekit.study.tables.study_tables`'s; `diet` holds the rule
     diet_inference's tables (chosen, accuracy, by_metric, predictions); `excluded` the
-    specimens of the sheet the study left out (specimen_id, path, problems), first."""
+    specimens of the sheet the study left out (specimen_id, path, problems), first;
+    `phylo_diet` the diet comparison with the tree (results/phylo_diet.csv), where there is
+    one."""
     lines = [
         *_opening(tables, findings, specimens, config, provenance_line, excluded),
         *_quality_section(tables, remeshing_contrast),
         *_paper_tables(tables, beside, config),
         *_protocol_section(tables),
         *_beyond_the_paper(specimens, diet),
+        *_phylogeny_section(tables["anova"], phylo_diet, config),
         published_note,
     ]
     return "\n".join(lines) + "\n"
@@ -342,4 +346,54 @@ def _beyond_the_paper(specimens, diet) -> list[str]:
         "Specimens of unknown diet (results/diet_inference.csv; one row per model):",
         "",
         markdown(predictions) if len(predictions) else "None in this study.\n",
+    ]
+
+
+def _phylogeny_section(anova: pd.DataFrame, phylo_diet, config: dict) -> list[str]:
+    """Each metric's diet effect over specimens (the paper's ANOVA) beside the same over
+    genus means with the tree, and whether it survives it."""
+    if phylo_diet is None:
+        return []
+    significance = 0.05
+    by_metric = anova.set_index("metric").p
+    table = pd.DataFrame(
+        {
+            "metric": phylo_diet.trait,
+            "anova_p (specimens)": phylo_diet.trait.map(by_metric),
+            "anova_p (genus means)": phylo_diet.anova_p,
+            "pgls_bm_p": phylo_diet.pgls_bm_p,
+            "pgls_lambda_p": phylo_diet.pgls_lambda_p,
+            "lambda": phylo_diet["lambda"],
+            "blomberg_k": phylo_diet.blomberg_k,
+            "blomberg_k_p": phylo_diet.blomberg_k_p,
+            "phylo_anova_p": phylo_diet.phylo_anova_p,
+            "survives (BM, lambda)": [
+                "/".join("yes" if p < significance else "no" for p in pair)
+                if specimens < significance
+                else "not significant"
+                for specimens, pair in zip(
+                    phylo_diet.trait.map(by_metric),
+                    zip(phylo_diet.pgls_bm_p, phylo_diet.pgls_lambda_p, strict=True),
+                    strict=True,
+                )
+            ],
+        }
+    )
+    settings = config.get("phylogeny", {})
+    n_taxa = int(phylo_diet.n_taxa.iloc[0]) if len(phylo_diet) else 0
+    return [
+        "## Beyond the paper: diet with the phylogeny",
+        "",
+        f"Over the means of {n_taxa} genera with the tree {settings.get('tree')} "
+        "(results/phylo_diet.csv, results/phylo_signal.csv; docs/phylogeny.md): the "
+        "ordinary one-way ANOVA of genus means beside PGLS of metric ~ diet by GLS with the "
+        "tree's Brownian covariance and at the maximum-likelihood Pagel's lambda (F tests of "
+        "diet), each metric's phylogenetic signal (Pagel's lambda; Blomberg's K with a "
+        f"permutation p over {settings.get('permutations', 1000)} shuffles) and Garland et "
+        "al.'s phylogenetic ANOVA by Brownian simulation. A diet of one genus is left out "
+        "(logs/phylogeny.log). 'survives' answers, for each diet effect the paper's ANOVA "
+        "of specimens finds (p < 0.05), whether the PGLS keeps it (p < 0.05). With a "
+        "handful of genera these tests have little power (docs/phylogeny.md).",
+        "",
+        markdown(table),
     ]
