@@ -83,7 +83,7 @@ def test_one_row_a_trait_with_every_method(tmp_path, capsys):
          "taxa whose specimens are in different diet groups: Alouatta (folivore and hard-object)"),
         ([r if r[0] != "Ateles" else ("Ateles", "other", 1, 1) for r in ROWS], (),
          "diet groups with one taxon in the tree cannot be compared: other (Ateles)"),
-        ([(g, d, a, 0.5) for g, d, a, _ in ROWS], (),
+        ([(g, d, a, 0.5) for g, d, a, _ in ROWS], ("--traits", "dne,rfi"),
          "traits with one value over every taxon: rfi"),
         ([r if r[0] != "Saimiri" else ("Saimiri", "frugivore", "nan", 1) for r in ROWS], (),
          "dne is missing (NaN) for taxa Saimiri"),
@@ -95,6 +95,13 @@ def test_bad_input_is_one_line_naming_it_and_writes_nothing(tmp_path, capsys, ro
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 1 and not out.exists()
     assert err[-1].startswith("dnekit: error: ") and message in err[-1], err
+
+
+def test_by_default_a_column_of_one_value_is_left_out_and_said(tmp_path, capsys):
+    code, out = compare(tmp_path, table(tmp_path, [(g, d, a, 0.5) for g, d, a, _ in ROWS]))
+    assert code == 0
+    assert [r["trait"] for r in csv.DictReader(open(out))] == ["dne"]
+    assert "columns of one value, not compared: rfi" in capsys.readouterr().err
 
 
 def test_a_missing_column_and_a_bad_tree_are_named(tmp_path, capsys):

@@ -368,3 +368,91 @@ def test_another_origin_cannot_open_a_session_beside_the_users_tab(browser, tmp_
         evil.shutdown()
         log = app.stop()
     assert "Traceback" not in log, log[-3000:]
+
+
+# The real teeth of tests/data/phylo/real_traits.tsv: their genera, and leaves or not.
+COMPARED = {
+    "Cercocebus_atys_89373.ply": ("Cercocebus", "frugivore"),
+    "Cercopithecus_mitis_452554.ply": ("Cercopithecus", "frugivore"),
+    "Colobus_guereza_1938-9-9-4.ply": ("Colobus", "folivore"),
+    "Theropithecus_gelada_1963-58.ply": ("Theropithecus", "folivore"),
+    "molar_Tooth.ply": ("Chlorocebus", "frugivore"),
+    "callicebus_ariadne.ply": ("Callicebus", "frugivore"),
+}
+TREE = Path(__file__).resolve().parents[1] / "data" / "trees" / "10kTrees_Primates_v3_consensus.nex"
+
+
+def test_the_groups_are_compared_with_a_tree_as_the_command_compares_them(browser, tmp_path):  # noqa: F811
+    """Six real teeth measured, their genera and diets from a sample sheet, the 10kTrees
+    tree added: the comparison shown and downloaded is `dnekit compare`'s on the downloaded
+    table and the sheet, byte for byte, and its run record names the tree and the taxa."""
+    meshes = tmp_path / "meshes"
+    meshes.mkdir()
+    for name in COMPARED:
+        shutil.copy(data_mesh(name), meshes / name)
+    sheet = tmp_path / "specimens.tsv"
+    sheet.write_text(
+        "specimen_id\tpath\tgenus\tdiet\n"
+        + "".join(f"s{k}\tteeth/{n}\t{g}\t{d}\n" for k, (n, (g, d)) in enumerate(COMPARED.items()))
+    )
+    app = App(tmp_path / "settings.json")
+    try:
+        context, page, seen = open_page(browser, app)
+        page.set_input_files("#meshes", [str(meshes / n) for n in COMPARED])
+        page.wait_for_function(
+            "document.querySelectorAll('#files tbody tr').length == 6", timeout=60_000
+        )
+        page.select_option("#orient", "cervix")
+        page.click("#run")
+        page.wait_for_function(
+            "document.querySelector('#progress').textContent.startsWith('Done')", timeout=180_000
+        )
+        page.click("#compare")  # nothing to compare with yet: said
+        page.wait_for_function(
+            "document.querySelector('#app-message').textContent.includes('add a tree first')"
+        )
+        page.select_option("#sheet_column", "diet")
+        page.set_input_files("#sheet", str(sheet))
+        page.wait_for_function(
+            "document.querySelector('#app-message').textContent.includes('6 of 6 files matched')"
+        )
+        page.set_input_files("#tree", str(TREE))
+        page.wait_for_function(
+            "document.querySelector('#app-message').textContent.includes('Tree 10kTrees')"
+        )
+        page.fill("#permutations", "200")
+        page.click("#compare")
+        page.wait_for_function(
+            "!['Comparing', 'Add a tree'].some(t => "
+            "document.querySelector('#compare_progress').textContent.startsWith(t))",
+            timeout=60_000,
+        )
+        assert page.text_content("#compare_progress") == "Compared over 6 taxa of the tree."
+        page.wait_for_function(
+            "document.querySelectorAll('#phylo_results tbody tr').length > 0", timeout=20_000
+        )
+        shown = page.locator("#phylo_results tbody tr")
+        table = downloaded(page, "#download_csv")
+        compared = downloaded(page, "#download_phylo_csv")
+        record = json.loads(downloaded(page, "#download_phylo_record"))
+        assert shown.count() == len(compared.decode().splitlines()) - 1 > 3
+        page.screenshot(path=str(ARTEFACTS / "app_phylogeny.png"), full_page=True)
+        assert seen["errors"] == [] and seen["requests"] == []
+        context.close()
+    finally:
+        log = app.stop()
+    assert "Traceback" not in log, log[-3000:]
+    (tmp_path / "metrics.csv").write_bytes(table)
+    done = subprocess.run(
+        [sys.executable, "-m", "dnekit.cli", "compare", "metrics.csv", "--sheet", str(sheet),
+         "--tree", str(TREE), "--taxon", "genus", "--group", "diet", "--permutations", "200",
+         "--output", "command.csv"],
+        cwd=tmp_path, capture_output=True, text=True,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert (tmp_path / "command.csv").read_bytes() == compared
+    phylogeny = record["phylogeny"]
+    assert phylogeny["tree"] == TREE.name and phylogeny["tree_sha256"] == sha256_of(TREE)
+    assert phylogeny["taxon_of_file"] == {n: g for n, (g, _) in COMPARED.items()}
+    assert sorted(phylogeny["taxa"]) == sorted(g for g, _ in COMPARED.values())
+    assert phylogeny["permutations"] == 200 and phylogeny["missing"] == []

@@ -144,13 +144,20 @@ def groups_from_sheet(state: Session, info, column: str) -> None:
         for p, g in zip(sheet.path, sheet[column], strict=True)
     }
     by_id = dict(zip(sheet.specimen_id, sheet[column], strict=True))
+    rows_by_name = {Path(str(p).replace("\\", "/")).name: k for k, p in enumerate(sheet.path)}
+    rows_by_id = {s: k for k, s in enumerate(sheet.specimen_id)}
     groups, matched = dict(state.groups.get()), 0
+    rows = dict(state.sheet_rows.get())
     for name in state.added.get():
         given = state.given.get(name, name)
         found = by_name.get(given, by_id.get(Path(given).stem))
         if found is not None:
             groups[name], matched = str(found), matched + 1
+        k = rows_by_name.get(given, rows_by_id.get(Path(given).stem))
+        if k is not None:  # the sheet's other columns (the taxa of a comparison with a tree)
+            rows[name] = {c: str(sheet[c].iloc[k]) for c in ("genus", "diet")}
     state.groups.set(groups)
+    state.sheet_rows.set(rows)
     total = len(state.added.get())
     state.say(
         f"Groups ({column}) from the sample sheet {given}: {matched} of {total} files matched."

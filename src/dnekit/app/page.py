@@ -12,6 +12,8 @@ from .jobs import PLOT_KINDS
 MESH_SUFFIXES = (".ply", ".obj", ".stl", ".off")
 SHEET_SUFFIXES = (".tsv", ".csv", ".txt")
 GROUP_COLUMNS = ("diet", "genus")
+TREE_SUFFIXES = (".nwk", ".newick", ".tre", ".tree", ".treefile", ".nex", ".nexus", ".txt")
+TAXON_COLUMNS = ("genus",)  # the sample sheet's column of a comparison's taxa
 DEFAULT_DIGITS = 6
 
 
@@ -111,6 +113,36 @@ def _results():
         ui.div(
             ui.download_button("download_plot_png", "Plot (PNG)"),
             ui.download_button("download_plot_svg", "Plot (SVG)"),
+            class_="d-flex gap-2",
+        ),
+        *_phylogeny(),
+    ]
+
+
+def _phylogeny():
+    """The groups compared over taxon means with a tree (`dnekit compare`)."""
+    from shiny import ui
+
+    return [
+        ui.h4("Groups with the phylogeny"),
+        ui.p(
+            "The groups of the files' grid compared over taxon means with a tree: ANOVA, PGLS "
+            "(Brownian, Pagel's lambda), Blomberg's K, the phylogenetic ANOVA. The taxa come "
+            "from the sample sheet.",
+            class_="text-muted small",
+        ),
+        ui.div(
+            ui.input_file("tree", "Tree (Newick or Nexus)", accept=list(TREE_SUFFIXES)),
+            ui.input_select("taxon_column", "the sheet's taxon column", list(TAXON_COLUMNS)),
+            ui.input_numeric("permutations", "permutations", 1000, min=0, max=100_000),
+            ui.input_action_button("compare", "Compare"),
+            class_="d-flex gap-3 align-items-end",
+        ),
+        ui.output_text("compare_progress"),
+        ui.output_data_frame("phylo_results"),
+        ui.div(
+            ui.download_button("download_phylo_csv", "Comparison (CSV)"),
+            ui.download_button("download_phylo_record", "Comparison's run record (JSON)"),
             class_="d-flex gap-2",
         ),
     ]

@@ -25,7 +25,8 @@ from .files import (
 )
 from .look import look, plot_by_group, take_look
 from .page import families, family_id
-from .session import POLL_SECONDS, Run, Session
+from .phylogeny import phylogeny
+from .session import POLL_SECONDS, Run, Session, finished
 from .uploads import Refused, clean_name
 
 
@@ -41,6 +42,7 @@ def server_for(context):
         look(state, input, output)
         export(state, input, output)
         plot_by_group(state, input, output)
+        phylogeny(state, input, output)
         poll(state)
 
     return server
@@ -257,13 +259,6 @@ def keep_settings(state: Session, input) -> None:
             state.say(f"Settings taken from the run record {clean_name(received.name)}.")
         except (ValueError, TypeError, ParameterError, Refused, OSError) as error:
             state.say(f"Not a run record of dnekit: {error}")
-
-
-def finished(state: Session) -> Run:
-    current = state.run.get()
-    if current is None or current.pending or not current.rows():
-        raise ParameterError("nothing measured yet")
-    return current
 
 
 def export(state: Session, input, output) -> None:

@@ -106,6 +106,8 @@ class Session:
         self.checks = reactive.value({})  # stored name: its check row
         self.refusals = reactive.value([])  # rows of files not taken
         self.groups = reactive.value({})  # stored name: its group
+        self.sheet_rows = reactive.value({})  # stored name: its sample sheet's row
+        self.phylogeny: dict = {}  # the tree added, the comparison's job and outcome
         self.run = reactive.value(None)
         self.tick = reactive.value(0)
         self.notes = reactive.value([])
@@ -134,3 +136,11 @@ class Session:
 
     def bump(self) -> None:
         self.tick.set(self.tick.get() + 1)
+
+
+def finished(state: Session) -> Run:
+    """The session's measurement, done and with rows, or ParameterError."""
+    current = state.run.get()
+    if current is None or current.pending or not current.rows():
+        raise ParameterError("nothing measured yet")
+    return current

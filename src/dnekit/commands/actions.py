@@ -272,6 +272,9 @@ def run_compare(args) -> int:
             f"tree and are left out: {', '.join(map(str, matched['missing']))}",
             file=sys.stderr,
         )
+    if matched["constant"]:
+        print(f"dnekit: columns of one value, not compared: {', '.join(matched['constant'])}",
+              file=sys.stderr)  # fmt: skip
     unused = matched["unused"]
     if unused:
         shown = ", ".join(unused[:20]) + (

@@ -145,6 +145,7 @@ def compare(
     traits (`PAIR_COLUMNS`) and what was matched ({"missing": taxa of the table that the
     tree lacks, "unused": tips without specimens, "taxa": those compared, "tree": the
     pruned tree in Newick and as a `Phylogeny`, "means": the taxon means compared,
+    "constant": the columns of one value left out when `traits` is not given,
     "dropped": {group: taxon} of the groups of one taxon, left out with
     `drop_lone_groups`, which are otherwise an error})."""
     if group not in table.columns:
@@ -152,6 +153,7 @@ def compare(
     # A specimen of unknown group (a fossil's diet) is not in the comparison.
     text = table[group].astype(str).str.strip()
     table = table[table[group].notna() & (text != "") & (text.str.casefold() != UNKNOWN)]
+    chosen = bool(traits)
     traits = list(traits) if traits else numeric_traits(table, {taxon, group})
     unknown = [t for t in traits if t not in table.columns]
     if unknown:
@@ -175,8 +177,10 @@ def compare(
             means = means.loc[list(phylogeny.taxa)]
     _check_groups(means, group)
     constant = [t for t in traits if np.ptp(means[t].to_numpy(dtype=float)) == 0]
-    if constant:
+    if constant and (chosen or len(constant) == len(traits)):
         raise CompareError(f"traits with one value over every taxon: {_names(constant)}")
+    # By default every numeric column is a trait but those of one value (counts, settings).
+    traits = [t for t in traits if t not in constant]
     model = phylo.TreeModel.of(phylogeny)
     groups = list(means[group])
     rows = [
@@ -187,7 +191,8 @@ def compare(
         row["n_specimens"] = int(means["n_specimens"].sum())
     pairs = _pairs(phylogeny, means, traits)
     matched = {"missing": match.missing, "unused": match.unused, "taxa": list(phylogeny.taxa),
-               "tree": phylogeny.newick, "dropped": dropped, "means": means,
+               "tree": phylogeny.newick, "dropped": dropped, "constant": constant,
+               "means": means,
                "phylogeny": phylogeny}  # fmt: skip
     return (
         pd.DataFrame(rows, columns=list(COLUMNS)),
