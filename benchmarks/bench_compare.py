@@ -39,7 +39,7 @@ def trait_table(path: Path) -> None:
     lines = ["species,diet," + ",".join(f"m{k}" for k in range(20))]
     for label in labels:
         for _ in range(2):
-            values = ",".join(repr(v) for v in rng.normal(size=20))
+            values = ",".join(repr(float(v)) for v in rng.normal(size=20))
             lines.append(f"{label},{diet_of[label]},{values}")
     path.write_text("\n".join(lines) + "\n")
 

@@ -64,6 +64,7 @@ def test_one_row_a_trait_with_every_method(tmp_path, capsys):
     assert shuffles_reaching_k == pytest.approx(round(shuffles_reaching_k))
     assert list(next(csv.DictReader(open(pairs)))) == list(PAIR_COLUMNS)
     saved = json.loads(record.read_text())
+    assert saved["models"]["pgls_bm"].startswith("trait ~ group by GLS with the tree's Brownian")
     assert saved["phylogeny"]["missing"] == ["Notagenus"]
     assert saved["settings"]["seed"] == 3 and saved["settings"]["permutations"] == 200
     err = capsys.readouterr().err

@@ -215,6 +215,33 @@ def largest_distance_of_every_sample(first, second):
     return float(np.sqrt(max(largest(first, second), largest(second, first))))
 
 
+def dust_around(mesh, bare):
+    """Tiny disjoint triangles (0.001 across) at every lattice point of order 3 of the mesh
+    but `bare`: the farthest of the mesh's samples from them is `bare`, and the walks of the
+    bounds, which cannot cross between triangles, give every other sample a loose bound."""
+    points = np.unique(np.round(every_faces_lattice(mesh, 3), 12), axis=0)
+    points = points[np.linalg.norm(points - bare, axis=1) > 1e-9]
+    corners = np.stack([points, points + [1e-3, 0, 0], points + [0, 1e-3, 0]], axis=1)
+    return Mesh(corners.reshape(-1, 3), np.arange(3 * len(points)).reshape(-1, 3))
+
+
+def dust_cases():
+    triangle = Mesh([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]])
+    sheet = Mesh(*grid(20))
+    return {
+        # The first of face 0's own lattice points (on the triangle's edge, no other's).
+        "the first lattice point of face 0 bare": (
+            triangle,
+            dust_around(triangle, every_faces_lattice(triangle, 3)[1]),
+        ),
+        # A point on an edge, thousands of loose bounds above its distance.
+        "an edge point among loose bounds": (
+            sheet,
+            dust_around(sheet, every_faces_lattice(sheet, 3).reshape(-1, 10, 3)[400, 1]),
+        ),
+    }
+
+
 def hausdorff_cases(tooth):
     coarse = decimate(tooth, 1000)
     colobus = load_mesh(data_mesh("Colobus_guereza_1938-9-9-4.ply"))
@@ -245,6 +272,7 @@ def hausdorff_cases(tooth):
         "itself": (tooth, tooth),
         "farthest at a face's centre": farthest_at_a_face_centre(),
         "farthest on an edge": farthest_on_an_edge(),
+        **dust_cases(),
     }
 
 
@@ -258,6 +286,38 @@ def test_the_sampled_hausdorff_distance_is_every_samples_largest_exact_distance(
     assert largest_distance_of_every_sample(*farthest_at_a_face_centre()) == pytest.approx(
         np.sqrt(1 / 3) - 0.05 * np.sqrt(0.75), rel=1e-12
     )
+    # The bare points' distances to the nearest of the dust: a third of a side, less 0.001.
+    bare = dust_cases()
+    assert hausdorff_distance(*bare["the first lattice point of face 0 bare"]) == pytest.approx(
+        1 / 3 - 1e-3, rel=1e-12
+    )
+    assert hausdorff_distance(*bare["an edge point among loose bounds"]) == pytest.approx(
+        0.05 / 3 - 1e-3, rel=1e-9
+    )
+
+
+def test_meshlabs_hausdorff_distance_is_asked_for_every_kind_of_sample(monkeypatch):
+    # What MeshLab's filter is given: vertices, edges and faces sampled, ten samples a face
+    # of the larger mesh, and no distance cut off (as far apart as the meshes are).
+    import pymeshlab
+
+    asked = []
+    original = pymeshlab.MeshSet.apply_filter
+
+    def spy(self, name, **options):
+        asked.append((name, options))
+        return original(self, name, **options)
+
+    monkeypatch.setattr(pymeshlab.MeshSet, "apply_filter", spy)
+    vertices, faces = grid(6)
+    flat, far = Mesh(vertices, faces), Mesh(vertices + [0, 0, 3.0], faces)
+    assert hausdorff_distance(flat, far, "meshlab") == pytest.approx(3.0, rel=1e-6)
+    calls = [options for name, options in asked if name == "get_hausdorff_distance"]
+    assert [(c["sampledmesh"], c["targetmesh"]) for c in calls] == [(0, 1), (1, 0)]
+    for options in calls:
+        assert options["samplevert"] and options["sampleedge"] and options["sampleface"]
+        assert options["samplenum"] == 10 * flat.n_faces
+        assert options["maxdist"].value() == 100
 
 
 def test_a_walks_bound_is_never_below_the_exact_distance_to_its_triangle():

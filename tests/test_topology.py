@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import damaged
-from dnekit import load_mesh
+from dnekit import Mesh, load_mesh
 from dnekit.cli import main
 from dnekit.errors import MeshError, MeshReadError
 from dnekit.mesh.formats import save_ply
@@ -283,3 +283,68 @@ def test_a_real_tooth_with_repeated_corners_reads_without_a_false_non_manifold_w
     assert not [w for w in caught if "non-manifold" in str(w.message)], [
         str(w.message) for w in caught
     ]
+
+
+def sheet_with_damage(copies: int) -> tuple[Mesh, int]:
+    """A 10 x 10 sheet with `copies` of each damage repair mends: a repeated face (corners
+    rotated), a face of three corners on a line, a face wound against the sheet, a tent of
+    two faces on an interior edge (a non-manifold edge), a fan of two faces at an interior
+    vertex (a non-manifold vertex), a vertex no face uses; and how many vertices it had
+    before the damage."""
+    from dnekit.mesh.shapes import grid
+
+    vertices, faces = grid(10)
+    vertices, faces = [*vertices], [*faces]
+    n = len(vertices)
+    row = 11  # vertices per row
+    for k in range(copies):
+        faces.append(faces[7 + 40 * k][[1, 2, 0]])  # repeated
+        faces.append(np.array([3 * k, 3 * k + 1, 3 * k + 2]))  # on the bottom row: no area
+        faces[60 + 40 * k] = faces[60 + 40 * k][::-1]  # flipped
+        u, v = 3 * row + 3 + 4 * k, 3 * row + 4 + 4 * k  # an interior edge
+        top = len(vertices)
+        middle = (vertices[u] + vertices[v]) / 2
+        vertices += [middle + [0, 0.03, 0.05], middle + [0, -0.03, 0.05]]
+        faces += [np.array([u, v, top]), np.array([v, u, top + 1])]
+        w = 7 * row + 2 + 4 * k  # an interior vertex
+        fan = len(vertices)
+        vertices += [vertices[w] + d for d in ([0.02, 0, 0.1], [0, 0.02, 0.1], [-0.02, 0, 0.1])]
+        faces += [np.array([w, fan, fan + 1]), np.array([w, fan + 1, fan + 2])]
+        vertices.append(np.array([5.0, 5.0, 5.0 + k]))  # used by no face
+    return Mesh(np.array(vertices), np.array(faces), path=f"sheet{copies}.ply", n_triangulated=3), n
+
+
+@pytest.mark.parametrize("copies", [1, 2])
+def test_repair_counts_and_words_every_change(copies):
+    mesh, _ = sheet_with_damage(copies)
+    repaired, report = repair(mesh)
+    c = copies
+    assert (report.duplicate_faces, report.degenerate_faces, report.turned_faces) == (c, c, c)
+    assert (report.split_edges, report.split_vertices, report.unreferenced_vertices) == (c, c, c)
+    kept = mesh.n_vertices - c  # the strays
+    assert report.added_vertices == repaired.n_vertices - kept > 0
+    assert repaired.n_faces == mesh.n_faces - 2 * c  # the repeated and the lineal ones
+    counts = topology(repaired.faces)
+    assert counts.non_manifold_edges == counts.non_manifold_vertices == 0
+    assert counts.inconsistent_edges == 0
+    # Each split's new vertices are copies, where the vertex was (nothing moved).
+    originals = {tuple(v) for v in mesh.vertices}
+    assert all(tuple(v) in originals for v in repaired.vertices)
+    assert (repaired.path, repaired.n_triangulated) == (mesh.path, 3)
+    added = report.added_vertices
+    assert report.changes() == [
+        f"{c} duplicate face{'' if c == 1 else 's'} removed",
+        f"{c} degenerate face{'' if c == 1 else 's'} removed",
+        f"{c} flipped face{'' if c == 1 else 's'} turned back",
+        f"{c} non-manifold edge{'' if c == 1 else 's'} split",
+        f"{c} non-manifold {'vertex' if c == 1 else 'vertices'} split",
+        f"{added} {'vertex' if added == 1 else 'vertices'} added by the splits",
+        f"{c} unreferenced {'vertex' if c == 1 else 'vertices'} removed",
+    ]
+
+
+def test_a_surface_that_cannot_be_oriented_is_refused_naming_its_file():
+    strip = damaged.mobius()
+    named = Mesh(strip.vertices, strip.faces, path="strip.ply")
+    with pytest.raises(MeshError, match="^strip.ply: .*not orientable"):
+        repair(named)

@@ -56,14 +56,16 @@ def tests_of(module: str) -> list[str]:
     folder): mutmut then runs, for each mutant, those of their tests that ran its function."""
     import re
 
-    module = REEXPORTED_BY.get(module, module)
-    dotted = "dnekit." + module.removesuffix(".py").replace("/", ".")
-    folder, name = dotted.rsplit(".", 1)
-    imported = re.compile(rf"from {re.escape(folder)} import [^\n]*\b{name}\b")
+    patterns = []
+    for named in dict.fromkeys([module, REEXPORTED_BY.get(module, module)]):
+        dotted = "dnekit." + named.removesuffix(".py").replace("/", ".")
+        folder, name = dotted.rsplit(".", 1)
+        patterns.append(re.compile(rf"{re.escape(dotted)}\b"))
+        patterns.append(re.compile(rf"from {re.escape(folder)} import [^\n]*\b{name}\b"))
     return sorted(
         str(path.relative_to(ROOT))
         for path in (ROOT / "tests").glob("test_*.py")
-        if dotted in (text := path.read_text()) or imported.search(text)
+        if any(pattern.search(path.read_text()) for pattern in patterns)
     )
 
 
@@ -97,7 +99,11 @@ def survivor_key(shown: str) -> tuple[str, str, str]:
     the ledger names it by (mutmut's numbers move whenever a function changes)."""
     name = shown.split(":", 1)[0].removeprefix("# ").strip()
     function = name.split("__mutmut_")[0].rsplit(".", 1)[-1]
-    function = function.removeprefix("x_").replace("ǁ", ".").strip(".")
+    # mutmut names a function x_NAME and a method xǁCLASSǁNAME.
+    if function.startswith("xǁ"):
+        function = function[2:].replace("ǁ", ".")
+    else:
+        function = function.removeprefix("x_")
     lines = shown.splitlines()
     removed = [ln[1:].strip() for ln in lines if ln.startswith("-") and not ln.startswith("---")]
     added = [ln[1:].strip() for ln in lines if ln.startswith("+") and not ln.startswith("+++")]

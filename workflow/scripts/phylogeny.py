@@ -6,6 +6,7 @@ from pathlib import Path
 import pandas as pd
 
 from dnekit.study import summary, tables
+from dnekit.study.compare import MODELS
 from dnekit.study.jobs import workflow_job
 from dnekit.study.phylo_diet import phylo_diet_tables
 from dnekit.study.phylo_plots import phylo_dot_plot
@@ -19,9 +20,10 @@ with workflow_job(snakemake, "phylogeny") as log:
     settings = {**snakemake.params.settings, "tree": inputs.tree}
     found = phylo_diet_tables(metrics, settings, snakemake.params.seed)
     csv = {"float_format": "%.17g", "index": False}
+    models = "\nModels:\n\n" + "".join(f"- `{k}`: {v}\n" for k, v in MODELS.items())
     files = [
         (Path(out.diet), found["phylo_diet"].to_csv(**csv).encode()),
-        (Path(out.diet_md), summary.markdown(found["phylo_diet"]).encode()),
+        (Path(out.diet_md), (summary.markdown(found["phylo_diet"]) + models).encode()),
         (Path(out.signal), found["phylo_signal"].to_csv(**csv).encode()),
         (Path(out.signal_md), summary.markdown(found["phylo_signal"]).encode()),
         (Path(out.taxa), found["phylo_taxa"].to_csv(**csv).encode()),

@@ -6,6 +6,7 @@ comparison runs in the workers and its table is shown and downloaded, CSV and ru
 from __future__ import annotations
 
 from ..errors import ParameterError
+from ..study.compare import MODELS
 from .page import TAXON_COLUMNS, TREE_SUFFIXES
 from .session import POLL_SECONDS, Session, finished, outcome_of
 from .uploads import Refused, clean_name
@@ -186,6 +187,7 @@ def _downloads(state: Session) -> None:
             digests=state.digests, groups=state.groups.get(), given_names=state.given,
         )  # fmt: skip
         column = state.phylogeny["column"]
+        record["models"] = MODELS
         record["phylogeny"] = {
             "tree": state.phylogeny["tree_name"],
             "tree_sha256": batch.sha256_of(state.phylogeny["tree"]),

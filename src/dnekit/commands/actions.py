@@ -254,7 +254,7 @@ def run_compare(args) -> int:
     import shlex
     import warnings
 
-    from ..study.compare import compare, read_trait_table
+    from ..study.compare import MODELS, compare, read_trait_table
     from ..study.trees import TreeWarning
 
     table = read_trait_table(args.table, args.sheet)
@@ -296,6 +296,7 @@ def run_compare(args) -> int:
         record = batch.run_record(
             files, {}, settings, [shlex.join(["dnekit", *args.command_words])]
         )
+        record["models"] = MODELS
         record["phylogeny"] = {k: v for k, v in matched.items() if k not in ("means", "phylogeny")}
         extra.append((args.record, batch.record_bytes(record)))
     batch.write_table(result.to_dict("records"), args.output, extra)

@@ -33,6 +33,21 @@ COLUMNS = (
     "pgls_bm_p", "lambda", "lambda_logl", "lambda_p", "pgls_lambda", "pgls_lambda_logl",
     "pgls_lambda_f", "pgls_lambda_p", "blomberg_k", "blomberg_k_p", "phylo_anova_p",
 )  # fmt: skip
+# Each method's model, written beside its numbers (the run record, results/phylo_diet.md).
+MODELS = {
+    "anova": "trait ~ group by ordinary least squares over taxon means, the taxa independent; "
+    "F test of group",
+    "pgls_bm": "trait ~ group by GLS with the tree's Brownian covariance (shared path lengths); "
+    "F test of group",
+    "lambda": "Pagel's lambda of the trait alone by maximum likelihood on [0, maxLambda]; "
+    "likelihood-ratio test against lambda = 0 (1 df)",
+    "pgls_lambda": "trait ~ group by GLS at the lambda (in [0, 1]) of largest likelihood of "
+    "that model; F test of group at it",
+    "blomberg_k": "Blomberg's K; p = (1 + shuffles of the values over the tips with K at "
+    "least the observed) / (1 + shuffles)",
+    "phylo_anova": "Garland et al. (1993): the ordinary F against the Fs of traits simulated "
+    "by Brownian motion on the tree; p = (1 + simulations reaching it) / (1 + simulations)",
+}
 UNKNOWN = "unknown"
 PAIR_COLUMNS = ("trait_x", "trait_y", "n_contrasts", "pic_slope", "pic_r", "pic_t", "pic_p")
 
