@@ -155,3 +155,85 @@ def test_protocol_settings_are_checked_before_a_study():
     assert "'x' is not among names" in problem(
         {"names": ["shan2019", "devries2024"], "reference": "x"}
     )
+
+
+def three_diet_rows() -> pd.DataFrame:
+    """Nine specimens of three diets and one of unknown diet, three protocols, two metrics.
+    DNE: under ``ref`` folivores differ from the others; ``split`` moves the insectivores
+    apart too (a Tukey pair gained); ``mixed`` mixes the diets (the ANOVA lost). RFI: the
+    same under every protocol."""
+    diets = ["folivore"] * 3 + ["frugivore"] * 3 + ["insectivore"] * 3 + ["unknown"]
+    dne = {
+        "ref": [1.0, 1.1, 0.9, 2.0, 2.1, 1.9, 2.05, 2.15, 1.95, 5.0],
+        "split": [1.0, 1.1, 0.9, 2.0, 2.1, 1.9, 3.0, 3.1, 2.9, 5.0],
+        "mixed": [1.0, 2.1, 2.95, 2.0, 1.1, 2.9, 3.05, 0.95, 1.9, 5.0],
+    }
+    rfi = [0.30, 0.32, 0.31, 0.50, 0.52, 0.51, 0.70, 0.71, 0.72, 0.9]
+    rows = []
+    for protocol, values in dne.items():
+        for metric, series in (("dne", values), ("rfi", rfi)):
+            for k, (value, diet) in enumerate(zip(series, diets, strict=True)):
+                rows.append({"specimen_id": f"s{k}", "experiment": "protocols",
+                             "variant": protocol, "replicate": 0, "metric": metric,
+                             "bandwidth": np.nan, "value": value, "diet": diet})  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def test_protocol_diet_names_every_change_of_the_conclusion():
+    diet = agreement.protocol_diet(three_diet_rows(), "ref")
+    assert list(diet.columns) == list(agreement.DIET_COLUMNS)
+    dne = diet[diet.metric == "dne"].set_index("protocol")
+    assert list(dne.index) == ["mixed", "ref", "split"]
+    assert set(diet.compared_with) == {"ref"} and set(diet.n_specimens) == {9}  # not unknown
+    assert dne.tukey_pairs_differ.to_dict() == {
+        "mixed": "", "ref": "Fo-Fr;Fo-I", "split": "Fo-Fr;Fo-I;Fr-I",
+    }  # fmt: skip
+    assert dne.change.to_dict() == {
+        "mixed": "ANOVA not significant; Tukey no longer Fo-Fr, Fo-I",
+        "ref": "",
+        "split": "Tukey also Fr-I",
+    }
+    assert dne.conclusion_changes.tolist() == [True, False, True]
+    assert not diet[diet.metric == "rfi"].conclusion_changes.any()
+    assert agreement.dependence_lines(diet) == [
+        "**Preparation protocols** (mixed, split, each against ref): the diet conclusion (the "
+        "ANOVA at p < 0.05 and the Tukey pairs that differ) **depends on the protocol** for 1 "
+        "of 2 metrics: dne (mixed, split); it is the same under every protocol for rfi "
+        "(results/protocol_diet.csv, results/protocol_agreement.csv)."
+    ]
+    steady = diet[diet.metric == "rfi"]
+    assert agreement.dependence_lines(steady) == [
+        "**Preparation protocols** (mixed, split, each against ref): the diet conclusion (the "
+        "ANOVA at p < 0.05 and the Tukey pairs that differ) of each of the 1 metrics is the "
+        "same under every one (results/protocol_diet.csv, results/protocol_agreement.csv)."
+    ]
+    assert agreement.dependence_lines(diet.iloc[:0]) == []
+    assert list(agreement.protocol_diet(three_diet_rows().iloc[:0], "ref").columns) == list(
+        agreement.DIET_COLUMNS
+    )
+
+
+def test_protocol_agreement_counts_every_specimen_and_ranks_as_spearman():
+    from scipy.stats import spearmanr
+
+    rows = three_diet_rows()
+    table = agreement.protocol_agreement(rows, "ref")
+    assert list(table.columns) == list(agreement.AGREEMENT_COLUMNS)
+    assert set(table.n_specimens) == {10}  # the specimen of unknown diet too
+    mixed = table[(table.metric == "dne") & (table.protocol == "mixed")].iloc[0]
+    values = rows[rows.metric == "dne"].pivot(
+        index="specimen_id", columns="variant", values="value"
+    )
+    assert mixed.spearman == pytest.approx(spearmanr(values.ref, values.mixed)[0], rel=1e-12)
+    assert list(agreement.protocol_cv(rows, "ref").columns) == list(agreement.CV_COLUMNS)
+    # One specimen: nothing to correlate.
+    one = agreement.protocol_agreement(rows[rows.specimen_id == "s0"], "ref")
+    assert set(one.n_specimens) == {1}
+    assert one.icc_agreement.isna().all() and one.spearman.isna().all()
+
+
+def test_spearman_of_a_constant_is_undefined_and_the_icc_says_what_it_needs():
+    assert np.isnan(agreement._spearman(np.ones(4), np.arange(4.0)))
+    assert agreement._spearman(np.arange(4.0), np.arange(4.0)) == pytest.approx(1.0)
+    with pytest.raises(ParameterError, match="^an intraclass correlation needs finite values$"):
+        agreement.intraclass_correlation([[1.0, np.inf], [2.0, 3.0], [1.0, 2.0]])

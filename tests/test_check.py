@@ -168,3 +168,97 @@ def test_degenerate_faces_count_repeated_corners_and_zero_areas(tmp_path):
     assert row["degenerate_faces"] == 2 and row["duplicate_faces"] == 0
     assert check_mesh(Mesh(*grid(4, 1.0)))["degenerate_faces"] == 0
     assert check_file(data_mesh("Cercocebus_atys_89373.ply"))["degenerate_faces"] == 2
+
+
+@pytest.mark.parametrize(
+    "extent, unit",
+    [(300.0, "µm"), (299.99, "mm"), (0.3, "mm"), (0.29999, "cm"), (0.03, "cm"), (3e-4, "m"),
+     (2.9999e-4, ""), (0.3 - 1e-12, "cm"), (3e5 - 1e-6, "µm"), (3e5, "")],
+)  # fmt: skip
+def test_the_unit_guess_ranges_are_half_open(extent, unit):
+    from dnekit.inspection.check import unit_guess
+
+    assert unit_guess(extent) == unit
+
+
+def test_the_summary_says_each_files_shape_size_unit_facing_and_what_does_not_apply():
+    from dnekit.inspection.check import summary_lines
+
+    def row(file, **values):
+        base = {"file": file, "measurable": 1, "problem": "", "faces": 12000, "closed": 0,
+                "boundary_loops": 1, "unit_guess": "mm", "facing": "+z", "warnings": "",
+                "size_x": "10.0", "size_y": "8.25", "size_z": "5.5", "applies_dne": "yes",
+                "applies_rfi": "no: a closed surface has no footprint",
+                "applies_opcr": "no: a closed surface has no footprint"}  # fmt: skip
+        return {**base, **values}
+
+    rows = [
+        row("a.ply"),
+        row(
+            "b.ply",
+            boundary_loops=2,
+            unit_guess="",
+            facing="",
+            applies_rfi="yes",
+            applies_opcr="yes",
+            warnings="one\x1ftwo",
+        ),  # fmt: skip
+        row("c.ply", closed=1, faces=999),
+        row("d.ply", measurable=0, problem="truncated"),
+    ]
+    from dnekit.inspection import check
+
+    rows[1]["warnings"] = check.WARNING_SEPARATOR.join(["one", "two"])
+    assert summary_lines(rows) == [
+        "dnekit check: 4 files: 3 can be measured, 1 cannot",
+        "  a.ply: 12,000 faces, open, 1 boundary loop, crown facing +z, 10 x 8.25 x 5.5 mm?",
+        "    not applicable: rfi, opcr: a closed surface has no footprint",
+        "  b.ply: 12,000 faces, open, 2 boundary loops, 10 x 8.25 x 5.5",
+        "    warning: one",
+        "    warning: two",
+        "  c.ply: 999 faces, closed, crown facing +z, 10 x 8.25 x 5.5 mm?",
+        "    not applicable: rfi, opcr: a closed surface has no footprint",
+        "  d.ply: cannot be measured: truncated",
+    ]
+    assert summary_lines(rows[:1])[0] == "dnekit check: 1 file: 1 can be measured, 0 cannot"
+
+
+def test_a_file_that_defeats_a_check_is_its_own_row(tmp_path, monkeypatch):
+    from dnekit.inspection import check
+
+    broken = write(tmp_path, "truncated.ply", PLY_HEADER + "0 0 0\n")
+    row = check_file(broken)
+    assert row["measurable"] == 0
+    assert row["problem"] == "file is truncated: it ends after 1 of 3 vertex records"
+    assert str(broken) not in row["problem"]  # the problem alone; the file is its own column
+    assert row["faces"] == "" and row["applies_dne"] == ""
+    tooth = write(tmp_path, "tooth.ply", damaged.tooth())
+
+    def defeated(mesh):
+        raise ValueError("an array of the wrong shape")
+
+    monkeypatch.setattr(check, "check_mesh", defeated)
+    row = check_file(tooth)
+    assert row["measurable"] == 0
+    assert row["problem"] == "could not be checked (ValueError: an array of the wrong shape)"
+
+
+def test_components_leave_out_stray_vertices_and_warnings_say_so():
+    from dnekit.inspection.check import check_mesh
+
+    tooth = damaged.tooth()
+    stray = Mesh(np.vstack([tooth.vertices, [[90.0, 0, 0]]]), tooth.faces)
+    row = check_mesh(stray)
+    assert (row["components"], row["unreferenced_vertices"], row["warnings"]) == (1, 1, "")
+    pieces = two_pieces()
+    row = check_mesh(Mesh(np.vstack([pieces.vertices, [[90.0, 0, 0]]]), pieces.faces))
+    assert row["components"] == 2
+    assert row["warnings"] == (
+        "2 connected components: under geodesic distance each vertex sees only its own, and "
+        "correspondence re-meshing needs one"
+    )
+    row = check_mesh(damaged.bowtie_tooth())
+    assert row["warnings"] == (
+        "1 non-manifold vertices (faces meeting at a point in separate fans): measured; "
+        "`dnekit prep repair IN OUT` splits them"
+    )

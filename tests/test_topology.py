@@ -348,3 +348,69 @@ def test_a_surface_that_cannot_be_oriented_is_refused_naming_its_file():
     named = Mesh(strip.vertices, strip.faces, path="strip.ply")
     with pytest.raises(MeshError, match="^strip.ply: .*not orientable"):
         repair(named)
+
+
+def test_topology_counts_every_kind_of_face_and_edge():
+    from dnekit.mesh.topology import Topology
+
+    faces = np.array(
+        [
+            [0, 1, 2], [1, 3, 2],  # a sheet of two
+            [4, 4, 5], [5, 4, 4], [4, 5, 4],  # a corner repeated, first, second or third pair
+            [1, 2, 0],  # the first face again, its corners rotated
+            [1, 2, 6],  # a third face on edge 1-2: a fin
+            [7, 8, 9], [7, 10, 11],  # a bow-tie at 7
+        ]
+    )  # fmt: skip
+    # Usable: the sheet, the fin and the bow-tie. Edges: 1-2 with three faces, twelve with
+    # one. The fin's faces are one fan at 1 and at 2 (joined through edge 1-2); the
+    # bow-tie's two at 7 are two.
+    assert topology(faces) == Topology(
+        degenerate_faces=3,
+        duplicate_faces=1,
+        boundary_edges=12,
+        non_manifold_edges=1,
+        non_manifold_vertices=1,
+        inconsistent_edges=0,
+        orientable=True,
+    )
+    # A Möbius strip has winding conflicts that no turn resolves.
+    strip = topology(damaged.mobius().faces)
+    assert strip.inconsistent_edges > 0 and not strip.orientable
+    empty = topology(np.zeros((0, 3), dtype=np.int64))
+    assert empty == Topology(0, 0, 0, 0, 0, 0, True)
+
+
+def test_nothing_to_orient_or_split_in_no_faces():
+    from dnekit.mesh.topology import edge_problems
+
+    none = np.zeros((0, 3), dtype=np.int64)
+    turn, orientable = coherent_orientation(none)
+    assert turn.dtype == bool and turn.shape == (0,) and orientable is True
+    found = non_manifold_vertices(none)
+    assert found.dtype == np.int64 and found.shape == (0,)
+    assert edge_problems(none) == (0, 0)
+
+
+def test_a_sheet_of_two_opposite_windings_keeps_its_first_faces():
+    # One face each way: a tie, which the sheet's first face decides.
+    turn, orientable = coherent_orientation(np.array([[0, 1, 2], [1, 2, 3]]))
+    assert orientable and turn.tolist() == [False, True]
+    turn, _ = coherent_orientation(np.array([[1, 2, 3], [0, 1, 2], [3, 2, 4]]))
+    assert turn.tolist() == [False, True, False]  # two against one: the two keep theirs
+
+
+def test_the_messages_name_the_counts_and_the_repair():
+    from dnekit.mesh.topology import non_manifold_message, winding_problem
+
+    faces = np.array([[0, 1, 2], [1, 2, 3]])
+    assert winding_problem(faces, 1) == (
+        "inconsistent winding: 1 edges are traversed the same way by the two faces on them "
+        "(1 faces are flipped against their neighbours, which turns their normals inside out "
+        "and every normal-based metric wrong); `dnekit prep repair IN OUT` turns them back"
+    )
+    assert non_manifold_message(3) == (
+        "3 non-manifold edges (three or more faces on one edge): measured as the reference "
+        "programs measure them (docs/methods.md, 'Non-manifold edges'); `dnekit prep repair "
+        "IN OUT` splits them"
+    )
