@@ -185,6 +185,11 @@ def test_pgls_at_lambda_0_on_an_ultrametric_tree_is_ols(tmp_path):
     np.testing.assert_allclose(fit.params, ols.params, rtol=1e-12, atol=1e-14)
     assert phylo.pgls(model, y, groups, 0.0).f == pytest.approx(ols.fvalue, rel=1e-12)
     assert model.max_lambda == pytest.approx(8 / 6)  # height over the deepest inner node's
+    # A trait more alike among relatives than Brownian motion: the trait's own lambda may
+    # pass 1 (up to maxLambda, as phylosig), the PGLS's stays in [0, 1].
+    tips = np.repeat([0.0, 10.0, 20.0, 30.0], 4) + np.random.default_rng(5).normal(0, 0.01, 16)
+    assert 1 < phylo.pagel_lambda(model, tips).value <= 8 / 6
+    assert phylo.pgls(model, tips, groups, None).lam <= 1.0
 
 
 def test_k_of_brownian_traits_averages_1_on_200_tips():

@@ -179,6 +179,9 @@ def mutate(python: Path, module: str, tests: list[str]) -> dict[str, int]:
         ).stdout
         states = [line.rsplit(": ", 1)[1] for line in listed.splitlines() if ": " in line]
         counts = {state: states.count(state) for state in ("killed", "survived", "no tests")}
+        # A mutant that makes its tests run past mutmut's limit (a loop that no longer
+        # ends) is caught too.
+        counts["killed"] += states.count("timeout")
         survivors = [
             line.split(":")[0].strip() for line in listed.splitlines() if line.endswith("survived")
         ]

@@ -69,15 +69,18 @@ class TreeModel:
         result = sm.GLS(self.rotation @ y, self.rotation @ design, sigma=sigma).fit()
         return result, float(result.llf - 0.5 * self.log_det_d)
 
-    def best_lambda(self, y: np.ndarray, design: np.ndarray) -> tuple[float, float]:
-        """The lambda of largest likelihood in [0, maxLambda] and that likelihood (Brent's
-        search, the interval's ends compared with its answer)."""
+    def best_lambda(
+        self, y: np.ndarray, design: np.ndarray, most: float | None = None
+    ) -> tuple[float, float]:
+        """The lambda of largest likelihood in [0, most] (default maxLambda) and that
+        likelihood (Brent's search, the interval's ends compared with its answer)."""
         from scipy.optimize import minimize_scalar
 
         def minus(lam):
             return -self.fit(y, design, lam)[1]
 
-        upper = self.max_lambda * (1 - 1e-9)  # at maxLambda itself V may be singular
+        most = self.max_lambda if most is None else min(most, self.max_lambda)
+        upper = most * (1 - 1e-9)  # at maxLambda itself V may be singular
         found = minimize_scalar(minus, bounds=(0.0, upper), method="bounded",
                                 options={"xatol": 1e-10})  # fmt: skip
         best = min([(minus(0.0), 0.0), (found.fun, float(found.x)), (minus(upper), upper)])
@@ -165,8 +168,8 @@ def pgls(model: TreeModel, y: np.ndarray, groups, lam: float | None = 1.0) -> Pg
     or (lam None) at the lambda of largest likelihood of that model (corPagel by ML); the
     F test of the group term at it."""
     design, levels = design_matrix(groups)
-    if lam is None:
-        lam = model.best_lambda(y, design)[0]
+    if lam is None:  # in [0, 1], as caper and nlme users bound it
+        lam = model.best_lambda(y, design, most=1.0)[0]
     result, log_likelihood = model.fit(y, design, lam)
     f, p = _f_test(result, len(levels) - 1)
     return Pgls(f, p, log_likelihood, float(lam))
