@@ -130,10 +130,12 @@ def test_repeated_faces_are_repaired_to_the_tooth_and_its_metrics():
 def test_repair_splits_non_manifold_edges_and_vertices_and_keeps_every_face():
     for mesh, words in (
         (damaged.folded_tooth(), "1 non-manifold edge split"),
-        (damaged.bowtie_tooth(), "1 non-manifold vertex split"),
+        (damaged.bowtie_tooth(), "1 vertex added by the splits"),
     ):
         repaired, report = repair(mesh)
         assert words in report.changes()
+        # The split vertices' copies stay where the vertices were.
+        assert {tuple(v) for v in repaired.vertices} <= {tuple(v) for v in mesh.vertices}
         assert repaired.n_faces == mesh.n_faces
         counts = topology(repaired.faces)
         assert counts.non_manifold_edges == counts.non_manifold_vertices == 0

@@ -85,14 +85,6 @@ def _arrays(meshset) -> tuple[np.ndarray, np.ndarray]:
     )
 
 
-def _fans_off_edges(faces: np.ndarray) -> np.ndarray:
-    """The non-manifold vertices that are not on a non-manifold edge (whose split is the
-    edge's): those a vertex split mends."""
-    edges = np.sort(faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
-    unique, counts = np.unique(edges, axis=0, return_counts=True)
-    return np.setdiff1d(non_manifold_vertices(faces), unique[counts > 2])
-
-
 def repair(mesh: Mesh) -> tuple[Mesh, RepairReport]:
     """The mesh with its connectivity repaired (see the module's text), and what changed.
 
@@ -130,7 +122,7 @@ def repair(mesh: Mesh) -> tuple[Mesh, RepairReport]:
 
     split_edges = topology(faces).non_manifold_edges
     # Counted before MeshLab's edge split, which splits such fans elsewhere too.
-    fans = _fans_off_edges(faces)
+    fans = non_manifold_vertices(faces)
     meshset = _meshset(vertices, faces)
     if split_edges:
         meshset.apply_filter("meshing_repair_non_manifold_edges", method="Split Vertices")
