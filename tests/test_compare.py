@@ -73,6 +73,12 @@ def test_one_row_a_trait_with_every_method(tmp_path, capsys):
     main(["compare", str(table(tmp_path)), "--tree", str(TENK), "--taxon", "genus", "--group",
           "diet", "--output", str(again), "--permutations", "200", "--seed", "3"])  # fmt: skip
     assert again.read_bytes() == out.read_bytes()  # the seed decides every p-value
+    # A trait's p-values are its own: the same with the other trait left out.
+    alone = tmp_path / "alone.csv"
+    main(["compare", str(table(tmp_path)), "--tree", str(TENK), "--taxon", "genus", "--group",
+          "diet", "--output", str(alone), "--permutations", "200", "--seed", "3",
+          "--traits", "rfi"])  # fmt: skip
+    assert list(csv.DictReader(open(alone)))[0] == rows[1]
 
 
 @pytest.mark.parametrize(

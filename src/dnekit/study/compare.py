@@ -19,6 +19,7 @@ the one group all of them share. The models, as the columns name them:
 from __future__ import annotations
 
 import warnings
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -199,16 +200,22 @@ def compare(
     model = phylo.TreeModel.of(phylogeny)
     groups = list(means[group])
     rows = [
-        _row(model, trait, means[trait].to_numpy(dtype=float), groups, permutations, seed, k)
-        for k, trait in enumerate(traits)
+        _row(model, trait, means[trait].to_numpy(dtype=float), groups, permutations, seed)
+        for trait in traits
     ]
     for row in rows:
         row["n_specimens"] = int(means["n_specimens"].sum())
     pairs = _pairs(phylogeny, means, traits)
-    matched = {"missing": match.missing, "unused": match.unused, "taxa": list(phylogeny.taxa),
-               "tree": phylogeny.newick, "dropped": dropped, "constant": constant,
-               "means": means,
-               "phylogeny": phylogeny}  # fmt: skip
+    matched = {
+        "missing": match.missing,
+        "unused": match.unused,
+        "taxa": list(phylogeny.taxa),
+        "tree": phylogeny.newick,
+        "dropped": dropped,
+        "constant": constant,
+        "means": means,
+        "phylogeny": phylogeny,
+    }
     return (
         pd.DataFrame(rows, columns=list(COLUMNS)),
         pd.DataFrame(pairs, columns=PAIR_COLUMNS),
@@ -216,9 +223,11 @@ def compare(
     )
 
 
-def _row(model, trait, y, groups, permutations, seed, k) -> dict:
-    # Each trait its own stream, so that adding a trait changes no other trait's p-values.
-    k_rng, anova_rng = (np.random.default_rng([seed, k, part]) for part in (0, 1))
+def _row(model, trait, y, groups, permutations, seed) -> dict:
+    # Each trait its own streams, by its name: adding or dropping a trait changes no other
+    # trait's p-values.
+    key = zlib.crc32(str(trait).encode())
+    k_rng, anova_rng = (np.random.default_rng([seed, key, part]) for part in (0, 1))
     anova_f, anova_p = phylo.one_way_anova(y, groups)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
