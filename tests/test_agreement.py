@@ -237,3 +237,58 @@ def test_spearman_of_a_constant_is_undefined_and_the_icc_says_what_it_needs():
     assert agreement._spearman(np.arange(4.0), np.arange(4.0)) == pytest.approx(1.0)
     with pytest.raises(ParameterError, match="^an intraclass correlation needs finite values$"):
         agreement.intraclass_correlation([[1.0, np.inf], [2.0, 3.0], [1.0, 2.0]])
+
+
+def four_metric_rows() -> pd.DataFrame:
+    """three_diet_rows with OPCR, which no diet separates under ``ref`` and ``split``
+    separates, measured under those two only, and Slope, steady like RFI."""
+    rows = three_diet_rows()
+    opcr = {
+        "ref": [5.0, 7.0, 6.0, 6.5, 5.5, 7.5, 6.2, 5.2, 7.2, 9.0],
+        "split": [5.0, 5.1, 4.9, 7.0, 7.1, 6.9, 9.0, 9.1, 8.9, 9.0],
+    }
+    extra = []
+    for protocol in ("ref", "split"):
+        for k, value in enumerate(opcr[protocol]):
+            extra.append({**rows.iloc[k].to_dict(), "variant": protocol, "metric": "opcr",
+                          "value": value})  # fmt: skip
+    for protocol in ("ref", "split", "mixed"):
+        rfi = rows[(rows.metric == "rfi") & (rows.variant == protocol)]
+        extra += [
+            {**r, "metric": "slope", "value": 100 * r["value"]} for r in rfi.to_dict("records")
+        ]
+    return pd.concat([rows, pd.DataFrame(extra)], ignore_index=True)
+
+
+def test_protocol_diet_says_a_gained_anova_and_every_pair_and_skips_what_was_not_measured():
+    diet = agreement.protocol_diet(four_metric_rows(), "ref")
+    opcr = diet[diet.metric == "opcr"].set_index("protocol")
+    assert list(opcr.index) == ["ref", "split"]  # not measured under mixed
+    assert opcr.loc["split"].change == "ANOVA significant; Tukey also Fo-Fr, Fo-I, Fr-I"
+    lines = agreement.dependence_lines(diet)
+    assert "for 2 of 4 metrics: dne (mixed, split); opcr (split); it is the same under every " \
+        "protocol for rfi, slope (results/" in lines[0]  # fmt: skip
+    every = agreement.dependence_lines(diet[diet.metric.isin(["dne", "opcr"])])
+    assert "it is the same under every protocol for none (results/" in every[0]
+
+
+def test_protocol_agreement_says_what_each_row_compares():
+    rows = three_diet_rows()
+    table = agreement.protocol_agreement(rows, "ref")
+    pairs = table[table.protocol != "all"]
+    assert set(pairs.compared_with) == {"ref"} and set(
+        table[table.protocol == "all"].compared_with
+    ) == {"all"}
+    assert table[table.protocol == "all"].mean_ratio.isna().all()
+    assert pairs.mean_ratio.notna().all()
+    cv = agreement.protocol_cv(rows, "ref")
+    assert cv.metric.tolist() == ["dne"] * 10 + ["rfi"] * 10
+    # Two specimens are enough to correlate.
+    two = agreement.protocol_agreement(rows[rows.specimen_id.isin(["s0", "s8"])], "ref")
+    split = two[(two.metric == "dne") & (two.protocol == "split")].iloc[0]
+    assert split.spearman == 1.0 and np.isfinite(split.icc_agreement)
+    assert agreement._spearman(np.array([1.0, 2.0]), np.array([2.0, 1.0])) == -1.0
+    with pytest.raises(
+        ParameterError, match=r"is not among the protocols measured \(mixed, ref, split\)"
+    ):
+        agreement.protocol_agreement(rows, "shan2019")

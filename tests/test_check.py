@@ -262,3 +262,37 @@ def test_components_leave_out_stray_vertices_and_warnings_say_so():
         "1 non-manifold vertices (faces meeting at a point in separate fans): measured; "
         "`dnekit prep repair IN OUT` splits them"
     )
+
+
+def test_what_applies_where_rvcg_refuses_the_coordinates_or_the_mesh_cannot_be_measured():
+    from dnekit.inspection.check import check_mesh
+    from dnekit.metrics.registry import METRICS, defaults
+
+    tooth = damaged.tooth()
+    row = check_mesh(Mesh(tooth.vertices * 1e38, tooth.faces))  # beyond single precision
+    refused = (
+        "no: coordinates beyond single precision (3.4e38), which Rvcg and so molaR and doolkit "
+        "use: rescale the mesh (to mm, say)"
+    )
+    for name, metric in METRICS.items():
+        as_rvcg = metric.reads_as_rvcg(defaults(metric))
+        assert row[f"applies_{name}"] == (refused if as_rvcg else "yes"), name
+    assert row["rvcg_dropped_faces"] == "" and row["measurable"] == 1
+    flipped = check_mesh(damaged.flipped_tooth(0.05)[0])
+    assert {flipped[f"applies_{name}"] for name in METRICS} == {
+        "no: the mesh cannot be measured (see problem)"
+    }
+
+
+def test_boundary_loops_are_counted():
+    from dnekit.inspection.check import check_mesh
+    from dnekit.mesh.shapes import grid
+
+    assert check_mesh(damaged.tooth())["boundary_loops"] == 1
+    vertices, faces = grid(6)
+    # A hole: the four faces around the middle vertex left out.
+    middle = int(np.argmin(np.linalg.norm(vertices[:, :2] - 0.5, axis=1)))
+    holed = faces[~(faces == middle).any(axis=1)]
+    row = check_mesh(Mesh(vertices, holed))
+    assert (row["boundary_loops"], row["closed"]) == (2, 0)
+    assert check_mesh(damaged.sphere())["boundary_loops"] == 0

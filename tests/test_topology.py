@@ -416,3 +416,21 @@ def test_the_messages_name_the_counts_and_the_repair():
         "programs measure them (docs/methods.md, 'Non-manifold edges'); `dnekit prep repair "
         "IN OUT` splits them"
     )
+
+
+def test_faces_of_int32_count_as_int64_beyond_46341_vertices():
+    # An edge's key is low * (vertices) + high: past 2**31 it needs 64 bits, whatever the
+    # faces come as (pymeshlab's are int32).
+    from dnekit.mesh.shapes import grid
+
+    _, faces = grid(230)  # 53,361 vertices
+    assert topology(faces.astype(np.int32)) == topology(faces)
+    assert topology(faces).boundary_edges == 4 * 230
+
+
+def test_edge_problems_count_a_fin():
+    from dnekit.mesh.topology import edge_problems
+
+    fin = np.array([[0, 1, 2], [1, 3, 2], [1, 2, 4]])
+    assert edge_problems(fin) == (0, 1)
+    assert edge_problems(np.array([[0, 1, 2], [1, 2, 3]])) == (1, 0)  # one conflict
