@@ -54,6 +54,16 @@ def test_study_tables_gathers_every_table_with_its_own_inputs():
     anova = found["anova"].set_index("metric")
     assert sorted(anova.index) == ["dne", "rfi"] and set(anova.df_within) == {6.0}
     assert isinstance(found["robustness"], pd.DataFrame)
+    from dnekit.study import fold_sweep
+
+    pd.testing.assert_frame_equal(
+        found["remeshing_quality"],
+        fold_sweep.quality_table(metrics, found["remeshing_quality_transfers"]),
+    )
+    # The paper's protocol is the reference unless another is named.
+    paper = metrics.assign(variant=metrics.variant.replace({"ref": "shan2019"}))
+    default = tables.study_tables(paper, transfers, affected, boundary)
+    assert set(default["protocol_diet"].compared_with) == {"shan2019"}
     given = pd.DataFrame({"specimen_id": ["s0"], "map": ["stretch"], "fold_level": [0.0]})
     again = tables.study_tables(metrics, transfers, affected, boundary, "ref", given)
     assert again["remeshing_quality_transfers"] is given
@@ -71,6 +81,7 @@ def test_rows_are_combined_with_each_specimens_genus_diet_and_source_in_one_orde
         }
     )
     combined = tables.combine_rows([first, second], specimens)
+    assert list(combined.columns) == [*first.columns, "genus", "diet", "source"]
     assert combined.specimen_id.tolist() == ["a", "b", "synthetic_sin_surface_3"]
     assert combined.index.tolist() == [0, 1, 2]
     assert combined.genus.tolist()[:2] == ["Ateles", "Alouatta"]
@@ -92,37 +103,37 @@ def test_table1_has_a_column_for_each_sin_surface_construction_of_its_own_rows()
 
 
 def test_table2_divides_by_the_raw_value_in_the_registrys_order_of_metrics():
+    # RFI comes before OPCR in the registry, after it in the alphabet.
     values = {}
     for specimen, scale in (("b", 2.0), ("a", 1.0)):
-        for metric, bandwidth, raw in (("dne", np.nan, 200.0), ("ariadne", 0.08, 0.04)):
+        for metric, raw in (("opcr", 80.0), ("rfi", 0.5)):
             for variant, share in (("raw", 1.0), ("hc_laplacian", 0.9), ("taubin", 0.7)):
-                values[(specimen, variant, metric, bandwidth)] = scale * raw * share
+                values[(specimen, variant, metric, np.nan)] = scale * raw * share
     table = tables.table2(long_rows("smoothing", values))
+    assert list(table.columns) == [
+        "specimen_id", "metric", "raw", "hc_laplacian_over_raw", "taubin_over_raw", "cov_smoothed",
+    ]  # fmt: skip
     assert table[["specimen_id", "metric"]].values.tolist() == [
-        ["a", "ariadne_0.08"], ["a", "dne"], ["b", "ariadne_0.08"], ["b", "dne"],
+        ["a", "rfi"], ["a", "opcr"], ["b", "rfi"], ["b", "opcr"],
     ]  # fmt: skip
     assert table.index.tolist() == [0, 1, 2, 3]
     np.testing.assert_allclose(table.hc_laplacian_over_raw, 0.9, rtol=1e-14)
     np.testing.assert_allclose(table.taubin_over_raw, 0.7, rtol=1e-14)
-    np.testing.assert_allclose(table.raw, [0.04, 200, 0.08, 400], rtol=1e-14)
+    np.testing.assert_allclose(table.raw, [0.5, 80, 1.0, 160], rtol=1e-14)
     np.testing.assert_allclose(table.cov_smoothed, np.std([0.9, 0.7], ddof=1) / 0.8, rtol=1e-12)
     by_genus = tables.table2_by_genus(
         table, pd.DataFrame({"specimen_id": ["a"], "genus": ["synthetic_ateles"]})
     )
     assert by_genus.index.name == "genus_metric"
-    assert by_genus.index.tolist() == [
-        "Ateles ariadne_0.08",
-        "Ateles dne",
-        "B ariadne_0.08",
-        "B dne",
-    ]
+    assert by_genus.index.tolist() == ["Ateles rfi", "Ateles opcr", "B rfi", "B opcr"]
 
 
 def test_the_smoothing_series_is_each_value_over_the_raw_one_by_iterations():
-    values = {("s", str(i), "dne", np.nan): v for i, v in ((40, 150.0), (0, 200.0), (20, 180.0))}
+    values = {("s", str(i), "dne", np.nan): v for i, v in ((40, 150.0), (0, 200.0), (5, 180.0))}
     series = tables.smoothing_series_table(long_rows("smoothing_series", values))
     assert list(series.columns) == ["specimen_id", "metric", "iterations", "value", "over_raw"]
-    assert series.iterations.tolist() == [0, 20, 40]
+    assert series.iterations.tolist() == [0, 5, 40]
+    assert series.iterations.dtype.kind == "i"  # written as 5, not 5.0
     np.testing.assert_allclose(series.over_raw, [1.0, 0.9, 0.75], rtol=1e-15)
 
 
@@ -136,8 +147,39 @@ def test_robustness_ranks_by_cv_and_divides_by_ariadnes():
     np.testing.assert_allclose(ranking.over_ariadne, [1.0, 2.0, 5.0], rtol=1e-15)
     wide = tables.robustness_wide(ranking)
     assert list(wide.columns)[:2] == ["metric", "mean_rank"]
+    np.testing.assert_allclose(wide.noise_over_ariadne, [1.0, 2.0, 5.0], rtol=1e-15)
     assert wide.set_index("metric").noise_cv.to_dict() == {
         "ariadne_0.08": 0.01,
         "dne": 0.02,
         "rfi": 0.05,
     }
+
+
+def test_robustness_keeps_the_order_of_equal_cvs_and_wants_no_ariadne():
+    # Twenty metrics of three CVs: equal ones in Table 1's order (a stable sort), and without
+    # ariaDNE at the paper's bandwidth no ratio.
+    labels = [f"m{k:02d}" for k in range(20)][::-1]
+    cvs = np.random.default_rng(0).choice([0.01, 0.02, 0.03], 20)
+    table1 = pd.DataFrame({"noise_teeth": cvs}, index=pd.Index(labels))
+    ranking = tables.robustness(table1, pd.DataFrame(), pd.DataFrame())
+    expected = [labels[k] for k in sorted(range(20), key=lambda k: cvs[k])]  # stable
+    assert ranking.metric.tolist() == expected
+    assert ranking.over_ariadne.isna().all()
+
+
+def test_the_wide_robustness_keeps_the_perturbations_in_the_rankings_order():
+    ranking = pd.DataFrame(
+        {
+            "perturbation": ["triangle_count", "triangle_count", "noise", "noise"],
+            "rank": [1, 2, 2, 1],
+            "metric": ["ariadne_0.08", "dne", "ariadne_0.08", "dne"],
+            "mean_cv": [0.01, 0.02, 0.04, 0.03],
+            "over_ariadne": [1.0, 2.0, 1.0, 0.75],
+        }
+    )
+    wide = tables.robustness_wide(ranking)
+    assert list(wide.columns) == [
+        "metric", "mean_rank", "triangle_count_cv", "triangle_count_rank",
+        "triangle_count_over_ariadne", "noise_cv", "noise_rank", "noise_over_ariadne",
+    ]  # fmt: skip
+    assert wide.mean_rank.tolist() == [1.5, 1.5]
