@@ -64,9 +64,21 @@ def test_study_tables_gathers_every_table_with_its_own_inputs():
     paper = metrics.assign(variant=metrics.variant.replace({"ref": "shan2019"}))
     default = tables.study_tables(paper, transfers, affected, boundary)
     assert set(default["protocol_diet"].compared_with) == {"shan2019"}
-    given = pd.DataFrame({"specimen_id": ["s0"], "map": ["stretch"], "fold_level": [0.0]})
-    again = tables.study_tables(metrics, transfers, affected, boundary, "ref", given)
+    given = pd.DataFrame(
+        {"specimen_id": ["s0"], "map": ["stretch"], "fold_level": [0.0], "fold_fraction": [0.0],
+         "hausdorff_over_diagonal": [0.01]}
+    )  # fmt: skip
+    quality = long_rows(
+        "remeshing_quality",
+        {("s0", "self", "dne", np.nan): 1.0, ("s0", "stretch@0", "dne", np.nan): 1.1},
+    ).assign(genus="g", diet="folivore", source="real")
+    with_quality = pd.concat([metrics, quality], ignore_index=True)
+    again = tables.study_tables(with_quality, transfers, affected, boundary, "ref", given)
     assert again["remeshing_quality_transfers"] is given
+    pd.testing.assert_frame_equal(
+        again["remeshing_quality"], fold_sweep.quality_table(with_quality, given)
+    )
+    assert len(again["remeshing_quality"]) == 1
 
 
 def test_rows_are_combined_with_each_specimens_genus_diet_and_source_in_one_order():

@@ -422,10 +422,15 @@ def test_faces_of_int32_count_as_int64_beyond_46341_vertices():
     # An edge's key is low * (vertices) + high: past 2**31 it needs 64 bits, whatever the
     # faces come as (pymeshlab's are int32).
     from dnekit.mesh.shapes import grid
+    from dnekit.mesh.topology import edge_problems
 
     _, faces = grid(230)  # 53,361 vertices
     assert topology(faces.astype(np.int32)) == topology(faces)
     assert topology(faces).boundary_edges == 4 * 230
+    faces[::7] = faces[::7, ::-1]  # conflicts to count
+    assert edge_problems(faces.astype(np.int32)) == edge_problems(faces)
+    turn, _ = coherent_orientation(faces.astype(np.int32))
+    assert np.array_equal(turn, coherent_orientation(faces)[0]) and turn.sum() == len(faces[::7])
 
 
 def test_edge_problems_count_a_fin():

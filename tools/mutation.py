@@ -49,6 +49,9 @@ MODULES = (
 
 # A module whose names the tests import from another that re-exports them.
 REEXPORTED_BY = {"study/frames.py": "study/tables.py"}
+# A module whose other test files start the app in fresh processes (minutes a mutant under
+# mutmut): its own unit tests only.
+OWN_TESTS = {"app/runs.py": ["tests/test_app_runs.py"]}
 
 
 def tests_of(module: str) -> list[str]:
@@ -56,6 +59,8 @@ def tests_of(module: str) -> list[str]:
     folder): mutmut then runs, for each mutant, those of their tests that ran its function."""
     import re
 
+    if module in OWN_TESTS:
+        return OWN_TESTS[module]
     patterns = []
     for named in dict.fromkeys([module, REEXPORTED_BY.get(module, module)]):
         dotted = "dnekit." + named.removesuffix(".py").replace("/", ".")
