@@ -292,3 +292,30 @@ def test_protocol_agreement_says_what_each_row_compares():
         ParameterError, match=r"is not among the protocols measured \(mixed, ref, split\)"
     ):
         agreement.protocol_agreement(rows, "shan2019")
+
+
+def test_the_wide_tables_put_a_metric_a_row():
+    rows = four_metric_rows()
+    wide = agreement.agreement_wide(agreement.protocol_agreement(rows, "ref"))
+    assert list(wide.columns) == [
+        "metric", "mixed_cv", "mixed_icc", "split_cv", "split_icc", "all_cv", "all_icc",
+    ]  # fmt: skip
+    assert wide.metric.tolist() == ["dne", "rfi", "opcr", "slope"]  # the registry's order
+    table = agreement.protocol_agreement(rows, "ref").set_index(["metric", "protocol"])
+    assert (
+        wide.set_index("metric").loc["dne", "split_icc"]
+        == table.loc[("dne", "split"), "icc_agreement"]
+    )
+    assert wide.set_index("metric").loc["rfi", "all_cv"] == table.loc[("rfi", "all"), "cv"]
+    diet = agreement.protocol_diet(rows, "ref")
+    cells = agreement.diet_wide(diet).set_index("metric")
+    assert list(cells.columns) == list(dict.fromkeys(diet.protocol))
+    opcr = diet[(diet.metric == "opcr") & (diet.protocol == "split")].iloc[0]
+    assert cells.loc["opcr", "split"] == f"p {opcr.p:.2g}; Fo-Fr;Fo-I;Fr-I (changes)"
+    assert cells.loc["opcr", "mixed"] == ""  # not measured
+    rfi = diet[(diet.metric == "rfi") & (diet.protocol == "ref")].iloc[0]
+    assert cells.loc["rfi", "ref"] == f"p {rfi.p:.2g}; {rfi.tukey_pairs_differ}"
+    empty = agreement.diet_wide(diet.iloc[:0])
+    assert list(empty.columns) == ["metric"] and list(
+        agreement.agreement_wide(diet.iloc[:0]).columns
+    ) == ["metric"]

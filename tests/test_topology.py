@@ -439,3 +439,17 @@ def test_edge_problems_count_a_fin():
     fin = np.array([[0, 1, 2], [1, 3, 2], [1, 2, 4]])
     assert edge_problems(fin) == (0, 1)
     assert edge_problems(np.array([[0, 1, 2], [1, 2, 3]])) == (1, 0)  # one conflict
+
+
+def test_winding_conflicts_and_non_manifold_edges_count_what_they_say():
+    from dnekit.mesh.topology import non_manifold_edges, winding_conflicts
+
+    assert winding_conflicts(np.array([[0, 1, 2], [2, 1, 3]])) == 0
+    assert winding_conflicts(np.array([[0, 1, 2], [1, 2, 3], [2, 3, 4]])) == 2  # the middle one
+    fold = np.array([[0, 1, 2], [0, 1, 3], [1, 0, 4], [1, 0, 5]])
+    assert (winding_conflicts(fold), non_manifold_edges(fold)) == (0, 1)
+    # A repeated and a degenerate face are left out: no conflict, no fin.
+    assert winding_conflicts(np.array([[0, 1, 2], [2, 0, 1], [1, 1, 2]])) == 0
+    assert non_manifold_edges(np.array([[0, 1, 2], [2, 0, 1], [1, 2, 0]])) == 0
+    none = np.zeros((0, 3), dtype=np.int64)
+    assert winding_conflicts(none) == 0 and non_manifold_edges(none) == 0
