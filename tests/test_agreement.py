@@ -313,6 +313,8 @@ def test_the_wide_tables_put_a_metric_a_row():
     opcr = diet[(diet.metric == "opcr") & (diet.protocol == "split")].iloc[0]
     assert cells.loc["opcr", "split"] == f"p {opcr.p:.2g}; Fo-Fr;Fo-I;Fr-I (changes)"
     assert cells.loc["opcr", "mixed"] == ""  # not measured
+    mixed = diet[(diet.metric == "dne") & (diet.protocol == "mixed")].iloc[0]
+    assert cells.loc["dne", "mixed"] == f"p {mixed.p:.2g}; no pair (changes)"
     rfi = diet[(diet.metric == "rfi") & (diet.protocol == "ref")].iloc[0]
     assert cells.loc["rfi", "ref"] == f"p {rfi.p:.2g}; {rfi.tukey_pairs_differ}"
     empty = agreement.diet_wide(diet.iloc[:0])

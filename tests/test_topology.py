@@ -453,3 +453,20 @@ def test_winding_conflicts_and_non_manifold_edges_count_what_they_say():
     assert non_manifold_edges(np.array([[0, 1, 2], [2, 0, 1], [1, 2, 0]])) == 0
     none = np.zeros((0, 3), dtype=np.int64)
     assert winding_conflicts(none) == 0 and non_manifold_edges(none) == 0
+
+
+def test_edge_keys_of_int32_faces_do_not_wrap_into_each_other():
+    # With 100,000 vertices, edge (42949, 67297)'s key, 42949 * 100000 + 67297, is edge
+    # (0, 1)'s plus 2**32: in 32 bits the two would be one edge traversed twice one way.
+    from dnekit.mesh.topology import edge_problems, non_manifold_edges, winding_conflicts
+
+    faces = np.array([[0, 1, 2], [42949, 67297, 99999]], dtype=np.int32)
+    assert edge_problems(faces) == (0, 0) and winding_conflicts(faces) == 0
+    assert non_manifold_edges(np.vstack([faces, [[0, 1, 3]]])) == 0
+
+
+def test_a_fin_beside_a_manifold_edge_is_one_non_manifold_edge():
+    from dnekit.mesh.topology import non_manifold_edges
+
+    faces = np.array([[0, 1, 2], [2, 1, 3], [1, 2, 5], [3, 1, 6]])  # 1-2: three; 1-3: two
+    assert non_manifold_edges(faces) == 1
