@@ -138,3 +138,83 @@ def test_a_prepared_copys_name_fits_in_255_bytes():
     assert app_runs.measured_name(settings, "tooth.obj") == "prepared/tooth.obj.ply"
     assert app_runs.measured_name(settings, "tooth.PLY") == "prepared/tooth.PLY"
     assert app_runs.measured_name(app_runs.AppSettings(), long) == long
+
+
+@pytest.mark.parametrize(
+    "change, reason",
+    [
+        ({"metrics": ("dne", "bogus", "worse")}, "^unknown metrics bogus, worse$"),
+        ({"metrics": ()}, r"^unknown metrics \(none chosen\)$"),
+        ({"bandwidths": (0.0,)}, "^bandwidths must be positive numbers$"),
+        ({"bandwidths": (0.08, 0.08)}, "^a bandwidth is given twice$"),
+        ({"prepare_faces": 3}, "^a preparation needs at least 4 faces and 1 iteration$"),
+        ({"smooth_iterations": 0}, "^a preparation needs at least 4 faces and 1 iteration$"),
+        ({"max_file_mb": 0.0}, "^the limits must be positive numbers, a file's no larger than "
+         "a session's: max_file_mb 0, max_session_mb 2000$"),
+        ({"max_session_mb": float("inf"), "max_file_mb": 1.0}, "max_session_mb inf$"),
+    ],
+)  # fmt: skip
+def test_each_bad_setting_is_said_exactly(change, reason):
+    with pytest.raises(ParameterError, match=reason):
+        app_runs.AppSettings(**change).checked()
+
+
+def test_the_limits_of_the_settings_are_allowed():
+    # The smallest preparation, one iteration, a small file limit, a file as large as a session.
+    settings = app_runs.AppSettings(
+        prepare_faces=4, smooth_iterations=1, max_file_mb=0.5, max_session_mb=0.5
+    )
+    assert settings.checked() is settings
+
+
+@pytest.mark.parametrize(
+    "data, reason",
+    [
+        ([1, 2], "^not settings of dnekit app: not a JSON object$"),
+        ({"settings": 3}, "^not settings of dnekit app: its settings are not an object$"),
+        ({"colour": 1, "speed": 2}, "^not settings of dnekit app: colour, speed$"),
+        ({"metrics": "dne"}, "^not settings of dnekit app: metrics is not a list$"),
+        ({"prepare_faces": "many"}, "^not settings of dnekit app: '<' not supported"),
+    ],
+)
+def test_what_is_not_settings_is_said(data, reason):
+    with pytest.raises(ParameterError, match=reason):
+        app_runs.settings_from(data)
+
+
+def test_saving_keeps_a_fixed_token_and_the_file_its_owners(tmp_path):
+    import stat
+
+    path = tmp_path / "settings.json"
+    token = "a" * 43
+    path.write_text(json.dumps({"token": token}))
+    app_runs.save_settings(app_runs.AppSettings(), path)
+    saved = json.loads(path.read_text())
+    assert saved["token"] == token and saved["metrics"] == ["ariadne", "dne", "rfi", "opcr"]
+    assert stat.S_IMODE(path.stat().st_mode) == 0o600
+    assert path.read_text().startswith('{\n "metrics": [\n  "ariadne"')  # one space a level
+    plain = tmp_path / "plain.json"
+    app_runs.save_settings(app_runs.AppSettings(), plain)
+    assert "token" not in json.loads(plain.read_text())
+
+
+def test_the_run_record_names_each_files_group_and_given_name(folder):
+    names = sorted(p.name for p in folder.iterdir())
+    record = app_runs.run_record(
+        app_runs.AppSettings(), folder, names, {},
+        groups={names[0]: "folivore", names[1]: ""},
+        given_names={names[0]: names[0], names[1]: "tooth.ply"},
+    )  # fmt: skip
+    meshes = {m["file"]: m for m in record["meshes"]}
+    assert meshes[names[0]]["group"] == "folivore" and "group" not in meshes[names[1]]
+    assert meshes[names[1]]["given_name"] == "tooth.ply" and "given_name" not in meshes[names[0]]
+    assert record["commands"][-1].endswith("--output dnekit-metrics.csv -- " + " ".join(names))
+
+
+def test_a_long_name_is_cut_to_fit_255_bytes_with_its_ply_suffix():
+    settings = app_runs.AppSettings(prepare="decimate")
+    name = "é" * 125 + ".obj"  # 254 bytes: with ".ply", 258; cut a character at a time
+    measured = app_runs.measured_name(settings, name)
+    assert measured == f"{app_runs.PREPARED_FOLDER}/" + "é" * 125 + "..ply"
+    assert len(measured.split("/", 1)[1].encode()) == 255
+    assert app_runs.measured_name(app_runs.AppSettings(), name) == name  # nothing prepared
