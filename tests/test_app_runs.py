@@ -205,6 +205,7 @@ def test_the_run_record_names_each_files_group_and_given_name(folder):
         groups={names[0]: "folivore", names[1]: ""},
         given_names={names[0]: names[0], names[1]: "tooth.ply"},
     )  # fmt: skip
+    assert len(record["commands"]) == 1  # nothing to prepare: only dnekit metrics
     meshes = {m["file"]: m for m in record["meshes"]}
     assert meshes[names[0]]["group"] == "folivore" and "group" not in meshes[names[1]]
     assert meshes[names[1]]["given_name"] == "tooth.ply" and "given_name" not in meshes[names[0]]
@@ -218,3 +219,57 @@ def test_a_long_name_is_cut_to_fit_255_bytes_with_its_ply_suffix():
     assert measured == f"{app_runs.PREPARED_FOLDER}/" + "é" * 125 + "..ply"
     assert len(measured.split("/", 1)[1].encode()) == 255
     assert app_runs.measured_name(app_runs.AppSettings(), name) == name  # nothing prepared
+
+
+def test_a_name_the_app_kept_as_given_has_no_given_name(folder):
+    names = sorted(p.name for p in folder.iterdir())
+    record = app_runs.run_record(
+        app_runs.AppSettings(), folder, names, {}, given_names={names[1]: "tooth.ply"}
+    )
+    meshes = {m["file"]: m for m in record["meshes"]}
+    assert "given_name" not in meshes[names[0]] and meshes[names[1]]["given_name"] == "tooth.ply"
+
+
+def test_a_bad_fixed_token_is_refused_naming_the_file(tmp_path):
+    path = tmp_path / "settings.json"
+    path.write_text(json.dumps({"token": "short"}))
+    with pytest.raises(ParameterError, match=f"^{path}: token"):
+        app_runs.load_token(path)
+
+
+def test_a_worker_measures_a_prepared_copy_quietly_and_passes_on_its_warnings(
+    tmp_path, monkeypatch, capsys
+):
+    monkeypatch.chdir(tmp_path)  # the worker changes to the session's folder
+    shutil.copy(data_mesh("Cercocebus_atys_89373.ply"), tmp_path / "c.ply")
+    settings = app_runs.AppSettings(metrics=("arc",), prepare="decimate", prepare_faces=2000)
+    kind, row, warned = app_runs.measure_file(str(tmp_path), "c.ply", asdict(settings))
+    assert kind == "ok" and row["file"] == "prepared/c.ply"
+    assert (tmp_path / "prepared" / "c.ply").is_file()
+    assert capsys.readouterr() == ("", "")  # the preparation's report is not printed
+    plain = app_runs.AppSettings(metrics=("arc",))
+    kind, row, warned = app_runs.measure_file(str(tmp_path), "c.ply", asdict(plain))
+    assert kind == "ok" and any("Voronoi area below single precision" in w for w in warned)
+
+
+def test_a_worker_passes_on_the_warnings_of_a_file_that_then_fails(tmp_path, monkeypatch):
+    import warnings
+
+    from dnekit.commands import batch
+    from dnekit.errors import MeshError
+
+    def warns_then_fails(metrics, options, path):
+        warnings.warn("a warning before the failure", UserWarning, stacklevel=1)
+        raise MeshError("cannot be measured", path)
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(batch, "metrics_row", warns_then_fails)
+    shutil.copy(data_mesh("molar_Tooth.ply"), tmp_path / "t.ply")
+    kind, reason, warned = app_runs.measure_file(
+        str(tmp_path), "t.ply", asdict(app_runs.AppSettings())
+    )
+    assert (kind, reason, warned) == (
+        "error",
+        "t.ply: cannot be measured",
+        ["a warning before the failure"],
+    )
