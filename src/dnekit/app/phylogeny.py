@@ -48,9 +48,9 @@ def _tree_added(state: Session, info) -> None:
     except Refused as error:
         state.say(f"Not added: {error}")
         return
-    name = clean_name(received.name)
-    suffix = next((s for s in TREE_SUFFIXES if name.lower().endswith(s)), ".tree")
     try:
+        name = clean_name(received.name)
+        suffix = next((s for s in TREE_SUFFIXES if name.lower().endswith(s)), ".tree")
         if received.size > TREE_BYTES:
             raise Refused(f"{name}: a tree file above 5 MB")
         target = state.path(f"tree{suffix}")
