@@ -144,7 +144,8 @@ def _start(state: Session, input):
     if not taxa:
         raise ParameterError(f"no file has a {column}: add a sample sheet with that column")
     groups = measured_groups(state, current)
-    state.phylogeny.update(column=column, permutations=permutations)
+    # The record is the measurement's the comparison was made of, should another follow.
+    state.phylogeny.update(column=column, permutations=permutations, run=current)
     return state.context.workers.submit(
         state.id, compare_job, current.rows(), taxa, groups, str(tree), permutations, SEED
     )
@@ -181,7 +182,7 @@ def _downloads(state: Session) -> None:
 
     @render.download(filename="dnekit-phylogeny-record.json")
     def download_phylo_record():
-        compared, current = _compared(state), finished(state)
+        compared, current = _compared(state), state.phylogeny["run"]
         record = app_runs.run_record(
             current.settings, state.folder, current.names, current.failures(),
             digests=state.digests, groups=state.groups.get(), given_names=state.given,
