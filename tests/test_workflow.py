@@ -508,6 +508,7 @@ def test_adding_a_specimen_runs_only_its_jobs_and_the_aggregates(studies, tmp_pa
         "diet": 1,
         "diet_inference": 1,
         "eps_profile": 1,
+        "phylogeny": 1,
         "figures": 1,
         "noise": 1,
         "prepare": 1,

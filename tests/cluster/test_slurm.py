@@ -28,6 +28,7 @@ import threading
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
@@ -209,7 +210,25 @@ def test_study_on_slurm_survives_faults_and_matches_the_local_run(cluster, small
     ours, theirs = tables(remote), tables(local)
     assert len(ours) > 30 and sorted(ours) == sorted(theirs)
     for name in theirs:
-        assert ours[name] == theirs[name], name
+        if name in PROCESSOR_DEPENDENT:
+            assert_same_numbers(ours[name], theirs[name], name)
+        else:
+            assert ours[name] == theirs[name], name
+
+
+# The phylogenetic comparison is statsmodels' GLS (issue 45), whose LAPACK and BLAS last bits
+# follow the processor's kernels: the same numbers to 1e-12 where the kernels are narrowed,
+# the same bytes on one processor (docs/testing.md, "The same tables on every processor").
+PROCESSOR_DEPENDENT = {"phylo_diet.csv", "phylo_signal.csv", "phylo_diet.md", "phylo_signal.md"}
+
+
+def assert_same_numbers(ours: bytes, theirs: bytes, name: str) -> None:
+    import re
+
+    number = re.compile(rb"-?\d+\.?\d*(?:[eE][-+]?\d+)?|nan|inf")
+    assert number.sub(b"#", ours) == number.sub(b"#", theirs), name  # the same text around
+    mine, other = (np.array([float(x) for x in number.findall(t)]) for t in (ours, theirs))
+    np.testing.assert_allclose(mine, other, rtol=1e-12, atol=1e-300, err_msg=name)
 
 
 class NodeFailure(threading.Thread):

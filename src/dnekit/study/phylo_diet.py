@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import pandas as pd
 
-from .compare import compare
+from .compare import COLUMNS, compare
 from .frames import labelled
 
 SIGNAL_COLUMNS = (
@@ -63,4 +63,21 @@ def phylo_diet_tables(metrics: pd.DataFrame, settings: dict, seed: int) -> dict:
         "phylogeny": matched["phylogeny"],
         "dropped": matched["dropped"],
         "missing": matched["missing"],
+        "reason": "",
+    }
+
+
+def no_comparison(reason: str) -> dict:
+    """`phylo_diet_tables`'s answer where the tree and the study's taxa allow no
+    comparison: the tables with their columns and no row, and the reason."""
+    empty = pd.DataFrame(columns=list(COLUMNS))
+    return {
+        "phylo_diet": empty,
+        "phylo_signal": empty[list(SIGNAL_COLUMNS)],
+        "phylo_taxa": pd.DataFrame(columns=["taxon"]),
+        "tree": "",
+        "phylogeny": None,
+        "dropped": {},
+        "missing": [],
+        "reason": f"No diet comparison with the tree: {reason}\n",
     }

@@ -89,3 +89,14 @@ def phylo_dot_plot(
     axes[-1].legend(handles=handles, fontsize=7, loc="center left", bbox_to_anchor=(1.02, 0.5))
     axes[0].set_ylim(-0.7, phylogeny.n_tips - 0.3)
     _save(figure, path)
+
+
+def no_comparison_figure(reason: str, path) -> None:
+    """The figure's place where no comparison could be made: the reason, in words."""
+    import textwrap
+
+    plt = _pyplot()
+    figure, axis = plt.subplots(figsize=(6.0, 2.0))
+    axis.axis("off")
+    axis.text(0.5, 0.5, "\n".join(textwrap.wrap(reason, 70)), ha="center", va="center", fontsize=9)
+    _save(figure, path)

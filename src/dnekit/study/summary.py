@@ -354,6 +354,16 @@ def _phylogeny_section(anova: pd.DataFrame, phylo_diet, config: dict) -> list[st
     genus means with the tree, and whether it survives it."""
     if phylo_diet is None:
         return []
+    settings = config.get("phylogeny", {})
+    if phylo_diet.empty:
+        return [
+            "## Beyond the paper: diet with the phylogeny",
+            "",
+            f"No diet comparison with the tree {settings.get('tree')}: it does not hold enough "
+            "of this study's taxa in enough diets (results/phylo_diet.md and "
+            "logs/phylogeny.log say which; docs/phylogeny.md).",
+            "",
+        ]
     significance = 0.05
     by_metric = anova.set_index("metric").p
     table = pd.DataFrame(
@@ -379,8 +389,7 @@ def _phylogeny_section(anova: pd.DataFrame, phylo_diet, config: dict) -> list[st
             ],
         }
     )
-    settings = config.get("phylogeny", {})
-    n_taxa = int(phylo_diet.n_taxa.iloc[0]) if len(phylo_diet) else 0
+    n_taxa = int(phylo_diet.n_taxa.iloc[0])
     return [
         "## Beyond the paper: diet with the phylogeny",
         "",
