@@ -6,9 +6,9 @@ from pathlib import Path
 import pandas as pd
 
 from dnekit.study import summary, tables
-from dnekit.study.compare import MODELS
+from dnekit.study.compare import MODELS, CompareError
 from dnekit.study.jobs import workflow_job
-from dnekit.study.phylo_diet import phylo_diet_tables
+from dnekit.study.phylo_diet import no_comparison, phylo_diet_tables
 from dnekit.study.phylo_plots import no_comparison_figure, phylo_dot_plot
 from dnekit.study.sheet import read_specimen_table
 from dnekit.writing import write_all_atomically
