@@ -217,8 +217,9 @@ def test_study_on_slurm_survives_faults_and_matches_the_local_run(cluster, small
 
 
 # The phylogenetic comparison is statsmodels' GLS (issue 45), whose LAPACK and BLAS last bits
-# follow the processor's kernels: the same numbers to 1e-12 where the kernels are narrowed,
-# the same bytes on one processor (docs/testing.md, "The same tables on every processor").
+# follow the processor's kernels, and the ML lambda's search amplifies them on a flat
+# likelihood: the same numbers to 1e-5 where the kernels are narrowed, the same bytes on one
+# processor (docs/testing.md, "The same tables on every processor").
 PROCESSOR_DEPENDENT = {"phylo_diet.csv", "phylo_signal.csv", "phylo_diet.md", "phylo_signal.md"}
 
 
@@ -228,7 +229,7 @@ def assert_same_numbers(ours: bytes, theirs: bytes, name: str) -> None:
     number = re.compile(rb"-?\d+\.?\d*(?:[eE][-+]?\d+)?|nan|inf")
     assert number.sub(b"#", ours) == number.sub(b"#", theirs), name  # the same text around
     mine, other = (np.array([float(x) for x in number.findall(t)]) for t in (ours, theirs))
-    np.testing.assert_allclose(mine, other, rtol=1e-12, atol=1e-300, err_msg=name)
+    np.testing.assert_allclose(mine, other, rtol=1e-5, atol=1e-12, err_msg=name)
 
 
 class NodeFailure(threading.Thread):

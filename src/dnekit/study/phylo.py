@@ -27,6 +27,9 @@ from .trees import Phylogeny
 
 # ape's is.ultrametric tolerance: below it the tree's tips count as equidistant.
 ULTRAMETRIC = np.sqrt(np.finfo(float).eps)
+# A permuted or simulated statistic this close to the observed one (relatively) is a tie
+# that reaches it: the same answer whatever the last bits of the two computations.
+TIE = 1e-12
 
 
 @dataclass(frozen=True)
@@ -151,7 +154,10 @@ def blomberg_k(
     quadratic = (white * white).sum(axis=0) - means**2 / inverse_sum
     ratios = ((shuffled - means) ** 2).sum(axis=0) / quadratic / expected
     k = float(ratios[0])
-    p = (1 + np.count_nonzero(ratios[1:] >= k)) / (1 + permutations) if permutations else np.nan
+    # A shuffle that gives the observed K (the values put back in place) reaches it, whatever
+    # the rounding of the two computations.
+    reaching = np.count_nonzero(ratios[1:] >= k * (1 - TIE))
+    p = (1 + reaching) / (1 + permutations) if permutations else np.nan
     return k, float(p)
 
 
@@ -219,7 +225,7 @@ def phylogenetic_anova(
     codes = np.array([levels.index(g) for g in groups])
     observed = _anova_f(y[:, None], codes, len(levels))[0]
     null = _anova_f(brownian_tips(phylogeny, simulations, rng), codes, len(levels))
-    return float((1 + np.count_nonzero(null >= observed)) / (1 + simulations))
+    return float((1 + np.count_nonzero(null >= observed * (1 - TIE))) / (1 + simulations))
 
 
 def independent_contrasts(phylogeny: Phylogeny, y: np.ndarray) -> np.ndarray:
