@@ -212,6 +212,10 @@ def test_study_on_slurm_survives_faults_and_matches_the_local_run(cluster, small
     for name in theirs:
         if name in PROCESSOR_DEPENDENT:
             assert_same_numbers(ours[name], theirs[name], name)
+        elif name == "summary.md":  # its phylogeny section is the phylo tables' numbers
+            (mine, my_phylo), (other, their_phylo) = (phylo_part(t[name]) for t in (ours, theirs))
+            assert mine == other, name
+            assert_same_numbers(my_phylo, their_phylo, name)
         else:
             assert ours[name] == theirs[name], name
 
@@ -221,6 +225,16 @@ def test_study_on_slurm_survives_faults_and_matches_the_local_run(cluster, small
 # likelihood: the same numbers to 1e-5 where the kernels are narrowed, the same bytes on one
 # processor (docs/testing.md, "The same tables on every processor").
 PROCESSOR_DEPENDENT = {"phylo_diet.csv", "phylo_signal.csv", "phylo_diet.md", "phylo_signal.md"}
+
+
+def phylo_part(summary: bytes) -> tuple[bytes, bytes]:
+    """summary.md without its section on the diet with the phylogeny, and that section."""
+    start = summary.find(b"## Beyond the paper: diet with the phylogeny")
+    if start < 0:
+        return summary, b""
+    end = summary.find(b"\nColumns ending in `_paper`", start)
+    end = len(summary) if end < 0 else end
+    return summary[:start] + summary[end:], summary[start:end]
 
 
 def assert_same_numbers(ours: bytes, theirs: bytes, name: str) -> None:
