@@ -52,6 +52,16 @@ REEXPORTED_BY = {"study/frames.py": "study/tables.py"}
 # A module whose other test files start the app in fresh processes (minutes a mutant under
 # mutmut): its own unit tests only.
 OWN_TESTS = {"app/runs.py": ["tests/test_app_runs.py"]}
+# A module that tests reach through the command line run in-process (`dnekit.cli.main`),
+# not by its name: those test files too.
+THROUGH_COMMANDS = {
+    "commands/batch.py": [
+        "tests/test_cli.py",
+        "tests/test_bad_input.py",
+        "tests/test_registry.py",
+        "tests/test_orient.py",
+    ]
+}
 
 
 def tests_of(module: str) -> list[str]:
@@ -67,11 +77,12 @@ def tests_of(module: str) -> list[str]:
         folder, name = dotted.rsplit(".", 1)
         patterns.append(re.compile(rf"{re.escape(dotted)}\b"))
         patterns.append(re.compile(rf"from {re.escape(folder)} import [^\n]*\b{name}\b"))
-    return sorted(
+    naming = {
         str(path.relative_to(ROOT))
         for path in (ROOT / "tests").glob("test_*.py")
         if any(pattern.search(path.read_text()) for pattern in patterns)
-    )
+    }
+    return sorted(naming | set(THROUGH_COMMANDS.get(module, ())))
 
 
 def side_environment() -> Path:
