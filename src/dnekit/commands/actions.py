@@ -109,6 +109,10 @@ def run_metric(args) -> int:
     return run_table(args, lambda path: [batch.metric_row(metric, args, path)])
 
 
+def run_patches(args) -> int:
+    return run_table(args, lambda path: batch.patch_rows(args, path))
+
+
 def run_rfi(args) -> int:
     args.workers = options.available_cores()
     return run_table(args, lambda path: [batch.rfi_row(args, path)])
@@ -134,6 +138,8 @@ def _prepared(args, mesh):
     """The mesh after `dnekit prep OPERATION`, saying on standard error what it changed."""
     from .. import prep
 
+    if args.operation in ("cut", "crop", "border"):
+        return _cut(args, mesh)
     if args.operation == "orient":
         result, turned = prep.orient_coherently(mesh)
         print(f"{args.input}: {_count(turned, 'face', 'faces')} turned", file=sys.stderr)
@@ -171,13 +177,56 @@ def run_prep(args) -> int:
         raise ParameterError(f"{args.output}: prep writes binary PLY; name the output .ply")
     mesh = load_mesh(args.input, check_winding=args.operation not in ("orient", "repair"))
     result = _prepared(args, mesh)
-    save_ply(args.output, result)
+    other = getattr(args, "other_side", None)
+    if other is None:
+        save_ply(args.output, result)
+    else:  # prep cut --other: both sides or neither
+        from ..mesh.formats import ply
+        from ..writing import write_all_atomically
+
+        write_all_atomically([(args.output, ply.encode(result)), (args.other, ply.encode(other))])
     print(
         f"{args.output}: {_count(result.n_vertices, 'vertex', 'vertices')}, "
         f"{_count(result.n_faces, 'face', 'faces')}",
         file=sys.stderr,
     )
     return 0
+
+
+def _cut(args, mesh):
+    """prep cut, crop and border (`dnekit.prep.cutting`); the values of a crop are doolkit's
+    (`dnekit.metrics.networks.face_values`) on the mesh as Rvcg reads it."""
+    import numpy as np
+
+    from ..errors import MeshError
+    from ..mesh.rvcg import rvcg_read
+    from ..prep import cutting
+
+    if args.operation == "crop":
+        from ..metrics.networks import face_values
+
+        read = rvcg_read(mesh)
+        values = face_values(read, args.by)
+        return cutting.crop_by_value(read, values, args.above, args.below)
+    if args.operation == "border":
+        border = cutting.border_faces(mesh)
+        if args.remove:
+            border = np.setdiff1d(np.arange(len(mesh.faces)), border)
+        return cutting.crop(mesh, border)
+    plane = cutting.parse_plane(args.plane)
+    if args.keep == "below":
+        plane = tuple(-v for v in plane)  # the same plane, its other side A
+    cut = cutting.plane_cut(mesh, plane)
+    kept, other = cut.above, cut.below
+    if kept is None:
+        raise MeshError(f"no face lies {args.keep} the plane {args.plane}", args.input)
+    if args.other is not None:
+        if other is None:
+            raise MeshError(f"no face lies on the other side of {args.plane}", args.input)
+        if args.other.suffix.lower() != ".ply":
+            raise ParameterError(f"{args.other}: prep writes binary PLY; name it .ply")
+        args.other_side = other
+    return kept
 
 
 def run_protocol(args) -> int:

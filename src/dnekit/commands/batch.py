@@ -233,6 +233,44 @@ def rfi_row(options, path) -> dict:
     return {name: row[name] for name in columns}
 
 
+def patch_rows(options, path) -> Rows:
+    """`dnekit patches`'s rows of one file: one a bin (or, with `each_patch`, one a patch),
+    on the mesh as doolkit reads it (Rvcg), turned upright first with `orient` cervix."""
+    from ..metrics.networks import patches_by_bins
+
+    mesh = read_mesh(path, True)
+    mesh, orientation = oriented(options, mesh)
+    bins = patches_by_bins(mesh, options.by, options.bins, options.range, options.min_faces)
+    rows = []
+    for number, patches in enumerate(bins, start=1):
+        where = {
+            "file": path,
+            "by": options.by,
+            "bin": number,
+            "lower": _number(patches.lower),
+            "upper": _number(patches.upper),
+        }
+        if options.each_patch:
+            rows.extend(
+                {**where, "patch": k, "n_faces": int(size), "area": _number(area), **orientation}
+                for k, (size, area) in enumerate(zip(patches.sizes, patches.areas), start=1)
+            )
+        else:
+            rows.append(
+                {
+                    **where,
+                    "n_patches": patches.n_patches,
+                    "n_faces": int(patches.sizes.sum()),
+                    "area": _number(float(patches.areas.sum())),
+                    **orientation,
+                }
+            )
+    if not rows:  # --each-patch and no patch in any bin: the file still has its row
+        rows.append({"file": path, "by": options.by, "bin": "", "lower": "", "upper": "",
+                     "patch": "", "n_faces": 0, "area": "", **orientation})  # fmt: skip
+    return rows
+
+
 def chosen_metrics(text: str) -> list[str]:
     """The registered metrics named in a comma-separated list (or all of them)."""
     chosen = [name.strip() for name in text.split(",") if name.strip()]

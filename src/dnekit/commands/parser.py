@@ -58,6 +58,7 @@ def build_parser() -> argparse.ArgumentParser:
         _opcr_command,
         _map_command,
         _view_command,
+        _patches_command,
         parser_prep.prep_commands,
         parser_prep.synth_commands,
         parser_compare.compare_command,
@@ -162,6 +163,45 @@ def _opcr_command(commands, common) -> None:
     options.opcr_options(opcr)
     options.orient_option(opcr)
     opcr.set_defaults(action="run_opcr")
+
+
+def _patches_command(commands, common) -> None:
+    """patches: doolkit's polygon networks of any face value."""
+    from ..metrics.networks import DEFAULT_MIN_FACES, FACE_VALUES
+
+    patches = commands.add_parser(
+        "patches",
+        parents=[common],
+        help="patches of adjacent faces by any face value, per bin (doolkit's poly.network)",
+        description="Cut a face value (doolkit's slope, inclination, orientation, elevation, "
+        "angularity, DNE or ARC per face, on the mesh as Rvcg reads it) into equal bins and "
+        "count in each the patches of edge-adjacent faces of that bin, as doolkit 1.42's "
+        "poly.network() makes them (a bin includes both its ends). One row a bin: its "
+        "range, the patches counted, their faces and their area (Rvcg's); --each-patch: one "
+        "row a patch.",
+    )
+    patches.add_argument("--by", required=True, choices=FACE_VALUES, help="the face value")
+    patches.add_argument(
+        "--bins", type=options.at_least_one, default=1, help="equal bins of the range (default 1)"
+    )
+    patches.add_argument(
+        "--range",
+        nargs=2,
+        type=real,
+        metavar=("LOW", "HIGH"),
+        help="the range the bins divide (default: slope 0-90, inclination 0-180, orientation "
+        "0-360, the others the faces' smallest to largest value)",
+    )
+    patches.add_argument(
+        "--min-faces",
+        type=options.at_least_one,
+        default=DEFAULT_MIN_FACES,
+        help=f"the smallest counted patch, in faces (doolkit's min.size; default "
+        f"{DEFAULT_MIN_FACES})",
+    )
+    patches.add_argument("--each-patch", action="store_true", help="one row a patch")
+    options.orient_option(patches)
+    patches.set_defaults(action="run_patches")
 
 
 def _map_command(commands, common) -> None:

@@ -81,6 +81,7 @@ def prep_commands(commands, common) -> None:
         "non-manifold edges and vertices, unreferenced vertices (prints what it changed)",
     )
     repair.set_defaults(action="run_prep", operation="repair")
+    _cut_operations(operations, io_arguments)
     protocol = operations.add_parser(
         "protocol",
         help="a published preparation protocol (--list shows them, with their steps)",
@@ -95,6 +96,52 @@ def prep_commands(commands, common) -> None:
         "output", nargs="?", type=Path, metavar="OUT", help="binary PLY to write (never the input)"
     )
     protocol.set_defaults(action="run_protocol", operation="protocol")
+
+
+def _cut_operations(operations, io_arguments) -> None:
+    """prep cut, crop and border: molaR's plane cut and doolkit's crops."""
+    from ..metrics.networks import FACE_VALUES
+
+    cut = operations.add_parser(
+        "cut",
+        parents=[io_arguments],
+        help="cut by a plane, as molaR's plyPlaneCut (crossing faces split at the plane)",
+    )
+    cut.add_argument(
+        "--plane",
+        required=True,
+        metavar="PLANE",
+        help="z=H (also x=, y=) or A,B,C,D for the plane A x + B y + C z + D = 0",
+    )
+    cut.add_argument(
+        "--keep",
+        choices=("above", "below"),
+        default="above",
+        help="the side kept: above (A x + B y + C z + D >= 0; z >= H) or below (default above)",
+    )
+    cut.add_argument("--other", type=Path, metavar="FILE", help="also write the other side")
+    cut.set_defaults(action="run_prep", operation="cut")
+    crop = operations.add_parser(
+        "crop",
+        parents=[io_arguments],
+        help="keep the faces whose value (doolkit's) is above or below a threshold (dkcrop)",
+        description="Crop the mesh, read as doolkit reads it (Rvcg), to the faces whose value "
+        "is above T (strictly) and/or below T (strictly), with the vertices they use, as "
+        "doolkit's dkcrop() of such a selection.",
+    )
+    crop.add_argument("--by", required=True, choices=FACE_VALUES, help="the face value")
+    crop.add_argument("--above", type=real, metavar="T", help="keep faces with value > T")
+    crop.add_argument("--below", type=real, metavar="T", help="keep faces with value < T")
+    crop.set_defaults(action="run_prep", operation="crop")
+    border = operations.add_parser(
+        "border",
+        parents=[io_arguments],
+        help="the faces with a corner on the boundary (doolkit's dkborder), or the rest",
+    )
+    border.add_argument(
+        "--remove", action="store_true", help="write the mesh without its border faces instead"
+    )
+    border.set_defaults(action="run_prep", operation="border")
 
 
 def synth_commands(commands, common) -> None:

@@ -1,0 +1,150 @@
+# Reference values of doolkit's poly.network(), dkborder() and dkcrop() and molaR's
+# OPCbinareas() and plyPlaneCut(), made with the released programs (doolkit 1.42.2, molaR
+# 6.0, Rvcg 0.25, Morpho 2.13) for tests/test_networks.py and tests/test_cuts.py.
+#
+#   Rscript tools/networks_reference.R MESH_FOLDER OUT_FOLDER MESH...
+#
+# with R_LIBS holding those packages (../shared/reference/r-packages/README.md). Writes
+# OUT_FOLDER/{poly_network,dkborder,dkcrop,opcbinareas,plane_cut}.tsv and versions.txt.
+# Numbers are written with 17 significant digits.
+
+args <- commandArgs(trailingOnly = TRUE)
+folder <- args[1]
+out <- args[2]
+meshes <- args[-(1:2)]
+dir.create(out, showWarnings = FALSE, recursive = TRUE)
+suppressMessages({
+  library(Rvcg)
+  library(doolkit)
+  library(molaR)
+})
+num <- function(x) formatC(x, digits = 17, format = "g")
+read_doolkit <- function(file) vcgImport(file, updateNormals = TRUE, clean = TRUE, silent = TRUE)
+
+# poly.network: per mesh, face value and bin, the patches and their areas -------------------
+rows <- list()
+value_of <- list(
+  slope = function(m) doolkit::slope(m),
+  orientation = function(m) doolkit::orient(m),
+  elevation = function(m) doolkit::elev(m)
+)
+bins_of <- list(slope = c(0, 90, 4), orientation = c(0, 360, 8), elevation = c(NA, NA, 4))
+for (name in meshes) {
+  m <- read_doolkit(file.path(folder, name))
+  areas <- vcgArea(m, perface = TRUE)$pertriangle
+  for (by in names(value_of)) {
+    y <- value_of[[by]](m)
+    span <- bins_of[[by]]
+    low <- if (is.na(span[1])) min(y) else span[1]
+    high <- if (is.na(span[2])) max(y) else span[2]
+    n <- span[3]
+    edges <- low + (high - low) * (0:n) / n
+    edges[n + 1] <- high
+    for (min_size in c(3, 10)) {
+      for (k in 1:n) {
+        net <- poly.network(m, y, lwr.limit = edges[k], upr.limit = edges[k + 1],
+                            min.size = min_size)
+        # membership follows faces in poly.network's result
+        patches <- split(net@faces, net@membership)
+        sizes <- sort(vapply(patches, length, 1L), decreasing = TRUE)
+        patch_areas <- vapply(patches, function(f) sum(areas[f]), 1.0)
+        rows[[length(rows) + 1]] <- data.frame(
+          mesh = name, by = by, min_size = min_size, bin = k,
+          lower = num(edges[k]), upper = num(edges[k + 1]),
+          n_patches = length(patches),
+          sizes = paste(sizes, collapse = " "),
+          area = num(sum(patch_areas))
+        )
+      }
+    }
+  }
+}
+write.table(do.call(rbind, rows), file.path(out, "poly_network.tsv"), sep = "\t",
+            quote = FALSE, row.names = FALSE)
+
+# dkborder and dkcrop -------------------------------------------------------------------------
+border <- list()
+crop <- list()
+for (name in meshes) {
+  m <- read_doolkit(file.path(folder, name))
+  b <- dkborder(m)
+  border[[length(border) + 1]] <- data.frame(
+    mesh = name, n_listed = length(b), faces = paste(sort(unique(b)), collapse = " ")
+  )
+  y <- doolkit::elev(m)
+  for (side in c("above", "below")) {
+    chosen <- if (side == "above") which(y > median(y)) else which(y <= median(y))
+    cropped <- dkcrop(m, chosen)
+    crop[[length(crop) + 1]] <- data.frame(
+      mesh = name, selection = paste("elevation", side, "median"),
+      threshold = num(median(y)), n_vertices = ncol(cropped$vb), n_faces = ncol(cropped$it),
+      area = num(vcgArea(cropped)),
+      z_sum = num(sum(cropped$vb[3, ]))
+    )
+  }
+}
+write.table(do.call(rbind, border), file.path(out, "dkborder.tsv"), sep = "\t",
+            quote = FALSE, row.names = FALSE)
+write.table(do.call(rbind, crop), file.path(out, "dkcrop.tsv"), sep = "\t",
+            quote = FALSE, row.names = FALSE)
+
+# molaR: OPCbinareas (its bar plot's heights) and plyPlaneCut ----------------------------------
+binareas <- function(opc_result) {
+  f <- molaR::OPCbinareas
+  captured <- NULL
+  env <- new.env(parent = environment(f))
+  assign("barplot", function(height, ...) captured <<- height, envir = env)
+  environment(f) <- env
+  f(opc_result)
+  captured
+}
+bin_rows <- list()
+cut_rows <- list()
+for (name in meshes) {
+  m <- vcgPlyRead(file.path(folder, name))
+  for (case in list(c(0, 3, 0), c(0, 5, 0), c(10, 3, 0), c(0, 3, 0.5), c(10, 3, 0.5))) {
+    result <- suppressWarnings(capture.output(
+      o <- molaR::OPC(m, rotation = case[1], minimum_faces = case[2], minimum_area = case[3])
+    ))
+    heights <- binareas(o)
+    bins <- if (length(names(heights))) names(heights) else rep("", length(heights))
+    bin_rows[[length(bin_rows) + 1]] <- data.frame(
+      mesh = name, rotation = case[1], minimum_faces = case[2], minimum_area = case[3],
+      bin = bins, area = num(as.numeric(heights))
+    )
+  }
+  # plyPlaneCut with display = FALSE fails in molaR 6.0 on a mesh with four-row normals
+  # (meshClip binds them to three-row ones): its cut is run on the mesh with three-row
+  # normals, which is all that differs.
+  m3 <- m
+  m3$normals <- m$normals[1:3, , drop = FALSE]
+  z <- m$vb[3, ]
+  for (q in c(0.25, 0.5, 0.9)) {
+    height <- as.numeric(quantile(z, q))
+    for (flip in c(FALSE, TRUE)) {
+      cut <- suppressWarnings(molaR::plyPlaneCut(m3, axis = "Z", cut_value = height,
+                                                 keepBoth = TRUE, flipAxis = flip,
+                                                 display = FALSE))
+      for (side in c("meshA", "meshB")) {
+        s <- cut[[side]]
+        cut_rows[[length(cut_rows) + 1]] <- data.frame(
+          mesh = name, axis = "Z", cut_value = num(height), flip = flip, side = side,
+          n_vertices = if (is.null(s)) 0 else ncol(s$vb),
+          n_faces = if (is.null(s)) 0 else ncol(s$it),
+          area = if (is.null(s)) num(0) else num(vcgArea(s)),
+          x_sum = if (is.null(s)) num(0) else num(sum(s$vb[1, ])),
+          z_sum = if (is.null(s)) num(0) else num(sum(s$vb[3, ]))
+        )
+      }
+    }
+  }
+}
+write.table(do.call(rbind, bin_rows), file.path(out, "opcbinareas.tsv"), sep = "\t",
+            quote = FALSE, row.names = FALSE)
+write.table(do.call(rbind, cut_rows), file.path(out, "plane_cut.tsv"), sep = "\t",
+            quote = FALSE, row.names = FALSE)
+
+versions <- sapply(c("doolkit", "molaR", "Rvcg", "Morpho", "igraph", "rgl"),
+                   function(p) as.character(packageVersion(p)))
+writeLines(c(R.version.string, paste(names(versions), versions)),
+           file.path(out, "versions.txt"))
