@@ -253,7 +253,9 @@ def patch_rows(options, path) -> Rows:
         if options.each_patch:
             rows.extend(
                 {**where, "patch": k, "n_faces": int(size), "area": _number(area), **orientation}
-                for k, (size, area) in enumerate(zip(patches.sizes, patches.areas), start=1)
+                for k, (size, area) in enumerate(
+                    zip(patches.sizes, patches.areas, strict=True), start=1
+                )
             )
         else:
             rows.append(

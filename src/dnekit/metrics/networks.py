@@ -221,13 +221,9 @@ def opc_bin_areas(
 
     bins = opc_count(mesh, "molar", rotation, min_faces, min_area).face_bins
     areas = vcg_face_areas(mesh.vertices, mesh.faces)
-    set_ = [p for p, value in zip((1, 2, 3), (rotation, min_faces, min_area)) if value != 0]
-    if len(set_) == 1:
-        criterion, by_area = (rotation, min_faces, min_area)[1], False
-    elif len(set_) == 2:
-        criterion, by_area = min_area, True
-    else:
-        criterion, by_area = None, False
+    n_set = sum(value != 0 for value in (rotation, min_faces, min_area))
+    # (the threshold, whether it is an area); None: nothing passes
+    test = {1: ((rotation, min_faces, min_area)[1], False), 2: (min_area, True)}.get(n_set)
     linked = linked_pairs(bins, face_adjacency(mesh.faces), "molar")
     n = len(bins)
     graph = sp.coo_matrix((np.ones(len(linked)), (linked[:, 0], linked[:, 1])), shape=(n, n))

@@ -146,7 +146,9 @@ def plane_cut(mesh: Mesh, plane) -> Cut:
 
 def _new_vertex(lookup: dict, first: np.ndarray, second: np.ndarray, n: int) -> np.ndarray:
     """The new vertex on each edge first-second (-1 where the edge does not cross)."""
-    return np.array([lookup.get(i * n + j, -1) for i, j in zip(first.tolist(), second.tolist())])
+    return np.array(
+        [lookup.get(i * n + j, -1) for i, j in zip(first.tolist(), second.tolist(), strict=True)]
+    )
 
 
 def _cleaned(mesh: Mesh, vertices: np.ndarray, faces: np.ndarray) -> Mesh | None:
