@@ -231,16 +231,10 @@ def opc_bin_areas(
     member = bins >= 0
     sizes = np.bincount(labels[member], minlength=labels.max() + 1)
     patch_areas = np.bincount(labels[member], weights=areas[member], minlength=labels.max() + 1)
-    if criterion is None:
+    if test is None:
         kept = np.zeros(len(sizes), dtype=bool)
-    elif by_area:
-        kept = patch_areas >= criterion
     else:
-        kept = sizes >= criterion
-    result = {}
-    for b in np.unique(bins[member]):
-        in_bin = member & (bins == b)
-        result[int(b) + 1] = (
-            float(areas[in_bin & kept[labels]].sum()) if criterion is not None else 0.0
-        )
-    return result
+        threshold, by_area = test
+        kept = (patch_areas if by_area else sizes) >= threshold
+    counted = member & kept[labels]
+    return {int(b) + 1: float(areas[counted & (bins == b)].sum()) for b in np.unique(bins[member])}
