@@ -53,7 +53,9 @@ def test_a_plane_cut_keeps_the_area_splits_crossing_faces_and_keeps_their_windin
     # The new vertices lie on the plane; the outward normals stay outward.
     for part in (cut.above, cut.below):
         centres = part.vertices[part.faces].mean(axis=1)
-        assert (np.einsum("ij,ij->i", face_cross_products(part.vertices, part.faces), centres) > 0).all()
+        assert (
+            np.einsum("ij,ij->i", face_cross_products(part.vertices, part.faces), centres) > 0
+        ).all()
     # Each crossing face is split into three: one on one side, two on the other.
     codes = (V @ n - 0.25 >= 0)[F]
     crossing = int((codes.any(axis=1) & ~codes.all(axis=1)).sum())
@@ -88,10 +90,10 @@ def test_plane_cuts_agree_with_molars_meshclip():
         name = row["mesh"]
         if name not in meshes:
             meshes[name] = rvcg_read(load_mesh(mesh_file(name)))
-        plane = cutting.axis_plane(row["axis"], float(row["cut_value"]), row["flip"] == "TRUE")
+        plane = tuple(float(row[k]) for k in "abcd")
         cut = cutting.plane_cut(meshes[name], plane)
         side = cut.above if row["side"] == "meshA" else cut.below
-        where = f"{name} {row['axis']}={row['cut_value']} flip {row['flip']} {row['side']}"
+        where = f"{name} plane {plane} {row['side']}"
         if int(row["n_faces"]) == 0:
             assert side is None, where
             continue

@@ -4,7 +4,8 @@
 #
 #   Rscript tools/networks_reference.R MESH_FOLDER OUT_FOLDER MESH...
 #
-# with R_LIBS holding those packages (../shared/reference/r-packages/README.md). Writes
+# with R_LIBS holding those packages (../shared/reference/r-packages/README.md) and a large
+# C stack (`ulimit -s unlimited`: molaR's OPC finds patches by recursion). Writes
 # OUT_FOLDER/{poly_network,dkborder,dkcrop,opcbinareas,plane_cut}.tsv and versions.txt.
 # Numbers are written with 17 significant digits.
 
@@ -18,6 +19,7 @@ suppressMessages({
   library(doolkit)
   library(molaR)
 })
+options(expressions = 500000)
 num <- function(x) formatC(x, digits = 17, format = "g")
 read_doolkit <- function(file) vcgImport(file, updateNormals = TRUE, clean = TRUE, silent = TRUE)
 
@@ -98,6 +100,13 @@ binareas <- function(opc_result) {
   f(opc_result)
   captured
 }
+clip_source <- deparse(molaR:::meshClip)
+broken <- grep("allNorms <- cbind(plyFile$normals, newNormals)", clip_source, fixed = TRUE)
+stopifnot(length(broken) == 1)
+clip_source[broken] <-
+  "allNorms <- cbind(plyFile$normals[1:3, , drop = FALSE], cl$normals[1:3, , drop = FALSE])"
+clip <- eval(parse(text = clip_source))
+environment(clip) <- asNamespace("molaR")
 bin_rows <- list()
 cut_rows <- list()
 for (name in meshes) {
@@ -113,29 +122,33 @@ for (name in meshes) {
       bin = bins, area = num(as.numeric(heights))
     )
   }
-  # plyPlaneCut with display = FALSE fails in molaR 6.0 on a mesh with four-row normals
-  # (meshClip binds them to three-row ones): its cut is run on the mesh with three-row
-  # normals, which is all that differs.
-  m3 <- m
-  m3$normals <- m$normals[1:3, , drop = FALSE]
+  # plyPlaneCut fails in molaR 6.0 on every mesh (its meshClip binds the mesh's four-row
+  # normals to the new vertices' normals transposed); its cut is molaR's own meshClip with
+  # that one line corrected, on the plane plyPlaneCut makes of `axis`, `cut_value` and
+  # `flipAxis`.
   z <- m$vb[3, ]
+  planes <- list()
   for (q in c(0.25, 0.5, 0.9)) {
     height <- as.numeric(quantile(z, q))
-    for (flip in c(FALSE, TRUE)) {
-      cut <- suppressWarnings(molaR::plyPlaneCut(m3, axis = "Z", cut_value = height,
-                                                 keepBoth = TRUE, flipAxis = flip,
-                                                 display = FALSE))
-      for (side in c("meshA", "meshB")) {
-        s <- cut[[side]]
-        cut_rows[[length(cut_rows) + 1]] <- data.frame(
-          mesh = name, axis = "Z", cut_value = num(height), flip = flip, side = side,
-          n_vertices = if (is.null(s)) 0 else ncol(s$vb),
-          n_faces = if (is.null(s)) 0 else ncol(s$it),
-          area = if (is.null(s)) num(0) else num(vcgArea(s)),
-          x_sum = if (is.null(s)) num(0) else num(sum(s$vb[1, ])),
-          z_sum = if (is.null(s)) num(0) else num(sum(s$vb[3, ]))
-        )
-      }
+    planes[[length(planes) + 1]] <- c(0, 0, 1, -height)  # z >= height
+    planes[[length(planes) + 1]] <- c(0, 0, -1, height)  # flipAxis: z <= height
+  }
+  # a plane through a vertex, and an oblique one
+  planes[[length(planes) + 1]] <- c(0, 0, 1, -z[which.max(z) %/% 2 + 1])
+  planes[[length(planes) + 1]] <- c(0.3, -0.2, 1, -as.numeric(quantile(z, 0.6)))
+  for (plane in planes) {
+    cut <- suppressWarnings(clip(m, plane[1], plane[2], plane[3], plane[4]))
+    for (side in c("meshA", "meshB")) {
+      s <- cut[[side]]
+      cut_rows[[length(cut_rows) + 1]] <- data.frame(
+        mesh = name, a = num(plane[1]), b = num(plane[2]), c = num(plane[3]),
+        d = num(plane[4]), side = side,
+        n_vertices = if (is.null(s)) 0 else ncol(s$vb),
+        n_faces = if (is.null(s)) 0 else ncol(s$it),
+        area = if (is.null(s)) num(0) else num(vcgArea(s)),
+        x_sum = if (is.null(s)) num(0) else num(sum(s$vb[1, ])),
+        z_sum = if (is.null(s)) num(0) else num(sum(s$vb[3, ]))
+      )
     }
   }
 }
@@ -143,6 +156,30 @@ write.table(do.call(rbind, bin_rows), file.path(out, "opcbinareas.tsv"), sep = "
             quote = FALSE, row.names = FALSE)
 write.table(do.call(rbind, cut_rows), file.path(out, "plane_cut.tsv"), sep = "\t",
             quote = FALSE, row.names = FALSE)
+
+# oedist: doolkit's enamel thickness of its Pongo pair (closest point and along rays) ----------
+pair <- c(oes = "doolkit_Pongo_pygmaeus_SMF-1117_EM_50k.ply",
+          edj = "doolkit_Pongo_pygmaeus_SMF-1117_DE_50k.ply")
+if (all(file.exists(file.path(folder, pair)))) {
+  oes <- read_doolkit(file.path(folder, pair[["oes"]]))
+  edj <- read_doolkit(file.path(folder, pair[["edj"]]))
+  thick <- list()
+  faces <- list()
+  for (ray in c(FALSE, TRUE)) {
+    d <- doolkit::oedist(oes, edj, ray = ray)
+    thick[[length(thick) + 1]] <- data.frame(
+      oes = pair[["oes"]], edj = pair[["edj"]], ray = ray, n_faces = length(d),
+      mean = num(mean(d)), median = num(median(d)), max = num(max(d)),
+      weighted = num(sum(d * vcgArea(oes, perface = TRUE)$pertriangle))
+    )
+    every <- seq(1, length(d), by = 50)
+    faces[[length(faces) + 1]] <- data.frame(ray = ray, face = every, oedist = num(d[every]))
+  }
+  write.table(do.call(rbind, thick), file.path(out, "oedist.tsv"), sep = "\t",
+              quote = FALSE, row.names = FALSE)
+  write.table(do.call(rbind, faces), file.path(out, "oedist_faces.tsv"), sep = "\t",
+              quote = FALSE, row.names = FALSE)
+}
 
 versions <- sapply(c("doolkit", "molaR", "Rvcg", "Morpho", "igraph", "rgl"),
                    function(p) as.character(packageVersion(p)))

@@ -63,7 +63,11 @@ JS_MODES = ("inline", "shared")
 # azimuth) in degrees. With `--orient cervix` the occlusal plane is XY and the margin's long
 # axis X, so the two sides across that axis are the buccal and lingual views; which of them
 # is buccal depends on the tooth, which dnekit cannot tell: "buccal" looks from -Y.
-MAP_LAYERS = ("ariadne", "dne", "convex", "dne_discarded", "opc", "slope", "arc")
+MAP_LAYERS = ("ariadne", "dne", "convex", "dne_discarded", "opc", "slope", "arc", "thickness")
+# Layers that need a second surface (the enamel-dentine junction, `dnekit map --edj`).
+PAIRED_LAYERS = ("thickness",)
+# The layers of one surface (the app's "Look" offers these).
+SINGLE_LAYERS = tuple(layer for layer in MAP_LAYERS if layer not in PAIRED_LAYERS)
 MAP_VIEWS = {
     "occlusal": (90.0, -90.0),
     "buccal": (0.0, -90.0),

@@ -113,6 +113,38 @@ def run_patches(args) -> int:
     return run_table(args, lambda path: batch.patch_rows(args, path))
 
 
+def run_thickness(args) -> int:
+    """Enamel thickness of one pair (`dnekit.metrics.thickness`), its tables all or none."""
+    from ..mesh.formats import load_mesh
+    from ..mesh.rvcg import rvcg_read
+    from ..metrics.registry import number
+    from ..metrics.thickness import check_pair, thickness
+
+    oes, edj = (rvcg_read(load_mesh(path)) for path in (args.oes, args.edj))
+    check_pair(oes, edj)
+    result = thickness(oes, edj, args.ray)
+    row = {
+        "oes": str(args.oes),
+        "edj": str(args.edj),
+        "method": "ray" if args.ray else "closest",
+        "n_faces": len(result.face),
+        "thickness_mean": number(result.mean),
+        "thickness_median": number(result.median),
+        "thickness_max": number(result.maximum),
+        "thickness_area_weighted_mean": number(result.area_weighted_mean),
+        "thickness_times_area": number(result.weighted_area),
+    }
+    extra = []
+    if args.per_face is not None:
+        faces = [{"face": i, "thickness": number(v)} for i, v in enumerate(result.face)]
+        extra.append((args.per_face, batch.csv_bytes(faces)))
+    if args.per_vertex is not None:
+        vertices = [{"vertex": i, "distance": number(v)} for i, v in enumerate(result.vertex)]
+        extra.append((args.per_vertex, batch.csv_bytes(vertices)))
+    batch.write_table([row], args.output, extra)
+    return 0
+
+
 def run_rfi(args) -> int:
     args.workers = options.available_cores()
     return run_table(args, lambda path: [batch.rfi_row(args, path)])
@@ -266,6 +298,7 @@ def run_map(args) -> int:
     from ..mesh.formats import load_mesh
 
     angles = None if args.angles is None else tuple(args.angles)
+    edj = None if args.edj is None else load_mesh(args.edj)
     map_of(
         load_mesh(args.mesh),
         args.metric,
@@ -279,6 +312,8 @@ def run_map(args) -> int:
         log=args.log,
         dpi=args.dpi,
         units=args.units,
+        edj=edj,
+        ray=args.ray,
     )
     print(f"{args.output}: map of {args.mesh} ({args.metric})", file=sys.stderr)
     return 0

@@ -59,6 +59,7 @@ def build_parser() -> argparse.ArgumentParser:
         _map_command,
         _view_command,
         _patches_command,
+        _thickness_command,
         parser_prep.prep_commands,
         parser_prep.synth_commands,
         parser_compare.compare_command,
@@ -204,6 +205,31 @@ def _patches_command(commands, common) -> None:
     patches.set_defaults(action="run_patches")
 
 
+def _thickness_command(commands, common) -> None:
+    """thickness: enamel thickness from paired surfaces (doolkit's oedist)."""
+    thickness = commands.add_parser(
+        "thickness",
+        help="enamel thickness: distances from the outer enamel surface to the EDJ (oedist)",
+        description="The distance from each vertex of the outer enamel surface (OES) to the "
+        "enamel-dentine junction (EDJ), both read as doolkit reads them (Rvcg), averaged on "
+        "each OES face over its corners, as doolkit 1.42's oedist() (Morpho's meshDist): "
+        "the closest point of the EDJ, or with --ray the nearer hit along the vertex's "
+        "normal. One row: the faces' mean, median and maximum, the area-weighted mean and "
+        "the thickness times area summed.",
+    )
+    thickness.add_argument("oes", type=Path, metavar="OES", help="outer enamel surface")
+    thickness.add_argument("edj", type=Path, metavar="EDJ", help="enamel-dentine junction")
+    thickness.add_argument(
+        "--ray", action="store_true", help="along each vertex's normal (Morpho's ray = TRUE)"
+    )
+    thickness.add_argument("--output", "-o", type=Path, help="CSV file (default: standard output)")
+    thickness.add_argument("--per-face", type=Path, metavar="CSV", help="also each face's value")
+    thickness.add_argument(
+        "--per-vertex", type=Path, metavar="CSV", help="also each OES vertex's distance"
+    )
+    thickness.set_defaults(action="run_thickness")
+
+
 def _map_command(commands, common) -> None:
     """map: a still picture of one layer."""
     maps = commands.add_parser(
@@ -216,7 +242,17 @@ def _map_command(commands, common) -> None:
     )
     maps.add_argument("mesh", type=Path, metavar="MESH")
     maps.add_argument("--output", "-o", type=Path, required=True, help="FILE.png, .svg or .pdf")
-    maps.add_argument("--metric", choices=MAP_LAYERS, default=MAP_LAYERS[0], help="the layer")
+    maps.add_argument(
+        "--metric", "--layer", choices=MAP_LAYERS, default=MAP_LAYERS[0], help="the layer"
+    )
+    maps.add_argument(
+        "--edj",
+        type=Path,
+        metavar="EDJ",
+        help="the enamel-dentine junction under MESH (an outer enamel surface), for the "
+        "thickness layer (doolkit's oedist per face; turned with MESH)",
+    )
+    maps.add_argument("--ray", action="store_true", help="thickness along the vertex normals")
     maps.add_argument("--view", choices=tuple(MAP_VIEWS), default="occlusal")
     maps.add_argument(
         "--angles",

@@ -79,6 +79,9 @@ class MeshLayers:
     margin: np.ndarray | None  # vertex numbers of the cervical margin, in order
     margin_centre: np.ndarray | None
     crown_up: np.ndarray | None
+    # doolkit's oedist per face, where a second surface (the EDJ) was given
+    face_thickness: np.ndarray | None = None
+    thickness_mean: float = np.nan
 
     def discard_counts(self) -> dict[str, int]:
         return {

@@ -26,7 +26,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..mesh.core import Mesh
-from ..presets import MAP_LAYERS, MAP_VIEWS, ORIENTATIONS, check_choice
+from ..presets import MAP_LAYERS, MAP_VIEWS, ORIENTATIONS, PAIRED_LAYERS, check_choice
 from .layers import NOT_IN_A_PATCH, MeshLayers
 
 FORMATS = (".png", ".svg", ".pdf")
@@ -36,6 +36,7 @@ UNITS = {
     "convex": "signed ariaDNE energy (convex > 0)",
     "slope": "slope (degrees)",
     "arc": "ARC (mean curvature x area, unitless)",
+    "thickness": "enamel thickness (file units)",
 }
 
 
@@ -49,6 +50,7 @@ def _face_values(layers: MeshLayers, layer: str) -> np.ndarray:
         "opc": layers.opc_faces,
         "slope": layers.face_slopes,
         "arc": layers.face_arc,
+        "thickness": layers.face_thickness,
     }[layer].astype(float)
 
 
@@ -238,6 +240,7 @@ def _title(layers, layer: str) -> str:
         "opc": f"OPC {layers.opc_total}",
         "slope": f"slope {layers.slope_total:.4g}°",
         "arc": f"ARC {layers.arc_total:.4g}",
+        "thickness": f"enamel thickness, mean {layers.thickness_mean:.4g}",
     }[layer]
 
 
@@ -275,14 +278,26 @@ def map_of(
     bandwidth: float = 0.08,
     distance: str = "geodesic",
     workers: int = 1,
+    edj: Mesh | None = None,
+    ray: bool = False,
     **options,
 ) -> Path:
     """`render_map` of a mesh: its layers computed (`dnekit.inspection.layers.mesh_layers`)
-    on the crown turned by its cervix (``orient="cervix"``) or as it lies (``"none"``)."""
+    on the crown turned by its cervix (``orient="cervix"``) or as it lies (``"none"``); the
+    thickness layer of an outer enamel surface over its enamel-dentine junction `edj`
+    (turned with it), doolkit's `oedist` (`dnekit.metrics.thickness`)."""
+    import dataclasses
+
     from ..mesh.orient import cervix_orientation
     from .layers import mesh_layers
 
     check_choice("orient", orient, ORIENTATIONS)
+    if (layer in PAIRED_LAYERS) != (edj is not None):
+        raise ParameterError(
+            f"the {layer} layer needs --edj (the enamel-dentine junction)"
+            if edj is None
+            else f"--edj is for the thickness layer, not {layer}"
+        )
     checked_request(
         layer,
         Path(path),
@@ -290,7 +305,15 @@ def map_of(
         options.get("angles"),
         options.get("dpi", 300),
     )  # before any work
-    shown = cervix_orientation(mesh).apply(mesh) if orient == "cervix" else mesh
+    turn = cervix_orientation(mesh) if orient == "cervix" else None
+    shown = turn.apply(mesh) if turn is not None else mesh
     note = "crown turned by its cervical margin" if orient == "cervix" else ""
     layers = mesh_layers(shown, bandwidth, distance, workers)
+    if edj is not None:
+        from ..metrics.thickness import check_pair, thickness
+
+        junction = turn.apply(edj) if turn is not None else edj
+        check_pair(shown, junction)
+        result = thickness(shown, junction, ray)
+        layers = dataclasses.replace(layers, face_thickness=result.face, thickness_mean=result.mean)
     return render_map(layers, layer, path, note=note, **options)

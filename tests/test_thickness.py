@@ -1,0 +1,121 @@
+"""Enamel thickness from paired surfaces (`dnekit.metrics.thickness`, `dnekit thickness`,
+`dnekit map --layer thickness`): doolkit 1.42's oedist() (Morpho's meshDist) on doolkit's
+Pongo pair (tests/data/networks, made by tools/networks_reference.R) and shells of known
+thickness."""
+
+import csv
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from dnekit.cli import main
+from dnekit.errors import MeshError, ParameterError
+from dnekit.mesh.core import Mesh
+from dnekit.mesh.formats import load_mesh
+from dnekit.mesh.rvcg import rvcg_read, vcg_vertex_normals
+from dnekit.mesh.shapes import grid
+from dnekit.metrics.thickness import thickness
+
+ROOT = Path(__file__).resolve().parents[1]
+REFERENCE = ROOT / "tests" / "data" / "networks"
+DOOLKIT = ROOT / "tests" / "data" / "doolkit"
+OES = DOOLKIT / "doolkit_Pongo_pygmaeus_SMF-1117_EM_50k.ply"
+EDJ = DOOLKIT / "doolkit_Pongo_pygmaeus_SMF-1117_DE_50k.ply"
+
+
+def bumpy_shell(turn: np.ndarray | None = None):
+    """An outer surface of heights 0.3 + 0.1 sin over a flat junction twice as wide (so
+    that every vertex's closest point is the one straight below), optionally turned."""
+    V, F = grid(30)
+    outer = V.copy()
+    outer[:, 2] = 0.3 + 0.1 * np.sin(5 * V[:, 0]) * np.cos(3 * V[:, 1])
+    W, G = grid(4, size=3.0)
+    inner = W - [1.0, 1.0, 0.0]
+    if turn is not None:
+        outer, inner = outer @ turn.T, inner @ turn.T
+    return Mesh(outer, F), Mesh(inner, G)
+
+
+def test_a_shell_over_a_plane_is_as_thick_as_its_heights():
+    oes, edj = bumpy_shell()
+    result = thickness(oes, edj)
+    heights = oes.vertices[:, 2]
+    assert np.abs(result.vertex - heights).max() < 1e-12
+    assert np.abs(result.face - heights[oes.faces].mean(axis=1)).max() < 1e-12
+    assert result.mean == pytest.approx(result.face.mean(), abs=0)
+    assert result.maximum == pytest.approx(heights[oes.faces].mean(axis=1).max(), abs=1e-12)
+    # Along the normals: the height over the normal's vertical part (Rvcg's normals).
+    along = thickness(oes, edj, ray=True)
+    normals = vcg_vertex_normals(oes.vertices, oes.faces)
+    vertical = np.abs(normals[:, 2]) / np.linalg.norm(normals, axis=1)
+    assert np.abs(along.vertex - heights / vertical).max() < 1e-12
+
+
+def test_thickness_does_not_depend_on_the_frame():
+    rng = np.random.default_rng(3)
+    q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    flat = thickness(*bumpy_shell())
+    turned = thickness(*bumpy_shell(q))
+    assert np.abs(flat.vertex - turned.vertex).max() < 1e-12
+    # (the face areas are Rvcg's, in single precision, which the turn rounds otherwise)
+    assert turned.area_weighted_mean == pytest.approx(flat.area_weighted_mean, rel=1e-6)
+
+
+def test_oedist_agrees_with_doolkit_on_its_pongo_pair():
+    oes, edj = rvcg_read(load_mesh(OES)), rvcg_read(load_mesh(EDJ))
+    summaries = {
+        row["ray"]: row for row in csv.DictReader(open(REFERENCE / "oedist.tsv"), delimiter="\t")
+    }
+    faces = list(csv.DictReader(open(REFERENCE / "oedist_faces.tsv"), delimiter="\t"))
+    for ray in (False, True):
+        want = summaries["TRUE" if ray else "FALSE"]
+        got = thickness(oes, edj, ray)
+        assert len(got.face) == int(want["n_faces"])
+        sample = [r for r in faces if r["ray"] == ("TRUE" if ray else "FALSE")]
+        index = np.array([int(r["face"]) - 1 for r in sample])
+        theirs = np.array([float(r["oedist"]) for r in sample])
+        # Rvcg computes in single precision: agreement to its rounding.
+        assert np.abs(got.face[index] - theirs).max() < 2e-6, ray
+        assert got.mean == pytest.approx(float(want["mean"]), rel=1e-6)
+        assert got.median == pytest.approx(float(want["median"]), rel=1e-6)
+        assert got.maximum == pytest.approx(float(want["max"]), rel=1e-6)
+        assert got.weighted_area == pytest.approx(float(want["weighted"]), rel=1e-6)
+
+
+def test_the_thickness_command_writes_its_tables_all_or_none(tmp_path, capsys):
+    out, per_face = tmp_path / "t.csv", tmp_path / "faces.csv"
+    command = ["thickness", str(OES), str(EDJ), "-o", str(out), "--per-face", str(per_face)]
+    assert main(command) == 0
+    (row,) = csv.DictReader(out.open())
+    result = thickness(rvcg_read(load_mesh(OES)), rvcg_read(load_mesh(EDJ)))
+    assert float(row["thickness_mean"]) == result.mean
+    assert float(row["thickness_max"]) == result.maximum
+    assert len(list(csv.DictReader(per_face.open()))) == len(result.face)
+    # Surfaces that do not overlap are refused, nothing written.
+    far = tmp_path / "far.ply"
+    from dnekit.mesh.formats import save_ply
+
+    edj = load_mesh(EDJ)
+    save_ply(far, Mesh(edj.vertices + 1000.0, edj.faces))
+    out.unlink(), per_face.unlink()
+    command[2] = str(far)
+    assert main(command) == 1
+    assert "do not overlap" in capsys.readouterr().err
+    assert not out.exists() and not per_face.exists()
+
+
+def test_an_empty_surface_is_refused():
+    oes, edj = bumpy_shell()
+    with pytest.raises(MeshError, match="enamel-dentine junction has no faces"):
+        thickness(oes, Mesh(edj.vertices, np.empty((0, 3), dtype=np.int64)))
+
+
+def test_the_thickness_map_needs_its_junction(tmp_path):
+    out = tmp_path / "map.png"
+    arguments = ["map", str(OES), "--layer", "thickness", "-o", str(out), "--orient", "none"]
+    assert main([*arguments, "--distance", "euclidean"]) == 1 and not out.exists()
+    with pytest.raises(ParameterError, match="needs --edj"):
+        from dnekit.inspection.maps import map_of
+
+        map_of(load_mesh(OES), "thickness", out, orient="none")
