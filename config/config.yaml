@@ -18,6 +18,9 @@ prepare:
   # quicker at 2M faces, but the metrics move by more than 1 %: docs/performance.md). null:
   # MeshLab's quadric alone, as the paper.
   staged_above_faces: null
+  # Every specimen cut by a plane first, one side kept (molaR's plyPlaneCut; dnekit prep cut),
+  # to take crowns off below a common height; left out: no cut.
+  # cut: {plane: "z=0.5", keep: above}
 
 distance: geodesic
 plugins: []               # modules registering metrics or experiments of one's own (docs)

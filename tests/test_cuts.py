@@ -88,6 +88,8 @@ def test_plane_cuts_agree_with_molars_meshclip():
     meshes = {}
     for row in rows:
         name = row["mesh"]
+        if row["side"].startswith("error:"):  # molaR fails on this cut (see SOURCES.md)
+            continue
         if name not in meshes:
             meshes[name] = rvcg_read(load_mesh(mesh_file(name)))
         plane = tuple(float(row[k]) for k in "abcd")

@@ -684,6 +684,40 @@ def test_prepare_protocol_prepares_every_specimen_by_the_protocol(tmp_path):
         assert np.allclose(written.vertices, expected.vertices, rtol=0, atol=1e-6)
 
 
+@pytest.mark.xdist_group("workflow_own_studies")
+def test_prepare_cut_cuts_every_specimen_first_and_a_bad_plane_stops_the_study(tmp_path):
+    """prepare.cut: each specimen is cut by the plane (`dnekit prep cut`) before it is
+    cleaned and decimated; a plane that cannot be read stops the workflow before any job."""
+    from conftest import data_mesh
+    from dnekit import load_mesh, save_ply
+    from dnekit.prep.cutting import kept_side
+
+    copy_workflow(tmp_path)
+    save_ply(tmp_path / "tooth.ply", load_mesh(data_mesh("molar_Tooth.ply")))
+    write_sheet(tmp_path, sheet_rows(tmp_path, ["tooth"]))
+    config = tmp_path / "config" / "config.yaml"
+    settings = yaml.safe_load(config.read_text())
+    settings["specimens"]["use"] = "real"
+    settings["prepare"]["cut"] = {"plane": "q=1"}
+    config.write_text(yaml.safe_dump(settings))
+    prepared = tmp_path / "resources" / "prepared" / "tooth.ply"
+    done = snakemake(tmp_path, "--cores", "2", "resources/prepared/tooth.ply")
+    assert done.returncode != 0 and "prepare.cut: a plane is x=H" in done.stderr
+    assert not prepared.exists()
+    settings["prepare"]["cut"] = {"plane": "z=1.0", "keep": "above"}
+    settings["prepare"]["analysis_faces"] = 100000  # no decimation: the cut itself
+    config.write_text(yaml.safe_dump(settings))
+    done = snakemake(tmp_path, "--cores", "2", "resources/prepared/tooth.ply")
+    assert done.returncode == 0, done.stderr[-3000:]
+    from dnekit import clean_mesh
+
+    crown, _ = kept_side(load_mesh(tmp_path / "tooth.ply"), "z=1.0")
+    written = load_mesh(prepared)
+    assert written.vertices[:, 2].min() >= 1.0 - 1e-9
+    # the prepared crown is the cut's, cleaned as every specimen is
+    assert crown.n_faces > written.n_faces == clean_mesh(crown, warn_components=False).n_faces
+
+
 REAL_SPECIMENS = {  # file of tests/data/meshes: (genus, diet)
     "Colobus_guereza_1938-9-9-4.ply": ("Colobus", "folivore"),
     "Theropithecus_gelada_1963-58.ply": ("Theropithecus", "folivore"),

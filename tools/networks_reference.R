@@ -134,10 +134,19 @@ for (name in meshes) {
     planes[[length(planes) + 1]] <- c(0, 0, -1, height)  # flipAxis: z <= height
   }
   # a plane through a vertex, and an oblique one
-  planes[[length(planes) + 1]] <- c(0, 0, 1, -z[which.max(z) %/% 2 + 1])
+  planes[[length(planes) + 1]] <- c(0, 0, 1, -z[order(z)[length(z) %/% 2]])
   planes[[length(planes) + 1]] <- c(0.3, -0.2, 1, -as.numeric(quantile(z, 0.6)))
   for (plane in planes) {
-    cut <- suppressWarnings(clip(m, plane[1], plane[2], plane[3], plane[4]))
+    cut <- tryCatch(suppressWarnings(clip(m, plane[1], plane[2], plane[3], plane[4])),
+                    error = function(e) conditionMessage(e))
+    if (is.character(cut)) {  # molaR fails on this cut: say so
+      cut_rows[[length(cut_rows) + 1]] <- data.frame(
+        mesh = name, a = num(plane[1]), b = num(plane[2]), c = num(plane[3]),
+        d = num(plane[4]), side = paste("error:", gsub("\\s+", " ", cut)),
+        n_vertices = NA, n_faces = NA, area = NA, x_sum = NA, z_sum = NA
+      )
+      next
+    }
     for (side in c("meshA", "meshB")) {
       s <- cut[[side]]
       cut_rows[[length(cut_rows) + 1]] <- data.frame(
@@ -155,6 +164,58 @@ for (name in meshes) {
 write.table(do.call(rbind, bin_rows), file.path(out, "opcbinareas.tsv"), sep = "\t",
             quote = FALSE, row.names = FALSE)
 write.table(do.call(rbind, cut_rows), file.path(out, "plane_cut.tsv"), sep = "\t",
+            quote = FALSE, row.names = FALSE)
+
+# molaR's figures: the numbers DNEDensities, DNEpie and Check2D draw -------------------------
+densities <- function(dne_result, type) {
+  f <- molaR::DNEDensities
+  captured <- list()
+  env <- new.env(parent = environment(f))
+  assign("dev.new", function(...) invisible(NULL), envir = env)
+  assign("plot", function(x, ...) invisible(NULL), envir = env)
+  assign("legend", function(...) invisible(NULL), envir = env)
+  assign("polygon", function(x, ...) captured[[length(captured) + 1]] <<- x, envir = env)
+  environment(f) <- env
+  f(dne_result, type = type)
+  names(captured) <- c("convex", "concave")
+  captured
+}
+figure_rows <- list()
+for (name in meshes) {
+  m <- vcgPlyRead(file.path(folder, name))
+  invisible(capture.output(d <- molaR::DNE(m)))
+  figure_rows[[length(figure_rows) + 1]] <- data.frame(
+    mesh = name, figure = "DNEpie", part = c("convex", "concave"), what = "area",
+    n = NA, value = num(c(d$Convex_Area, d$Concave_Area)), at = NA
+  )
+  figure_rows[[length(figure_rows) + 1]] <- data.frame(
+    mesh = name, figure = "DNEbar", part = c("convex", "concave"), what = "dne",
+    n = NA, value = num(c(d$Convex_DNE, d$Concave_DNE)), at = NA
+  )
+  for (type in c("DNE", "area")) {
+    for (part in c("convex", "concave")) {
+      k <- densities(d, type)[[part]]
+      at <- c(1, 100, 256, 400, 512)
+      figure_rows[[length(figure_rows) + 1]] <- data.frame(
+        mesh = name, figure = paste0("DNEDensities_", type), part = part,
+        what = c("bw", "from", "to", paste0("y", at)), n = k$n,
+        value = num(c(k$bw, k$x[1], k$x[length(k$x)], k$y[at])), at = c(NA, NA, NA, at)
+      )
+    }
+  }
+  rfi <- tryCatch({
+    invisible(capture.output(r <- suppressWarnings(molaR::RFI(m))))
+    r
+  }, error = function(e) NULL)
+  if (!is.null(rfi)) {
+    tris <- rfi$Footprint_Triangles
+    figure_rows[[length(figure_rows) + 1]] <- data.frame(
+      mesh = name, figure = "Check2D", part = "footprint", what = c("triangles", "area"),
+      n = nrow(tris), value = num(c(nrow(tris), rfi$Two_D_Area)), at = NA
+    )
+  }
+}
+write.table(do.call(rbind, figure_rows), file.path(out, "molar_figures.tsv"), sep = "\t",
             quote = FALSE, row.names = FALSE)
 
 # oedist: doolkit's enamel thickness of its Pongo pair (closest point and along rays) ----------

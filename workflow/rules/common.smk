@@ -67,6 +67,16 @@ REPAIR = config["prepare"].get("repair", False)
 # A registered preparation protocol in place of the cleaning and decimation to
 # analysis_faces (config prepare.protocol; dnekit prep protocol --list).
 PROTOCOL = config["prepare"].get("protocol")
+# Each specimen cut by a plane first, the side kept (config prepare.cut; molaR's plyPlaneCut).
+CUT = config["prepare"].get("cut")
+if CUT is not None:
+    from dnekit.errors import ParameterError
+    from dnekit.prep.cutting import parse_plane
+
+    try:  # a bad plane stops the study before any job
+        parse_plane(CUT["plane"])
+    except ParameterError as error:
+        raise WorkflowError(f"prepare.cut: {error}") from None
 if PROTOCOL is not None and PROTOCOL not in PROTOCOLS:
     raise WorkflowError(
         f"prepare.protocol: unknown protocol {PROTOCOL!r}; choose one of "

@@ -67,5 +67,6 @@ rule prepare:
         analysis_faces=config["prepare"]["analysis_faces"],
         staged_above_faces=config["prepare"].get("staged_above_faces"),
         protocol=PROTOCOL,
+        cut=CUT,
     script:
         "../scripts/prepare.py"

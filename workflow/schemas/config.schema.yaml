@@ -83,6 +83,17 @@ properties:
           repair every specimen's mesh first as `dnekit prep repair` does (flipped, duplicate
           and degenerate faces, non-manifold edges and vertices); the changes are recorded in
           results/specimen_checks.csv
+      cut:
+        type: [object, "null"]
+        description: >-
+          every specimen cut by a plane before anything else, as molaR's plyPlaneCut cuts
+          (faces crossing the plane split at it; `dnekit prep cut`): plane "z=H" (or x=, y=,
+          or "A,B,C,D"), keep above (default) or below; left out or null: no cut
+        required: [plane]
+        additionalProperties: false
+        properties:
+          plane: {type: string}
+          keep: {type: string, enum: [above, below], default: above}
       protocol:
         type: [string, "null"]
         default: null

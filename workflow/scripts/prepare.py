@@ -8,6 +8,14 @@ from dnekit.study.jobs import workflow_job
 
 with workflow_job(snakemake, f"specimen {snakemake.wildcards.specimen}") as log:
     mesh = load_mesh(snakemake.input.mesh)
+    cut = snakemake.params.cut
+    if cut is not None:  # the crown cut off below a plane first (molaR's plyPlaneCut)
+        from dnekit.prep.cutting import kept_side
+
+        whole = mesh.n_faces
+        mesh, _ = kept_side(mesh, cut["plane"], cut.get("keep", "above"))
+        log.info("%s: cut at %s, %s kept: %d of %d faces", mesh.path, cut["plane"],
+                 cut.get("keep", "above"), mesh.n_faces, whole)  # fmt: skip
     protocol = snakemake.params.protocol
     if protocol is not None:
         prepared, steps = apply_protocol(mesh, protocol)

@@ -145,6 +145,75 @@ def run_thickness(args) -> int:
     return 0
 
 
+def run_plot(args) -> int:
+    """One of molaR's figures (`dnekit.inspection.figures`) from meshes or a table."""
+    from ..inspection import figures
+
+    figures.check_output(args.output)
+    kind, inputs = args.kind, args.inputs
+    tables = [p for p in inputs if p.suffix.lower() in (".csv", ".tsv")]
+    if tables and (kind not in ("dne-bar", "dne-pie") or len(tables) != len(inputs)):
+        raise ParameterError(f"plot {kind} takes mesh files" + (
+            " or one table" if kind in ("dne-bar", "dne-pie") else ""))  # fmt: skip
+    if kind in ("dne-densities", "dne-pie", "footprint", "opc-bins") and len(inputs) != 1:
+        raise ParameterError(f"plot {kind} draws one specimen: give one file")
+    if args.of is not None and kind not in ("dne-densities", "dne-pie"):
+        raise ParameterError("--of is for dne-densities and dne-pie")
+    if args.pie and kind != "opc-bins":
+        raise ParameterError("--pie is for opc-bins")
+    of = args.of or "dne"
+    if tables:
+        names, parts = _dne_parts_of_table(tables[0])
+        if kind == "dne-pie" and (len(parts) != 1 or of == "area"):
+            raise ParameterError(f"{tables[0]}: a DNE pie from a table takes one row and --of dne")
+    else:
+        meshes = [batch.read_mesh(path, True) for path in inputs]
+        names = [str(path) for path in inputs]
+    if kind == "dne-densities":
+        figures.draw_densities(figures.dne_density_data(meshes[0], of), args.output, of,
+                               args.title)  # fmt: skip
+    elif kind == "dne-bar":
+        if not tables:
+            parts = [figures.dne_parts(mesh) for mesh in meshes]
+        figures.draw_dne_bar([Path(n).stem for n in names], parts, args.output, args.title)
+    elif kind == "dne-pie":
+        part = parts[0] if tables else figures.dne_parts(meshes[0])
+        labels = [
+            f"convex {'DNE' if of == 'dne' else 'area'}",
+            f"concave {'DNE' if of == 'dne' else 'area'}",
+        ]
+        figures.draw_pie(labels, [part[f"convex_{of}"], part[f"concave_{of}"]],
+                         [figures.CONVEX, figures.CONCAVE], args.output, args.title)  # fmt: skip
+    elif kind == "footprint":
+        figures.draw_footprint(*figures.footprint_data(meshes[0]), args.output, args.title)
+    else:
+        from ..metrics.networks import opc_bin_areas
+
+        figures.draw_opc_bins(opc_bin_areas(meshes[0]), args.output, args.pie, args.title)
+    print(f"{args.output}: {kind} of {', '.join(map(str, inputs))}", file=sys.stderr)
+    return 0
+
+
+def _dne_parts_of_table(path):
+    """The specimens and their convex and concave DNE of a `dnekit dne` / `metrics` table."""
+    import csv
+
+    try:
+        with open(path, newline="") as stream:
+            rows = list(csv.DictReader(stream, delimiter="\t" if path.suffix == ".tsv" else ","))
+    except (OSError, UnicodeDecodeError) as error:
+        raise ParameterError(f"cannot read the table: {error}", path) from None
+    wanted = ("file", "dne_convex", "dne_concave")
+    if not rows or any(column not in rows[0] for column in wanted):
+        raise ParameterError(f"a DNE table needs the columns {', '.join(wanted)}", path)
+    try:
+        parts = [{"convex_dne": float(r["dne_convex"]), "concave_dne": float(r["dne_concave"])}
+                 for r in rows]  # fmt: skip
+    except ValueError as error:
+        raise ParameterError(f"a DNE value is not a number ({error})", path) from None
+    return [r["file"] for r in rows], parts
+
+
 def run_rfi(args) -> int:
     args.workers = options.available_cores()
     return run_table(args, lambda path: [batch.rfi_row(args, path)])
@@ -245,13 +314,7 @@ def _cut(args, mesh):
         if args.remove:
             border = np.setdiff1d(np.arange(len(mesh.faces)), border)
         return cutting.crop(mesh, border)
-    plane = cutting.parse_plane(args.plane)
-    if args.keep == "below":
-        plane = tuple(-v for v in plane)  # the same plane, its other side A
-    cut = cutting.plane_cut(mesh, plane)
-    kept, other = cut.above, cut.below
-    if kept is None:
-        raise MeshError(f"no face lies {args.keep} the plane {args.plane}", args.input)
+    kept, other = cutting.kept_side(mesh, args.plane, args.keep)
     if args.other is not None:
         if other is None:
             raise MeshError(f"no face lies on the other side of {args.plane}", args.input)

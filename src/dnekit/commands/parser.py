@@ -60,6 +60,7 @@ def build_parser() -> argparse.ArgumentParser:
         _view_command,
         _patches_command,
         _thickness_command,
+        _plot_command,
         parser_prep.prep_commands,
         parser_prep.synth_commands,
         parser_compare.compare_command,
@@ -228,6 +229,33 @@ def _thickness_command(commands, common) -> None:
         "--per-vertex", type=Path, metavar="CSV", help="also each OES vertex's distance"
     )
     thickness.set_defaults(action="run_thickness")
+
+
+def _plot_command(commands, common) -> None:
+    """plot: molaR's figures from dnekit's numbers."""
+    from ..inspection.figures import KINDS
+
+    plot = commands.add_parser(
+        "plot",
+        help="molaR's figures: DNE densities, DNE bars and pies, the footprint, OPC bin areas",
+        description="Draw one of molaR 6.0's figures from dnekit's numbers (the molaR preset, "
+        "each mesh read as Rvcg reads it): dne-densities (DNEDensities: one mesh), dne-bar "
+        "(DNEbar: meshes, or a `dnekit dne`/`metrics` CSV with dne_convex and dne_concave), "
+        "dne-pie (DNEpie: one mesh, or a one-row CSV), footprint (Check2D: one mesh), "
+        "opc-bins (OPCbinareas: one mesh). PNG, SVG or PDF, the same bytes every time.",
+    )
+    plot.add_argument("kind", choices=KINDS)
+    plot.add_argument("inputs", nargs="+", type=Path, metavar="MESH-or-CSV")
+    plot.add_argument("--output", "-o", type=Path, required=True, help="FILE.png, .svg or .pdf")
+    plot.add_argument(
+        "--of",
+        choices=("dne", "area"),
+        default=None,
+        help="dne-densities and dne-pie: of DNE (default) or of face area",
+    )
+    plot.add_argument("--pie", action="store_true", help="opc-bins: a pie instead of bars")
+    plot.add_argument("--title", default="", help="the figure's title")
+    plot.set_defaults(action="run_plot")
 
 
 def _map_command(commands, common) -> None:

@@ -144,6 +144,22 @@ def plane_cut(mesh: Mesh, plane) -> Cut:
     return Cut(above, below)
 
 
+def kept_side(mesh: Mesh, plane_text: str, keep: str = "above") -> tuple[Mesh, Mesh | None]:
+    """(the side `keep` of `mesh` cut by the plane `plane_text` (`parse_plane`), the other
+    side or None): `dnekit prep cut` and the study's `prepare.cut`. "below" keeps the side
+    where A x + B y + C z + D <= 0 (the plane's other side, its vertices on the plane
+    included, as molaR's flipAxis does for a cut across an axis)."""
+    if keep not in ("above", "below"):
+        raise ParameterError(f"a cut keeps the side above or below, got {keep!r}")
+    plane = parse_plane(plane_text)
+    if keep == "below":
+        plane = tuple(-v for v in plane)
+    cut = plane_cut(mesh, plane)
+    if cut.above is None:
+        raise MeshError(f"no face lies {keep} the plane {plane_text}", mesh.path)
+    return cut.above, cut.below
+
+
 def _new_vertex(lookup: dict, first: np.ndarray, second: np.ndarray, n: int) -> np.ndarray:
     """The new vertex on each edge first-second (-1 where the edge does not cross)."""
     return np.array(
