@@ -19,8 +19,6 @@ import statistics
 import time
 from pathlib import Path
 
-import numpy as np
-
 from side_by_side import machine
 
 ROOT = Path(__file__).resolve().parents[1]
