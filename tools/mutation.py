@@ -60,6 +60,7 @@ THROUGH_COMMANDS = {
         "tests/test_bad_input.py",
         "tests/test_registry.py",
         "tests/test_orient.py",
+        "tests/test_networks.py",
     ]
 }
 
