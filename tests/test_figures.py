@@ -45,9 +45,11 @@ def test_the_density_bandwidth_is_rs():
     assert figures.bw_nrd0(np.array([1.0, 1, 1, 1, 5])) == pytest.approx(
         1.166872749618789, rel=1e-15
     )
-    density = figures.kernel_density(np.array([0.0, 1.0, np.inf]))
-    assert density.n == 2 and len(density.x) == 512
-    assert np.trapezoid(density.y, density.x) == pytest.approx(1.0, abs=2e-3)
+    # R's density leaves non-finite values out, counts them in n, and so integrates to the
+    # finite values' share
+    density = figures.kernel_density(np.array([0.0, 1.0, -np.inf]))
+    assert density.n == 3 and len(density.x) == 512
+    assert np.trapezoid(density.y, density.x) == pytest.approx(2 / 3, abs=2e-3)
 
 
 def test_the_figures_numbers_are_molars():
@@ -69,13 +71,19 @@ def test_the_figures_numbers_are_molars():
                 (n,) = {int(r["n"]) for r in rows if (r["figure"], r["part"]) == (figure, part)}
                 assert mine.n == n, (name, of, part)
                 assert mine.bandwidth == pytest.approx(value(rows, figure, part, "bw"), rel=1e-12)
-                assert mine.x[0] == pytest.approx(value(rows, figure, part, "from"), rel=1e-12)
-                assert mine.x[-1] == pytest.approx(value(rows, figure, part, "to"), rel=1e-12)
-                # R bins the values before its FFT: its curve is within a little of the exact.
+                # The grid's ends lie 3 bandwidths past the extreme faces; the lowest log
+                # energy (a face of almost none, 1e-9) is rounding in both programs.
+                start, end = value(rows, figure, part, "from"), value(rows, figure, part, "to")
+                assert mine.x[-1] == pytest.approx(end, abs=1e-9)
+                assert abs(mine.x[0] - start) < 0.02 * (end - start)
+                # R bins the values before its FFT: its curve is within a little of the
+                # exact one, compared at R's own grid points.
                 peak = mine.y.max()
                 for at in (1, 100, 256, 400, 512):
+                    where = start + (end - start) * (at - 1) / 511
                     theirs = value(rows, figure, part, f"y{at}")
-                    assert abs(mine.y[at - 1] - theirs) < 5e-3 * peak, (name, of, part, at)
+                    ours = np.interp(where, mine.x, mine.y)
+                    assert abs(ours - theirs) < 5e-3 * peak, (name, of, part, at)
         footprint = [r for r in rows if r["figure"] == "Check2D"]
         if footprint:
             triangles, _ = figures.footprint_data(mesh)

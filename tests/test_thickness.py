@@ -62,25 +62,52 @@ def test_thickness_does_not_depend_on_the_frame():
     assert turned.area_weighted_mean == pytest.approx(flat.area_weighted_mean, rel=1e-6)
 
 
+def read_tsv(name: str) -> list[dict]:
+    with open(REFERENCE / name, newline="") as stream:
+        return list(csv.DictReader(stream, delimiter="\t"))
+
+
+def pongo():
+    return rvcg_read(load_mesh(OES)), rvcg_read(load_mesh(EDJ))
+
+
 def test_oedist_agrees_with_doolkit_on_its_pongo_pair():
-    oes, edj = rvcg_read(load_mesh(OES)), rvcg_read(load_mesh(EDJ))
-    summaries = {
-        row["ray"]: row for row in csv.DictReader(open(REFERENCE / "oedist.tsv"), delimiter="\t")
-    }
-    faces = list(csv.DictReader(open(REFERENCE / "oedist_faces.tsv"), delimiter="\t"))
-    for ray in (False, True):
-        want = summaries["TRUE" if ray else "FALSE"]
-        got = thickness(oes, edj, ray)
-        assert len(got.face) == int(want["n_faces"])
-        sample = [r for r in faces if r["ray"] == ("TRUE" if ray else "FALSE")]
-        index = np.array([int(r["face"]) - 1 for r in sample])
-        theirs = np.array([float(r["oedist"]) for r in sample])
-        # Rvcg computes in single precision: agreement to its rounding.
-        assert np.abs(got.face[index] - theirs).max() < 2e-6, ray
-        assert got.mean == pytest.approx(float(want["mean"]), rel=1e-6)
-        assert got.median == pytest.approx(float(want["median"]), rel=1e-6)
-        assert got.maximum == pytest.approx(float(want["max"]), rel=1e-6)
-        assert got.weighted_area == pytest.approx(float(want["weighted"]), rel=1e-6)
+    oes, edj = pongo()
+    (want,) = [row for row in read_tsv("oedist.tsv") if row["ray"] == "FALSE"]
+    got = thickness(oes, edj)
+    assert len(got.face) == int(want["n_faces"])
+    sample = [row for row in read_tsv("oedist_faces.tsv") if row["ray"] == "FALSE"]
+    index = np.array([int(row["face"]) - 1 for row in sample])
+    theirs = np.array([float(row["oedist"]) for row in sample])
+    # Rvcg finds the closest point in single precision: agreement to its rounding.
+    assert np.abs(got.face[index] - theirs).max() < 2e-6
+    for name, value in (("mean", got.mean), ("median", got.median), ("max", got.maximum),
+                        ("weighted", got.weighted_area)):  # fmt: skip
+        assert value == pytest.approx(float(want[name]), rel=1e-6), name
+
+
+def test_along_the_normals_dnekit_takes_the_nearest_hit_where_rvcg_may_miss_one():
+    """Rvcg's ray walk through its grid misses some hits that exist: where it hits, dnekit
+    hits at the same distance or nearer (the hit Rvcg missed); where no ray of Rvcg hits,
+    Morpho takes the closest point (docs/methods.md says how often)."""
+    from dnekit.metrics.thickness import closest_distances, ray_distances
+
+    oes, edj = pongo()
+    rows = read_tsv("oedist_ray_vertices.tsv")
+    index = np.array([int(row["vertex"]) - 1 for row in rows])
+    hit = np.array([row["hit"] == "1" for row in rows])
+    theirs = np.abs(np.array([float(row["distance"]) for row in rows]))
+    normals = vcg_vertex_normals(oes.vertices, oes.faces)
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    mine = ray_distances(oes.vertices[index], normals[index], edj)
+    assert np.isfinite(mine[hit]).all()  # every hit of Rvcg's, dnekit finds one too
+    # Rvcg intersects in single precision, with coordinates of ~10 mm: 1e-6 of them
+    same = np.abs(mine[hit] - theirs[hit]) < 1e-4
+    assert same.mean() > 0.99
+    assert (mine[hit][~same] < theirs[hit][~same]).all()  # the others: a nearer hit
+    closest = closest_distances(oes.vertices[index], edj)
+    assert np.abs(theirs[~hit] - closest[~hit]).max() < 2e-6
+    assert 0.7 < hit.mean() < 0.9  # how often Rvcg's rays hit, on this pair
 
 
 def test_the_thickness_command_writes_its_tables_all_or_none(tmp_path, capsys):

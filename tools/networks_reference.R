@@ -20,10 +20,13 @@ suppressMessages({
   library(molaR)
 })
 options(expressions = 500000)
+# SECTIONS (an environment variable) names the parts to make again, all by default.
+sections <- strsplit(Sys.getenv("SECTIONS", "networks,crops,molar,figures,oedist"), ",")[[1]]
 num <- function(x) formatC(x, digits = 17, format = "g")
 read_doolkit <- function(file) vcgImport(file, updateNormals = TRUE, clean = TRUE, silent = TRUE)
 
 # poly.network: per mesh, face value and bin, the patches and their areas -------------------
+if ("networks" %in% sections) {
 rows <- list()
 value_of <- list(
   slope = function(m) doolkit::slope(m),
@@ -63,8 +66,10 @@ for (name in meshes) {
 }
 write.table(do.call(rbind, rows), file.path(out, "poly_network.tsv"), sep = "\t",
             quote = FALSE, row.names = FALSE)
+}
 
 # dkborder and dkcrop -------------------------------------------------------------------------
+if ("crops" %in% sections) {
 border <- list()
 crop <- list()
 for (name in meshes) {
@@ -89,6 +94,7 @@ write.table(do.call(rbind, border), file.path(out, "dkborder.tsv"), sep = "\t",
             quote = FALSE, row.names = FALSE)
 write.table(do.call(rbind, crop), file.path(out, "dkcrop.tsv"), sep = "\t",
             quote = FALSE, row.names = FALSE)
+}
 
 # molaR: OPCbinareas (its bar plot's heights) and plyPlaneCut ----------------------------------
 binareas <- function(opc_result) {
@@ -109,7 +115,7 @@ clip <- eval(parse(text = clip_source))
 environment(clip) <- asNamespace("molaR")
 bin_rows <- list()
 cut_rows <- list()
-for (name in meshes) {
+for (name in if ("molar" %in% sections) meshes else character()) {
   m <- vcgPlyRead(file.path(folder, name))
   for (case in list(c(0, 3, 0), c(0, 5, 0), c(10, 3, 0), c(0, 3, 0.5), c(10, 3, 0.5))) {
     result <- suppressWarnings(capture.output(
@@ -161,10 +167,12 @@ for (name in meshes) {
     }
   }
 }
-write.table(do.call(rbind, bin_rows), file.path(out, "opcbinareas.tsv"), sep = "\t",
-            quote = FALSE, row.names = FALSE)
-write.table(do.call(rbind, cut_rows), file.path(out, "plane_cut.tsv"), sep = "\t",
-            quote = FALSE, row.names = FALSE)
+if ("molar" %in% sections) {
+  write.table(do.call(rbind, bin_rows), file.path(out, "opcbinareas.tsv"), sep = "\t",
+              quote = FALSE, row.names = FALSE)
+  write.table(do.call(rbind, cut_rows), file.path(out, "plane_cut.tsv"), sep = "\t",
+              quote = FALSE, row.names = FALSE)
+}
 
 # molaR's figures: the numbers DNEDensities, DNEpie and Check2D draw -------------------------
 densities <- function(dne_result, type) {
@@ -181,7 +189,7 @@ densities <- function(dne_result, type) {
   captured
 }
 figure_rows <- list()
-for (name in meshes) {
+for (name in if ("figures" %in% sections) meshes else character()) {
   m <- vcgPlyRead(file.path(folder, name))
   invisible(capture.output(d <- molaR::DNE(m)))
   figure_rows[[length(figure_rows) + 1]] <- data.frame(
@@ -203,7 +211,9 @@ for (name in meshes) {
       )
     }
   }
-  rfi <- tryCatch({
+  # molaR's RFI crashes R (a segmentation fault in interp's triangulation under ahull) on
+  # doolkit's model surfaces, whose vertices lie on a grid: their footprint is not drawn.
+  rfi <- if (startsWith(name, "doolkit_")) NULL else tryCatch({
     invisible(capture.output(r <- suppressWarnings(molaR::RFI(m))))
     r
   }, error = function(e) NULL)
@@ -215,13 +225,15 @@ for (name in meshes) {
     )
   }
 }
-write.table(do.call(rbind, figure_rows), file.path(out, "molar_figures.tsv"), sep = "\t",
-            quote = FALSE, row.names = FALSE)
+if ("figures" %in% sections) {
+  write.table(do.call(rbind, figure_rows), file.path(out, "molar_figures.tsv"), sep = "\t",
+              quote = FALSE, row.names = FALSE)
+}
 
 # oedist: doolkit's enamel thickness of its Pongo pair (closest point and along rays) ----------
 pair <- c(oes = "doolkit_Pongo_pygmaeus_SMF-1117_EM_50k.ply",
           edj = "doolkit_Pongo_pygmaeus_SMF-1117_DE_50k.ply")
-if (all(file.exists(file.path(folder, pair)))) {
+if ("oedist" %in% sections && all(file.exists(file.path(folder, pair)))) {
   oes <- read_doolkit(file.path(folder, pair[["oes"]]))
   edj <- read_doolkit(file.path(folder, pair[["edj"]]))
   thick <- list()
@@ -236,6 +248,14 @@ if (all(file.exists(file.path(folder, pair)))) {
     every <- seq(1, length(d), by = 50)
     faces[[length(faces) + 1]] <- data.frame(ray = ray, face = every, oedist = num(d[every]))
   }
+  # Rvcg's rays themselves (meshDist's ray = TRUE), every 10th OES vertex: whether a ray
+  # met the EDJ within Morpho's raytol (50) and the signed distance taken
+  rays <- vcgRaySearch(oes, edj, mintol = 0, maxtol = 50, mindist = TRUE)
+  every <- seq(1, ncol(oes$vb), by = 10)
+  write.table(data.frame(vertex = every, hit = rays$quality[every],
+                         distance = num(rays$distance[every])),
+              file.path(out, "oedist_ray_vertices.tsv"), sep = "\t", quote = FALSE,
+              row.names = FALSE)
   write.table(do.call(rbind, thick), file.path(out, "oedist.tsv"), sep = "\t",
               quote = FALSE, row.names = FALSE)
   write.table(do.call(rbind, faces), file.path(out, "oedist_faces.tsv"), sep = "\t",

@@ -33,7 +33,9 @@ CONVEX, CONCAVE = "hotpink", "deepskyblue"
 
 @dataclass(frozen=True, eq=False)
 class Density:
-    """A kernel density: its grid, values, bandwidth and the number of values."""
+    """A kernel density: its grid, values, bandwidth and the number of values given (`n`,
+    R's: non-finite ones included, which the density leaves out and so integrates to the
+    finite ones' share, as R's `density` does)."""
 
     x: np.ndarray
     y: np.ndarray
@@ -63,9 +65,11 @@ def bw_nrd0(values: np.ndarray) -> float:
 
 
 def kernel_density(values: np.ndarray, points: int = 512) -> Density:
-    """A Gaussian kernel density of `values` (finite ones only, as R's `density`) on R's
-    grid: `points` from min - 3 bw to max + 3 bw."""
+    """A Gaussian kernel density of `values` on R's grid: `points` from min - 3 bw to max +
+    3 bw. As R's `density`, non-finite values are left out of the density, which then
+    integrates to the share of finite ones."""
     values = np.asarray(values, dtype=np.float64)
+    given = len(values)
     values = values[np.isfinite(values)]
     bandwidth = bw_nrd0(values)
     x = np.linspace(values.min() - 3 * bandwidth, values.max() + 3 * bandwidth, points)
@@ -73,39 +77,48 @@ def kernel_density(values: np.ndarray, points: int = 512) -> Density:
     for start in range(0, len(values), 4096):  # bounded memory on a large mesh
         chunk = values[start : start + 4096]
         y += np.exp(-0.5 * ((x[:, None] - chunk[None, :]) / bandwidth) ** 2).sum(axis=1)
-    y /= len(values) * bandwidth * np.sqrt(2 * np.pi)
-    return Density(x, y, bandwidth, len(values))
+    y /= given * bandwidth * np.sqrt(2 * np.pi)
+    return Density(x, y, bandwidth, given)
 
 
 def dne_density_data(mesh: Mesh, of: str = "dne") -> dict[str, Density]:
     """`DNEDensities`: the log energy densities (of="dne") or log areas (of="area") of the
-    convex and the concave faces molaR counts (kappa above or below 0), on `mesh` as given
-    (read it as Rvcg does first for molaR's numbers)."""
-    from ..metrics.dne import KEPT, dne
+    convex and the concave faces (kappa above or below 0), on `mesh` as given (read it as
+    Rvcg does first for molaR's numbers), in the units molaR's `DNE()` leaves them in its
+    Face_Values: densities times its centroid size / 100, areas times 100 / that size.
+    Faces DNE leaves out (boundary, outliers) have the energy 0, whose log the density
+    leaves out, as molaR's does."""
+    from ..metrics.dne import dne
+    from ..metrics.rfi import molar_centroid_size
 
     if of not in ("dne", "area"):
         raise ParameterError(f"a DNE density is of 'dne' or 'area', got {of!r}")
     result = dne(mesh, preset="molar")
-    values = result.energy if of == "dne" else result.area
-    counted = (result.excluded == KEPT) & (values > 0)
-    parts = {"convex": counted & (result.kappa > 0), "concave": counted & (result.kappa < 0)}
-    for name, chosen in parts.items():
-        if chosen.sum() < 2:
-            raise MeshError(f"fewer than two {name} faces: no density to draw", mesh.path)
-    return {name: kernel_density(np.log(values[chosen])) for name, chosen in parts.items()}
+    size = molar_centroid_size(mesh.vertices)
+    values = result.energy * (size / 100) if of == "dne" else result.area * (100 / size)
+    parts = {"convex": result.kappa > 0, "concave": result.kappa < 0}
+    densities = {}
+    with np.errstate(divide="ignore"):
+        for name, chosen in parts.items():
+            logs = np.log(values[chosen])
+            if np.isfinite(logs).sum() < 2:
+                raise MeshError(f"fewer than two {name} faces: no density to draw", mesh.path)
+            densities[name] = kernel_density(logs)
+    return densities
 
 
 def dne_parts(mesh: Mesh) -> dict[str, float]:
-    """molaR's convex and concave DNE and areas of one mesh (`DNEbar`, `DNEpie`)."""
-    from ..metrics.dne import KEPT, dne
+    """molaR's convex and concave DNE and areas of one mesh (`DNEbar`, `DNEpie`): the areas
+    of every face with kappa above 0 and of every other face, boundary and outliers
+    included (molaR's Convex_Area and Concave_Area)."""
+    from ..metrics.dne import dne
 
     result = dne(mesh, preset="molar")
-    kept = result.excluded == KEPT
     return {
         "convex_dne": result.convex,
         "concave_dne": result.concave,
-        "convex_area": float(result.area[kept & (result.kappa > 0)].sum()),
-        "concave_area": float(result.area[kept & (result.kappa < 0)].sum()),
+        "convex_area": float(result.area[result.kappa > 0].sum()),
+        "concave_area": float(result.area[~(result.kappa > 0)].sum()),
     }
 
 
