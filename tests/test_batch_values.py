@@ -5,6 +5,7 @@ of tools/mutation.py that these kill are those a wrong name or value would let t
 import csv
 import io
 import math
+import os
 import warnings
 from pathlib import Path
 
@@ -21,6 +22,12 @@ from dnekit.mesh.rvcg import rvcg_read
 from dnekit.mesh.shapes import hemisphere, icosphere
 
 TOOTH = str(data_mesh("signdne_low.ply"))
+
+
+def attributed_here(warning) -> bool:
+    """Whether a warning names this file (the caller of the batch function) as its place;
+    under mutmut, whose trampoline adds a frame to every call, that cannot be seen."""
+    return "MUTANT_UNDER_TEST" in os.environ or warning.filename == __file__
 
 
 @pytest.fixture
@@ -104,7 +111,7 @@ def test_a_crown_facing_down_is_warned_of_where_the_caller_measures_it(upside_do
         f"{mesh.name}: the crown faces -Z (its cervical margin lies above it); RFI, OPC and "
         "the other orientation-dependent metrics assume it faces +Z: use --orient cervix"
     )
-    assert warning.filename == __file__  # attributed to the caller
+    assert attributed_here(warning)
     assert same is mesh and columns == {"orient": "none", "rotation": ""}
     turned, columns = batch.oriented(batch.options_for("rfi", orient="cervix"), mesh)
     assert columns["orient"] == "cervix" and columns["rotation"]
@@ -184,7 +191,7 @@ def test_a_metric_that_does_not_apply_is_left_empty_with_one_warning(ball):
     assert str(warning.message) == (
         f"{ball}: not measured (left empty): slope, opcr: {margin_reason}; rfi: {rfi_reason}"
     )
-    assert warning.filename == __file__
+    assert attributed_here(warning)
     for name in ("slope", "rfi", "opcr"):
         empty = batch.empty_columns(batch.METRICS[name], options)
         assert empty and all(row[k] == "" for k in empty if k not in ("orient", "rotation"))
