@@ -22,6 +22,7 @@ from conftest import data_mesh
 from dnekit.app import runs as app_runs
 from dnekit.app.guard import Guard, checked_token, cookie_name
 from dnekit.app.uploads import Refused, SessionUploads, clean_name, stored_name
+from dnekit.cli import main
 from dnekit.commands import batch
 from dnekit.errors import ParameterError
 from shiny_client import page_inputs, wavy_surface
@@ -592,6 +593,36 @@ def test_a_name_of_255_bytes_is_measured_shown_and_downloaded(live):
         lines = table.decode().splitlines()
         assert status == 200 and lines[1].startswith(name + ",")
         assert lines[2].startswith("'=HYPERLINK(1).ply,")  # written so that it never runs
+    finally:
+        client.close()
+
+
+@pytest.mark.slow
+def test_look_draws_molars_figures_of_a_measured_specimen_as_dnekit_plot_does(live, tmp_path):
+    from shiny_client import ShinyClient
+
+    client = ShinyClient(live.port, live.token)
+    try:
+        low = data_mesh("signdne_low.ply").read_bytes()
+        client.upload("meshes", [("low.ply", low, len(low))])
+        client.wait_for(
+            lambda c: any(r["file"] == "low.ply" for r in c.table("files")), 30, "added"
+        )
+        client.update(**page_inputs())
+        client.click("run")
+        client.wait_for(lambda c: str(c.values.get("progress", "")).startswith("Done"), 120, "done")
+        client.update(look_file="low.ply", map_layer="opc-bins")
+        client.pump(0.3)
+        client.click("look")
+        client.wait_for(lambda c: c.values.get("map_image"), 120, "the figure")
+        status, headers, png = client.download("download_map_png")
+        assert status == 200 and headers["content-disposition"].endswith('.opc-bins.png"')
+        (tmp_path / "low.ply").write_bytes(low)
+        assert (
+            main(["plot", "opc-bins", str(tmp_path / "low.ply"), "-o", str(tmp_path / "f.png")])
+            == 0
+        )
+        assert png == (tmp_path / "f.png").read_bytes()
     finally:
         client.close()
 

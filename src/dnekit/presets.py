@@ -68,6 +68,14 @@ MAP_LAYERS = ("ariadne", "dne", "convex", "dne_discarded", "opc", "slope", "arc"
 PAIRED_LAYERS = ("thickness",)
 # The layers of one surface (the app's "Look" offers these).
 SINGLE_LAYERS = tuple(layer for layer in MAP_LAYERS if layer not in PAIRED_LAYERS)
+# molaR's figures of one specimen (`dnekit plot`), which the app's "Look" offers beside them.
+SPECIMEN_FIGURES = {
+    "dne-densities": "molaR: DNE densities",
+    "dne-pie": "molaR: DNE convex / concave",
+    "footprint": "molaR: RFI footprint (Check2D)",
+    "opc-bins": "molaR: OPC bin areas",
+}
+LOOK_CHOICES = {**{layer: layer for layer in SINGLE_LAYERS}, **SPECIMEN_FIGURES}
 MAP_VIEWS = {
     "occlusal": (90.0, -90.0),
     "buccal": (0.0, -90.0),

@@ -86,10 +86,14 @@ def draw_map(folder: str, name: str, key: str, layer: str, settings: dict, suffi
     once and kept."""
     from ..commands.options import available_cores
     from ..inspection.maps import map_of
+    from ..presets import SPECIMEN_FIGURES
 
     root = Path(folder)
     target = root / "maps" / f"{key}.{layer}.{dpi}{suffix}"
-    if not target.is_file():
+    if not target.is_file() and layer in SPECIMEN_FIGURES:
+        target.parent.mkdir(exist_ok=True)
+        specimen_figure(root / name, layer, target)
+    elif not target.is_file():
         target.parent.mkdir(exist_ok=True)
         mesh, _ = shown_mesh(root, name, key)
         map_of(
@@ -103,6 +107,30 @@ def draw_map(folder: str, name: str, key: str, layer: str, settings: dict, suffi
             dpi=dpi,
         )
     return f"maps/{key}.{layer}.{dpi}{suffix}"
+
+
+def specimen_figure(path: Path, kind: str, target: Path) -> None:
+    """One of molaR's figures of one specimen (`dnekit plot KIND FILE`), of the whole mesh
+    as molaR reads it."""
+    from ..inspection import figures
+    from ..mesh.formats import load_mesh
+    from ..mesh.rvcg import rvcg_read
+    from ..metrics.networks import opc_bin_areas
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the measurement said it all
+        mesh = rvcg_read(load_mesh(path))
+        if kind == "dne-densities":
+            figures.draw_densities(figures.dne_density_data(mesh), target)
+        elif kind == "dne-pie":
+            part = figures.dne_parts(mesh)
+            figures.draw_pie(["convex DNE", "concave DNE"],
+                             [part["convex_dne"], part["concave_dne"]],
+                             [figures.CONVEX, figures.CONCAVE], target)  # fmt: skip
+        elif kind == "footprint":
+            figures.draw_footprint(*figures.footprint_data(mesh), target)
+        else:
+            figures.draw_opc_bins(opc_bin_areas(mesh), target)
 
 
 PLOT_KINDS = ("strip", "box")

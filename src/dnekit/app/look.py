@@ -25,7 +25,7 @@ def offered_files(state: Session) -> dict[str, str]:
 def look(state: Session, input, output) -> None:
     from shiny import reactive, render, ui
 
-    from ..presets import SINGLE_LAYERS
+    from ..presets import LOOK_CHOICES
 
     offer_choices(state, "look_file", lambda: list(offered_files(state)))
 
@@ -37,7 +37,7 @@ def look(state: Session, input, output) -> None:
         if not offered:
             state.say("Not shown: measure the files first, then choose one.")
             return
-        if name not in offered or layer not in SINGLE_LAYERS:
+        if name not in offered or layer not in LOOK_CHOICES:
             state.say("Not shown: choose a specimen and a map among those offered.")
             return
         start_look(state, name, offered[name], layer)

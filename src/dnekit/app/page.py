@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from ..mesh.distances import DISTANCES
 from ..metrics.registry import METRICS
-from ..presets import ORIENTATIONS, SINGLE_LAYERS, SMOOTHING_METHODS
+from ..presets import LOOK_CHOICES, ORIENTATIONS, SMOOTHING_METHODS
 from . import runs as app_runs
 from .jobs import PLOT_KINDS
 
@@ -169,7 +169,7 @@ def page(settings: app_runs.AppSettings):
         ui.h4("Look: what each metric counted"),
         ui.div(
             ui.input_select("look_file", "Specimen", []),
-            ui.input_select("map_layer", "Map", SINGLE_LAYERS),
+            ui.input_select("map_layer", "Map or figure", LOOK_CHOICES),
             ui.input_action_button("look", "Show"),
             class_="d-flex gap-3 align-items-end",
         ),
