@@ -172,3 +172,44 @@ def test_the_patches_command_refuses_a_bad_range_and_writes_nothing(tmp_path, ca
     path = str(DOOLKIT / "doolkit_cusp.ply")
     assert main(["patches", path, "--by", "slope", "--range", "5", "1", "-o", str(out)]) == 1
     assert "low < high" in capsys.readouterr().err and not out.exists()
+
+
+def test_at_non_manifold_edges_faces_are_paired_as_doolkit_pairs_them():
+    """doolkit's OPC, OPCR and patches on constructed non-manifold surfaces (a fin on a
+    sheet, two sheets crossing, three pages of a book), from the released doolkit."""
+    import warnings
+
+    from dnekit.metrics.opc import face_adjacency, linked_pairs, opc_count, opcr
+    from dnekit.mesh.rvcg import vcg_face_areas
+
+    want = {}
+    for row in reference("nonmanifold.tsv"):
+        want.setdefault(row["mesh"], {})[row["what"]] = float(row["value"])
+    assert set(want) == {f"nonmanifold_{n}.ply" for n in ("fin", "cross", "book")}
+    for name, values in want.items():
+        mesh = rvcg_read(load_mesh(REFERENCE / name))
+        assert len(face_adjacency(mesh.faces).around) > 0  # it is non-manifold
+        assert mesh.n_faces == values["n_faces"]
+        assert vcg_face_areas(mesh.vertices, mesh.faces).sum() == pytest.approx(
+            values["area"], rel=1e-12
+        )
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            counted = opc_count(mesh, "doolkit")
+        assert any("pairs the mesh's edges two by two" in str(w.message) for w in caught)
+        assert counted.opc == values["opc"], name
+        assert list(counted.per_bin) == [values[f"opc_bin{k}"] for k in range(1, 9)], name
+        assert opc_count(mesh, "doolkit", -45, n_bins=4).opc == values["opc_bins4_rotation_-45"]
+        assert opcr(mesh, "doolkit").opcr == values["opcr"], name
+        bearings = networks.face_orientations(mesh)
+        for k in range(1, 5):
+            found = networks.polygon_networks(mesh.faces, bearings, 90.0 * (k - 1), 90.0 * k)
+            assert found.n_patches == values[f"poly_network_orientation_{k}_patches"], (name, k)
+            assert found.sizes.sum() == values[f"poly_network_orientation_{k}_faces"], (name, k)
+    # Joining every two faces of a bin on such an edge (MorphoTester's rule) counts otherwise.
+    mesh = rvcg_read(load_mesh(REFERENCE / "nonmanifold_cross.ply"))
+    adjacency = face_adjacency(mesh.faces)
+    bins = opc_count(mesh, "doolkit").face_bins
+    assert not np.array_equal(
+        linked_pairs(bins, adjacency, "doolkit"), linked_pairs(bins, adjacency, "morphotester")
+    )

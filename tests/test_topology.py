@@ -64,9 +64,13 @@ def test_faces_around_a_non_manifold_edge_are_linked_as_each_program_links_them(
     everyone = {tuple(p) for p in linked_pairs(bins, adjacency, "morphotester").tolist()}
     inside = {tuple(sorted((a, b))) for a in around for b in around if a < b}
     assert not inside & molar and inside <= everyone
-    # doolkit's own pairing shifts on such an edge: dnekit says so and links as MorphoTester.
-    with pytest.warns(UserWarning, match="1 non-manifold edges: doolkit pairs their faces"):
+    # doolkit's own pairing shifts from such an edge on: dnekit pairs as doolkit, and says so.
+    with pytest.warns(UserWarning, match="1 non-manifold edges: doolkit pairs the mesh's edges"):
         opcr(folded, "doolkit")
+    from dnekit.metrics.opc import doolkit_face_pairs
+
+    doolkit = {tuple(sorted(p)) for p in doolkit_face_pairs(folded.faces).tolist()}
+    assert {tuple(p) for p in linked_pairs(bins, adjacency, "doolkit").tolist()} <= doolkit
     # A non-manifold edge is no boundary edge (molaR's, DNE's and ARC's boundary faces):
     # only the tent's own outer edges are, and the cervical margin stays the tooth's.
     legs = boundary_faces(folded.faces, folded.n_vertices, "leg")

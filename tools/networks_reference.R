@@ -21,7 +21,8 @@ suppressMessages({
 })
 options(expressions = 500000)
 # SECTIONS (an environment variable) names the parts to make again, all by default.
-sections <- strsplit(Sys.getenv("SECTIONS", "networks,crops,molar,figures,oedist"), ",")[[1]]
+sections <- strsplit(Sys.getenv("SECTIONS", "networks,crops,molar,figures,oedist,nonmanifold"),
+                     ",")[[1]]
 num <- function(x) formatC(x, digits = 17, format = "g")
 read_doolkit <- function(file) vcgImport(file, updateNormals = TRUE, clean = TRUE, silent = TRUE)
 
@@ -259,6 +260,32 @@ if ("oedist" %in% sections && all(file.exists(file.path(folder, pair)))) {
   write.table(do.call(rbind, thick), file.path(out, "oedist.tsv"), sep = "\t",
               quote = FALSE, row.names = FALSE)
   write.table(do.call(rbind, faces), file.path(out, "oedist_faces.tsv"), sep = "\t",
+              quote = FALSE, row.names = FALSE)
+}
+
+# doolkit on non-manifold surfaces (tools/nonmanifold_cases.py): its pairing of faces ----------
+if ("nonmanifold" %in% sections) {
+  nm_rows <- list()
+  for (name in c("nonmanifold_fin.ply", "nonmanifold_cross.ply", "nonmanifold_book.ply")) {
+    m <- read_doolkit(file.path(folder, name))
+    add <- function(what, value) {
+      nm_rows[[length(nm_rows) + 1]] <<- data.frame(mesh = name, what = what, value = num(value))
+    }
+    add("n_faces", ncol(m$it))
+    add("area", vcgArea(m))
+    o <- doolkit::opc(m)
+    add("opc", o$opc)
+    for (k in 1:8) add(paste0("opc_bin", k), o$patches$Count[k])
+    add("opc_bins4_rotation_-45", doolkit::opc(m, bins = 4, rotation = -45)$opc)
+    add("opcr", doolkit::opcr(m)$opcr)
+    y <- doolkit::orient(m)
+    for (k in 1:4) {
+      net <- poly.network(m, y, lwr.limit = 90 * (k - 1), upr.limit = 90 * k)
+      add(paste0("poly_network_orientation_", k, "_patches"), length(unique(net@membership)))
+      add(paste0("poly_network_orientation_", k, "_faces"), length(net@faces))
+    }
+  }
+  write.table(do.call(rbind, nm_rows), file.path(out, "nonmanifold.tsv"), sep = "\t",
               quote = FALSE, row.names = FALSE)
 }
 

@@ -5,9 +5,9 @@ A patch is a group of faces whose values lie in one range, each joined to anothe
 group across a shared edge; a patch counts when it holds at least `min_faces` faces
 (doolkit's `min.size`, 3 by default). The ranges include both ends, as doolkit's test
 `y >= lwr.limit & y <= upr.limit` does, so a face whose value is a bin's edge lies in both
-bins. Faces are joined across a manifold edge; across a non-manifold edge (three or more
-faces) every two faces of the range are joined, as `dnekit.metrics.opc.linked_pairs` does
-for doolkit's preset, with its warning (doolkit pairs such an edge's half-edges otherwise).
+bins. Faces are joined as doolkit joins them: across a manifold edge, its two faces; on a
+mesh with a non-manifold edge (three or more faces), the edges of the whole mesh taken two
+by two in Rvcg's order (`dnekit.metrics.opc.doolkit_face_pairs`), with a warning.
 
 Two things doolkit does that dnekit does not copy, both outside what its manual promises:
 with `min.size` 1 doolkit's graph (`igraph::graph_from_edgelist`) also counts, as patches
@@ -191,8 +191,9 @@ def patches_by_bins(
     if len(adjacency.around):
         warnings.warn(
             f"{mesh.name}: {int(adjacency.edge_of.max()) + 1} non-manifold edges: doolkit "
-            "pairs their faces otherwise (its half-edges two by two); dnekit joins every two "
-            "faces of a range on such an edge",
+            "pairs the mesh's edges two by two in Rvcg's order, which from such an edge on "
+            "joins faces that share no edge; dnekit pairs them as doolkit does (repair the "
+            "mesh first: dnekit prep repair)",
             stacklevel=2,
         )
     areas = vcg_face_areas(mesh.vertices, mesh.faces)

@@ -141,6 +141,7 @@ class FaceAdjacency:
     pairs: np.ndarray
     around: np.ndarray
     edge_of: np.ndarray
+    doolkit_pairs: np.ndarray | None = None  # `doolkit_face_pairs`, where edges are non-manifold
 
 
 @by_faces
@@ -159,7 +160,8 @@ def face_adjacency(faces: np.ndarray) -> FaceAdjacency:
     wide = sizes > 2
     around = owners[np.repeat(wide, sizes)]
     edge_of = np.repeat(np.arange(int(wide.sum())), sizes[wide])
-    return FaceAdjacency(_distinct_pairs(pairs, len(faces)), around, edge_of)
+    doolkit = doolkit_face_pairs(faces) if wide.any() else None
+    return FaceAdjacency(_distinct_pairs(pairs, len(faces)), around, edge_of, doolkit)
 
 
 def _distinct_pairs(pairs: np.ndarray, n_faces: int) -> np.ndarray:
@@ -186,6 +188,38 @@ def _non_manifold_pairs(adjacency: FaceAdjacency) -> np.ndarray:
     return np.concatenate(rows)
 
 
+def doolkit_face_pairs(faces: np.ndarray) -> np.ndarray:
+    """The pairs of faces doolkit 1.42 joins (its `opc()` and `poly.network()`): Rvcg's
+    `vcgGetEdge(mesh, unique = FALSE)` lists every face's three edges (face by face, corner
+    by corner), R orders them by their two vertices (stably), and doolkit takes the edges
+    not on the border two by two. Across a manifold edge that pairs its two faces; across
+    an edge of three faces it pairs two of them and the third with the next edge's first
+    face, and so on down the list (R recycles the first face for an odd count). Rows
+    (first, second), in doolkit's order.
+
+    Examples
+    --------
+    >>> fin = np.array([[0, 1, 2], [1, 0, 3], [0, 1, 4], [2, 1, 5]])
+    >>> doolkit_face_pairs(fin).tolist()   # edge 0-1 has three faces; 1-2 two
+    [[0, 1], [2, 0], [3, 0]]
+    """
+    faces = np.asarray(faces, dtype=np.int64)
+    if len(faces) == 0:
+        return np.empty((0, 2), dtype=np.int64)
+    ends = np.roll(faces, -1, axis=1)
+    low, high = np.minimum(faces, ends).ravel(), np.maximum(faces, ends).ravel()
+    owner = np.repeat(np.arange(len(faces)), 3)
+    keys = low * (int(faces.max()) + 1) + high
+    order = np.argsort(keys, kind="stable")
+    keys, owner = keys[order], owner[order]
+    distinct, first, counts = np.unique(keys, return_index=True, return_counts=True)
+    shared = np.repeat(counts > 1, counts)  # VCGlib's border: an edge of one face
+    listed = owner[shared]
+    if len(listed) % 2:
+        listed = np.append(listed, listed[0])  # R's matrix() recycles
+    return listed.reshape(-1, 2)
+
+
 def linked_pairs(bins: np.ndarray, adjacency: FaceAdjacency, preset: str = "molar") -> np.ndarray:
     """The pairs of faces of one bin that a patch joins across an edge.
 
@@ -193,10 +227,10 @@ def linked_pairs(bins: np.ndarray, adjacency: FaceAdjacency, preset: str = "mola
     edge (three or more faces) the programs differ: molaR groups each bin's faces by edge
     and joins two faces only where exactly two of that bin lie on the edge (three or more
     of one bin join none of them); MorphoTester joins every two faces of a bin that share
-    the edge's two vertices; doolkit pairs the edge's half-edges two by two in the order
-    Rvcg lists them, which on such an edge joins faces that share no edge (its OPC then
-    differs from molaR's by a factor of three on a real molar); for it dnekit joins every
-    two faces of a bin, as MorphoTester, and `opc_count` and `opcr` warn.
+    the edge's two vertices; doolkit pairs the half-edges of the whole mesh two by two in the
+    order Rvcg lists them (`doolkit_face_pairs`), which from such an edge on joins faces
+    that share no edge (its OPC then differs from molaR's by a factor of three on a real
+    molar): dnekit pairs them so too, and `opc_count` and `opcr` warn.
 
     Examples
     --------
@@ -210,6 +244,10 @@ def linked_pairs(bins: np.ndarray, adjacency: FaceAdjacency, preset: str = "mola
     same = (bins[pairs[:, 0]] == bins[pairs[:, 1]]) & (bins[pairs[:, 0]] >= 0)
     if len(adjacency.around) == 0:
         return pairs[same]  # distinct and sorted already
+    if preset == "doolkit":
+        listed = adjacency.doolkit_pairs
+        together = (bins[listed[:, 0]] == bins[listed[:, 1]]) & (bins[listed[:, 0]] >= 0)
+        return _distinct_pairs(listed[together], len(bins))
     linked = [pairs[same]]
     wide = _non_manifold_pairs(adjacency)
     if len(wide):
@@ -278,8 +316,9 @@ def _adjacency(mesh: Mesh, preset: str) -> FaceAdjacency:
     if preset == "doolkit" and len(adjacency.around):
         warnings.warn(
             f"{mesh.name}: {int(adjacency.edge_of.max()) + 1} non-manifold edges: doolkit "
-            "pairs their faces otherwise (its half-edges two by two), so its own OPC would "
-            "differ; dnekit joins every two faces of a bin on such an edge",
+            "pairs the mesh's edges two by two in Rvcg's order, which from such an edge on "
+            "joins faces that share no edge; dnekit pairs them as doolkit does (its OPC), "
+            "which no other program's OPC would count: repair the mesh (dnekit prep repair)",
             stacklevel=3,
         )
     return adjacency
