@@ -179,8 +179,8 @@ def test_at_non_manifold_edges_faces_are_paired_as_doolkit_pairs_them():
     sheet, two sheets crossing, three pages of a book), from the released doolkit."""
     import warnings
 
-    from dnekit.metrics.opc import face_adjacency, linked_pairs, opc_count, opcr
     from dnekit.mesh.rvcg import vcg_face_areas
+    from dnekit.metrics.opc import face_adjacency, linked_pairs, opc_count, opcr
 
     want = {}
     for row in reference("nonmanifold.tsv"):
