@@ -24,6 +24,7 @@ include: "workflow/rules/synthetic.smk"
 include: "workflow/rules/prepare.smk"
 include: "workflow/rules/experiments.smk"
 include: "workflow/rules/phylogeny.smk"
+include: "workflow/rules/paired.smk"
 include: "workflow/rules/tables.smk"
 include: "workflow/rules/figures.smk"
 
@@ -42,6 +43,7 @@ rule all:
     input:
         TABLES,
         PHYLOGENY_OUTPUTS,
+        PAIRED_OUTPUTS,
         "results/specimen_checks.csv",
         "results/summary.md",
         expand("results/figures/{name}.png", name=FIGURES),

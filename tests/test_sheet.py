@@ -92,3 +92,25 @@ def test_a_non_orientable_surface_is_never_offered_a_repair(tmp_path):
     ]
     unread = {"measurable": 0, "problem": "not a PLY file", "orientable": "", "vertices": ""}
     assert specimen_problems(unread, {}, repair=True) == ["not a PLY file"]
+
+
+def test_a_second_surface_is_read_where_the_sheet_has_one(tmp_path):
+    oes, edj = tmp_path / "oes.ply", tmp_path / "edj.ply"
+    oes.write_text("ply")
+    edj.write_text("ply")
+    plain = tmp_path / "plain.tsv"
+    plain.write_text(f"specimen_id\tpath\tgenus\tdiet\nm1\t{oes}\tPongo\t\n")
+    assert "edj_path" not in read_sample_sheet(plain).columns  # the tables stay as they were
+    paired = tmp_path / "paired.tsv"
+    paired.write_text(
+        f"specimen_id\tpath\tgenus\tdiet\tedj_path\nm1\t{oes}\tPongo\t\t{edj}\nm2\t{oes}\tPongo\t\t\n"
+    )
+    assert read_sample_sheet(paired).edj_path.tolist() == [str(edj), ""]
+    paired.write_text(
+        f"specimen_id\tpath\tgenus\tdiet\tedj_path\n"
+        f"m1\t{oes}\tPongo\t\t{tmp_path / 'gone.ply'}\nm2\t{oes}\tPongo\t\t{oes}\n"
+    )
+    with pytest.raises(SampleSheetError) as raised:
+        read_sample_sheet(paired)
+    assert f"line 2 (m1): no such file {tmp_path / 'gone.ply'} (edj_path)" in str(raised.value)
+    assert "line 3 (m2): edj_path is the path itself" in str(raised.value)

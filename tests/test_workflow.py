@@ -718,6 +718,57 @@ def test_prepare_cut_cuts_every_specimen_first_and_a_bad_plane_stops_the_study(t
     assert crown.n_faces > written.n_faces == clean_mesh(crown, warn_components=False).n_faces
 
 
+@pytest.mark.xdist_group("workflow_own_studies")
+def test_a_second_surface_in_the_sheet_gives_the_enamel_thickness_and_both_surfaces_metrics(
+    tmp_path,
+):
+    """The sheet's `edj_path`: results/paired_surfaces.csv holds, for each specimen with one,
+    `dnekit thickness`'s values and `dnekit metrics`' of both surfaces; a specimen without
+    one has no row, and a missing second file is named before any job."""
+    import dnekit
+    from dnekit import load_mesh, save_ply
+    from dnekit.mesh.rvcg import rvcg_read
+    from dnekit.metrics.thickness import thickness
+
+    copy_workflow(tmp_path)
+    doolkit = ROOT / "tests" / "data" / "doolkit"
+    oes = doolkit / "doolkit_Pongo_pygmaeus_SMF-1117_EM_50k.ply"
+    edj = doolkit / "doolkit_Pongo_pygmaeus_SMF-1117_DE_50k.ply"
+    save_ply(
+        tmp_path / "other.ply", load_mesh(ROOT / "tests" / "data" / "meshes" / "molar_Tooth.ply")
+    )
+    sheet = tmp_path / "config" / "specimens.tsv"
+    sheet.write_text(
+        "specimen_id\tpath\tgenus\tdiet\tedj_path\n"
+        f"pongo\t{oes}\tPongo\tfrugivore\t{tmp_path / 'missing.ply'}\n"
+        f"other\t{tmp_path / 'other.ply'}\tAteles\tfrugivore\t\n"
+    )
+    config = tmp_path / "config" / "config.yaml"
+    settings = yaml.safe_load(config.read_text())
+    settings["specimens"]["use"] = "real"
+    config.write_text(yaml.safe_dump(settings))
+    done = snakemake(tmp_path, "--cores", "2", "results/paired_surfaces.csv")
+    assert (
+        done.returncode != 0
+        and "no such file" in done.stderr
+        and "missing.ply (edj_path)" in done.stderr
+    )
+    sheet.write_text(sheet.read_text().replace(str(tmp_path / "missing.ply"), str(edj)))
+    done = snakemake(tmp_path, "--cores", "2", "results/paired_surfaces.csv")
+    assert done.returncode == 0, done.stderr[-3000:]
+    table = pd.read_csv(tmp_path / "results" / "paired_surfaces.csv")
+    assert table.specimen_id.tolist() == ["pongo"]
+    expected = thickness(rvcg_read(load_mesh(oes)), rvcg_read(load_mesh(edj)))
+    assert table.thickness_mean[0] == pytest.approx(expected.mean, rel=1e-12)
+    assert table.thickness_max[0] == pytest.approx(expected.maximum, rel=1e-12)
+    both = dnekit.measure([oes, edj], ["ariadne", "dne", "rfi", "opcr"], orient="cervix")
+    for k, surface in enumerate(("oes", "edj")):
+        for column in ("ariadne_0.08", "dne", "rfi", "opcr"):
+            assert table[f"{surface}_{column}"][0] == pytest.approx(
+                float(both[column][k]), rel=1e-12
+            )
+
+
 REAL_SPECIMENS = {  # file of tests/data/meshes: (genus, diet)
     "Colobus_guereza_1938-9-9-4.ply": ("Colobus", "folivore"),
     "Theropithecus_gelada_1963-58.ply": ("Theropithecus", "folivore"),

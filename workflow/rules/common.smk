@@ -124,6 +124,20 @@ def usable_specimens(table):
     return current, pd.concat(excluded) if excluded else None
 
 
+def paired_surfaces():
+    """{specimen: its second surface} of the sheet's `edj_path` (config specimens.use real
+    or both), for the specimens the study uses."""
+    from dnekit.study.sheet import PAIRED
+
+    if config["specimens"]["use"] not in ("real", "both"):
+        return {}
+    sheet = read_sample_sheet(config["specimens"]["sheet"])
+    if PAIRED not in sheet.columns:
+        return {}
+    chosen = sheet[(sheet[PAIRED] != "") & sheet.specimen_id.isin(SPECIMENS.specimen_id)]
+    return dict(zip(chosen.specimen_id, chosen[PAIRED]))
+
+
 def specimen_tsv():
     return SPECIMENS[["specimen_id", "path", "genus", "diet", "source"]].to_csv(
         sep="\t", index=False

@@ -25,6 +25,9 @@ DIETS = ("folivore", "frugivore", "hard-object", "insectivore")
 UNKNOWN_DIET = "unknown"
 REQUIRED = ("specimen_id", "path", "genus", "diet")
 OPTIONAL = ("source", "notes")
+# A second surface of the specimen: its enamel-dentine junction under the path's outer enamel
+# surface (the enamel thickness, results/paired_surfaces.csv). Kept only where the sheet has it.
+PAIRED = "edj_path"
 TEXT_COLUMNS = ("genus", "diet", "source", "notes")
 MAX_TEXT = 200
 MAX_SHEET_BYTES = 16 * 2**20
@@ -92,7 +95,8 @@ def read_sample_sheet(path, files_must_exist: bool = True) -> pd.DataFrame:
             table[column] = ""
     table["diet"] = table["diet"].replace("", UNKNOWN_DIET)
     table["source"] = table["source"].replace("", "real")
-    return table[["specimen_id", "path", "genus", "diet", "source", "notes"]]
+    columns = ["specimen_id", "path", "genus", "diet", "source", "notes"]
+    return table[columns + ([PAIRED] if PAIRED in header else [])]
 
 
 def _rows(path: Path) -> tuple[list[tuple[int, list[str]]], list[str]]:
@@ -141,6 +145,11 @@ def _problems(record: dict, files_must_exist: bool = True) -> list[str]:
         problems.append("empty path")
     elif files_must_exist and not Path(record["path"]).is_file():
         problems.append(f"no such file {record['path']}")
+    paired = record.get(PAIRED, "")
+    if paired and files_must_exist and not Path(paired).is_file():
+        problems.append(f"no such file {paired} ({PAIRED})")
+    if paired and paired == record["path"]:
+        problems.append(f"{PAIRED} is the path itself: a second surface is another file")
     if not record["genus"]:
         problems.append("empty genus")
     for column in TEXT_COLUMNS:
