@@ -295,3 +295,98 @@ def test_the_options_of_a_command_start_from_its_defaults():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         batch.options_for("metrics")
+
+
+def test_a_metric_that_does_not_apply_says_its_own_reason_not_a_later_error(ball):
+    with pytest.raises(MeshError) as raised:
+        batch.metric_columns(
+            batch.METRICS["opcr"], batch.options_for("opcr", orient="cervix"), ball
+        )
+    assert str(raised.value) == f"{ball}: " + batch.METRICS["opcr"].not_applicable(True, "cervix")
+    with pytest.raises(MeshError) as raised:
+        batch.metric_columns(batch.METRICS["rfi"], batch.options_for("rfi", orient="none"), ball)
+    assert str(raised.value) == f"{ball}: " + batch.METRICS["rfi"].not_applicable(True, "none")
+
+
+def test_a_preset_that_reads_the_file_as_given_is_read_so(tmp_path):
+    from dnekit.metrics.dne import dne
+
+    path = tmp_path / "dome.ply"  # double precision, which Rvcg's reading would round
+    V, F = hemisphere(16, 48)
+    save_ply(path, Mesh(V * 1.1 + 0.01, F))
+    options = batch.options_for("dne", preset="morphotester")
+    columns = batch.metric_columns(batch.METRICS["dne"], options, str(path))
+    as_given = dne(load_mesh(path), preset="morphotester").dne
+    assert float(columns["dne"]) == as_given
+    wide = batch.options_for("metrics", metrics="dne", preset="morphotester")
+    row = batch.metrics_row([batch.METRICS["dne"]], wide, str(path))
+    assert float(row["dne"]) == as_given
+
+
+def test_the_preset_column_names_molar_where_the_option_is_left_unset():
+    options = batch.options_for("opc")
+    assert options.opc_preset is None
+    assert batch.preset_column(batch.METRICS["opc"], options) == {"preset": "molar"}
+
+
+def test_a_left_empty_metric_has_the_columns_it_has_where_it_applies(ball, tmp_path):
+    dome = tmp_path / "dome.ply"
+    save_ply(dome, Mesh(*hemisphere(8, 24)))
+    options = batch.options_for("metrics", metrics="all", orient="cervix")
+    chosen = [batch.METRICS[name] for name in batch.chosen_metrics("all")]
+    with pytest.warns(UserWarning):
+        row = batch.metrics_row(chosen, options, ball)
+    for metric in chosen:
+        if metric.not_applicable(True, "cervix") is None:
+            continue
+        where_it_applies = batch.metric_columns(metric, options, str(dome))
+        empty = {k: v for k, v in where_it_applies.items() if k not in ("orient", "rotation")}
+        assert all(row[k] == "" for k in empty), metric.name
+        assert set(batch.empty_columns(metric, options)) == set(where_it_applies), metric.name
+    assert row["orient"] == row["rotation"] == ""  # nothing was turned
+
+
+def test_the_patch_rows_name_their_columns_number_their_bins_and_read_as_rvcg(tmp_path):
+    from dnekit.metrics.networks import patches_by_bins
+
+    V, F = hemisphere(10, 40)
+    path = tmp_path / "dome.ply"
+    save_ply(path, Mesh(V, np.concatenate([F, F[:1]])))  # one face twice: Rvcg drops it
+    from dnekit.commands.parser import build_parser
+
+    words = ["patches", str(path), "--by", "orientation", "--bins", "4"]
+    options = build_parser().parse_args(words)
+    rows = batch.patch_rows(options, str(path))
+    assert [list(r) for r in rows[:1]] == [
+        [
+            "file",
+            "by",
+            "bin",
+            "lower",
+            "upper",
+            "n_patches",
+            "n_faces",
+            "area",
+            "orient",
+            "rotation",
+        ]
+    ]
+    expected = patches_by_bins(rvcg_read(load_mesh(path)), "orientation", 4)
+    assert [r["bin"] for r in rows] == [1, 2, 3, 4]
+    assert [r["upper"] for r in rows] == ["90.0", "180.0", "270.0", "360.0"]
+    assert [r["n_faces"] for r in rows] == [int(p.sizes.sum()) for p in expected]
+    assert sum(r["n_faces"] for r in rows) == len(F)  # the repeated face is not counted
+    options.min_faces, options.each_patch = 2, True
+    each = batch.patch_rows(options, str(path))
+    assert list(each[0]) == ["file", "by", "bin", "lower", "upper", "patch", "n_faces", "area",
+                             "orient", "rotation"]  # fmt: skip
+    assert float(each[0]["area"]) == expected[0].areas[0]
+    options.min_faces = 10**6  # no patch anywhere: the file keeps one row
+    assert batch.patch_rows(options, str(path)) == [
+        {"file": str(path), "by": "orientation", "bin": "", "lower": "", "upper": "",
+         "patch": "", "n_faces": 0, "area": "", "orient": "none", "rotation": ""}
+    ]  # fmt: skip
+    options.min_faces, options.each_patch = 50, False
+    assert [r["n_patches"] for r in batch.patch_rows(options, str(path))] == [
+        p.n_patches for p in patches_by_bins(rvcg_read(load_mesh(path)), "orientation", 4, None, 50)
+    ]

@@ -293,9 +293,9 @@ def empty_columns(metric: Metric, options) -> dict:
     from ..mesh.core import Mesh
     from ..mesh.shapes import hemisphere
 
-    columns = metric.columns(Mesh(*hemisphere(8, 24), path="<dome>"), options)
+    columns = list(metric.columns(Mesh(*hemisphere(8, 24), path="<dome>"), options))
     if metric.needs_orientation:
-        columns.update(orient=getattr(options, "orient", "none"), rotation="")
+        columns += ["orient", "rotation"]
     return dict.fromkeys(columns, "")
 
 
