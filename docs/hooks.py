@@ -51,12 +51,12 @@ def _draw_maps(folder: Path) -> dict[str, Path]:
     from dnekit.inspection.maps import render_map
     from dnekit.mesh.formats import load_mesh
     from dnekit.mesh.orient import cervix_orientation
-    from dnekit.presets import MAP_LAYERS
+    from dnekit.presets import SINGLE_LAYERS
 
     mesh = load_mesh(MAP_TOOTH)
     layers = mesh_layers(cervix_orientation(mesh).apply(mesh), 0.08, "euclidean", 2)
     drawn = {}
-    for layer in MAP_LAYERS:
+    for layer in SINGLE_LAYERS:  # of one surface (the thickness map needs a second)
         drawn[layer] = render_map(layers, layer, folder / f"{layer}.png", dpi=90, units="mm")
     return drawn
 

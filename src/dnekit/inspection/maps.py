@@ -109,6 +109,10 @@ def render_map(
 
     path = Path(path)
     elevation, azimuth = checked_request(layer, path, view, angles, dpi)
+    if layer in PAIRED_LAYERS and layers.face_thickness is None:
+        raise ParameterError(
+            f"the {layer} layer needs a second surface (the enamel-dentine junction: --edj)"
+        )
     vertices, faces = layers.vertices, layers.faces
     values = _face_values(layers, layer)
     categorical = layer in ("dne_discarded", "opc")
