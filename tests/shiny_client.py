@@ -163,6 +163,8 @@ def page_inputs(**chosen) -> dict:
         prepare_faces=10000,
         smooth_method="hc_laplacian",
         smooth_iterations=3,
+        cut_plane="z=0",
+        cut_keep="above",
         digits=6,
         long_columns=False,
         map_layer="dne",

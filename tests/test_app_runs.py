@@ -52,8 +52,9 @@ def run_commands(folder, commands):
         app_runs.AppSettings(
             metrics=("dne", "arc"), prepare="smooth", smooth_method="taubin", smooth_iterations=5
         ),
+        app_runs.AppSettings(metrics=("dne", "rfi"), prepare="cut", cut_plane="z=2.5"),
     ],
-    ids=["as-given", "decimated", "smoothed"],
+    ids=["as-given", "decimated", "smoothed", "cut"],
 )
 def test_the_recorded_commands_reproduce_the_rows_byte_for_byte(folder, settings, tmp_path):
     outcomes = [app_runs.measure_file(str(folder), name, asdict(settings)) for name in TEETH]
@@ -66,6 +67,10 @@ def test_the_recorded_commands_reproduce_the_rows_byte_for_byte(folder, settings
         assert len(ok) == 2
     rows = [outcome[1] for outcome in ok]
     assert rows[0]["file"] == app_runs.measured_name(settings, TEETH[0])
+    if settings.prepare == "cut":  # the crowns above z = 2.5 only
+        from dnekit.mesh.formats import load_mesh
+
+        assert load_mesh(folder / rows[0]["file"]).vertices[:, 2].min() >= 2.5 - 1e-12
     again = tmp_path / "again"
     again.mkdir()
     for name in TEETH:
@@ -110,6 +115,8 @@ def test_settings_are_saved_loaded_and_taken_from_a_run_record(folder, tmp_path)
         ({"smooth_method": "sandpaper"}, "unknown preparation"),
         ({"prepare_faces": 3}, "at least 4 faces"),
         ({"smooth_iterations": 0}, "1 iteration"),
+        ({"cut_plane": "w=1"}, "a plane is x=H, y=H, z=H or A,B,C,D"),
+        ({"cut_keep": "sideways"}, "a cut keeps the side above or below, not 'sideways'"),
         ({"max_file_mb": 0.0}, "the limits must be positive"),
         ({"max_file_mb": 300.0, "max_session_mb": 200.0}, "no larger than a session's"),
     ],

@@ -64,7 +64,12 @@ def _sidebar(settings: app_runs.AppSettings):
         ui.input_select(
             "prepare",
             "Before measuring",
-            {"none": "nothing", "decimate": "decimate (MeshLab's quadric)", "smooth": "smooth"},
+            {
+                "none": "nothing",
+                "decimate": "decimate (MeshLab's quadric)",
+                "smooth": "smooth",
+                "cut": "cut by a plane (molaR's plyPlaneCut)",
+            },
             selected=settings.prepare,
         ),
         ui.input_numeric("prepare_faces", "decimate to faces", settings.prepare_faces, min=4),
@@ -73,6 +78,13 @@ def _sidebar(settings: app_runs.AppSettings):
         ),
         ui.input_numeric(
             "smooth_iterations", "smoothing iterations", settings.smooth_iterations, min=1
+        ),
+        ui.input_text("cut_plane", "cut plane (z=H or A,B,C,D)", settings.cut_plane),
+        ui.input_select(
+            "cut_keep",
+            "side kept",
+            {"above": "above", "below": "below"},
+            selected=settings.cut_keep,
         ),
         ui.input_action_button("run", "Measure", class_="btn-primary"),
         ui.input_action_button("cancel", "Cancel"),

@@ -26,7 +26,7 @@ from ..presets import PAPER_BANDWIDTH
 # The conventions of the programs (what `--preset`, `--opc-preset` and `--rfi-preset` take):
 # exact is dnekit's own footprint for RFI, the other metrics then molaR's.
 CONVENTIONS = ("molar", "morphotester", "doolkit", "exact")
-PREPARATIONS = ("none", "decimate", "smooth")
+PREPARATIONS = ("none", "decimate", "smooth", "cut")
 PREPARED_FOLDER = "prepared"
 SETTINGS_VERSION = 1
 TOKEN_KEY = "token"
@@ -44,11 +44,14 @@ class AppSettings:
     bandwidths: tuple[float, ...] = (PAPER_BANDWIDTH,)
     distance: str = "geodesic"
     orient: str = "cervix"
-    # An optional preparation before measuring (`dnekit prep`): none, decimate or smooth.
+    # An optional preparation before measuring (`dnekit prep`): none, decimate, smooth, or
+    # a plane cut (the side kept).
     prepare: str = "none"
     prepare_faces: int = 10_000
     smooth_method: str = "hc_laplacian"
     smooth_iterations: int = 3
+    cut_plane: str = "z=0"
+    cut_keep: str = "above"
     max_file_mb: float = 200.0
     # Every file of one session (meshes, prepared copies, views, maps) together.
     max_session_mb: float = 2000.0
@@ -76,6 +79,11 @@ class AppSettings:
             raise ParameterError(f"unknown preparation: {self.prepare}, {self.smooth_method}")
         if self.prepare_faces < 4 or self.smooth_iterations < 1:
             raise ParameterError("a preparation needs at least 4 faces and 1 iteration")
+        from ..prep.cutting import parse_plane
+
+        parse_plane(self.cut_plane)  # a ParameterError saying how a plane is written
+        if self.cut_keep not in ("above", "below"):
+            raise ParameterError(f"a cut keeps the side above or below, not {self.cut_keep!r}")
         if not (0 < self.max_file_mb <= self.max_session_mb < float("inf")):
             raise ParameterError(
                 "the limits must be positive numbers, a file's no larger than a session's: "
@@ -195,6 +203,9 @@ def preparation_arguments(settings: AppSettings, name: str) -> list[str]:
     # The files after "--": a name that begins with "-" is not an option.
     if settings.prepare == "decimate":
         return ["prep", "decimate", "--faces", str(settings.prepare_faces), "--", name, target]
+    if settings.prepare == "cut":
+        plane = ["--plane", settings.cut_plane, "--keep", settings.cut_keep]
+        return ["prep", "cut", *plane, "--", name, target]
     return ["prep", "smooth", "--method", settings.smooth_method] + [
         "--iterations",
         str(settings.smooth_iterations),

@@ -95,6 +95,8 @@ def chosen_settings(state: Session, input) -> app_runs.AppSettings:
             prepare_faces=int(input.prepare_faces() or 0),
             smooth_method=input.smooth_method(),
             smooth_iterations=int(input.smooth_iterations() or 0),
+            cut_plane=str(input.cut_plane()),
+            cut_keep=input.cut_keep(),
             max_file_mb=state.context.file_limit_mb(),
             max_session_mb=max(saved.max_session_mb, state.context.file_limit_mb()),
         ).checked()
@@ -215,6 +217,8 @@ def apply_settings(settings: app_runs.AppSettings) -> None:
     ui.update_numeric("prepare_faces", value=settings.prepare_faces)
     ui.update_select("smooth_method", selected=settings.smooth_method)
     ui.update_numeric("smooth_iterations", value=settings.smooth_iterations)
+    ui.update_text("cut_plane", value=settings.cut_plane)
+    ui.update_select("cut_keep", selected=settings.cut_keep)
 
 
 def keep_settings(state: Session, input) -> None:
