@@ -202,6 +202,14 @@ def mutate(python: Path, module: str, tests: list[str]) -> dict[str, int]:
         survivors = [
             line.split(":")[0].strip() for line in listed.splitlines() if line.endswith("survived")
         ]
+        # The functions whose mutants no selected test ran, by name.
+        uncovered = sorted(
+            {
+                line.split(":")[0].strip().split("__mutmut_")[0].rsplit(".", 1)[-1]
+                for line in listed.splitlines()
+                if line.endswith("no tests")
+            }
+        )
         shown = [
             subprocess.run(
                 [*mutmut, "show", name], cwd=folder, env=env, capture_output=True, text=True
@@ -217,6 +225,7 @@ def mutate(python: Path, module: str, tests: list[str]) -> dict[str, int]:
         report.parent.mkdir(exist_ok=True)
         report.write_text(
             f"# {module} against {' '.join(tests)} (-m 'not slow')\n# {counts}\n"
+            + (f"# not covered (functions): {', '.join(uncovered)}\n" if uncovered else "")
             + "".join(f"# stale ledger line: {' | '.join(key)}\n" for key in stale)
             + "\n# survivors not in the ledger (function, removed, added, then the diff):\n"
             + "".join("\n# " + "\t".join(survivor_key(text)) + "\n" + text for text in open_)
