@@ -24,8 +24,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
-from scipy.sparse.csgraph import connected_components
 
 from ..errors import MeshError, ParameterError
 from ..mesh.core import Mesh
@@ -132,8 +130,7 @@ def polygon_networks(
         inside = (values >= lower) & (values <= upper)  # NaN: in no range
     adjacency = face_adjacency(faces) if adjacency is None else adjacency
     linked = linked_pairs(np.where(inside, 0, -1), adjacency, "doolkit")
-    graph = sp.coo_matrix((np.ones(len(linked)), (linked[:, 0], linked[:, 1])), shape=(n, n))
-    _, labels = connected_components(graph, directed=False)
+    labels = _components(linked, n)
     sizes = np.bincount(labels[inside], minlength=labels.max() + 1)
     counted = sizes >= min_faces
     # Patches numbered in the order of their first face.
@@ -147,6 +144,15 @@ def polygon_networks(
     if face_areas is not None:
         areas = np.bincount(patch, weights=face_areas, minlength=len(order) + 1)[1:]
     return Patches(float(lower), float(upper), patch, sizes[order], areas)
+
+
+def _components(linked: np.ndarray, n: int) -> np.ndarray:
+    """Each of n faces' connected component in the graph of the `linked` pairs."""
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import connected_components
+
+    graph = sp.coo_matrix((np.ones(len(linked)), (linked[:, 0], linked[:, 1])), shape=(n, n))
+    return connected_components(graph, directed=False)[1]
 
 
 def bin_edges(values: np.ndarray, by: str, n_bins: int, value_range=None) -> np.ndarray:
@@ -227,8 +233,7 @@ def opc_bin_areas(
     test = {1: ((rotation, min_faces, min_area)[1], False), 2: (min_area, True)}.get(n_set)
     linked = linked_pairs(bins, face_adjacency(mesh.faces), "molar")
     n = len(bins)
-    graph = sp.coo_matrix((np.ones(len(linked)), (linked[:, 0], linked[:, 1])), shape=(n, n))
-    _, labels = connected_components(graph, directed=False)
+    labels = _components(linked, n)
     member = bins >= 0
     sizes = np.bincount(labels[member], minlength=labels.max() + 1)
     patch_areas = np.bincount(labels[member], weights=areas[member], minlength=labels.max() + 1)
