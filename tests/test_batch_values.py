@@ -390,3 +390,9 @@ def test_the_patch_rows_name_their_columns_number_their_bins_and_read_as_rvcg(tm
     assert [r["n_patches"] for r in batch.patch_rows(options, str(path))] == [
         p.n_patches for p in patches_by_bins(rvcg_read(load_mesh(path)), "orientation", 4, None, 50)
     ]
+
+
+def test_a_run_record_is_written_as_indented_json_with_a_final_newline():
+    assert batch.record_bytes({"b": [1, "é"], "a": None}) == (
+        b'{\n "b": [\n  1,\n  "\\u00e9"\n ],\n "a": null\n}\n'
+    )
