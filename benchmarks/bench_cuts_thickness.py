@@ -10,6 +10,8 @@
   (`patches_by_bins`, doolkit's poly.network) of a 50,000-face crown-like surface.
 
 Each is the median and best of `--rounds` calls in one process, the surfaces made once.
+With --with-r, the released doolkit's `oedist()` on the Pongo pair beside it (Rscript with
+R_LIBS holding doolkit, as ../shared/reference/r-packages/README.md installs it).
 """
 
 from __future__ import annotations
@@ -43,10 +45,37 @@ def timed(function, rounds: int) -> tuple[float, float]:
     return statistics.median(times), min(times)
 
 
+R_OEDIST = """
+suppressMessages({library(Rvcg); library(doolkit)})
+read <- function(f) vcgImport(f, updateNormals = TRUE, clean = TRUE, silent = TRUE)
+args <- commandArgs(trailingOnly = TRUE)
+o <- read(args[1]); e <- read(args[2]); rounds <- as.integer(args[3])
+for (ray in c(FALSE, TRUE)) {
+  t <- system.time(for (i in seq_len(rounds)) doolkit::oedist(o, e, ray = ray))
+  cat(sprintf("| doolkit oedist(ray = %s), Pongo pair, mean of %d | %.3f | |\\n", ray, rounds,
+              t[["elapsed"]] / rounds))
+}
+"""
+
+
+def doolkit_oedist(rounds: int) -> None:
+    import subprocess
+    import tempfile
+
+    with tempfile.NamedTemporaryFile("w", suffix=".R", delete=False) as script:
+        script.write(R_OEDIST)
+    pair = [str(DOOLKIT / f"doolkit_Pongo_pygmaeus_SMF-1117_{p}_50k.ply") for p in ("EM", "DE")]
+    done = subprocess.run(["Rscript", script.name, *pair, str(rounds)], capture_output=True,
+                          text=True)  # fmt: skip
+    print(done.stdout.strip() or f"(R: {done.stderr.strip()[-300:]})")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--rounds", type=int, default=5)
-    rounds = parser.parse_args().rounds
+    parser.add_argument("--with-r", action="store_true", help="doolkit's oedist beside it")
+    arguments = parser.parse_args()
+    rounds = arguments.rounds
 
     from dnekit.mesh.formats import load_mesh
     from dnekit.mesh.rvcg import rvcg_read
@@ -74,6 +103,8 @@ def main() -> None:
     for name, function in cases.items():
         median, best = timed(function, rounds)
         print(f"| {name} | {median:.3f} | {best:.3f} |", flush=True)
+    if arguments.with_r:
+        doolkit_oedist(3)
 
 
 if __name__ == "__main__":
