@@ -161,3 +161,15 @@ def test_prep_crop_and_border_write_doolkits_meshes(tmp_path):
     assert load_mesh(inner).n_faces == whole.n_faces - len(cutting.border_faces(whole))
     with pytest.raises(ParameterError, match="a threshold"):
         cutting.crop_by_value(mesh, values)
+
+
+def test_prep_cut_refuses_an_other_side_that_is_the_input_or_the_output(tmp_path, capsys):
+    tooth = tmp_path / "tooth.ply"
+    tooth.write_bytes(data_mesh("molar_Tooth.ply").read_bytes())
+    kept = tmp_path / "crown.ply"
+    before = tooth.read_bytes()
+    for other, said in ((tooth, "would overwrite the input"), (kept, "OUT is also --other")):
+        assert main(["prep", "cut", str(tooth), str(kept), "--plane", "z=1", "--other",
+                     str(other)]) == 1  # fmt: skip
+        assert said in capsys.readouterr().err
+        assert not kept.exists() and tooth.read_bytes() == before

@@ -146,3 +146,18 @@ def test_the_thickness_map_needs_its_junction(tmp_path):
         from dnekit.inspection.maps import map_of
 
         map_of(load_mesh(OES), "thickness", out, orient="none")
+
+
+def test_the_thickness_tables_are_distinct_files_and_none_is_an_input(tmp_path, capsys):
+    out, vertices = tmp_path / "t.csv", tmp_path / "v.csv"
+    assert (
+        main(["thickness", str(OES), str(EDJ), "-o", str(out), "--per-vertex", str(vertices)]) == 0
+    )
+    result = thickness(*pongo())
+    rows = list(csv.DictReader(vertices.open()))
+    assert [float(r["distance"]) for r in rows] == result.vertex.tolist()
+    for extra, said in ((["--per-face", str(out)], "--output is also --per-face"),
+                        (["--per-vertex", str(OES)], "would overwrite the input")):  # fmt: skip
+        out.unlink(missing_ok=True)
+        assert main(["thickness", str(OES), str(EDJ), "-o", str(out), *extra]) == 1
+        assert said in capsys.readouterr().err and not out.exists()

@@ -135,12 +135,12 @@ def run_thickness(args) -> int:
         "thickness_times_area": number(result.weighted_area),
     }
     extra = []
-    if args.per_face is not None:
+    if args.face_table is not None:
         faces = [{"face": i, "thickness": number(v)} for i, v in enumerate(result.face)]
-        extra.append((args.per_face, batch.csv_bytes(faces)))
-    if args.per_vertex is not None:
+        extra.append((args.face_table, batch.csv_bytes(faces)))
+    if args.vertex_table is not None:
         vertices = [{"vertex": i, "distance": number(v)} for i, v in enumerate(result.vertex)]
-        extra.append((args.per_vertex, batch.csv_bytes(vertices)))
+        extra.append((args.vertex_table, batch.csv_bytes(vertices)))
     batch.write_table([row], args.output, extra)
     return 0
 

@@ -16,8 +16,8 @@ from .batch import per_vertex_names
 def check_arguments(args) -> None:
     """Refuse, before any work, outputs that would overwrite an input or cannot be written,
     and duplicated bandwidths."""
-    inputs = [Path(p) for p in getattr(args, "meshes", [])]
-    for single in ("input", "mesh"):
+    inputs = [Path(p) for p in (*getattr(args, "meshes", []), *getattr(args, "inputs", []))]
+    for single in ("input", "mesh", "oes", "edj"):
         if getattr(args, single, None) is not None:
             inputs.append(getattr(args, single))
     # synth molars writes a folder; prep's OUT is positional.
@@ -31,6 +31,17 @@ def check_arguments(args) -> None:
         if output is not None and os.path.abspath(output) == os.path.abspath(record):
             raise ParameterError(f"{record}: --record is also the --output table")
         outputs.append(("--record", record))
+    # The other files a command writes beside its output (prep cut --other, thickness's
+    # per-face and per-vertex tables): each refused like the output, and all distinct.
+    for option, name in (("--other", "other"), ("--per-face", "face_table"),
+                         ("--per-vertex", "vertex_table")):  # fmt: skip
+        if getattr(args, name, None) is not None:
+            outputs.append((option, getattr(args, name)))
+    written = [(o, t) for o, t in outputs if t is not None and str(t) != "-"]
+    for k, (option, target) in enumerate(written):
+        for other_option, other in written[k + 1 :]:
+            if os.path.abspath(target) == os.path.abspath(other):
+                raise ParameterError(f"{target}: {option} is also {other_option}")
     for option, target in outputs:
         if target is None or (option == "--output" and str(target) == "-"):
             continue

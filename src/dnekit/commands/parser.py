@@ -224,9 +224,15 @@ def _thickness_command(commands, common) -> None:
         "--ray", action="store_true", help="along each vertex's normal (Morpho's ray = TRUE)"
     )
     thickness.add_argument("--output", "-o", type=Path, help="CSV file (default: standard output)")
-    thickness.add_argument("--per-face", type=Path, metavar="CSV", help="also each face's value")
     thickness.add_argument(
-        "--per-vertex", type=Path, metavar="CSV", help="also each OES vertex's distance"
+        "--per-face", dest="face_table", type=Path, metavar="CSV", help="also each face's value"
+    )
+    thickness.add_argument(
+        "--per-vertex",
+        dest="vertex_table",
+        type=Path,
+        metavar="CSV",
+        help="also each OES vertex's distance",
     )
     thickness.set_defaults(action="run_thickness")
 
