@@ -97,8 +97,10 @@ def plane_cut(mesh: Mesh, plane) -> Cut:
     (8, 4)
     """
     a, b, c, d = (float(v) for v in plane)
-    vertices, faces = mesh.vertices, mesh.faces
     squared = a * a + b * b + c * c
+    if not (np.isfinite([a, b, c, d]).all() and squared > 0):
+        raise ParameterError(f"a plane needs finite A, B, C, D with A, B, C not all 0: {plane}")
+    vertices, faces = mesh.vertices, mesh.faces
     distance = (a * vertices[:, 0] + b * vertices[:, 1] + c * vertices[:, 2] + d) / np.sqrt(squared)
     side = (distance >= 0).astype(np.int64)
     code = 4 * side[faces[:, 0]] + 2 * side[faces[:, 1]] + side[faces[:, 2]]
