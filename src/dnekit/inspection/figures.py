@@ -48,8 +48,8 @@ def bw_nrd0(values: np.ndarray) -> float:
 
     Examples
     --------
-    >>> round(bw_nrd0(np.arange(10.0)), 12)
-    1.486304052777
+    >>> round(bw_nrd0(np.arange(10.0)), 12)   # R: bw.nrd0(0:9) = 1.71928640469228
+    1.719286404692
     """
     from ..numerics.rstats import r_quantile
 

@@ -112,8 +112,9 @@ def polygon_networks(
     Examples
     --------
     >>> from dnekit.mesh.shapes import grid
-    >>> V, F = grid(3)                      # 18 faces in 3 rows of 6
-    >>> values = np.repeat([1.0, 5.0, 1.0], 6)
+    >>> V, F = grid(3)                      # 18 faces in 3 rows (by y) of 6
+    >>> row = np.floor(V[F][:, :, 1].mean(axis=1) * 3).astype(int)
+    >>> values = np.array([1.0, 5.0, 1.0])[row]
     >>> networks = polygon_networks(F, values, 0, 2)
     >>> networks.n_patches, networks.sizes.tolist()
     (2, [6, 6])

@@ -91,10 +91,10 @@ def plane_cut(mesh: Mesh, plane) -> Cut:
     Examples
     --------
     >>> from dnekit.mesh.shapes import grid
-    >>> V, F = grid(2)                        # the unit square, 8 faces
+    >>> V, F = grid(2)          # the unit square, 8 faces, 4 of them across x = 0.25
     >>> cut = plane_cut(Mesh(V, F), (1.0, 0.0, 0.0, -0.25))
-    >>> len(cut.above.faces), len(cut.below.faces)
-    (8, 4)
+    >>> len(cut.above.faces), len(cut.below.faces)   # 4 whole, and each of 4 split in 3
+    (10, 6)
     """
     a, b, c, d = (float(v) for v in plane)
     squared = a * a + b * b + c * c
@@ -191,9 +191,11 @@ def crop(mesh: Mesh, chosen) -> Mesh:
     --------
     >>> from dnekit.mesh.shapes import grid
     >>> V, F = grid(2)
+    >>> F[[6, 7]].tolist()
+    [[3, 7, 6], [4, 8, 7]]
     >>> part = crop(Mesh(V, F), [6, 7])
     >>> part.faces.tolist(), len(part.vertices)
-    ([[0, 2, 3], [0, 3, 1]], 4)
+    ([[0, 3, 2], [1, 4, 3]], 5)
     """
     chosen = np.asarray(chosen, dtype=np.int64).reshape(-1)
     if not len(chosen):
