@@ -46,7 +46,7 @@ if (kind == "mesh") {
 } else {
   points <- as.matrix(read.table(source_file, header = TRUE, sep = "\t"))
   hull <- ahull(points, alpha = alpha)
-  rfi <- NA
+  rfi <- "a point set: no RFI"
   found <- tryCatch(suppressWarnings(molaR:::findA(cbind(points, 0), alpha)),
                     error = function(e) conditionMessage(e))
 }

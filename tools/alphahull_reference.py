@@ -5,7 +5,9 @@ mirrored) and constructed point sets (a ring, two clusters, repeated points, col
 a star, a random disc). Each case runs tools/alphahull_reference.R in its own R process, so
 that a crash of R (interp's triangulation, on grid-like points) is recorded, not fatal.
 
-    R_LIBS=... ./run python tools/alphahull_reference.py tests/data/alphahull
+    R_LIBS=... ./run python tools/alphahull_reference.py tests/data/alphahull [--points]
+
+(--points: the constructed point sets only, their rows of results.tsv replaced.)
 
 Writes OUT/results.tsv (case, what, value), OUT/arcs.tsv (every case's arcs, its name
 first), OUT/points.tsv (the constructed point sets) and OUT/versions.txt.
@@ -96,18 +98,23 @@ def combined(out: Path) -> None:
 
 def main() -> None:
     out = Path(sys.argv[1])
+    only_points = "--points" in sys.argv[2:]
     (out / "arcs").mkdir(parents=True, exist_ok=True)
     (out / "points").mkdir(parents=True, exist_ok=True)
     results = ["case\twhat\tvalue"]
+    sets = point_sets()
+    if only_points:  # the meshes' rows kept
+        kept = (out / "results.tsv").read_text().splitlines()[1:]
+        results += [row for row in kept if row.split("\t", 1)[0] not in sets]
     with tempfile.TemporaryDirectory() as scratch:
         scratch = Path(scratch)
         cases = []
-        for path in sorted(MESHES.glob("*.ply")):
+        for path in [] if only_points else sorted(MESHES.glob("*.ply")):
             cases.append((path.stem, "mesh", path))
             flipped = scratch / f"{path.stem}_mirrored.ply"
             mirrored(path, flipped)
             cases.append((flipped.stem, "mesh", flipped))
-        for name, points in point_sets().items():
+        for name, points in sets.items():
             table = out / "points" / f"{name}.tsv"
             lines = ["x\ty"] + [f"{x!r}\t{y!r}" for x, y in points.tolist()]
             table.write_text("\n".join(lines) + "\n")
@@ -127,7 +134,8 @@ def main() -> None:
         capture_output=True, text=True,
     ).stdout  # fmt: skip
     (out / "versions.txt").write_text(versions)
-    combined(out)
+    if not only_points:
+        combined(out)
 
 
 if __name__ == "__main__":

@@ -155,6 +155,12 @@ def rfi_options(parser):
         help=f"alpha of molaR's alpha hull, in its scaled frame (default "
         f"{MOLAR_ALPHA}, molaR 6.0's)",
     )
+    parser.add_argument(
+        "--find-alpha",
+        action="store_true",
+        help="search the alpha from --alpha as molaR's RFI(findAlpha = TRUE) does (its "
+        "findA), and write it in an alpha column (molar preset)",
+    )
 
 
 def opcr_options(parser):

@@ -150,11 +150,18 @@ def rfi_columns(mesh, options):
     from .rfi import MOLAR_ALPHA, rfi
 
     alpha = getattr(options, "alpha", None)
+    find = bool(getattr(options, "find_alpha", False))
+    projection = rfi_projection(options)
+    if find and projection != "alpha_hull":
+        from ..errors import ParameterError
+
+        raise ParameterError("--find-alpha searches molaR's alpha: give it with --preset molar")
     result = rfi(
         mesh,
-        rfi_projection(options),
+        projection,
         workers=getattr(options, "workers", 1),
         alpha=MOLAR_ALPHA if alpha is None else alpha,
+        find=find,
     )
     row = {
         "rfi": number(result.rfi),
@@ -165,6 +172,8 @@ def rfi_columns(mesh, options):
     }
     if result.alpha_adjustment_needed is not None:
         row["alpha_adjustment_needed"] = int(result.alpha_adjustment_needed)
+    if find:
+        row["alpha"] = number(result.alpha)
     return row
 
 

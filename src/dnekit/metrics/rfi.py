@@ -38,6 +38,7 @@ class RFIResult:
     area_3d: float
     area_2d: float
     alpha_adjustment_needed: bool | None = None
+    alpha: float | None = None  # molaR's footprint's alpha (found, with `find_alpha`)
 
 
 def _signed_projected_areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -441,6 +442,45 @@ def _doolkit_areas(mesh: Mesh, projection: str) -> tuple[float, float]:
     return area_3d, area_2d
 
 
+def find_alpha(vertices: np.ndarray, alpha: float = MOLAR_ALPHA) -> float:
+    """molaR 6.0's `findA()` (`RFI(findAlpha = TRUE)`): from `alpha`, steps of 0.01 up while
+    the hull makes molaR stop, of 0.001 up while it warns of an over-estimate, then back down
+    by 0.005 towards the smallest alpha that passes, in molaR's own arithmetic (its tests of
+    equality between sums of steps included), in at most 99 hulls.
+
+    Raises
+    ------
+    MeshError
+        "alpha search failed after 100 attempts", as molaR's findA stops (its RFI then
+        uses the alpha it was given).
+    """
+    reach = float(np.abs(vertices).max())
+    scaled = vertices / reach  # the frame `_alpha_hull_area` takes the footprint in
+    current, high, low = alpha, alpha + 1, 0.0
+    for attempt in range(1, 101):
+        if attempt == 100:
+            raise MeshError("alpha search failed after 100 attempts (molaR's findA)")
+        footprint = alpha_hull_footprint(scaled, current)
+        if footprint.stops:
+            low, current = current, current + 0.01
+            if current > high:
+                current = current - 0.009
+            continue
+        if footprint.over_estimated:
+            low, current = current, current + 0.001
+            continue
+        if low == current - 0.001:
+            break
+        high, current = current, current - 0.005
+        if current <= low:
+            current = low + 0.001
+        if current <= 0:
+            current = 0.000001
+        if current == high:
+            break
+    return current
+
+
 def _alpha_hull_area(mesh: Mesh, alpha: float) -> tuple[float, bool | None]:
     """molaR's footprint (the alpha hull's area) and whether molaR would stop for an alpha
     adjustment."""
@@ -462,7 +502,11 @@ def _alpha_hull_area(mesh: Mesh, alpha: float) -> tuple[float, bool | None]:
 
 
 def rfi(
-    mesh: Mesh, projection: str = "exact", workers: int = 1, alpha: float = MOLAR_ALPHA
+    mesh: Mesh,
+    projection: str = "exact",
+    workers: int = 1,
+    alpha: float = MOLAR_ALPHA,
+    find: bool = False,
 ) -> RFIResult:
     """Relief index of a mesh with its occlusal plane in XY.
 
@@ -477,6 +521,10 @@ def rfi(
         Threads sharing the exact union (see `projected_area`).
     alpha : float
         The alpha of molaR's alpha hull (its scaled frame), for "alpha_hull".
+    find : bool
+        For "alpha_hull": search the alpha as molaR's `RFI(findAlpha = TRUE)` does from
+        `alpha` (`find_alpha`); where that search fails, `alpha` itself, with a warning, as
+        molaR.
 
     Raises
     ------
@@ -517,6 +565,11 @@ def rfi(
     elif projection in ("concave_hull", "convex_hull"):
         area_3d, area_2d = _doolkit_areas(mesh, projection)
     else:
+        if find:
+            try:
+                alpha = find_alpha(mesh.vertices, alpha)
+            except MeshError as error:
+                warnings.warn(f"{mesh.name}: {error}; RFI with alpha {alpha}", stacklevel=2)
         area_2d, adjustment = _alpha_hull_area(mesh, alpha)
     ratio = area_3d / area_2d
     return RFIResult(
@@ -525,4 +578,5 @@ def rfi(
         area_3d=area_3d,
         area_2d=area_2d,
         alpha_adjustment_needed=adjustment,
+        alpha=alpha if projection == "alpha_hull" else None,
     )
