@@ -101,7 +101,8 @@ def test_every_figure_is_written_with_the_same_bytes_twice(tmp_path):
         ["opc-bins", tooth, "--pie"],
     ]
     for number, case in enumerate(cases):
-        for suffix in (".png", ".svg"):
+        # every kind as PNG; two of them as SVG and PDF too (the format is matplotlib's)
+        for suffix in (".png", ".svg", ".pdf") if number in (0, 2) else (".png",):
             first, second = tmp_path / f"a{number}{suffix}", tmp_path / f"b{number}{suffix}"
             assert main(["plot", *case, "-o", str(first)]) == 0
             assert main(["plot", *case, "-o", str(second)]) == 0
