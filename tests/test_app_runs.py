@@ -53,8 +53,9 @@ def run_commands(folder, commands):
             metrics=("dne", "arc"), prepare="smooth", smooth_method="taubin", smooth_iterations=5
         ),
         app_runs.AppSettings(metrics=("dne", "rfi"), prepare="cut", cut_plane="z=2.5"),
+        app_runs.AppSettings(metrics=("dne",), prepare="cut", cut_plane="-0,0,-1,2.5"),
     ],
-    ids=["as-given", "decimated", "smoothed", "cut"],
+    ids=["as-given", "decimated", "smoothed", "cut", "cut-below"],
 )
 def test_the_recorded_commands_reproduce_the_rows_byte_for_byte(folder, settings, tmp_path):
     outcomes = [app_runs.measure_file(str(folder), name, asdict(settings)) for name in TEETH]
@@ -67,10 +68,16 @@ def test_the_recorded_commands_reproduce_the_rows_byte_for_byte(folder, settings
         assert len(ok) == 2
     rows = [outcome[1] for outcome in ok]
     assert rows[0]["file"] == app_runs.measured_name(settings, TEETH[0])
-    if settings.prepare == "cut":  # the crowns above z = 2.5 only
+    if settings.prepare == "cut":  # above z = 2.5, or below it for the plane -z + 2.5 = 0
         from dnekit.mesh.formats import load_mesh
 
-        assert load_mesh(folder / rows[0]["file"]).vertices[:, 2].min() >= 2.5 - 1e-12
+        heights = load_mesh(folder / rows[0]["file"]).vertices[:, 2]
+        if settings.cut_plane.startswith(
+            "-"
+        ):  # a plane the command line must not take as an option
+            assert heights.max() <= 2.5 + 1e-12
+        else:
+            assert heights.min() >= 2.5 - 1e-12
     again = tmp_path / "again"
     again.mkdir()
     for name in TEETH:

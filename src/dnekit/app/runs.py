@@ -204,7 +204,8 @@ def preparation_arguments(settings: AppSettings, name: str) -> list[str]:
     if settings.prepare == "decimate":
         return ["prep", "decimate", "--faces", str(settings.prepare_faces), "--", name, target]
     if settings.prepare == "cut":
-        plane = ["--plane", settings.cut_plane, "--keep", settings.cut_keep]
+        # --plane=VALUE: a plane such as -1,0,0,2 begins with "-", not an option
+        plane = [f"--plane={settings.cut_plane}", "--keep", settings.cut_keep]
         return ["prep", "cut", *plane, "--", name, target]
     return ["prep", "smooth", "--method", settings.smooth_method] + [
         "--iterations",

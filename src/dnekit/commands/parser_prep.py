@@ -111,7 +111,8 @@ def _cut_operations(operations, io_arguments) -> None:
         "--plane",
         required=True,
         metavar="PLANE",
-        help="z=H (also x=, y=) or A,B,C,D for the plane A x + B y + C z + D = 0",
+        help="z=H (also x=, y=) or A,B,C,D for the plane A x + B y + C z + D = 0 (one that "
+        "begins with a minus sign as --plane=-1,0,0,2)",
     )
     cut.add_argument(
         "--keep",
