@@ -25,6 +25,19 @@ def data_mesh(name: str) -> Path:
     return _existing(MESH_DIR / name)
 
 
+def reference_mesh(name: str) -> Path:
+    """A mesh of tests/data/doolkit or tests/data/meshes, by name (the reference tables of
+    tests/data/networks name both)."""
+    doolkit = TEST_DATA / "doolkit" / name
+    return _existing(doolkit if doolkit.exists() else MESH_DIR / name)
+
+
+def networks_reference(name: str) -> list[dict]:
+    """The rows of a table of tests/data/networks (made by tools/networks_reference.R)."""
+    with open(_existing(TEST_DATA / "networks" / name), newline="") as stream:
+        return list(csv.DictReader(stream, delimiter="\t"))
+
+
 def data_mesh_names() -> list[str]:
     """Every mesh of tests/data/meshes."""
     names = sorted(p.name for p in MESH_DIR.glob("*.ply"))

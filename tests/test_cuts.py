@@ -3,13 +3,12 @@ cut (its meshClip, run by tools/networks_reference.R) and doolkit 1.42's dkcrop(
 dkborder(), against the released programs' values (tests/data/networks) and constructed
 cases."""
 
-import csv
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from conftest import data_mesh
+from conftest import data_mesh, networks_reference, reference_mesh
 from dnekit.cli import main
 from dnekit.errors import ParameterError
 from dnekit.mesh.core import Mesh
@@ -21,17 +20,7 @@ from dnekit.metrics import networks
 from dnekit.prep import cutting
 
 ROOT = Path(__file__).resolve().parents[1]
-REFERENCE = ROOT / "tests" / "data" / "networks"
 DOOLKIT = ROOT / "tests" / "data" / "doolkit"
-
-
-def reference(name: str) -> list[dict]:
-    with open(REFERENCE / name, newline="") as stream:
-        return list(csv.DictReader(stream, delimiter="\t"))
-
-
-def mesh_file(name: str) -> Path:
-    return DOOLKIT / name if (DOOLKIT / name).exists() else data_mesh(name)
 
 
 def area(mesh) -> float:
@@ -83,7 +72,7 @@ def test_planes_are_read_from_text_and_a_bad_one_is_refused():
 
 
 def test_plane_cuts_agree_with_molars_meshclip():
-    rows = reference("plane_cut.tsv")
+    rows = networks_reference("plane_cut.tsv")
     assert len(rows) >= 24
     meshes = {}
     for row in rows:
@@ -91,7 +80,7 @@ def test_plane_cuts_agree_with_molars_meshclip():
         if row["side"].startswith("error:"):  # molaR fails on this cut (see SOURCES.md)
             continue
         if name not in meshes:
-            meshes[name] = rvcg_read(load_mesh(mesh_file(name)))
+            meshes[name] = rvcg_read(load_mesh(reference_mesh(name)))
         plane = tuple(float(row[k]) for k in "abcd")
         cut = cutting.plane_cut(meshes[name], plane)
         side = cut.above if row["side"] == "meshA" else cut.below
@@ -109,14 +98,14 @@ def test_plane_cuts_agree_with_molars_meshclip():
 
 
 def test_dkborder_and_dkcrop_agree_with_doolkit():
-    for row in reference("dkborder.tsv"):
-        mesh = rvcg_read(load_mesh(mesh_file(row["mesh"])))
+    for row in networks_reference("dkborder.tsv"):
+        mesh = rvcg_read(load_mesh(reference_mesh(row["mesh"])))
         want = [int(f) - 1 for f in row["faces"].split()]
         assert cutting.border_faces(mesh).tolist() == want, row["mesh"]
-    rows = reference("dkcrop.tsv")
+    rows = networks_reference("dkcrop.tsv")
     assert rows
     for row in rows:
-        mesh = rvcg_read(load_mesh(mesh_file(row["mesh"])))
+        mesh = rvcg_read(load_mesh(reference_mesh(row["mesh"])))
         values = networks.face_values(mesh, "elevation")
         threshold = float(row["threshold"])
         if row["selection"].endswith("above median"):

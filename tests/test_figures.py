@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import data_mesh
+from conftest import data_mesh, reference_mesh
 from dnekit.cli import main
 from dnekit.errors import ParameterError
 from dnekit.inspection import figures
@@ -18,10 +18,6 @@ from dnekit.mesh.rvcg import rvcg_read
 ROOT = Path(__file__).resolve().parents[1]
 REFERENCE = ROOT / "tests" / "data" / "networks" / "molar_figures.tsv"
 DOOLKIT = ROOT / "tests" / "data" / "doolkit"
-
-
-def mesh_file(name: str) -> Path:
-    return DOOLKIT / name if (DOOLKIT / name).exists() else data_mesh(name)
 
 
 def reference() -> dict:
@@ -54,7 +50,7 @@ def test_the_density_bandwidth_is_rs():
 
 def test_the_figures_numbers_are_molars():
     for name, rows in reference().items():
-        mesh = rvcg_read(load_mesh(mesh_file(name)))
+        mesh = rvcg_read(load_mesh(reference_mesh(name)))
         parts = figures.dne_parts(mesh)
         for part in ("convex", "concave"):
             assert parts[f"{part}_area"] == pytest.approx(

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import data_mesh
+from conftest import networks_reference, reference_mesh
 from dnekit.cli import main
 from dnekit.errors import ParameterError
 from dnekit.mesh.core import Mesh
@@ -21,15 +21,6 @@ from dnekit.metrics import networks
 ROOT = Path(__file__).resolve().parents[1]
 REFERENCE = ROOT / "tests" / "data" / "networks"
 DOOLKIT = ROOT / "tests" / "data" / "doolkit"
-
-
-def reference(name: str) -> list[dict]:
-    with open(REFERENCE / name, newline="") as stream:
-        return list(csv.DictReader(stream, delimiter="\t"))
-
-
-def mesh_file(name: str) -> Path:
-    return DOOLKIT / name if (DOOLKIT / name).exists() else data_mesh(name)
 
 
 def rows_of_grid():
@@ -89,13 +80,13 @@ def test_orientation_is_doolkits_bearing_and_bins_split_the_sphere_evenly():
 
 
 def test_poly_network_agrees_with_doolkit_patch_by_patch():
-    rows = reference("poly_network.tsv")
+    rows = networks_reference("poly_network.tsv")
     assert len(rows) >= 100
     meshes = {}
     for row in rows:
         name = row["mesh"]
         if name not in meshes:
-            meshes[name] = rvcg_read(load_mesh(mesh_file(name)))
+            meshes[name] = rvcg_read(load_mesh(reference_mesh(name)))
         mesh = meshes[name]
         values = networks.face_values(mesh, row["by"])
         from dnekit.mesh.rvcg import vcg_face_areas
@@ -116,9 +107,9 @@ def test_poly_network_agrees_with_doolkit_patch_by_patch():
 
 
 def test_bin_edges_are_doolkits_and_follow_the_value():
-    rows = [r for r in reference("poly_network.tsv") if r["min_size"] == "3"]
+    rows = [r for r in networks_reference("poly_network.tsv") if r["min_size"] == "3"]
     for name in {r["mesh"] for r in rows}:
-        mesh = rvcg_read(load_mesh(mesh_file(name)))
+        mesh = rvcg_read(load_mesh(reference_mesh(name)))
         for by in ("slope", "orientation", "elevation"):
             mine = [r for r in rows if r["mesh"] == name and r["by"] == by]
             values = networks.face_values(mesh, by)
@@ -127,7 +118,7 @@ def test_bin_edges_are_doolkits_and_follow_the_value():
 
 
 def test_opc_bin_areas_agree_with_molars_including_its_choice_of_test():
-    rows = reference("opcbinareas.tsv")
+    rows = networks_reference("opcbinareas.tsv")
     cases = {}
     for row in rows:
         key = (row["mesh"], float(row["rotation"]), int(float(row["minimum_faces"])),
@@ -137,7 +128,7 @@ def test_opc_bin_areas_agree_with_molars_including_its_choice_of_test():
     meshes = {}
     for (name, rotation, min_faces, min_area), want in cases.items():
         if name not in meshes:
-            meshes[name] = rvcg_read(load_mesh(mesh_file(name)))
+            meshes[name] = rvcg_read(load_mesh(reference_mesh(name)))
         got = networks.opc_bin_areas(meshes[name], rotation, min_faces, min_area)
         where = f"{name} rotation {rotation} faces {min_faces} area {min_area}"
         if set(want) == {""}:  # molaR: no test chosen, its bins unnamed and 0
@@ -183,7 +174,7 @@ def test_at_non_manifold_edges_faces_are_paired_as_doolkit_pairs_them():
     from dnekit.metrics.opc import face_adjacency, linked_pairs, opc_count, opcr
 
     want = {}
-    for row in reference("nonmanifold.tsv"):
+    for row in networks_reference("nonmanifold.tsv"):
         want.setdefault(row["mesh"], {})[row["what"]] = float(row["value"])
     assert set(want) == {f"nonmanifold_{n}.ply" for n in ("fin", "cross", "book")}
     for name, values in want.items():
