@@ -12,9 +12,7 @@ signdne_high.
 from __future__ import annotations
 
 import argparse
-import statistics
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -23,16 +21,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from bench_engines import subdivided  # noqa: E402
-from side_by_side import machine  # noqa: E402
-
-
-def timed(function, rounds: int) -> tuple[float, float]:
-    times = []
-    for _ in range(rounds):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times), min(times)
+from side_by_side import machine, timed  # noqa: E402
 
 
 def main() -> None:

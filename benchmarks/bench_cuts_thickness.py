@@ -17,11 +17,9 @@ R_LIBS holding doolkit, as ../shared/reference/r-packages/README.md installs it)
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
 from pathlib import Path
 
-from side_by_side import machine
+from side_by_side import machine, timed
 
 ROOT = Path(__file__).resolve().parents[1]
 DOOLKIT = ROOT / "tests" / "data" / "doolkit"
@@ -34,15 +32,6 @@ def cap(radius: float, rings: int, segments: int):
 
     V, F = hemisphere(rings, segments)
     return Mesh(V * radius, F)
-
-
-def timed(function, rounds: int) -> tuple[float, float]:
-    times = []
-    for _ in range(rounds):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times), min(times)
 
 
 R_OEDIST = """

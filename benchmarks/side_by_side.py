@@ -14,6 +14,19 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
+def timed(function, rounds: int) -> tuple[float, float]:
+    """(median, best) seconds of `rounds` calls of `function`, in this process."""
+    import statistics
+    import time
+
+    times = []
+    for _ in range(rounds):
+        start = time.perf_counter()
+        function()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times), min(times)
+
+
 def machine() -> str:
     return (
         f"machine: {platform.machine()}, {len(os.sched_getaffinity(0))} cores, "
