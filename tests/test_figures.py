@@ -132,3 +132,12 @@ def test_bad_plot_requests_are_refused_with_nothing_written(tmp_path, capsys):
     assert "dne_convex" in capsys.readouterr().err and not out.exists()
     with pytest.raises(ParameterError, match="not '.jpg'"):
         figures.check_output(tmp_path / "f.jpg")
+
+
+def test_a_face_of_kappa_zero_is_concave_as_molar_counts_it():
+    """molaR's Concave_Area takes kappa <= 0: on a flat sheet (every kappa 0) all of it."""
+    from dnekit.mesh.core import Mesh
+    from dnekit.mesh.shapes import grid
+
+    parts = figures.dne_parts(Mesh(*grid(8)))
+    assert parts["convex_area"] == 0 and parts["concave_area"] == pytest.approx(1.0, rel=1e-12)
