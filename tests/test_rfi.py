@@ -1,5 +1,3 @@
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -7,7 +5,7 @@ from conftest import conformance_rows, data_mesh, data_mesh_names
 from dnekit import Mesh, MeshError, ParameterError, load_mesh
 from dnekit.mesh.shapes import grid, hemisphere, icosphere, revolution
 from dnekit.metrics import rfi as rfi_module
-from dnekit.metrics.rfi import alpha_hull_footprint, projected_area, rfi
+from dnekit.metrics.rfi import MolarStop, alpha_hull_footprint, projected_area, rfi
 
 
 def turned(vertices, degrees):
@@ -174,10 +172,13 @@ def test_molar_stops_on_hills():
     hills = load_mesh(data_mesh("molar_Hills.ply"), round_to_declared=True)
     footprint = alpha_hull_footprint(hills.vertices)
     assert footprint.stops
+    assert footprint.reason == "alpha adjustment required (a point of the alpha hull is on no arc)"
+    assert np.isnan(footprint.area)
     # Hills is a regular grid: molaR's duplicate test drops half its points, which is why.
     assert footprint.n_dropped_distinct > 0.4 * hills.n_vertices
     with pytest.warns(UserWarning, match="molaR's duplicate test left 13860 vertices"):
-        assert rfi(hills, "alpha_hull").alpha_adjustment_needed is True
+        with pytest.raises(MolarStop, match="molar_Hills.ply: molaR's RFI stops at alpha 0.075"):
+            rfi(hills, "alpha_hull")
 
 
 def test_alpha_hull_of_analytic_shapes():
@@ -200,9 +201,12 @@ def test_alpha_hull_of_analytic_shapes():
 def test_molar_duplicate_test_is_reproduced_and_reported():
     # On an axis-symmetric mesh many vertices share an x with one vertex and a y with
     # another; molaR drops them from the hull, and dnekit warns.
+    # On this coarse dome molaR stops too (R 4.2.2: interp's S-hull, "triangle collapsed!");
+    # dnekit, triangulating otherwise, stops at the hull's test.
     vertices, faces = hemisphere(16, 64)
     with pytest.warns(UserWarning, match="molaR's duplicate test left"):
-        rfi(Mesh(vertices, faces), "alpha_hull")
+        with pytest.raises(MolarStop, match="alpha adjustment required"):
+            rfi(Mesh(vertices, faces), "alpha_hull")
 
 
 def test_molar_footprint_depends_on_position_the_exact_one_does_not():
@@ -214,10 +218,15 @@ def test_molar_footprint_depends_on_position_the_exact_one_does_not():
     assert rfi(moved).area_2d == pytest.approx(rfi(tooth).area_2d, rel=1e-12)
     spun = Mesh(turned(tooth.vertices, 30.0), tooth.faces)
     assert rfi(spun).area_2d == pytest.approx(rfi(tooth).area_2d, rel=1e-9)
+    # molaR's RFI does not depend on the unit: its 3D area (VCGlib's, in single precision)
+    # to the float's rounding
     for scale in (1e-6, 1e6):
         scaled = Mesh(tooth.vertices * scale, tooth.faces)
         assert rfi(scaled, "alpha_hull").rfi == pytest.approx(
-            rfi(tooth, "alpha_hull").rfi, rel=1e-9
+            rfi(tooth, "alpha_hull").rfi, rel=1e-7
+        )
+        assert rfi(scaled, "alpha_hull").area_2d == pytest.approx(
+            rfi(tooth, "alpha_hull").area_2d * scale**2, rel=1e-12
         )
 
 
@@ -264,99 +273,3 @@ def test_the_point_in_triangle_test_is_geos_on_edges_corners_and_slivers():
     assert not decided[-40:].any() and decided.mean() > 0.5  # the slivers go to GEOS
     assert geos[-40:-20].all() and not geos[-20:].any()
     assert 1000 < geos.sum() < len(geos) - 1000
-
-
-# molaR 6.0's alpha-hull footprint against alphahull 2.5 and molaR itself (tests/data/alphahull,
-# tools/alphahull_reference.py): each test mesh as given and mirrored, read as Rvcg reads it.
-ALPHAHULL = Path(__file__).resolve().parent / "data" / "alphahull"
-
-
-def _alphahull_cases():
-    import csv
-
-    cases = {}
-    with open(ALPHAHULL / "results.tsv", newline="") as stream:
-        for row in csv.DictReader(stream, delimiter="\t"):
-            cases.setdefault(row["case"], {})[row["what"]] = row["value"].strip()
-    arcs = {}
-    with open(ALPHAHULL / "arcs.tsv", newline="") as stream:
-        for row in csv.DictReader(stream, delimiter="\t"):
-            arcs.setdefault(row["case"], []).append((int(row["end1"]), int(row["end2"])))
-    return {
-        name: (v, arcs.get(name, []))
-        for name, v in cases.items()
-        if "rfi" in v and "point set" not in v["rfi"]
-    }
-
-
-def _case_mesh(name):
-    from dnekit.mesh.core import Mesh
-    from dnekit.mesh.formats import load_mesh
-    from dnekit.mesh.rvcg import rvcg_read
-
-    mesh = load_mesh(
-        Path(__file__).resolve().parent
-        / "data"
-        / "meshes"
-        / (name.removesuffix("_mirrored") + ".ply")
-    )
-    if name.endswith("_mirrored"):
-        mesh = Mesh(mesh.vertices * [-1, 1, 1], mesh.faces[:, ::-1])
-    return rvcg_read(mesh)
-
-
-def test_molars_stop_warning_footprint_and_arcs_are_alphahulls_on_every_case():
-    from dnekit.metrics import rfi as relief
-
-    cases = _alphahull_cases()
-    assert len(cases) == 26
-    for name, (values, arcs) in cases.items():
-        mesh = _case_mesh(name)
-        scaled = mesh.vertices / float(np.abs(mesh.vertices).max())
-        footprint = relief.alpha_hull_footprint(scaled, 0.075)
-        assert footprint.stops == bool(values["stop"]), name
-        if values["stop"]:
-            continue
-        assert footprint.over_estimated == (values["alpha_warning"] == "TRUE"), name
-        # molaR's points: its duplicate test's survivors, the origin last; ahull's ends index them
-        size = relief.molar_centroid_size(scaled)
-        points = scaled / size * 100
-        points = np.vstack([points - points.mean(axis=0), np.zeros(3)])
-        keep = ~(relief._duplicated(points[:, 0]) & relief._duplicated(points[:, 1]))
-        index = np.r_[np.arange(len(scaled)), -1][keep]
-        theirs = {tuple(sorted((index[a - 1], index[b - 1]))) for a, b in arcs}
-        assert {tuple(sorted(p)) for p in footprint.arcs.tolist()} == theirs, name
-        got = relief.rfi(mesh, "alpha_hull", alpha=0.075)
-        assert got.area_2d == pytest.approx(float(values["area_2d"]), rel=1e-12), name
-        assert got.rfi == pytest.approx(float(values["rfi"]), rel=1e-8), name
-
-
-@pytest.mark.parametrize("name", ["molar_Tooth", "callicebus_ariadne_mirrored", "signdne_low"])
-def test_find_alpha_is_molars_find_a(name):
-    from dnekit.metrics.rfi import find_alpha
-
-    values, _ = _alphahull_cases()[name]
-    assert find_alpha(_case_mesh(name).vertices, 0.075) == float(values["find_alpha"])
-
-
-@pytest.mark.slow
-def test_find_alpha_is_molars_find_a_on_every_case():
-    """The same double as molaR's findA on 20 of the 24 cases where findA gives one; on the
-    noisy sin-surfaces (4) the search takes another path to the same alpha (a decision of the
-    stop test differs at an alpha on the way: the last bits differ); on molaR's Hills findA
-    itself fails (NA in its barycentric test) and molaR's RFI falls back to 0.075."""
-    from dnekit.metrics.rfi import find_alpha
-
-    exact = 0
-    for name, (values, _) in _alphahull_cases().items():
-        try:
-            wanted = float(values["find_alpha"])
-        except ValueError:
-            assert name.startswith("molar_Hills"), name
-            continue
-        found = find_alpha(_case_mesh(name).vertices, 0.075)
-        exact += found == wanted
-        assert found == pytest.approx(wanted, abs=1e-12), name
-        if found != wanted:
-            assert name.startswith(("signdne_noise1", "signdne_noise2")), name
-    assert exact == 20

@@ -176,11 +176,20 @@ def metric_arguments(settings: AppSettings) -> list[str]:
 
 
 def options(settings: AppSettings, workers: int = 1):
-    """The batch layer's options for these settings: `dnekit metrics`'s parsed arguments."""
+    """The batch layer's options for these settings: `dnekit metrics`'s parsed arguments,
+    with --keep-going as the recorded command has it (a metric that stops on one mesh,
+    molaR's RFI, is left empty with its reason)."""
     from ..commands.parser import build_parser as _parser
 
     return _parser().parse_args(
-        ["metrics", "<mesh>", *metric_arguments(settings), "--workers", str(workers)]
+        [
+            "metrics",
+            "<mesh>",
+            *metric_arguments(settings),
+            "--keep-going",
+            "--workers",
+            str(workers),
+        ]
     )
 
 

@@ -88,8 +88,8 @@ def dne_density_data(mesh: Mesh, of: str = "dne") -> dict[str, Density]:
     Face_Values: densities times its centroid size / 100, areas times 100 / that size.
     Faces DNE leaves out (boundary, outliers) have the energy 0, whose log the density
     leaves out, as molaR's does."""
+    from ..mesh.geometry import molar_centroid_size
     from ..metrics.dne import dne
-    from ..metrics.rfi import molar_centroid_size
 
     if of not in ("dne", "area"):
         raise ParameterError(f"a DNE density is of 'dne' or 'area', got {of!r}")
@@ -125,10 +125,9 @@ def dne_parts(mesh: Mesh) -> dict[str, float]:
 def footprint_data(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
     """`Check2D`: molaR's footprint triangles (k, 3, 2), each the centroid and an arc's two
     ends, and the flattened vertices (n, 2), centred as molaR centres them."""
-    from ..metrics.rfi import alpha_hull_footprint
+    from ..metrics.molar_footprint import alpha_hull_footprint
 
-    reach = float(np.abs(mesh.vertices).max())
-    footprint = alpha_hull_footprint(mesh.vertices / reach)
+    footprint = alpha_hull_footprint(mesh.vertices)
     flat = mesh.vertices[:, :2] - mesh.vertices[:, :2].mean(axis=0)
     ends = footprint.arcs
     corners = np.where(ends[..., None] >= 0, flat[np.maximum(ends, 0)], 0.0)

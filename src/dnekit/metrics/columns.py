@@ -4,6 +4,7 @@ resolved), and (mesh, bandwidths) -> the values the study tabulates."""
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable
 from types import SimpleNamespace
 
@@ -147,7 +148,7 @@ def rfi_projection(options) -> str:
 
 
 def rfi_columns(mesh, options):
-    from .rfi import MOLAR_ALPHA, rfi
+    from .rfi import MOLAR_ALPHA, MolarStop, rfi
 
     alpha = getattr(options, "alpha", None)
     find = bool(getattr(options, "find_alpha", False))
@@ -156,13 +157,22 @@ def rfi_columns(mesh, options):
         from ..errors import ParameterError
 
         raise ParameterError("--find-alpha searches molaR's alpha: give it with --preset molar")
-    result = rfi(
-        mesh,
-        projection,
-        workers=getattr(options, "workers", 1),
-        alpha=MOLAR_ALPHA if alpha is None else alpha,
-        find=find,
-    )
+    try:
+        result = rfi(
+            mesh,
+            projection,
+            workers=getattr(options, "workers", 1),
+            alpha=MOLAR_ALPHA if alpha is None else alpha,
+            find=find,
+        )
+    except MolarStop as stop:
+        if not getattr(options, "keep_going", False):
+            raise
+        # --keep-going: the file's other values are kept, RFI left empty with molaR's reason
+        warnings.warn(f"{stop}; RFI left empty", stacklevel=2)
+        row = dict.fromkeys(("rfi", "rfi_ratio", "area_3d", "area_2d", "rfi_ungar"), "")
+        row.update({"alpha_adjustment_needed": "", "alpha_stop": stop.reason})
+        return {**row, "alpha": ""} if find else row
     row = {
         "rfi": number(result.rfi),
         "rfi_ratio": number(result.ratio),
@@ -172,6 +182,7 @@ def rfi_columns(mesh, options):
     }
     if result.alpha_adjustment_needed is not None:
         row["alpha_adjustment_needed"] = int(result.alpha_adjustment_needed)
+        row["alpha_stop"] = ""
     if find:
         row["alpha"] = number(result.alpha)
     return row

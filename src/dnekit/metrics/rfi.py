@@ -19,9 +19,15 @@ from ..mesh.geometry import (
     boundary_edges,
     edge_face_groups,
     face_cross_products,
-    molar_centroid_size,
 )
+from ..mesh.rvcg import vcg_area
 from ..presets import check_choice
+from .molar_footprint import (  # noqa: F401  (molaR's footprint, also reached from here)
+    MOLAR_ALPHA,
+    AlphaFootprint,
+    alpha_hull_footprint,
+    find_alpha,
+)
 
 
 @dataclass(frozen=True)
@@ -30,8 +36,8 @@ class RFIResult:
     (MorphoTester's "RFI", Ungar and Williamson's 2000 relief index).
 
     `alpha_adjustment_needed` is set for molaR's alpha-hull footprint only (None
-    otherwise): True where molaR 6.0 would stop with "alpha adjustment required" or warn
-    that the 2D area is possibly over-estimated (see `alpha_hull_footprint`)."""
+    otherwise): True where molaR 6.0 warns that the 2D area is possibly over-estimated
+    (where it stops, `rfi` raises `MolarStop`; see `alpha_hull_footprint`)."""
 
     rfi: float
     ratio: float
@@ -255,134 +261,6 @@ def raster_projected_area(vertices: np.ndarray, faces: np.ndarray) -> float:
     return (len(pixels) - not_mesh) * bar_length**2 / red**2
 
 
-@dataclass(frozen=True)
-class AlphaFootprint:
-    """molaR's footprint: the area of the fan of triangles from the centroid to each arc of
-    the alpha hull, the arcs (vertex index pairs into the mesh; -1 for molaR's added
-    origin), and molaR's two complaints about it."""
-
-    area: float
-    arcs: np.ndarray
-    stops: bool
-    over_estimated: bool
-    n_dropped_distinct: int = 0
-
-    @property
-    def adjustment_needed(self) -> bool:
-        return self.stops or self.over_estimated
-
-
-# molaR 6.0 RFI()'s default alpha, in its scaled frame (the vignette's prose says 0.06; the
-# vignette's own example uses 0.08).
-MOLAR_ALPHA = 0.075
-
-
-def _duplicated(values: np.ndarray) -> np.ndarray:
-    """R's duplicated(): True for a value seen earlier in the array."""
-    _, first = np.unique(values, return_index=True)
-    seen = np.ones(len(values), dtype=bool)
-    seen[first] = False
-    return seen
-
-
-def alpha_hull_footprint(vertices: np.ndarray, alpha: float = MOLAR_ALPHA) -> AlphaFootprint:
-    """The 2D footprint molaR 6.0's `RFI()` measures, from the mesh's vertices.
-
-    molaR centres the vertices, adds the origin as one more point, drops each point whose
-    x and whose y value both occur earlier (not necessarily in the same point), and traces
-    the alpha hull (R's alphahull) of the XY projection scaled so that molaR's centroid
-    size (`molar_centroid_size`) is 100. Each arc of the hull joins two points p, q on a
-    circle of radius alpha with no point inside it; these are the Delaunay edges for which
-    such an empty circle exists, found here from scipy's Delaunay triangulation. The area
-    is the sum of the unsigned areas of the triangles (origin, p, q) in the file's units,
-    which is the footprint's area when the footprint is star-shaped around the centroid.
-
-    molaR stops ("alpha adjustment required") when an arc's start repeats (a vertex on more
-    than two arcs here, or a point left alone) and warns of an over-estimate when a hull
-    point lies strictly inside another arc's triangle.
-    """
-    from scipy.spatial import Delaunay, cKDTree
-
-    size = molar_centroid_size(vertices)
-    centred = np.vstack([vertices - vertices.mean(axis=0), np.zeros(3)])
-    scaled = vertices / size * 100
-    scaled = np.vstack([scaled - scaled.mean(axis=0), np.zeros(3)])
-    index = np.r_[np.arange(len(vertices)), -1]
-    keep = ~(_duplicated(scaled[:, 0]) & _duplicated(scaled[:, 1]))
-    # molaR's test drops points whose XY position no earlier point shares (a symmetric
-    # mesh loses many); counted so that the caller can say so.
-    truly_repeated = np.zeros(len(scaled), dtype=bool)
-    _, first = np.unique(scaled[:, :2], axis=0, return_index=True)
-    truly_repeated[np.setdiff1d(np.arange(len(scaled)), first)] = True
-    n_dropped_distinct = int((~keep & ~truly_repeated).sum())
-    points, flat, index = scaled[keep, :2], centred[keep, :2], index[keep]
-
-    triangles = Delaunay(points).simplices
-    sides = np.sort(
-        np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]], triangles[:, [2, 0]]]), axis=1
-    )
-    sides = np.unique(sides, axis=0)
-    p, q = points[sides[:, 0]], points[sides[:, 1]]
-    half_squared = ((q - p) ** 2).sum(axis=1) / 4
-    short = half_squared <= alpha * alpha
-    sides, p, q, half_squared = sides[short], p[short], q[short], half_squared[short]
-    middle = (p + q) / 2
-    across = np.column_stack([p[:, 1] - q[:, 1], q[:, 0] - p[:, 0]])
-    across /= np.linalg.norm(across, axis=1, keepdims=True)
-    offset = np.sqrt(np.maximum(alpha * alpha - half_squared, 0.0))[:, None] * across
-    tree = cKDTree(points)
-    arcs = []
-    for centres in (middle + offset, middle - offset):
-        distances, nearest = tree.query(centres, k=min(3, len(points)))
-        distances, nearest = np.atleast_2d(distances), np.atleast_2d(nearest)
-        other = (nearest != sides[:, [0]]) & (nearest != sides[:, [1]])
-        # A point on the circle itself (rounding) does not make it non-empty.
-        inside = other & (distances < alpha * (1 - 1e-12))
-        arcs.append(sides[~inside.any(axis=1)])
-    arcs = np.concatenate(arcs)
-
-    incidence = np.bincount(arcs.ravel(), minlength=len(points))
-    neighbours, _ = tree.query(points, k=2)
-    alone = neighbours[:, 1] > 2 * alpha
-    stops = len(arcs) == 0 or bool((incidence > 2).any() or alone.any())
-    fan = 0.5 * np.abs(
-        flat[arcs[:, 0], 0] * flat[arcs[:, 1], 1] - flat[arcs[:, 0], 1] * flat[arcs[:, 1], 0]
-    )
-    return AlphaFootprint(
-        area=float(fan.sum()),
-        arcs=index[arcs],
-        stops=stops,
-        over_estimated=_point_inside_fan(points, arcs),
-        n_dropped_distinct=n_dropped_distinct,
-    )
-
-
-def _point_inside_fan(points: np.ndarray, arcs: np.ndarray, chunk: int = 512) -> bool:
-    """Whether a hull point lies strictly inside a triangle (origin, p, q) of an arc:
-    molaR's barycentric test (its "possible 2D area over-estimated" warning)."""
-    hull_points = points[np.unique(arcs)]
-    origin = np.zeros(2)
-    for start in range(0, len(arcs), chunk):
-        b = points[arcs[start : start + chunk, 0]][:, None, :]
-        c = points[arcs[start : start + chunk, 1]][:, None, :]
-        x = hull_points[None, :, :]
-        denominator = (b[..., 1] - c[..., 1]) * (origin[0] - c[..., 0]) + (
-            c[..., 0] - b[..., 0]
-        ) * (origin[1] - c[..., 1])
-        with np.errstate(invalid="ignore", divide="ignore"):
-            first = (
-                (b[..., 1] - c[..., 1]) * (x[..., 0] - c[..., 0])
-                + (c[..., 0] - b[..., 0]) * (x[..., 1] - c[..., 1])
-            ) / denominator
-            second = (
-                (c[..., 1] - origin[1]) * (x[..., 0] - c[..., 0])
-                + (origin[0] - c[..., 0]) * (x[..., 1] - c[..., 1])
-            ) / denominator
-            if ((first > 0) & (second > 0) & (1 - first - second > 0)).any():
-                return True
-    return False
-
-
 def doolkit_footprint(vertices: np.ndarray, method: str = "concave") -> float:
     """doolkit 1.42's `area2d()`: the area of a hull of the vertices' XY projection.
 
@@ -442,53 +320,24 @@ def _doolkit_areas(mesh: Mesh, projection: str) -> tuple[float, float]:
     return area_3d, area_2d
 
 
-def find_alpha(vertices: np.ndarray, alpha: float = MOLAR_ALPHA) -> float:
-    """molaR 6.0's `findA()` (`RFI(findAlpha = TRUE)`): from `alpha`, steps of 0.01 up while
-    the hull makes molaR stop, of 0.001 up while it warns of an over-estimate, then back down
-    by 0.005 towards the smallest alpha that passes, in molaR's own arithmetic (its tests of
-    equality between sums of steps included), in at most 99 hulls.
+class MolarStop(MeshError):
+    """Where molaR 6.0's RFI stops on a mesh (its reason in the message and `reason`)."""
 
-    Raises
-    ------
-    MeshError
-        "alpha search failed after 100 attempts", as molaR's findA stops (its RFI then
-        uses the alpha it was given).
-    """
-    reach = float(np.abs(vertices).max())
-    scaled = vertices / reach  # the frame `_alpha_hull_area` takes the footprint in
-    current, high, low = alpha, alpha + 1, 0.0
-    for attempt in range(1, 101):
-        if attempt == 100:
-            raise MeshError("alpha search failed after 100 attempts (molaR's findA)")
-        footprint = alpha_hull_footprint(scaled, current)
-        if footprint.stops:
-            low, current = current, current + 0.01
-            if current > high:
-                current = current - 0.009
-            continue
-        if footprint.over_estimated:
-            low, current = current, current + 0.001
-            continue
-        if low == current - 0.001:
-            break
-        high, current = current, current - 0.005
-        if current <= low:
-            current = low + 0.001
-        if current <= 0:
-            current = 0.000001
-        if current == high:
-            break
-    return current
+    def __init__(self, message: str, path=None, reason: str = ""):
+        super().__init__(message, path)
+        self.reason = reason
 
 
-def _alpha_hull_area(mesh: Mesh, alpha: float) -> tuple[float, bool | None]:
-    """molaR's footprint (the alpha hull's area) and whether molaR would stop for an alpha
-    adjustment."""
-    # molaR's scaled frame depends on where the mesh lies, not on its units: trace
-    # the hull of the mesh scaled (not moved) to coordinates of order one.
-    reach = float(np.abs(mesh.vertices).max())
-    footprint = alpha_hull_footprint(mesh.vertices / reach, alpha)
-    area_2d = footprint.area * reach * reach
+def _alpha_hull_result(mesh: Mesh, alpha: float, find: bool) -> RFIResult:
+    """RFI as molaR 6.0's `RFI()` gives it: its alpha (searched with `find`), its footprint
+    (the alpha hull's fan), Rvcg's 3D area and log(sqrt(A3D) / sqrt(A2D)); MolarStop where
+    molaR stops."""
+    if find:
+        try:
+            alpha = find_alpha(mesh.vertices, alpha)
+        except MeshError as error:
+            warnings.warn(f"{mesh.name}: {error}; RFI with alpha {alpha}", stacklevel=3)
+    footprint = alpha_hull_footprint(mesh.vertices, alpha)
     if footprint.n_dropped_distinct:
         warnings.warn(
             f"{mesh.name}: molaR's duplicate test left "
@@ -498,7 +347,27 @@ def _alpha_hull_area(mesh: Mesh, alpha: float) -> tuple[float, bool | None]:
             "mesh); so does molaR, and the footprint may be wrong",
             stacklevel=3,  # the caller of rfi()
         )
-    return area_2d, footprint.adjustment_needed
+    if footprint.n_left_out:
+        warnings.warn(
+            f"{mesh.name}: {footprint.n_left_out} points of molaR's footprint lie within "
+            "1e-13 of another in XY (a vertex over molaR's added origin, say): dnekit leaves "
+            "them out of the triangulation, molaR's S-hull triangulates them in single "
+            "precision, and the two may differ there",
+            stacklevel=3,
+        )
+    if footprint.stops:
+        raise MolarStop(
+            f"molaR's RFI stops at alpha {alpha}: {footprint.reason}", mesh.path, footprint.reason
+        )
+    area_3d = vcg_area(mesh.vertices, mesh.faces)
+    return RFIResult(
+        rfi=math.log(math.sqrt(area_3d) / math.sqrt(footprint.area)),
+        ratio=area_3d / footprint.area,
+        area_3d=area_3d,
+        area_2d=footprint.area,
+        alpha_adjustment_needed=footprint.over_estimated,
+        alpha=alpha,
+    )
 
 
 def rfi(
@@ -532,6 +401,9 @@ def rfi(
         When the mesh is closed (a crown surface has a cervical margin, and the footprint
         of a closed surface counts its underside) or its projection onto XY has no area (a
         mesh seen edge-on).
+    MolarStop
+        For "alpha_hull", where molaR 6.0's RFI stops, with its reason ("alpha adjustment
+        required", or an error of alphahull or of molaR's own tests).
     """
     check_choice("projection", projection, PROJECTIONS)
     if len(boundary_edges(mesh.faces)) == 0:
@@ -555,7 +427,6 @@ def rfi(
             mesh.path,
         )
     area_3d *= extent * extent
-    adjustment = None
     if projection == "exact":
         # projected_area takes its own unit frame.
         area_2d = projected_area(mesh.vertices, mesh.faces, workers)
@@ -565,18 +436,11 @@ def rfi(
     elif projection in ("concave_hull", "convex_hull"):
         area_3d, area_2d = _doolkit_areas(mesh, projection)
     else:
-        if find:
-            try:
-                alpha = find_alpha(mesh.vertices, alpha)
-            except MeshError as error:
-                warnings.warn(f"{mesh.name}: {error}; RFI with alpha {alpha}", stacklevel=2)
-        area_2d, adjustment = _alpha_hull_area(mesh, alpha)
+        return _alpha_hull_result(mesh, alpha, find)
     ratio = area_3d / area_2d
     return RFIResult(
         rfi=0.5 * math.log(ratio),
         ratio=ratio,
         area_3d=area_3d,
         area_2d=area_2d,
-        alpha_adjustment_needed=adjustment,
-        alpha=alpha if projection == "alpha_hull" else None,
     )
