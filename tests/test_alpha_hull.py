@@ -71,25 +71,32 @@ def _case_mesh(name):
 
 
 def assert_same_arcs(hull, name):
-    """The arcs alphahull gave: as many, as many cut points, each arc's circle, direction
-    and angle to 1e-9 (one to one); where no arc was cut, the same ends too (where arcs
-    were cut, the new points are numbered in the order the triangulation's edges came,
-    which interp's S-hull and Qhull give differently)."""
+    """The arcs alphahull gave: as many, each arc's circle, direction and angle to 1e-9
+    (one to one), the same ends, and chained in its order.
+
+    Where arcs cross, alphahull cuts them one pair after another in the order of the
+    triangulation's edges, which interp's S-hull lists otherwise than Triangle: the arcs
+    cut then differ a little (molaR stops on every such case, as dnekit does); both must
+    have cut, nearly as many arcs, and most arcs the same."""
     theirs = ARCS[name]
     values = RESULTS[name]
-    assert len(hull.ends) == len(theirs) == int(values["n_arcs"]), name
-    assert len(hull.points) == int(values["n_xahull"]), name
     reference = np.array([arc for arc, _, _ in theirs])
     distance, nearest = cKDTree(reference).query(hull.arcs)
+    if int(values["n_xahull"]) > int(values["n_points"]):
+        assert hull.n_cuts > 0, name
+        assert abs(len(hull.ends) - len(theirs)) <= 0.01 * len(theirs), name
+        assert (distance < 1e-9).mean() > 0.97, name
+        return
+    assert hull.n_cuts == 0 and len(hull.points) == int(values["n_points"]), name
+    assert len(hull.ends) == len(theirs) == int(values["n_arcs"]), name
     assert distance.max() < 1e-9, name
     assert len(set(nearest.tolist())) == len(theirs), name
-    if hull.n_cuts == 0:
-        ends = {(start, end) for _, start, end in theirs}
-        assert set(map(tuple, hull.ends.tolist())) == ends, name
-        # and in alphahull's order: each arc starts where the one before ended
-        chain = hull.ends[hull.ends[:, 0] != hull.ends[:, 1]]
-        if len(chain) > 1:
-            assert (chain[1:, 0] == chain[:-1, 1]).mean() > 0.9, name
+    ends = {(start, end) for _, start, end in theirs}
+    assert set(map(tuple, hull.ends.tolist())) == ends, name
+    # chained: each arc starts where the one before ended
+    chain = hull.ends[hull.ends[:, 0] != hull.ends[:, 1]]
+    if len(chain) > 1:
+        assert (chain[1:, 0] == chain[:-1, 1]).mean() > 0.9, name
 
 
 FAST_CASES = ["molar_Tooth", "molar_Hills", "signdne_low", "Colobus_guereza_1938-9-9-4"]

@@ -103,9 +103,10 @@ class CutArcs:
     order, and arcs added by a split are visited too (a split keeps the circle)."""
 
     def __init__(self, arcs: np.ndarray, ends: np.ndarray, points: np.ndarray):
+        self.given = (arcs, ends, points)
         self.arcs = [list(row) for row in arcs.tolist()]
         self.ends = [list(row) for row in ends.tolist()]
-        self.points = [tuple(row) for row in points.tolist()]
+        self.points: list[tuple[float, float]] = []  # the points added, after the given
         self.n_given = len(points)
         self.circle = list(range(len(arcs)))  # arc -> the original arc whose circle it has
         self.on_circle = [[k] for k in range(len(arcs))]
@@ -130,10 +131,16 @@ class CutArcs:
             watch += 1
 
     def result(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The arcs, their ends and the points (the given, then those added)."""
+        arcs, ends, points = self.given
+        if len(self.arcs) == len(arcs) and not self.points:
+            arcs = np.array(self.arcs, dtype=np.float64).reshape(-1, 6)
+            return arcs, np.array(self.ends, dtype=np.int64).reshape(-1, 2), points
+        added = np.array(self.points, dtype=np.float64).reshape(-1, 2)
         return (
             np.array(self.arcs, dtype=np.float64).reshape(-1, 6),
             np.array(self.ends, dtype=np.int64).reshape(-1, 2),
-            np.array(self.points, dtype=np.float64).reshape(-1, 2),
+            np.vstack([points, added]),
         )
 
     def _pair(self, watch: int, j: int, first_pair: bool) -> list[int]:
@@ -192,12 +199,17 @@ class CutArcs:
         vx, vy = _turned(1.0, 0.0, turn)
         px, py = _turned(vx, vy, angle)
         self.points.append((c1 + r * px, c2 + r * py))
-        return len(self.points) - 1
+        return self.n_given + len(self.points) - 1
+
+    def _point(self, k: int) -> tuple[float, float]:
+        if k < self.n_given:
+            return tuple(self.given[2][k].tolist())
+        return self.points[k - self.n_given]
 
     def _aimed(self, j: int, new: int, other: int) -> list[float]:
         """Arc j's unit vector and half angle once it runs between points `new` and
         `other`, as alphahull recomputes them."""
-        (nx, ny), (ox, oy) = self.points[new], self.points[other]
+        (nx, ny), (ox, oy) = self._point(new), self._point(other)
         mx, my = (nx + ox) * 0.5, (ny + oy) * 0.5
         half = _r_norm(mx - ox, my - oy)
         vx, vy = mx - self.arcs[j][0], my - self.arcs[j][1]

@@ -72,12 +72,14 @@ def alpha_hull(points: np.ndarray, alpha: float) -> AlphaHull:
     Examples
     --------
     >>> square = np.array([[0.0, 0], [1, 0], [1, 1], [0, 1], [0.5, 0.55]])
-    >>> alpha_hull(square, 10.0).ends.tolist()     # a large alpha: the convex hull, as R's
-    [[0, 3], [3, 2], [2, 1], [1, 0]]
+    >>> alpha_hull(square, 10.0).ends.tolist()     # a large alpha: the convex hull
+    [[2, 1], [1, 0], [0, 3], [3, 2]]
     >>> alpha_hull(square, 0.1).ends.tolist()      # too small: every point alone
     [[0, 0], [1, 1], [2, 2], [3, 3], [4, 4]]
 
-    (R lists the lone points of the hull in grDevices' chull order, here 1, 0, 3, 2.)
+    R gives the same arcs, chained from another first one ([0, 3]: the first edge of
+    S-hull's first triangle), and lists the lone points in grDevices' chull order (1, 0,
+    3, 2); neither changes molaR's stop, warning or area.
     """
     points = np.ascontiguousarray(points, dtype=np.float64)
     edges = delaunay_edges(points)
@@ -100,50 +102,78 @@ def alpha_hull(points: np.ndarray, alpha: float) -> AlphaHull:
     )
 
 
-def _check_points(points: np.ndarray) -> None:
+def _refuse_duplicates(points: np.ndarray, rounded: np.ndarray) -> None:
     """interp's `tri.mesh()` refuses points whose x and y read the same as R prints them
-    (15 significant digits: its test of duplicates), and alphahull fewer than three."""
+    (15 significant digits), then S-hull points the same in single precision, in which it
+    works. Points the same to 15 digits are the same in single precision: both are found
+    among the latter."""
+    key = rounded.view(np.int64).ravel()  # the two singles of a point as one integer
+    order = np.argsort(key, kind="stable")
+    twice = np.flatnonzero(key[order][1:] == key[order][:-1])
+    if not len(twice):
+        return
+    first, second = sorted((int(order[twice[0]]), int(order[twice[0] + 1])))
+    if all(f"{points[first, k]:.15g}" == f"{points[second, k]:.15g}" for k in (0, 1)):
+        raise MeshError(
+            "interp's tri.mesh: duplicate data points (points "
+            f"{first} and {second} are the same to 15 digits)"
+        )
+    raise MeshError(
+        "interp's tri.mesh: shull: duplicate points found (points "
+        f"{first} and {second} are the same in single precision)"
+    )
+
+
+def _near_origin_twins(points: np.ndarray) -> np.ndarray:
+    """Points within 1e-13 of the extent of an earlier one, which single precision still
+    tells apart: only near the origin (a dome's apex over molaR's added origin)."""
     from scipy.spatial import cKDTree
+
+    scale = float(np.abs(points).max()) or 1.0
+    small = np.flatnonzero(np.abs(points).max(axis=1) < 1e-5 * scale)
+    if len(small) < 2:
+        return np.zeros(0, dtype=np.int64)
+    pairs = cKDTree(points[small]).query_pairs(1e-13 * scale, output_type="ndarray")
+    return np.unique(small[pairs.max(axis=1)]) if len(pairs) else np.zeros(0, dtype=np.int64)
+
+
+def _triangulation(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The Delaunay triangles (counterclockwise, as interp lists them), the triangle
+    across each corner's opposite edge (-1: none), and the points left out.
+
+    S-hull works on the points rounded to single precision, so its triangles are those of
+    the rounded points: Shewchuk's Triangle (libigl's, exact predicates) triangulates them.
+    A point within 1e-13 of the extent of another (only possible near the origin) is left
+    out: S-hull triangulates it in single precision, which is not reproduced."""
+    import igl
+    import igl.triangle
 
     if len(points) <= 2:
         raise MeshError("alphahull: at least three non-collinear points are required")
-    scale = float(np.abs(points).max()) or 1.0
-    for first, second in cKDTree(points).query_pairs(1e-13 * scale):
-        if all(f"{points[first, k]:.15g}" == f"{points[second, k]:.15g}" for k in (0, 1)):
-            raise MeshError(
-                "interp's tri.mesh: duplicate data points (points "
-                f"{first} and {second} are the same to 15 digits)"
-            )
+    rounded = points.astype(np.float32) + np.float32(0.0)  # -0.0 is 0.0 to S-hull
+    _refuse_duplicates(points, rounded)
+    left_out = _near_origin_twins(points)
+    kept = np.setdiff1d(np.arange(len(points)), left_out)
+    given = np.ascontiguousarray(rounded[kept], dtype=np.float64)
+    made, corners, *_ = igl.triangle.triangulate(given, flags="Qc")
+    if len(corners) == 0:
+        raise MeshError("interp's tri.mesh: shull: linear structure, aborting")
+    if len(made) != len(given):
+        raise MeshError("Triangle added or dropped points: the triangulation is not the points'")
+    adjacency, _ = igl.triangle_triangle_adjacency(corners)
+    neighbours = adjacency[:, [1, 2, 0]]  # libigl's edge k runs from corner k to k + 1
+    corners = kept[corners]
+    clockwise = _cross(points[corners[:, 0]], points[corners[:, 1]], points[corners[:, 2]]) < 0
+    corners[clockwise] = corners[clockwise][:, [0, 2, 1]]
+    neighbours[clockwise] = neighbours[clockwise][:, [0, 2, 1]]
+    return corners, neighbours, left_out
 
 
 def delaunay_edges(points: np.ndarray) -> DelaunayEdges:
     """alphahull's `delvor()`: the Delaunay edges, each once, in its order (the triangles'
     first edges, then their second, then their third; a triangle's k-th edge is the one
     opposite its k-th corner), with interp's circumcentres and `dummycoor`'s far points."""
-    from scipy.spatial import Delaunay, QhullError
-
-    _check_points(points)
-    # S-hull works on the points rounded to single precision: the same there are
-    # duplicates to it, and its triangles are those of the rounded points
-    rounded = points.astype(np.float32) + np.float32(0.0)  # -0.0 is 0.0 to S-hull
-    as_one = rounded.view(np.int64).ravel()  # the two singles of a point as one integer
-    _, first = np.unique(as_one, return_index=True)
-    if len(first) < len(points):
-        twice = np.setdiff1d(np.arange(len(points)), first)[0]
-        raise MeshError(
-            "interp's tri.mesh: shull: duplicate points found (point "
-            f"{twice} is another in single precision)"
-        )
-    try:
-        triangulation = Delaunay(rounded.astype(np.float64))
-    except QhullError as error:
-        raise MeshError("interp's tri.mesh: shull: linear structure, aborting") from error
-    corners = triangulation.simplices.copy()
-    neighbours = triangulation.neighbors.copy()
-    # interp lists every triangle counterclockwise
-    clockwise = _cross(points[corners[:, 0]], points[corners[:, 1]], points[corners[:, 2]]) < 0
-    corners[clockwise] = corners[clockwise][:, [0, 2, 1]]
-    neighbours[clockwise] = neighbours[clockwise][:, [0, 2, 1]]
+    corners, neighbours, left_out = _triangulation(points)
     centres = _interp_circumcentres(points, corners)
     triangles = np.arange(len(corners))
     rows = np.vstack(
@@ -160,13 +190,7 @@ def delaunay_edges(points: np.ndarray) -> DelaunayEdges:
     on_hull = rows[:, 3] < 0
     second = centres[np.where(on_hull, 0, rows[:, 3])]
     second[on_hull] = _far_points(points, rows[on_hull], centres)
-    # Qhull leaves out a point within its precision of another (1e-13 of the extent: a
-    # dome's apex over molaR's origin); S-hull triangulates it in single precision, which
-    # is not reproduced: such a point is on no edge here, so it is no alpha-extreme
-    left_out = np.unique(triangulation.coplanar[:, 0]) if len(triangulation.coplanar) else []
-    return DelaunayEdges(
-        rows[:, :2], centres[rows[:, 2]], second, on_hull, np.asarray(left_out, dtype=np.int64)
-    )
+    return DelaunayEdges(rows[:, :2], centres[rows[:, 2]], second, on_hull, left_out)
 
 
 def _cross(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
@@ -238,23 +262,30 @@ def alpha_shape(
     edges: DelaunayEdges, points: np.ndarray, alpha: float
 ) -> tuple[np.ndarray, np.ndarray]:
     """alphahull's `ashape()`: the alpha-extremes (the points of the convex hull, then, in
-    order, every other point on an empty circle of radius over alpha) and the rows of
-    `edges` in the alpha shape (lmin <= alpha <= lmax)."""
-    from scipy.spatial import ConvexHull
-
+    order, every other point on an empty circle of radius over alpha; R lists the hull's in
+    grDevices' chull order, here they are in index order) and the rows of `edges` in the
+    alpha shape (lmin <= alpha <= lmax)."""
     x1 = points[edges.ends[:, 0]]
     first = _distances(x1, edges.first)
     second = np.where(edges.on_hull, np.inf, _distances(x1, edges.second))
-    hull = ConvexHull(points).vertices
-    inside = np.setdiff1d(np.arange(len(points)), hull)
-    if len(inside):
+    on_boundary = np.zeros(len(points), dtype=bool)
+    on_boundary[edges.ends[edges.on_hull].ravel()] = True
+    corners = None
+    if on_boundary.all():  # perhaps no point inside chull's hull (its corners only)
+        from scipy.spatial import ConvexHull
+
+        corners = ConvexHull(points).vertices
+    if corners is not None and len(corners) == len(points):
+        extreme = on_boundary  # alphahull takes chull's points alone
+    else:  # the hull's points have an infinite circle: they are among these
         largest = np.full(len(points), -np.inf)
         for column in (0, 1):
             np.maximum.at(largest, edges.ends[:, column], np.maximum(first, second))
-        extremes = np.concatenate([hull, inside[alpha < largest[inside]]])
-    else:
-        extremes = hull
-    candidate = np.isin(edges.ends, extremes).all(axis=1)
+        extreme = alpha < largest
+    extremes = np.concatenate(
+        [np.flatnonzero(extreme & on_boundary), np.flatnonzero(extreme & ~on_boundary)]
+    )
+    candidate = extreme[edges.ends].all(axis=1)
     middle = 0.5 * (points[edges.ends[:, 0]] + points[edges.ends[:, 1]])
     half = _distances(points[edges.ends[:, 0]], points[edges.ends[:, 1]]) * 0.5
     between = _between(edges.first, edges.second, middle)

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import MeshError
-from ..mesh.geometry import molar_centroid_size
+from ..mesh.geometry import first_occurrences, molar_centroid_size
 from ..numerics.rstats import r_mean, r_sum
 from .alpha_hull import alpha_hull, r_sums_of_squares
 
@@ -94,7 +94,7 @@ def molar_points(vertices: np.ndarray) -> MolarPoints:
     flat, flat_kept = _centred_with_origin(vertices)
     scaled, kept = _centred_with_origin(vertices / molar_centroid_size(vertices) * 100)
     vertex = np.r_[np.arange(len(vertices)), -1]
-    _, first = np.unique(scaled[:, :2], axis=0, return_index=True)
+    first, _ = first_occurrences(scaled[:, :2])
     repeated = np.ones(len(scaled), dtype=bool)
     repeated[first] = False
     return MolarPoints(
