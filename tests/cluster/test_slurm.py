@@ -6,9 +6,11 @@ One cluster for both tests, as most sites run it: slurmdbd on MariaDB, accounts 
 (root's default account is the one the documentation says to give).
 
 - status from squeue and no account given (as on a cluster without accounting, where
-  sacct cannot answer; the jobs go to root's default account): two jobs are made to fail
-  while the study runs, one cancelled with scancel, the process of another killed; the
-  run must name both with their SLURM logs and leave no output of theirs;
+  sacct cannot answer; the jobs go to root's default account): the jobs of two specimens
+  (one prepared there too) and the study's one-job experiments, every rule of the study
+  but the synthetic sample's generator, run through SLURM on a copy of the local study;
+  two jobs are made to fail meanwhile, one cancelled with scancel, the process of another
+  killed; the run must name both with their SLURM logs and leave no output of theirs;
 - the profile unchanged (status from sacct) with the account given: the node fails during
   the run (slurmd and every job process killed at once) and comes back once the controller
   has marked it down; the run must report the node failure and the jobs' NODE_FAIL state
@@ -43,7 +45,6 @@ from slurm_cluster import (  # noqa: E402
 )
 
 from determinism_probe import narrowed_environment  # noqa: E402
-from test_workflow import copy_workflow  # noqa: E402
 
 # The local run it is compared with is tests/test_workflow.py's study (conftest's
 # small_study, built once for the run by whichever worker asks first). The two tests run
@@ -160,8 +161,9 @@ def cluster():
 
 def test_study_on_slurm_survives_faults_and_matches_the_local_run(cluster, small_study, tmp_path):
     local, remote = small_study, tmp_path / "slurm"
-    remote.mkdir()
-    copy_workflow(remote)
+    shutil.copytree(local, remote, symlinks=True, ignore=_not_copied)
+    rerun = without_outputs_of(remote, SLURM_SPECIMENS)
+    assert len(rerun) > 20
     # Every job as on an older processor (NumPy's SIMD dispatch and OpenBLAS's kernels
     # narrowed, as tests/test_determinism.py narrows them): the tables
     # must still be the local run's, byte for byte (docs/testing.md, "The same tables on
@@ -207,6 +209,7 @@ def test_study_on_slurm_survives_faults_and_matches_the_local_run(cluster, small
     # The rerun completes only what is missing.
     second = snakemake(remote, environment, "--workflow-profile", PROFILE, *CLUSTER_ARGUMENTS)
     assert second.returncode == 0, second.stderr[-3000:]
+    assert all(path.is_file() for path in rerun)
     ours, theirs = tables(remote), tables(local)
     assert len(ours) > 30 and sorted(ours) == sorted(theirs)
     for name in theirs:
@@ -218,6 +221,34 @@ def test_study_on_slurm_survives_faults_and_matches_the_local_run(cluster, small
             assert_same_numbers(my_phylo, their_phylo, name)
         else:
             assert ours[name] == theirs[name], name
+
+
+# The specimens whose jobs the first test runs through SLURM, the first prepared there too.
+SLURM_SPECIMENS = ("synthetic_saimiri_01", "synthetic_ateles_01")
+# The experiments of one job for the whole study: all run through SLURM.
+ONE_JOB_EXPERIMENTS = ("sin_surface", "smoothing_series", "boundary_energy", "remeshing_quality")
+
+
+def without_outputs_of(study: Path, specimens: tuple[str, ...]) -> list[Path]:
+    """Removes from a copy of the local study every output of `specimens` (the first one's
+    prepared mesh too), the one-job experiments' and the summary (an output of the rule
+    of the tables), so that a run makes them again: every rule of the study but the
+    synthetic sample's generator then runs a job (the tables and figures, local rules,
+    in the submitting Snakemake). The removed files, for the caller to check."""
+    removed = [
+        *(study / "resources" / "prepared").glob(f"{specimens[0]}.*"),
+        *(study / "results" / "views" / f"{name}.html" for name in specimens),
+        *(
+            path
+            for folder in (study / "results" / "experiments").iterdir()
+            for path in folder.iterdir()
+            if folder.name in ONE_JOB_EXPERIMENTS or path.stem.split(".")[0] in specimens
+        ),
+        study / "results" / "summary.md",
+    ]
+    for path in removed:
+        path.unlink()
+    return removed
 
 
 # The phylogenetic comparison is statsmodels' GLS (issue 45), whose LAPACK and BLAS last bits
