@@ -17,8 +17,6 @@ import argparse
 import sys
 from pathlib import Path
 
-import numpy as np
-
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
@@ -54,7 +52,7 @@ def main() -> None:
     cases = {
         f"footprint, molaR's Tooth ({tooth.n_faces:,} faces)": (footprint(tooth), arguments.rounds),
         f"footprint, signdne_normal subdivided ({scan.n_faces:,} faces)": (footprint(scan), 1),
-        "RFI, molaR's Tooth (`rfi(mesh, \"alpha_hull\")`)": (
+        'RFI, molaR\'s Tooth (`rfi(mesh, "alpha_hull")`)': (
             lambda: rfi(tooth, "alpha_hull"),
             arguments.rounds,
         ),

@@ -143,3 +143,17 @@ def test_a_metrics_table_joined_to_its_sample_sheet(tmp_path):
     rows = list(csv.DictReader(open(out)))
     assert [r["trait"] for r in rows] == ["dne", "rfi", "opcr"]
     assert rows[0]["n_taxa"] == "6" and rows[0]["blomberg_k_p"] == "nan"
+
+
+def test_a_column_with_no_value_is_no_trait():
+    # `alpha_stop` (molaR's reason where its RFI stops) is empty where RFI has a value: a
+    # table read back has it as a column of NaN, which is not compared by default
+    import io
+
+    import pandas as pd
+
+    from dnekit.study.compare import numeric_traits
+
+    table = pd.read_csv(io.StringIO("file,genus,diet,rfi,alpha_stop\na,A,x,0.5,\nb,B,y,0.6,\n"))
+    assert pd.api.types.is_numeric_dtype(table["alpha_stop"])
+    assert numeric_traits(table, {"genus", "diet"}) == ["rfi"]

@@ -124,10 +124,12 @@ def read_trait_table(path, sheet=None) -> pd.DataFrame:
 
 
 def numeric_traits(table: pd.DataFrame, exclude) -> list[str]:
-    """The table's numeric columns other than the excluded: what is compared by default."""
+    """The table's numeric columns other than the excluded and those with no value at all
+    (a column of reasons, such as `alpha_stop`, left empty on every row, reads as NaN):
+    what is compared by default."""
     return [
         c for c in table.columns
-        if c not in exclude and pd.api.types.is_numeric_dtype(table[c])
+        if c not in exclude and pd.api.types.is_numeric_dtype(table[c]) and table[c].notna().any()
         and not pd.api.types.is_bool_dtype(table[c])
     ]  # fmt: skip
 
