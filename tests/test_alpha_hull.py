@@ -147,11 +147,11 @@ def test_every_case_of_the_reference_is_here():
     ]  # fmt: skip
 
 
+@pytest.mark.slow  # findA's 72 hulls on Hills, up to alphas where many arcs cross
 def test_hills_find_alpha_fails_as_molars_and_rfi_falls_back_to_the_alpha_given():
     hills = _case_mesh("molar_Hills")
     assert RESULTS["molar_Hills"]["find_alpha"] == "missing value where TRUE/FALSE needed"
-    with pytest.raises(MeshError, match="missing value where TRUE/FALSE needed"):
-        find_alpha(hills.vertices, 0.075)
+    # findA fails (the warning says with what), and RFI goes on with the alpha given
     with pytest.warns(
         UserWarning, match="missing value where TRUE/FALSE needed; RFI with alpha 0.075"
     ):

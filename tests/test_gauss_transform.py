@@ -59,6 +59,7 @@ def subdivided():
     return clean_mesh(loop_subdivided("signdne_normal.ply", 2))
 
 
+@pytest.mark.slow  # three engines on 64,000 vertices: half a minute
 def test_auto_takes_the_transform_for_wide_bandwidths_on_a_subdivided_mesh(subdivided):
     """At 64,000 vertices the model gives the wide bandwidths to the transform; auto's
     values are the transform's for those and the direct engine's (bit for bit) for the
