@@ -109,6 +109,11 @@ def _check_mesh_case(name):
     footprint = alpha_hull_footprint(mesh.vertices, 0.075)
     why = {"": "", "zero-length arc": ALONE, "repeated end1": REPEATED_START}[values["stop"]]
     assert footprint.reason == (f"alpha adjustment required ({why})" if why else ""), name
+    wanted = values["find_alpha"]
+    if wanted[0].isdigit():  # findA goes on where RFI stops: the alpha it finds
+        assert find_alpha(mesh.vertices, 0.075) == float(wanted), name
+    else:  # Hills: its own (slow) test below
+        assert name.startswith("molar_Hills"), name
     if values["stop"]:
         with pytest.raises(
             MolarStop,
@@ -123,7 +128,6 @@ def _check_mesh_case(name):
     assert result.area_2d == float(values["area_2d"]), name
     assert result.rfi == pytest.approx(float(values["rfi"]), rel=1e-14, abs=0), name
     assert result.alpha_adjustment_needed == (values["alpha_warning"] == "TRUE"), name
-    assert find_alpha(mesh.vertices, 0.075) == float(values["find_alpha"]), name
 
 
 @pytest.mark.parametrize("name", FAST_CASES)
