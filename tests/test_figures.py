@@ -141,3 +141,12 @@ def test_a_face_of_kappa_zero_is_concave_as_molar_counts_it():
 
     parts = figures.dne_parts(Mesh(*grid(8)))
     assert parts["convex_area"] == 0 and parts["concave_area"] == pytest.approx(1.0, rel=1e-12)
+
+
+def test_no_footprint_is_drawn_where_molars_rfi_stops():
+    from dnekit import MeshError, load_mesh
+    from dnekit.inspection import figures
+
+    hills = load_mesh(data_mesh("molar_Hills.ply"), round_to_declared=True)
+    with pytest.raises(MeshError, match=r"molar_Hills.ply: molaR's RFI stops \(alpha adjustment"):
+        figures.footprint_data(hills)

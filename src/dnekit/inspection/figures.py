@@ -124,10 +124,17 @@ def dne_parts(mesh: Mesh) -> dict[str, float]:
 
 def footprint_data(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
     """`Check2D`: molaR's footprint triangles (k, 3, 2), each the centroid and an arc's two
-    ends, and the flattened vertices (n, 2), centred as molaR centres them."""
+    ends, and the flattened vertices (n, 2), centred as molaR centres them. Where molaR's
+    RFI stops there is no footprint to check (molaR's Check2D draws an RFI's result): a
+    MeshError with molaR's reason."""
+    from ..errors import MeshError
     from ..metrics.molar_footprint import alpha_hull_footprint
 
     footprint = alpha_hull_footprint(mesh.vertices)
+    if footprint.stops:
+        raise MeshError(
+            f"molaR's RFI stops ({footprint.reason}): it has no footprint to draw", mesh.path
+        )
     flat = mesh.vertices[:, :2] - mesh.vertices[:, :2].mean(axis=0)
     ends = footprint.arcs
     corners = np.where(ends[..., None] >= 0, flat[np.maximum(ends, 0)], 0.0)
