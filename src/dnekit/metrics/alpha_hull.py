@@ -9,18 +9,22 @@ those arcs are reproduced here step by step, as alphahull computes them:
    one triangle, and a far point beyond the edge stands for the missing one (`dummycoor`);
 2. `alpha_shape` (`ashape`): the alpha-extremes (every point with an empty circle larger
    than alpha through it) and the edges of the alpha shape;
-3. `complement` (`complement`): the open balls of radius alpha, or larger circumcircles,
-   and the half planes that make up the complement, each touching one edge on one side;
+3. the complement (alphahull's `complement`): the open balls of radius alpha, or larger
+   circumcircles, and the half planes beyond hull edges, each touching one edge on one side;
 4. the arcs (`ahull`): for each edge of the alpha shape with the complement on one side
-   only, its smallest ball there, oriented by which end the arc leaves; arcs whose circles
-   cross are cut there, which adds points after the given ones; then the arcs are chained
-   end to start, and alpha-extremes on no arc are appended as arcs from a point to itself.
+   only, its smallest ball there, oriented by which end the arc leaves (`_one_sided_arcs`);
+   arcs whose circles cross are cut there, which adds points after the given ones
+   (`dnekit.metrics.alpha_arcs`); then the arcs are chained end to start, and
+   alpha-extremes on no arc are appended as arcs from a point to itself.
 
-interp's S-hull triangulation, which alphahull calls, is replaced by scipy's Qhull: the
-two are the same triangles where no four points lie on one circle, and where they do, the
-choice of diagonal changes no arc (both triangles have one circumcircle). Otherwise the
-arithmetic is alphahull's and interp's, operation by operation (the C library's acos,
-atan, cos and sin, as R calls them), so that the decisions agree at near-ties too.
+interp's S-hull triangulation, which alphahull calls and which works in single precision,
+is replaced by Shewchuk's Triangle (libigl's, exact predicates) on the points rounded to
+single precision: the same triangles where no four points lie on one circle, and where
+they do, the choice of diagonal changes no arc (both triangles have one circumcircle).
+The order in which the two list their triangles differs; it orders the arcs, and where
+arcs cross it decides which cut comes first. Otherwise the arithmetic is alphahull's and
+interp's, operation by operation (the C library's acos, atan, cos and sin, as R calls
+them), so that the decisions agree at near-ties too.
 Indices here start at 0, where R's start at 1.
 """
 
@@ -43,7 +47,7 @@ class DelaunayEdges:
     first: np.ndarray  # (m, 2) circumcentre of the triangle that listed the edge first
     second: np.ndarray  # (m, 2) that of the triangle across, or the far point (hull edges)
     on_hull: np.ndarray  # (m,) bool: the edge has one triangle (alphahull's bp2)
-    left_out: np.ndarray  # points Qhull left out, within its precision of another point
+    left_out: np.ndarray  # points left out: within 1e-13 of the extent of another
 
 
 @dataclass(frozen=True)
@@ -67,7 +71,8 @@ def alpha_hull(points: np.ndarray, alpha: float) -> AlphaHull:
     ------
     MeshError
         Where alphahull stops with an error, with its reason: fewer than three points,
-        all on one line, two points the same to R's 15 digits, or one of its own failures.
+        all on one line, two points the same to R's 15 digits or in single precision, or
+        one of its own failures.
 
     Examples
     --------
