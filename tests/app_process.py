@@ -19,13 +19,15 @@ def free_port() -> int:
         return probe.getsockname()[1]
 
 
-def _ahead_of_the_suite() -> None:
+def _ahead_of_the_suite(pid: int) -> None:
     """The app's process a little ahead of the suite's other workers, which run beside it
     on the same cores (three on two): its answers are timed against its own work (its
-    workers give way to it, `nice` 10 below it), as on a machine that serves the app, not
-    against the unrelated tests. Root may raise a priority; others leave it as it is."""
+    workers, started later, give way to it, `nice` 10 below it), as on a machine that
+    serves the app, not against the unrelated tests. Root may raise a priority; others
+    leave it as it is. Set from outside once it runs (a preexec_fn is unsafe in a process
+    with threads)."""
     if os.geteuid() == 0:
-        os.nice(-5)
+        os.setpriority(os.PRIO_PROCESS, pid, -5)
 
 
 class App:
@@ -40,8 +42,8 @@ class App:
             + ["--settings", str(settings), *options],
             stdout=subprocess.PIPE,
             stderr=subprocess.STDOUT,
-            preexec_fn=_ahead_of_the_suite,
         )
+        _ahead_of_the_suite(self.process.pid)
         line = self.process.stdout.readline().decode()
         assert line.startswith(f"http://127.0.0.1:{self.port}/?token="), line
         self.url = line.strip()
