@@ -68,6 +68,22 @@ def _turned(vx: float, vy: float, angle: float) -> tuple[float, float]:
 
 
 NAMES = ("theta1", "theta2", "beta1", "beta2")
+# The orders of the four angles that alphahull's loop tests (its `order == c(...)`).
+ORDERS = {
+    "touch_before": ("beta1", "beta2", "theta1", "theta2"),
+    "inner": ("theta1", "beta1", "beta2", "theta2"),
+    "unclear_before": ("beta1", "theta1", "beta2", "theta2"),
+    "touch_after": ("theta1", "theta2", "beta1", "beta2"),
+    "unclear_after": ("theta1", "beta1", "theta2", "beta2"),
+}
+# Two arcs sharing an end, one starting where the other ends: (touching, overlapping,
+# unclear, and the two angles whose gap decides the unclear case).
+_SHARED_START = (
+    *(ORDERS[k] for k in ("touch_before", "inner", "unclear_before")),
+    "theta1",
+    "beta1",
+)
+_SHARED_END = (*(ORDERS[k] for k in ("touch_after", "inner", "unclear_after")), "theta2", "beta2")
 
 
 def _same_order(order: list[str], pattern: tuple[str, ...]) -> bool:
@@ -159,21 +175,9 @@ class CutArcs:
             )
         if sum(shared):
             if mine[0] == theirs[1]:
-                patterns = (
-                    ("beta1", "beta2", "theta1", "theta2"),
-                    ("theta1", "beta1", "beta2", "theta2"),
-                    ("beta1", "theta1", "beta2", "theta2"),
-                    "theta1",
-                    "beta1",
-                )
+                patterns = _SHARED_START
             elif mine[1] == theirs[0]:
-                patterns = (
-                    ("theta1", "theta2", "beta1", "beta2"),
-                    ("theta1", "beta1", "beta2", "theta2"),
-                    ("theta1", "beta1", "theta2", "beta2"),
-                    "theta2",
-                    "beta2",
-                )
+                patterns = _SHARED_END
             else:
                 return []
             case = _overlap_case(order, angles, patterns)
@@ -182,7 +186,7 @@ class CutArcs:
             if case == 2:
                 self._meet(watch, j, angles, from_x, at_start=mine[0] == theirs[1])
             return []
-        inner = ("theta1", "beta1", "beta2", "theta2")
+        inner = ORDERS["inner"]
         if not _same_order(order, inner):
             return []
         far = d - near
@@ -299,13 +303,8 @@ def chained(ends: np.ndarray) -> np.ndarray:
     return np.array(order, dtype=np.int64)
 
 
-_PATTERNS = {  # the orders of (theta1, theta2, beta1, beta2) alphahull tests, as ranks
-    "touch_before": (2, 3, 0, 1),  # beta1, beta2, theta1, theta2
-    "inner": (0, 2, 3, 1),  # theta1, beta1, beta2, theta2
-    "unclear_before": (2, 0, 3, 1),  # beta1, theta1, beta2, theta2
-    "touch_after": (0, 1, 2, 3),  # theta1, theta2, beta1, beta2
-    "unclear_after": (0, 2, 1, 3),  # theta1, beta1, theta2, beta2
-}
+# ORDERS as positions in NAMES, for np.argsort's rows
+_PATTERNS = {name: tuple(NAMES.index(n) for n in order) for name, order in ORDERS.items()}
 
 
 def _orders(theta, from_x, toward_x, toward_y, spread):
