@@ -538,8 +538,14 @@ def test_sigterm_during_a_show_stops_the_app_at_once_and_leaves_nothing(tmp_path
     assert "Traceback" not in log, log[-3000:]
     assert not root.exists()
 
+    def running(child) -> bool:
+        try:
+            return child.status() != psutil.STATUS_ZOMBIE
+        except psutil.NoSuchProcess:  # reaped while looked at
+            return False
+
     def alive():
-        return [c for c in children if c.is_running() and c.status() != psutil.STATUS_ZOMBIE]
+        return [c for c in children if running(c)]
 
     deadline = time.monotonic() + 2.0  # the workers, killed by the app, are gone too
     while alive() and time.monotonic() < deadline:

@@ -33,14 +33,19 @@ TEETH = ["molar_Tooth.ply", "signdne_low.ply", "Cercocebus_atys_89373.ply"]
 
 
 def workers_of(pid: int) -> list[int]:
-    """The app's measuring worker processes (multiprocessing's spawned children)."""
+    """The app's measuring worker processes (multiprocessing's spawned children) that still
+    run: one that has ended but is not yet reaped (a zombie, whose command line can no longer
+    be read) or that ends while it is looked at is no worker."""
     import psutil
 
-    return [
-        child.pid
-        for child in psutil.Process(pid).children(recursive=True)
-        if "spawn_main" in " ".join(child.cmdline())
-    ]
+    running = []
+    for child in psutil.Process(pid).children(recursive=True):
+        try:
+            if child.status() != psutil.STATUS_ZOMBIE and "spawn_main" in " ".join(child.cmdline()):
+                running.append(child.pid)
+        except (psutil.ZombieProcess, psutil.NoSuchProcess):
+            pass
+    return running
 
 
 def open_page(browser, app):  # noqa: F811 (the fixture)
