@@ -20,6 +20,8 @@ OUTPUTS = (
     "look_progress",
     "view",
     "map_image",
+    "thickness_progress",
+    "thickness",
 )
 
 
@@ -165,6 +167,7 @@ def page_inputs(**chosen) -> dict:
         smooth_iterations=3,
         cut_plane="z=0",
         cut_keep="above",
+        thickness_method="closest",
         digits=6,
         long_columns=False,
         map_layer="dne",

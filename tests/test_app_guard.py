@@ -590,7 +590,7 @@ def test_a_name_of_255_bytes_is_measured_shown_and_downloaded(live):
         client.wait_for(lambda c: any(r["file"] == name for r in c.table("files")), 30, "added")
         measured_and_shown(client, name, timeout=120)
         client.wait_for(lambda c: c.values.get("map_image"), 120, "the map")
-        assert "views/f1.html" in client.text("view")  # the server's key, not the name
+        assert "views/f1-r1.html" in client.text("view")  # the server's key and run, not the name
         status, headers, png = client.download("download_map_png")
         assert status == 200 and png[:8] == b"\x89PNG\r\n\x1a\n"
         given = unquote(headers["content-disposition"].split("''", 1)[1])

@@ -166,6 +166,8 @@ def test_a_prepared_copys_name_fits_in_255_bytes():
         ({"max_file_mb": 0.0}, "^the limits must be positive numbers, a file's no larger than "
          "a session's: max_file_mb 0, max_session_mb 2000$"),
         ({"max_session_mb": float("inf"), "max_file_mb": 1.0}, "max_session_mb inf$"),
+        ({"thickness_method": "calipers"}, "^the thickness is measured to the closest point or "
+         "along the normal \\(ray\\), not 'calipers'$"),
     ],
 )  # fmt: skip
 def test_each_bad_setting_is_said_exactly(change, reason):
@@ -287,3 +289,65 @@ def test_a_worker_passes_on_the_warnings_of_a_file_that_then_fails(tmp_path, mon
         "t.ply: cannot be measured",
         ["a warning before the failure"],
     )
+
+
+PONGO = ("doolkit_Pongo_pygmaeus_SMF-1117_EM_50k.ply", "doolkit_Pongo_pygmaeus_SMF-1117_DE_50k.ply")
+
+
+@pytest.mark.parametrize(
+    "settings",
+    [
+        app_runs.AppSettings(metrics=("dne",), orient="none"),
+        pytest.param(
+            app_runs.AppSettings(
+                metrics=("dne", "opcr"),
+                prepare="decimate",
+                prepare_faces=20_000,
+                thickness_method="ray",
+            ),
+            marks=pytest.mark.slow,  # two 50,000-face surfaces decimated, then again
+        ),  # fmt: skip
+    ],
+    ids=["as-given", "decimated-ray"],
+)
+def test_the_recorded_commands_reproduce_the_thickness_of_paired_files(settings, tmp_path):
+    """A file paired with its enamel-dentine junction: its thickness row (on the measured
+    copies) is `dnekit thickness`'s, doolkit's oedist as given; the recorded commands make
+    both tables byte for byte; a pair whose junction failed is said, not measured."""
+    from pathlib import Path
+
+    doolkit = Path(__file__).parent / "data" / "doolkit"
+    made, again = tmp_path / "made", tmp_path / "again"
+    for folder in (made, again):
+        folder.mkdir()
+        for name in PONGO:
+            shutil.copy(doolkit / name, folder / name)
+        shutil.copy(data_mesh("signdne_low.ply"), folder / "signdne_low.ply")
+    names = [*PONGO, "signdne_low.ply"]
+    outcomes = [app_runs.measure_file(str(made), name, asdict(settings)) for name in names]
+    rows = [outcome[1] for outcome in outcomes if outcome[0] == "ok"]
+    kind, row, _ = app_runs.measure_pair(str(made), *PONGO, asdict(settings))
+    assert kind == "ok", row
+    assert row["oes"] == app_runs.measured_name(settings, PONGO[0])
+    if (
+        settings.prepare == "none"
+    ):  # doolkit 1.42.2's oedist (tests/data/networks), Morpho in single precision
+        assert row["n_faces"] == 30974 and row["method"] == "closest"
+        assert float(row["thickness_mean"]) == pytest.approx(1.1676441885867548, rel=1e-6)
+        assert float(row["thickness_max"]) == pytest.approx(1.7699981530507405, rel=1e-6)
+    else:
+        assert row["n_faces"] == 20_000 and row["method"] == "ray"
+        # signdne_low (1,999 faces) cannot be decimated to 20,000: a pair with it fails.
+        kind, why, _ = app_runs.measure_pair(
+            str(made), PONGO[0], "signdne_low.ply", asdict(settings)
+        )
+        assert kind == "error" and "signdne_low.ply" in why
+    pairs = [PONGO]
+    commands = app_runs.commands(settings, names, pairs)
+    assert commands[-1].startswith("dnekit metrics") and "dnekit thickness" in commands[-2]
+    assert run_commands(again, commands) == batch.csv_bytes(batch.spreadsheet_safe(rows))
+    thickness_table = (again / app_runs.THICKNESS_TABLE).read_bytes()
+    assert thickness_table == batch.csv_bytes(batch.spreadsheet_safe([row]))
+    record = app_runs.run_record(settings, made, names, {}, pairs=pairs)
+    assert record["pairs"] == [{"oes": PONGO[0], "edj": PONGO[1]}]
+    assert record["commands"] == commands and record["command"] == commands[-1]

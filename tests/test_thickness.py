@@ -161,3 +161,49 @@ def test_the_thickness_tables_are_distinct_files_and_none_is_an_input(tmp_path, 
         out.unlink(missing_ok=True)
         assert main(["thickness", str(OES), str(EDJ), "-o", str(out), *extra]) == 1
         assert said in capsys.readouterr().err and not out.exists()
+
+
+def test_the_thickness_command_takes_pairs_one_row_each_and_keeps_going(tmp_path, capsys):
+    """`dnekit thickness OES EDJ [OES EDJ ...]`: one row a pair, each the row of that pair
+    alone; an odd number of files is refused; a bad pair stops the command (nothing
+    written), or with --keep-going is said and the others written (exit status 1)."""
+    from dnekit.mesh.formats import save_ply
+
+    rng = np.random.default_rng(5)
+    turn, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    files = []
+    for k, shell in enumerate((bumpy_shell(), bumpy_shell(turn))):
+        for surface, mesh in zip(("oes", "edj"), shell, strict=True):
+            files.append(tmp_path / f"{surface}{k}.ply")
+            save_ply(files[-1], mesh)
+    both, alone = tmp_path / "both.csv", tmp_path / "alone.csv"
+    assert main(["thickness", *map(str, files), "-o", str(both)]) == 0
+    rows = list(csv.DictReader(both.open()))
+    assert [(r["oes"], r["edj"]) for r in rows] == [(str(files[0]), str(files[1])),
+                                                    (str(files[2]), str(files[3]))]  # fmt: skip
+    for k, row in enumerate(rows):
+        assert main(["thickness", str(files[2 * k]), str(files[2 * k + 1]), "-o", str(alone)]) == 0
+        assert list(csv.DictReader(alone.open())) == [row]
+    # (the surfaces read as doolkit reads them, Rvcg, in single precision)
+    heights = bumpy_shell()[0].vertices[:, 2]
+    assert float(rows[0]["thickness_max"]) == pytest.approx(
+        heights[bumpy_shell()[0].faces].mean(axis=1).max(), rel=1e-6
+    )
+    capsys.readouterr()
+    out = tmp_path / "out.csv"
+    assert main(["thickness", *map(str, files[:3]), "-o", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert "pairs of surfaces" in err and "3 files given" in err and str(files[2]) in err
+    far = tmp_path / "far.ply"
+    edj = bumpy_shell()[1]
+    save_ply(far, Mesh(edj.vertices + 1000.0, edj.faces))
+    bad = [str(files[0]), str(far), *map(str, files[2:])]
+    assert main(["thickness", *bad, "-o", str(out)]) == 1 and not out.exists()
+    assert "do not overlap" in capsys.readouterr().err
+    assert main(["thickness", *bad, "-o", str(out), "--keep-going"]) == 1
+    assert "do not overlap" in capsys.readouterr().err
+    assert list(csv.DictReader(out.open())) == rows[1:]
+    out.unlink()
+    two = ["thickness", *map(str, files), "-o", str(out), "--per-face", str(tmp_path / "f.csv")]
+    assert main(two) == 1 and "tables of one pair" in capsys.readouterr().err
+    assert not out.exists()

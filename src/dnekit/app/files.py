@@ -6,14 +6,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..errors import DnekitError
+from ..errors import DnekitError, ParameterError
 from . import jobs as app_jobs
 from . import runs as app_runs
 from .page import GROUP_COLUMNS, MESH_SUFFIXES
 from .session import Run, Session, outcome_of, status
 from .uploads import Refused, clean_name, clean_or_given, stored_name
 
-CHECK_SHOWN = ("file", "group", "measurable", "problem", "warnings", "vertices", "faces")
+CHECK_SHOWN = ("file", "group", "edj", "measurable", "problem", "warnings", "vertices", "faces")
 SMALL_FILE_BYTES = 1_000_000  # a run record or a sample sheet is read by the server itself
 MAX_GROUP_TEXT = 100
 
@@ -115,8 +115,9 @@ def take_checks(state: Session) -> bool:
 
 def groups_from_sheet(state: Session, info, column: str) -> None:
     """Each added file's group from a sample sheet (specimen_id, path, genus, diet): the
-    row whose path ends in the file's name (or whose specimen_id is its stem)."""
-    from ..study.sheet import read_sample_sheet
+    row whose path ends in the file's name (or whose specimen_id is its stem); and its
+    enamel-dentine junction, the added file its row's `edj_path` names."""
+    from ..study.sheet import PAIRED, read_sample_sheet
 
     if info is None:
         return
@@ -148,21 +149,41 @@ def groups_from_sheet(state: Session, info, column: str) -> None:
     rows_by_id = {s: k for k, s in enumerate(sheet.specimen_id)}
     groups, matched = dict(state.groups.get()), 0
     rows = dict(state.sheet_rows.get())
+    pairs = dict(state.pairs.get())
     for name in state.added.get():
-        given = state.given.get(name, name)
-        found = by_name.get(given, by_id.get(Path(given).stem))
+        as_given = state.given.get(name, name)
+        found = by_name.get(as_given, by_id.get(Path(as_given).stem))
         if found is not None:
             groups[name], matched = str(found), matched + 1
-        k = rows_by_name.get(given, rows_by_id.get(Path(given).stem))
+        k = rows_by_name.get(as_given, rows_by_id.get(Path(as_given).stem))
         if k is not None:  # the sheet's other columns (the taxa of a comparison with a tree)
             rows[name] = {c: str(sheet[c].iloc[k]) for c in ("genus", "diet")}
+        junction = sheet_junction(state, sheet, k)
+        if junction is not None:
+            try:
+                pairs = paired(pairs, state.added.get(), name, junction)
+            except ParameterError as error:
+                state.say(f"Not paired: {name} with {junction} ({error}).")
     state.groups.set(groups)
     state.sheet_rows.set(rows)
+    state.pairs.set(pairs)
     total = len(state.added.get())
     state.say(
         f"Groups ({column}) from the sample sheet {given}: {matched} of {total} files matched."
+        + (f" {len(pairs)} paired with their EDJ ({PAIRED})." if pairs else "")
     )
     state.bump()
+
+
+def sheet_junction(state: Session, sheet, k: int | None) -> str | None:
+    """The added file that row `k` of a sample sheet names as its specimen's enamel-dentine
+    junction (its `edj_path` ends in the file's name), or None."""
+    from ..study.sheet import PAIRED
+
+    if k is None or PAIRED not in sheet.columns or not sheet[PAIRED].iloc[k]:
+        return None
+    wanted = Path(str(sheet[PAIRED].iloc[k]).replace("\\", "/")).name
+    return next((n for n in state.added.get() if state.given.get(n, n) == wanted), None)
 
 
 def files_table(state: Session):
@@ -175,6 +196,7 @@ def files_table(state: Session):
             **{c: found[n].get(c, "") for c in CHECK_SHOWN},
             "file": n,
             "group": groups.get(n, ""),
+            "edj": shown_junction(state, n),
             "status": status(current, n),
         }
         for n in state.added.get()
@@ -187,23 +209,57 @@ def files_table(state: Session):
     return pd.DataFrame(rows, columns=[*CHECK_SHOWN, "status"])
 
 
+def shown_junction(state: Session, name: str) -> str:
+    """The files' grid's `edj` cell: the file's enamel-dentine junction, or which file's
+    junction it is."""
+    pairs = state.pairs.get()
+    if name in pairs:
+        return pairs[name]
+    return next((f"(the EDJ of {o})" for o, e in pairs.items() if e == name), "")
+
+
 def typed_group(state: Session, patch) -> str:
-    """A group typed in the files' table: the group cell of an added file only."""
+    """A value typed in the files' table: an added file's group, or the name of the added
+    file that is its enamel-dentine junction (empty: none)."""
     from shiny.types import SafeException
 
     names = [n for n in state.added.get() if n in state.checks.get()]
     row, column, value = patch.get("row_index"), patch.get("column_index"), patch.get("value")
-    if (
-        column != CHECK_SHOWN.index("group")
-        or not isinstance(row, int)
-        or not 0 <= row < len(names)
-    ):
-        raise SafeException("only an added file's group can be typed")
+    editable = (CHECK_SHOWN.index("group"), CHECK_SHOWN.index("edj"))
+    if column not in editable or not isinstance(row, int) or not 0 <= row < len(names):
+        raise SafeException("only an added file's group or EDJ can be typed")
     text = str(value).strip()
     if len(text) > MAX_GROUP_TEXT or any(ord(c) < 32 for c in text):
         raise SafeException(f"a group is at most {MAX_GROUP_TEXT} characters of text")
+    if column == CHECK_SHOWN.index("edj"):
+        try:
+            state.pairs.set(paired(state.pairs.get(), names, names[row], text))
+        except ParameterError as error:
+            raise SafeException(str(error)) from None
+        state.bump()
+        return shown_junction(state, names[row])
     state.groups.set({**state.groups.get(), names[row]: text})
     return text
+
+
+def paired(pairs: dict[str, str], names: list[str], oes: str, edj: str) -> dict[str, str]:
+    """The pairs with `oes`'s enamel-dentine junction set to the added file `edj` (none for
+    ""), or ParameterError: a file is one pair's outer surface or one's junction, not both."""
+    pairs = dict(pairs)
+    if not edj:
+        pairs.pop(oes, None)
+        return pairs
+    if edj not in names:
+        raise ParameterError(f"no added file is named {edj!r}: type an added file's name")
+    holder = next((o for o, e in pairs.items() if e == oes), None)
+    if holder is not None:
+        raise ParameterError(f"{oes} is the EDJ of {holder}: a junction has no EDJ of its own")
+    if edj == oes:
+        raise ParameterError("a file is not its own EDJ")
+    if edj in pairs or any(e == edj and o != oes for o, e in pairs.items()):
+        raise ParameterError(f"{edj} is already another file's EDJ or has an EDJ of its own")
+    pairs[oes] = edj
+    return pairs
 
 
 def measured_groups(state: Session, current: Run) -> dict[str, str]:

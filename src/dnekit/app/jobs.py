@@ -81,9 +81,19 @@ def view(folder: str, name: str, key: str, settings: dict) -> dict:
     return {"view": f"views/{key}.html", "note": note}
 
 
-def draw_map(folder: str, name: str, key: str, layer: str, settings: dict, suffix: str, dpi: int):
+def draw_map(
+    folder: str,
+    name: str,
+    key: str,
+    layer: str,
+    settings: dict,
+    suffix: str,
+    dpi: int,
+    edj: str | None = None,
+):
     """The still map of one layer (`dnekit map`) as ``maps/KEY.LAYER.DPI.SUFFIX``, drawn
-    once and kept."""
+    once and kept; the thickness layer's over the stored enamel-dentine junction `edj`
+    (`dnekit map --edj`, with the app's thickness method)."""
     from ..commands.options import available_cores
     from ..inspection.maps import map_of
     from ..presets import SPECIMEN_FIGURES
@@ -96,6 +106,11 @@ def draw_map(folder: str, name: str, key: str, layer: str, settings: dict, suffi
     elif not target.is_file():
         target.parent.mkdir(exist_ok=True)
         mesh, _ = shown_mesh(root, name, key)
+        junction = {}
+        if edj is not None:
+            from ..mesh.formats import load_mesh
+
+            junction = {"edj": load_mesh(root / edj), "ray": settings["thickness_method"] == "ray"}
         map_of(
             mesh,
             layer,
@@ -105,6 +120,7 @@ def draw_map(folder: str, name: str, key: str, layer: str, settings: dict, suffi
             settings["distance"],
             available_cores(),
             dpi=dpi,
+            **junction,
         )
     return f"maps/{key}.{layer}.{dpi}{suffix}"
 

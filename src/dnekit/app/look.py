@@ -7,6 +7,7 @@ from dataclasses import asdict
 from pathlib import Path
 
 from ..errors import ParameterError
+from ..presets import PAIRED_LAYERS
 from . import jobs as app_jobs
 from . import runs as app_runs
 from .files import measured_groups
@@ -25,7 +26,7 @@ def offered_files(state: Session) -> dict[str, str]:
 def look(state: Session, input, output) -> None:
     from shiny import reactive, render, ui
 
-    from ..presets import LOOK_CHOICES
+    from .page import LOOK_OFFERED
 
     offer_choices(state, "look_file", lambda: list(offered_files(state)))
 
@@ -37,8 +38,14 @@ def look(state: Session, input, output) -> None:
         if not offered:
             state.say("Not shown: measure the files first, then choose one.")
             return
-        if name not in offered or layer not in LOOK_CHOICES:
+        if name not in offered or layer not in LOOK_OFFERED:
             state.say("Not shown: choose a specimen and a map among those offered.")
+            return
+        if layer in PAIRED_LAYERS and junction_of(state, offered[name]) is None:
+            state.say(
+                f"Not shown: the {layer} map is of a file measured with its enamel-dentine "
+                "junction (its edj cell in the files' table, or the sample sheet's edj_path)."
+            )
             return
         start_look(state, name, offered[name], layer)
 
@@ -95,8 +102,16 @@ def offer_choices(state: Session, select: str, choices) -> None:
 
 
 def measured_key(state: Session, measured: str, stored: str) -> str:
-    """The key of a measured file's derived files: its own, with a mark for a prepared copy."""
-    return state.keys[stored] + ("p" if measured != stored else "")
+    """The key of a measured file's derived files: its own, with a mark for a prepared copy,
+    and the run's number (another run's settings, preparation or pair draw other maps)."""
+    return state.keys[stored] + ("p" if measured != stored else "") + f"-r{state.runs}"
+
+
+def junction_of(state: Session, stored: str) -> str | None:
+    """The measured enamel-dentine junction of a file of the current run, or None."""
+    current = state.run.get()
+    found = dict(current.pairs).get(stored) if current is not None else None
+    return None if found is None else app_runs.measured_name(current.settings, found)
 
 
 def start_look(state: Session, measured: str, stored: str, layer: str) -> None:
@@ -106,7 +121,7 @@ def start_look(state: Session, measured: str, stored: str, layer: str) -> None:
     workers.cancel(state.look.get("jobs", {}).values())
     key = measured_key(state, measured, stored)
     state.look = {"name": measured, "stored": stored, "layer": layer, "key": key}
-    state.look["settings"] = settings
+    state.look["settings"], state.look["edj"] = settings, junction_of(state, stored)
     view_job = workers.submit(state.id, app_jobs.view, str(state.folder), measured, key, settings)
     state.look["jobs"] = {"3D view": view_job}
     state.bump()
@@ -124,6 +139,7 @@ def submit_map(state: Session, suffix: str, dpi: int):
         look["settings"],
         suffix,
         dpi,
+        look["edj"] if look["layer"] in PAIRED_LAYERS else None,
     )
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from ..mesh.distances import DISTANCES
 from ..metrics.registry import METRICS
-from ..presets import LOOK_CHOICES, ORIENTATIONS, SMOOTHING_METHODS
+from ..presets import LOOK_CHOICES, ORIENTATIONS, PAIRED_LAYERS, SMOOTHING_METHODS
 from . import runs as app_runs
 from .jobs import PLOT_KINDS
 
@@ -15,6 +15,15 @@ GROUP_COLUMNS = ("diet", "genus")
 TREE_SUFFIXES = (".nwk", ".newick", ".tre", ".tree", ".treefile", ".nex", ".nexus", ".txt")
 TAXON_COLUMNS = ("genus",)  # the sample sheet's column of a comparison's taxa
 DEFAULT_DIGITS = 6
+# The Look's maps and figures: those of one surface, and those of a file paired with its EDJ.
+LOOK_OFFERED = {
+    **LOOK_CHOICES,
+    **{layer: f"{layer} (a file paired with its EDJ)" for layer in PAIRED_LAYERS},
+}
+THICKNESS_METHODS = {
+    "closest": "to the closest point of the EDJ",
+    "ray": "along each vertex's normal (ray)",
+}
 
 
 def families() -> dict[str, list[str]]:
@@ -86,6 +95,12 @@ def _sidebar(settings: app_runs.AppSettings):
             {"above": "above", "below": "below"},
             selected=settings.cut_keep,
         ),
+        ui.input_select(
+            "thickness_method",
+            "enamel thickness of paired files",
+            THICKNESS_METHODS,
+            selected=settings.thickness_method,
+        ),
         ui.input_action_button("run", "Measure", class_="btn-primary"),
         ui.input_action_button("cancel", "Cancel"),
         ui.input_action_button("save_settings", "Save settings"),
@@ -127,7 +142,28 @@ def _results():
             ui.download_button("download_plot_svg", "Plot (SVG)"),
             class_="d-flex gap-2",
         ),
+        *_thickness(),
         *_phylogeny(),
+    ]
+
+
+def _thickness():
+    """The enamel thickness of paired files (`dnekit thickness`)."""
+    from shiny import ui
+
+    return [
+        ui.h4("Enamel thickness of paired files"),
+        ui.p(
+            "An outer enamel surface and its enamel-dentine junction, both added: type the "
+            "junction's file name in the surface's edj cell, or add a sample sheet with an "
+            "edj_path column. Each pair is measured as doolkit's oedist measures it, after "
+            "both files (their prepared copies, if a preparation is chosen); both surfaces' "
+            "metrics are rows of the results.",
+            class_="text-muted small",
+        ),
+        ui.output_text("thickness_progress"),
+        ui.output_data_frame("thickness"),
+        ui.div(ui.download_button("download_thickness_csv", "Thickness (CSV)"), class_="d-flex"),
     ]
 
 
@@ -173,7 +209,8 @@ def page(settings: app_runs.AppSettings):
         ui.output_ui("message"),
         ui.h4("Files"),
         ui.p(
-            "Type a file's group in its group cell (double-click it), or add a sample sheet.",
+            "Type a file's group in its group cell (double-click it), and the file name of its "
+            "enamel-dentine junction in its edj cell, or add a sample sheet.",
             class_="text-muted small",
         ),
         ui.output_data_frame("files"),
@@ -181,7 +218,7 @@ def page(settings: app_runs.AppSettings):
         ui.h4("Look: what each metric counted"),
         ui.div(
             ui.input_select("look_file", "Specimen", []),
-            ui.input_select("map_layer", "Map or figure", LOOK_CHOICES),
+            ui.input_select("map_layer", "Map or figure", LOOK_OFFERED),
             ui.input_action_button("look", "Show"),
             class_="d-flex gap-3 align-items-end",
         ),

@@ -27,6 +27,9 @@ from ..presets import PAPER_BANDWIDTH
 # exact is dnekit's own footprint for RFI, the other metrics then molaR's.
 CONVENTIONS = ("molar", "morphotester", "doolkit", "exact")
 PREPARATIONS = ("none", "decimate", "smooth", "cut")
+# doolkit's oedist: the closest point of the enamel-dentine junction, or along the normal.
+THICKNESS_METHODS = ("closest", "ray")
+THICKNESS_TABLE = "dnekit-thickness.csv"
 PREPARED_FOLDER = "prepared"
 SETTINGS_VERSION = 1
 TOKEN_KEY = "token"
@@ -52,6 +55,8 @@ class AppSettings:
     smooth_iterations: int = 3
     cut_plane: str = "z=0"
     cut_keep: str = "above"
+    # The enamel thickness of a file paired with its enamel-dentine junction.
+    thickness_method: str = "closest"
     max_file_mb: float = 200.0
     # Every file of one session (meshes, prepared copies, views, maps) together.
     max_session_mb: float = 2000.0
@@ -84,6 +89,11 @@ class AppSettings:
         parse_plane(self.cut_plane)  # a ParameterError saying how a plane is written
         if self.cut_keep not in ("above", "below"):
             raise ParameterError(f"a cut keeps the side above or below, not {self.cut_keep!r}")
+        if self.thickness_method not in THICKNESS_METHODS:
+            raise ParameterError(
+                f"the thickness is measured to the closest point or along the normal (ray), "
+                f"not {self.thickness_method!r}"
+            )
         if not (0 < self.max_file_mb <= self.max_session_mb < float("inf")):
             raise ParameterError(
                 "the limits must be positive numbers, a file's no larger than a session's: "
@@ -225,15 +235,29 @@ def preparation_arguments(settings: AppSettings, name: str) -> list[str]:
     ]
 
 
-def commands(settings: AppSettings, names: list[str]) -> list[str]:
-    """The commands that reproduce the app's table byte for byte, run one after the other
+def thickness_arguments(settings: AppSettings, pairs: list[tuple[str, str]]) -> list[str]:
+    """The `dnekit thickness` command (without its program name) of the paired files
+    (outer enamel surface, enamel-dentine junction), on their measured copies."""
+    ray = ["--ray"] if settings.thickness_method == "ray" else []
+    measured = [measured_name(settings, name) for pair in pairs for name in pair]
+    words = ["thickness", *ray, "--keep-going", SPREADSHEET_SAFE, "--output", THICKNESS_TABLE]
+    return [*words, "--", *measured]
+
+
+def commands(
+    settings: AppSettings, names: list[str], pairs: list[tuple[str, str]] = ()
+) -> list[str]:
+    """The commands that reproduce the app's tables byte for byte, run one after the other
     in the folder that holds the meshes under these names: each mesh's preparation, if one
-    was chosen, then `dnekit metrics` (the last)."""
+    was chosen, the enamel thickness of the paired files (outer enamel surface, enamel-
+    dentine junction), if any, then `dnekit metrics` (the last)."""
     prepared = (
         []
         if settings.prepare == "none"
         else [shlex.join(["dnekit", *preparation_arguments(settings, name)]) for name in names]
     )
+    if pairs:
+        prepared.append(shlex.join(["dnekit", *thickness_arguments(settings, list(pairs))]))
     words = ["dnekit", "metrics", *metric_arguments(settings), "--keep-going", SPREADSHEET_SAFE]
     measured = [measured_name(settings, name) for name in names]
     return [*prepared, shlex.join([*words, "--output", "dnekit-metrics.csv", "--", *measured])]
@@ -252,14 +276,22 @@ def run_record(
     digests: dict | None = None,
     groups: dict | None = None,
     given_names: dict | None = None,
+    pairs: list[tuple[str, str]] = (),
+    thickness_failures: dict | None = None,
 ) -> dict:
     """The batch layer's run record (`dnekit.commands.batch.run_record`) of a table of the
     app: every setting, and the commands that reproduce it in the folder that holds the meshes; with
-    the SHA-256 the app already has (`digests`), each file's group, and the name a file was
-    given where the app kept it under another (a second file of one name)."""
+    the SHA-256 the app already has (`digests`), each file's group, the name a file was
+    given where the app kept it under another (a second file of one name), and the paired
+    files whose enamel thickness was measured (with the pairs that failed and why)."""
     from ..commands.batch import run_record as record
 
-    made = record(names, failures, asdict(settings), commands(settings, names), folder, digests)
+    made = record(
+        names, failures, asdict(settings), commands(settings, names, pairs), folder, digests
+    )
+    if pairs:
+        made["pairs"] = [{"oes": oes, "edj": edj} for oes, edj in pairs]
+        made["thickness_failed"] = dict(thickness_failures or {})
     for mesh in made["meshes"]:
         if groups and groups.get(mesh["file"]):
             mesh["group"] = groups[mesh["file"]]
@@ -284,6 +316,24 @@ def measure_file(folder: str, name: str, settings: dict) -> tuple[str, object, l
             if chosen.prepare != "none":
                 _prepare(chosen, name)
             row = batch.metrics_row(metrics, parsed, measured_name(chosen, name))
+        except DnekitError as error:
+            return "error", str(error), [str(w.message) for w in caught]
+    return "ok", row, [str(w.message) for w in caught]
+
+
+def measure_pair(folder: str, oes: str, edj: str, settings: dict) -> tuple[str, object, list[str]]:
+    """The enamel thickness row of one pair (`dnekit thickness`) in a worker process, on
+    the files as they were measured (their prepared copies, if a preparation was chosen):
+    ("ok", row, warnings) or ("error", the one-line reason, warnings)."""
+    from ..commands import batch
+
+    os.chdir(folder)
+    chosen = AppSettings(**settings)
+    ray = chosen.thickness_method == "ray"
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            row = batch.thickness_row(measured_name(chosen, oes), measured_name(chosen, edj), ray)
         except DnekitError as error:
             return "error", str(error), [str(w.message) for w in caught]
     return "ok", row, [str(w.message) for w in caught]

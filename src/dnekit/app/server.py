@@ -25,8 +25,9 @@ from .files import (
 )
 from .look import look, plot_by_group, take_look
 from .page import families, family_id
+from .paired import paired_section
 from .phylogeny import phylogeny
-from .session import POLL_SECONDS, Run, Session, finished
+from .session import POLL_SECONDS, Session, finished
 from .uploads import Refused, clean_name
 
 
@@ -43,6 +44,7 @@ def server_for(context):
         export(state, input, output)
         plot_by_group(state, input, output)
         phylogeny(state, input, output)
+        paired_section(state, input, output)
         poll(state)
 
     return server
@@ -97,6 +99,7 @@ def chosen_settings(state: Session, input) -> app_runs.AppSettings:
             smooth_iterations=int(input.smooth_iterations() or 0),
             cut_plane=str(input.cut_plane()),
             cut_keep=input.cut_keep(),
+            thickness_method=input.thickness_method(),
             max_file_mb=state.context.file_limit_mb(),
             max_session_mb=max(saved.max_session_mb, state.context.file_limit_mb()),
         ).checked()
@@ -127,9 +130,7 @@ def measure(state: Session, input, output) -> None:
         if not state.added.get():
             state.say("Not measured: add meshes first.")
             return
-        state.run.set(
-            Run(state.context.workers, state.id, state.folder, state.added.get(), settings)
-        )
+        state.run.set(state.new_run(settings))
         state.bump()
 
     @reactive.effect
@@ -170,7 +171,7 @@ def show(state: Session, input, output) -> None:
         current = state.run.get()
         if current is None:
             return "Nothing measured yet."
-        done, total = len(current.outcomes), len(current.names)
+        done, total = current.measured(), len(current.names)
         if current.cancelled:
             return f"Cancelled: {done - len(current.failures())} of {total} files measured."
         if current.pending:
@@ -219,6 +220,7 @@ def apply_settings(settings: app_runs.AppSettings) -> None:
     ui.update_numeric("smooth_iterations", value=settings.smooth_iterations)
     ui.update_text("cut_plane", value=settings.cut_plane)
     ui.update_select("cut_keep", selected=settings.cut_keep)
+    ui.update_select("thickness_method", selected=settings.thickness_method)
 
 
 def keep_settings(state: Session, input) -> None:
@@ -290,5 +292,7 @@ def export(state: Session, input, output) -> None:
             digests=state.digests,
             groups=state.groups.get(),
             given_names=state.given,
+            pairs=current.pairs,
+            thickness_failures=current.thickness_failures(),
         )
         yield batch.record_bytes(record)

@@ -14,6 +14,8 @@ from . import runs as app_runs
 from .uploads import NAME_MAX_BYTES, SessionUploads
 
 POLL_SECONDS = 0.25
+# What a session's jobs draw from its measured files (`dnekit.app.jobs`), a run's own.
+DERIVED_FOLDERS = ("views", "maps", "shown")
 
 
 def outcome_of(future) -> tuple:
@@ -31,39 +33,76 @@ def outcome_of(future) -> tuple:
 
 
 class Run:
-    """One measurement of the added files, a job per file in the app's workers."""
+    """One measurement of the added files, a job per file in the app's workers, and the
+    enamel thickness of each pair of them (an outer enamel surface and its enamel-dentine
+    junction), a job started once both files are measured (it reads their measured copies).
+    A file's job is pending under its name, a pair's under ("thickness", its OES)."""
 
-    def __init__(self, workers, owner: str, folder: Path, names: list[str], settings):
+    def __init__(self, workers, owner: str, folder: Path, names: list[str], settings, pairs=None):
         self.names, self.settings, self.workers = list(names), settings, workers
+        self.owner, self.folder = owner, folder
+        self.pairs = [(o, e) for o, e in (pairs or {}).items() if o in names and e in names]
         self.pending = {
             name: workers.submit(owner, app_runs.measure_file, str(folder), name, asdict(settings))
             for name in names
         }
-        self.outcomes: dict[str, tuple] = {}
+        self.waiting = list(self.pairs)  # pairs whose files are still being measured
+        self.outcomes: dict = {}
         self.cancelled = False
 
     def collect(self) -> bool:
-        """Take the finished files' outcomes; True when one came in."""
+        """Take the finished jobs' outcomes, and start the pairs whose files are measured;
+        True when one came in."""
         came = False
-        for name, future in list(self.pending.items()):
+        for key, future in list(self.pending.items()):
             if future.done():
                 kind, value = outcome_of(future)
-                self.outcomes[name] = value if kind == "ok" else ("error", f"{name}: {value}", [])
-                del self.pending[name]
+                name = key if isinstance(key, str) else f"{key[1]} and its EDJ"
+                self.outcomes[key] = value if kind == "ok" else ("error", f"{name}: {value}", [])
+                del self.pending[key]
+                came = True
+        for oes, edj in list(self.waiting):
+            if oes in self.outcomes and edj in self.outcomes:
+                self.waiting.remove((oes, edj))
+                self._start_pair(oes, edj)
                 came = True
         return came
 
+    def _start_pair(self, oes: str, edj: str) -> None:
+        failed = [n for n in (oes, edj) if self.outcomes[n][0] != "ok"]
+        if failed:
+            why = f"{oes} and its EDJ {edj}: not measured, {failed[0]} was not"
+            self.outcomes[("thickness", oes)] = ("error", why, [])
+            return
+        self.pending[("thickness", oes)] = self.workers.submit(
+            self.owner, app_runs.measure_pair, str(self.folder), oes, edj, asdict(self.settings)
+        )
+
     def cancel(self) -> None:
         self.workers.cancel(self.pending.values())
-        for name in self.pending:
-            self.outcomes[name] = ("error", f"{name}: cancelled", [])
-        self.pending, self.cancelled = {}, True
+        for key in [*self.pending, *(("thickness", oes) for oes, _ in self.waiting)]:
+            name = key if isinstance(key, str) else f"{key[1]} and its EDJ"
+            self.outcomes[key] = ("error", f"{name}: cancelled", [])
+        self.pending, self.waiting, self.cancelled = {}, [], True
+
+    def measured(self) -> int:
+        return sum(name in self.outcomes for name in self.names)
 
     def rows(self) -> list[dict]:
         return [self.outcomes[n][1] for n in self.names if self.outcomes.get(n, ("",))[0] == "ok"]
 
     def failures(self) -> dict[str, str]:
         return {n: o[1] for n in self.names if (o := self.outcomes.get(n)) and o[0] == "error"}
+
+    def thickness_rows(self) -> list[dict]:
+        """`dnekit thickness`'s rows of the pairs measured, in the order of the pairs."""
+        found = [self.outcomes.get(("thickness", oes), ("",)) for oes, _ in self.pairs]
+        return [outcome[1] for outcome in found if outcome[0] == "ok"]
+
+    def thickness_failures(self) -> dict[str, str]:
+        """{OES: why its pair has no thickness}."""
+        found = {oes: self.outcomes.get(("thickness", oes)) for oes, _ in self.pairs}
+        return {oes: o[1] for oes, o in found.items() if o and o[0] == "error"}
 
 
 def status(current: Run | None, name: str) -> str:
@@ -107,6 +146,7 @@ class Session:
         self.refusals = reactive.value([])  # rows of files not taken
         self.groups = reactive.value({})  # stored name: its group
         self.sheet_rows = reactive.value({})  # stored name: its sample sheet's row
+        self.pairs = reactive.value({})  # stored name: its enamel-dentine junction's
         self.phylogeny: dict = {}  # the tree added, the comparison's job and outcome
         self.run = reactive.value(None)
         self.tick = reactive.value(0)
@@ -116,6 +156,7 @@ class Session:
         self.digests: dict[str, str] = {}
         self.checking: dict[str, object] = {}  # stored name: its check job
         self.look: dict = {}  # the Show's jobs and what they gave
+        self.runs = 0  # the measurements started (each one's views and maps are its own)
         session.on_ended(self.ended)
 
     def ended(self) -> None:
@@ -130,6 +171,19 @@ class Session:
         if not target.is_relative_to(self.folder.resolve()) or target == self.folder.resolve():
             raise ParameterError("a path outside the session's folder: refused")
         return target
+
+    def new_run(self, settings) -> Run:
+        """A measurement of the added files (and their pairs): the last one's views and
+        maps, drawn with other settings, go."""
+        self.context.workers.cancel(self.look.pop("jobs", {}).values())
+        self.look = {}
+        for derived in DERIVED_FOLDERS:
+            shutil.rmtree(self.folder / derived, ignore_errors=True)
+        self.runs += 1
+        return Run(
+            self.context.workers, self.id, self.folder, self.added.get(), settings,
+            self.pairs.get(),
+        )  # fmt: skip
 
     def say(self, line: str) -> None:
         self.notes.set([*self.notes.get(), line][-6:])

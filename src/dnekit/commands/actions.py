@@ -113,36 +113,44 @@ def run_patches(args) -> int:
     return run_table(args, lambda path: batch.patch_rows(args, path))
 
 
-def run_thickness(args) -> int:
-    """Enamel thickness of one pair (`dnekit.metrics.thickness`), its tables all or none."""
-    from ..mesh.formats import load_mesh
-    from ..mesh.rvcg import rvcg_read
-    from ..metrics.registry import number
-    from ..metrics.thickness import check_pair, thickness
+def surface_pairs(surfaces: list) -> list[tuple[Path, Path]]:
+    """The (OES, EDJ) pairs of `dnekit thickness`'s files, given one pair after another."""
+    if len(surfaces) % 2:
+        raise ParameterError(
+            f"thickness takes pairs of surfaces, OES EDJ [OES EDJ ...]: {len(surfaces)} files "
+            f"given (the last, {surfaces[-1]}, has no enamel-dentine junction)"
+        )
+    return list(zip(surfaces[0::2], surfaces[1::2], strict=True))
 
-    oes, edj = (rvcg_read(load_mesh(path)) for path in (args.oes, args.edj))
-    check_pair(oes, edj)
-    result = thickness(oes, edj, args.ray)
-    row = {
-        "oes": str(args.oes),
-        "edj": str(args.edj),
-        "method": "ray" if args.ray else "closest",
-        "n_faces": len(result.face),
-        "thickness_mean": number(result.mean),
-        "thickness_median": number(result.median),
-        "thickness_max": number(result.maximum),
-        "thickness_area_weighted_mean": number(result.area_weighted_mean),
-        "thickness_times_area": number(result.weighted_area),
-    }
+
+def run_thickness(args) -> int:
+    """Enamel thickness of each pair (`dnekit.metrics.thickness`), a row a pair, the tables
+    all or none; with --keep-going a pair that fails is reported and the others kept."""
+    from ..metrics.registry import number
+
+    pairs = surface_pairs(args.surfaces)
+    if len(pairs) > 1 and (args.face_table is not None or args.vertex_table is not None):
+        raise ParameterError("--per-face and --per-vertex are tables of one pair: give one")
+    results = {}
+
+    def row_of(pair):
+        results[pair] = batch.thickness_result(*pair, args.ray)
+        return [batch.thickness_row(*pair, args.ray, results[pair])]
+
+    measured = batch.measure_each(pairs, row_of, args.keep_going, _report)
+    if not measured.rows:
+        return 1
     extra = []
+    (result, *_) = results.values()
     if args.face_table is not None:
         faces = [{"face": i, "thickness": number(v)} for i, v in enumerate(result.face)]
         extra.append((args.face_table, batch.csv_bytes(faces)))
     if args.vertex_table is not None:
         vertices = [{"vertex": i, "distance": number(v)} for i, v in enumerate(result.vertex)]
         extra.append((args.vertex_table, batch.csv_bytes(vertices)))
-    batch.write_table([row], args.output, extra)
-    return 0
+    rows = batch.spreadsheet_safe(measured.rows) if args.spreadsheet_safe else measured.rows
+    batch.write_table(rows, args.output, extra)
+    return 1 if measured.failures else 0
 
 
 def run_plot(args) -> int:

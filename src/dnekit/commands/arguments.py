@@ -16,8 +16,9 @@ from .batch import per_vertex_names
 def check_arguments(args) -> None:
     """Refuse, before any work, outputs that would overwrite an input or cannot be written,
     and duplicated bandwidths."""
-    inputs = [Path(p) for p in (*getattr(args, "meshes", []), *getattr(args, "inputs", []))]
-    for single in ("input", "mesh", "oes", "edj"):
+    several = (*getattr(args, "meshes", []), *getattr(args, "inputs", []))
+    inputs = [Path(p) for p in (*several, *getattr(args, "surfaces", []))]
+    for single in ("input", "mesh", "edj"):
         if getattr(args, single, None) is not None:
             inputs.append(getattr(args, single))
     # synth molars writes a folder; prep's OUT is positional.

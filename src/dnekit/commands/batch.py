@@ -273,6 +273,34 @@ def patch_rows(options, path) -> Rows:
     return rows
 
 
+def thickness_result(oes_path, edj_path, ray: bool):
+    """doolkit's `oedist` of one pair of files (`dnekit.metrics.thickness`), both read as
+    doolkit reads them (Rvcg): a pair whose surfaces do not overlap is refused."""
+    from ..metrics.thickness import check_pair, thickness
+
+    oes, edj = read_mesh(oes_path, True), read_mesh(edj_path, True)
+    check_pair(oes, edj)
+    return thickness(oes, edj, ray)
+
+
+def thickness_row(oes_path, edj_path, ray: bool, result=None) -> dict:
+    """`dnekit thickness`'s row of one pair: the faces' mean, median and maximum, the
+    area-weighted mean and the thickness times area summed."""
+    if result is None:
+        result = thickness_result(oes_path, edj_path, ray)
+    return {
+        "oes": str(oes_path),
+        "edj": str(edj_path),
+        "method": "ray" if ray else "closest",
+        "n_faces": len(result.face),
+        "thickness_mean": _number(result.mean),
+        "thickness_median": _number(result.median),
+        "thickness_max": _number(result.maximum),
+        "thickness_area_weighted_mean": _number(result.area_weighted_mean),
+        "thickness_times_area": _number(result.weighted_area),
+    }
+
+
 def chosen_metrics(text: str) -> list[str]:
     """The registered metrics named in a comma-separated list (or all of them)."""
     chosen = [name.strip() for name in text.split(",") if name.strip()]

@@ -215,11 +215,22 @@ def _thickness_command(commands, common) -> None:
         "enamel-dentine junction (EDJ), both read as doolkit reads them (Rvcg), averaged on "
         "each OES face over its corners, as doolkit 1.42's oedist() (Morpho's meshDist): "
         "the closest point of the EDJ, or with --ray the nearer hit along the vertex's "
-        "normal. One row: the faces' mean, median and maximum, the area-weighted mean and "
-        "the thickness times area summed.",
+        "normal. One row a pair: the faces' mean, median and maximum, the area-weighted "
+        "mean and the thickness times area summed.",
     )
-    thickness.add_argument("oes", type=Path, metavar="OES", help="outer enamel surface")
-    thickness.add_argument("edj", type=Path, metavar="EDJ", help="enamel-dentine junction")
+    thickness.add_argument(
+        "surfaces",
+        nargs="+",
+        type=Path,
+        metavar="OES EDJ",
+        help="pairs of surfaces, each outer enamel surface then its enamel-dentine junction",
+    )
+    thickness.add_argument(
+        "--keep-going",
+        action="store_true",
+        help="on a bad pair, report it and still write the other pairs' rows",
+    )
+    thickness.add_argument("--spreadsheet-safe", action="store_true", help=SPREADSHEET_SAFE_HELP)
     thickness.add_argument(
         "--ray", action="store_true", help="along each vertex's normal (Morpho's ray = TRUE)"
     )

@@ -136,11 +136,16 @@ def thickness(oes: Mesh, edj: Mesh, ray: bool = False) -> Thickness:
 
 
 def check_pair(oes: Mesh, edj: Mesh) -> None:
-    """Refuse a pair that cannot be one tooth's surfaces: surfaces that do not overlap."""
+    """Refuse a pair that cannot be one tooth's surfaces: surfaces further apart than they
+    are large (in another frame or other units; an enamel-dentine junction lies within a
+    crown's size of its outer surface, a flat one just below it)."""
     low = np.maximum(oes.vertices.min(axis=0), edj.vertices.min(axis=0))
     high = np.minimum(oes.vertices.max(axis=0), edj.vertices.max(axis=0))
-    if (low > high).any():
+    gap = float(np.linalg.norm(np.maximum(low - high, 0.0)))
+    size = max(float(np.linalg.norm(np.ptp(m.vertices, axis=0))) for m in (oes, edj))
+    if gap > size:
         raise ParameterError(
-            f"{oes.name} and {edj.name} do not overlap (their bounding boxes are apart): "
-            "an outer enamel surface and its enamel-dentine junction share one frame"
+            f"{oes.name} and {edj.name} do not overlap (their bounding boxes are {gap:.4g} "
+            f"apart, further than either is large, {size:.4g}): an outer enamel surface and "
+            "its enamel-dentine junction share one frame and units"
         )
