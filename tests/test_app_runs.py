@@ -54,8 +54,13 @@ def run_commands(folder, commands):
         ),
         app_runs.AppSettings(metrics=("dne", "rfi"), prepare="cut", cut_plane="z=2.5"),
         app_runs.AppSettings(metrics=("dne",), prepare="cut", cut_plane="-0,0,-1,2.5"),
+        app_runs.AppSettings(
+            metrics=("dne", "opcr"), prepare="crop", crop_by="slope", crop_keep="below",
+            crop_threshold=60.000000000000014,
+        ),  # fmt: skip
+        app_runs.AppSettings(metrics=("dne", "rfi"), prepare="border"),
     ],
-    ids=["as-given", "decimated", "smoothed", "cut", "cut-below"],
+    ids=["as-given", "decimated", "smoothed", "cut", "cut-below", "crop", "border"],
 )
 def test_the_recorded_commands_reproduce_the_rows_byte_for_byte(folder, settings, tmp_path):
     outcomes = [app_runs.measure_file(str(folder), name, asdict(settings)) for name in TEETH]
@@ -78,6 +83,21 @@ def test_the_recorded_commands_reproduce_the_rows_byte_for_byte(folder, settings
             assert heights.max() <= 2.5 + 1e-12
         else:
             assert heights.min() >= 2.5 - 1e-12
+    if settings.prepare in ("crop", "border"):  # doolkit's dkcrop and dkborder's remainder
+        from dnekit.mesh.formats import load_mesh
+        from dnekit.metrics.networks import face_values
+        from dnekit.prep.cutting import border_faces
+
+        for name, row in zip(TEETH, rows, strict=True):
+            given, prepared = load_mesh(folder / name), load_mesh(folder / row["file"])
+            if settings.prepare == "crop":
+                from dnekit.mesh.rvcg import rvcg_read
+
+                kept = face_values(rvcg_read(given), "slope") < settings.crop_threshold
+                assert len(prepared.faces) == kept.sum() < len(given.faces)
+            else:
+                border = border_faces(given)
+                assert len(prepared.faces) == len(given.faces) - len(border) and len(border)
     again = tmp_path / "again"
     again.mkdir()
     for name in TEETH:
@@ -166,6 +186,10 @@ def test_a_prepared_copys_name_fits_in_255_bytes():
         ({"max_file_mb": 0.0}, "^the limits must be positive numbers, a file's no larger than "
          "a session's: max_file_mb 0, max_session_mb 2000$"),
         ({"max_session_mb": float("inf"), "max_file_mb": 1.0}, "max_session_mb inf$"),
+        ({"crop_by": "colour"}, "^a crop keeps the faces above or below a threshold of slope, "
+         "inclination, orientation, elevation, angularity, dne, arc, not above of colour$"),
+        ({"crop_keep": "inside"}, "not inside of elevation$"),
+        ({"crop_threshold": float("nan")}, "^a crop's threshold is a number, not nan$"),
         ({"thickness_method": "calipers"}, "^the thickness is measured to the closest point or "
          "along the normal \\(ray\\), not 'calipers'$"),
     ],

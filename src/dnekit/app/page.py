@@ -4,6 +4,7 @@ files, the progress, the results, the plot by group and the views in the main pa
 from __future__ import annotations
 
 from ..mesh.distances import DISTANCES
+from ..metrics.networks import FACE_VALUES
 from ..metrics.registry import METRICS
 from ..presets import LOOK_CHOICES, ORIENTATIONS, PAIRED_LAYERS, SMOOTHING_METHODS
 from . import runs as app_runs
@@ -78,6 +79,8 @@ def _sidebar(settings: app_runs.AppSettings):
                 "decimate": "decimate (MeshLab's quadric)",
                 "smooth": "smooth",
                 "cut": "cut by a plane (molaR's plyPlaneCut)",
+                "crop": "crop by a face value (doolkit's dkcrop)",
+                "border": "remove the border faces (doolkit's dkborder)",
             },
             selected=settings.prepare,
         ),
@@ -95,6 +98,14 @@ def _sidebar(settings: app_runs.AppSettings):
             {"above": "above", "below": "below"},
             selected=settings.cut_keep,
         ),
+        ui.input_select("crop_by", "crop by", FACE_VALUES, selected=settings.crop_by),
+        ui.input_select(
+            "crop_keep",
+            "faces kept",
+            {"above": "above the threshold", "below": "below the threshold"},
+            selected=settings.crop_keep,
+        ),
+        ui.input_numeric("crop_threshold", "crop threshold", settings.crop_threshold),
         ui.input_select(
             "thickness_method",
             "enamel thickness of paired files",

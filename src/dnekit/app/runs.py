@@ -13,6 +13,7 @@ from __future__ import annotations
 import contextlib
 import io
 import json
+import math
 import os
 import shlex
 import warnings
@@ -26,7 +27,7 @@ from ..presets import PAPER_BANDWIDTH
 # The conventions of the programs (what `--preset`, `--opc-preset` and `--rfi-preset` take):
 # exact is dnekit's own footprint for RFI, the other metrics then molaR's.
 CONVENTIONS = ("molar", "morphotester", "doolkit", "exact")
-PREPARATIONS = ("none", "decimate", "smooth", "cut")
+PREPARATIONS = ("none", "decimate", "smooth", "cut", "crop", "border")
 # doolkit's oedist: the closest point of the enamel-dentine junction, or along the normal.
 THICKNESS_METHODS = ("closest", "ray")
 THICKNESS_TABLE = "dnekit-thickness.csv"
@@ -55,6 +56,11 @@ class AppSettings:
     smooth_iterations: int = 3
     cut_plane: str = "z=0"
     cut_keep: str = "above"
+    # doolkit's crop by a face value (the faces above or below a threshold, strictly), and
+    # its border (the faces with a corner on the boundary) removed.
+    crop_by: str = "elevation"
+    crop_keep: str = "above"
+    crop_threshold: float = 0.0
     # The enamel thickness of a file paired with its enamel-dentine junction.
     thickness_method: str = "closest"
     max_file_mb: float = 200.0
@@ -89,6 +95,15 @@ class AppSettings:
         parse_plane(self.cut_plane)  # a ParameterError saying how a plane is written
         if self.cut_keep not in ("above", "below"):
             raise ParameterError(f"a cut keeps the side above or below, not {self.cut_keep!r}")
+        from ..metrics.networks import FACE_VALUES
+
+        if self.crop_by not in FACE_VALUES or self.crop_keep not in ("above", "below"):
+            raise ParameterError(
+                f"a crop keeps the faces above or below a threshold of {', '.join(FACE_VALUES)}"
+                f", not {self.crop_keep} of {self.crop_by}"
+            )
+        if not math.isfinite(self.crop_threshold):
+            raise ParameterError(f"a crop's threshold is a number, not {self.crop_threshold}")
         if self.thickness_method not in THICKNESS_METHODS:
             raise ParameterError(
                 f"the thickness is measured to the closest point or along the normal (ray), "
@@ -226,6 +241,12 @@ def preparation_arguments(settings: AppSettings, name: str) -> list[str]:
         # --plane=VALUE: a plane such as -1,0,0,2 begins with "-", not an option
         plane = [f"--plane={settings.cut_plane}", "--keep", settings.cut_keep]
         return ["prep", "cut", *plane, "--", name, target]
+    if settings.prepare == "crop":
+        # repr: the threshold's every digit (a float read back is the same float)
+        kept = f"--{settings.crop_keep}={float(settings.crop_threshold)!r}"
+        return ["prep", "crop", "--by", settings.crop_by, kept, "--", name, target]
+    if settings.prepare == "border":
+        return ["prep", "border", "--remove", "--", name, target]
     return ["prep", "smooth", "--method", settings.smooth_method] + [
         "--iterations",
         str(settings.smooth_iterations),

@@ -99,12 +99,25 @@ def chosen_settings(state: Session, input) -> app_runs.AppSettings:
             smooth_iterations=int(input.smooth_iterations() or 0),
             cut_plane=str(input.cut_plane()),
             cut_keep=input.cut_keep(),
+            crop_by=input.crop_by(),
+            crop_keep=input.crop_keep(),
+            crop_threshold=crop_threshold(input),
             thickness_method=input.thickness_method(),
             max_file_mb=state.context.file_limit_mb(),
             max_session_mb=max(saved.max_session_mb, state.context.file_limit_mb()),
         ).checked()
     except (TypeError, ValueError, OverflowError) as error:
         raise ParameterError(f"a choice the page sent is not one offered ({error})") from None
+
+
+def crop_threshold(input) -> float:
+    """The crop's threshold; an empty field is a crop's error only (otherwise unused)."""
+    value = input.crop_threshold()
+    if value is None or value == "":
+        if input.prepare() == "crop":
+            raise ParameterError("a crop needs its threshold (a number)")
+        return app_runs.AppSettings.crop_threshold
+    return float(value)
 
 
 def measure(state: Session, input, output) -> None:
@@ -220,6 +233,9 @@ def apply_settings(settings: app_runs.AppSettings) -> None:
     ui.update_numeric("smooth_iterations", value=settings.smooth_iterations)
     ui.update_text("cut_plane", value=settings.cut_plane)
     ui.update_select("cut_keep", selected=settings.cut_keep)
+    ui.update_select("crop_by", selected=settings.crop_by)
+    ui.update_select("crop_keep", selected=settings.crop_keep)
+    ui.update_numeric("crop_threshold", value=settings.crop_threshold)
     ui.update_select("thickness_method", selected=settings.thickness_method)
 
 
