@@ -43,6 +43,41 @@ def test_a_file_is_one_pairs_surface_or_one_pairs_junction():
             paired(pairs, names, oes, edj)
 
 
+def test_a_run_measures_each_pair_after_its_files_and_says_why_one_has_no_thickness(
+    tmp_path, monkeypatch
+):
+    """The run's jobs in real workers: the pair of two good files is measured once both are
+    (its row `dnekit thickness`'s), a pair whose junction cannot be read is said."""
+    import time
+
+    from dnekit.app.runs import AppSettings
+    from dnekit.app.session import Run
+    from dnekit.app.workers import Workers
+    from dnekit.commands.batch import thickness_row
+
+    for name, path in SOURCES.items():
+        shutil.copy(path, tmp_path / name)
+    (tmp_path / "broken.ply").write_bytes(b"ply\nformat ascii 1.0\nelement vertex 3\n")
+    names = [*SOURCES, "broken.ply"]
+    workers = Workers(2)
+    try:
+        run = Run(workers, "tab", tmp_path, names, AppSettings(metrics=("dne",)),
+                  {OES: EDJ, "low.ply": "broken.ply", "gone.ply": EDJ})  # fmt: skip
+        assert run.pairs == [(OES, EDJ), ("low.ply", "broken.ply")]  # of the run's files only
+        deadline = time.monotonic() + 120
+        while (run.pending or run.waiting) and time.monotonic() < deadline:
+            run.collect()
+            time.sleep(0.1)
+        assert not run.pending and run.measured() == 4 and list(run.failures()) == ["broken.ply"]
+        monkeypatch.chdir(tmp_path)  # the row names the files as the app's folder holds them
+        assert run.thickness_rows() == [thickness_row(OES, EDJ, False)]
+        assert run.thickness_failures() == {
+            "low.ply": "low.ply and its EDJ broken.ply: no thickness, broken.ply was not measured"
+        }
+    finally:
+        workers.stop()
+
+
 def run_recorded(folder: Path, record: dict) -> None:
     for command in record["commands"]:
         words = shlex.split(command)

@@ -71,7 +71,7 @@ class Run:
     def _start_pair(self, oes: str, edj: str) -> None:
         failed = [n for n in (oes, edj) if self.outcomes[n][0] != "ok"]
         if failed:
-            why = f"{oes} and its EDJ {edj}: not measured, {failed[0]} was not"
+            why = f"{oes} and its EDJ {edj}: no thickness, {failed[0]} was not measured"
             self.outcomes[("thickness", oes)] = ("error", why, [])
             return
         self.pending[("thickness", oes)] = self.workers.submit(
