@@ -55,7 +55,10 @@ def run_commands(folder, commands):
         app_runs.AppSettings(metrics=("dne", "rfi"), prepare="cut", cut_plane="z=2.5"),
         app_runs.AppSettings(metrics=("dne",), prepare="cut", cut_plane="-0,0,-1,2.5"),
         app_runs.AppSettings(
-            metrics=("dne", "opcr"), prepare="crop", crop_by="slope", crop_keep="below",
+            metrics=("dne", "opcr"),
+            prepare="crop",
+            crop_by="slope",
+            crop_keep="below",
             crop_threshold=60.000000000000014,
         ),  # fmt: skip
         app_runs.AppSettings(metrics=("dne", "rfi"), prepare="border"),
