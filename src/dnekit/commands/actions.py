@@ -131,17 +131,18 @@ def run_thickness(args) -> int:
     pairs = surface_pairs(args.surfaces)
     if len(pairs) > 1 and (args.face_table is not None or args.vertex_table is not None):
         raise ParameterError("--per-face and --per-vertex are tables of one pair: give one")
-    results = {}
+    kept = []  # one pair's values, for its per-face and per-vertex tables (not thousands)
 
     def row_of(pair):
-        results[pair] = batch.thickness_result(*pair, args.ray)
-        return [batch.thickness_row(*pair, args.ray, results[pair])]
+        result = batch.thickness_result(*pair, args.ray)
+        kept[:] = [result] if len(pairs) == 1 else []
+        return [batch.thickness_row(*pair, args.ray, result)]
 
     measured = batch.measure_each(pairs, row_of, args.keep_going, _report)
     if not measured.rows:
         return 1
     extra = []
-    (result, *_) = results.values()
+    result = kept[0] if kept else None
     if args.face_table is not None:
         faces = [{"face": i, "thickness": number(v)} for i, v in enumerate(result.face)]
         extra.append((args.face_table, batch.csv_bytes(faces)))
