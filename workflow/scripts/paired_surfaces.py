@@ -6,9 +6,7 @@ specimen."""
 import pandas as pd
 
 import dnekit
-from dnekit.mesh.formats import load_mesh
-from dnekit.mesh.rvcg import rvcg_read
-from dnekit.metrics.thickness import check_pair, thickness
+from dnekit.commands.batch import thickness_result
 from dnekit.study.jobs import workflow_job
 from dnekit.writing import write_atomically
 
@@ -20,9 +18,7 @@ with workflow_job(snakemake, "paired surfaces") as log:
     for specimen, oes_path, edj_path in zip(
         params.specimens, snakemake.input.oes, snakemake.input.edj, strict=True
     ):
-        oes, edj = (rvcg_read(load_mesh(path)) for path in (oes_path, edj_path))
-        check_pair(oes, edj)
-        result = thickness(oes, edj)
+        result = thickness_result(oes_path, edj_path, ray=False)  # as `dnekit thickness`
         row = {
             "specimen_id": specimen,
             "thickness_mean": result.mean,
