@@ -242,6 +242,19 @@ def test_rfi_stop_in_the_command_line(tmp_path, capsys):
     assert rows[1]["alpha_stop"] == f"alpha adjustment required ({ALONE})"
     assert rows[1]["rfi"] == rows[1]["area_2d"] == rows[1]["alpha_adjustment_needed"] == ""
     assert rows[1]["area_3d"] == "" and rows[1]["gamma"] != ""
+    # What the message advises: molaR's alpha search passes on signdne_low (molaR's own
+    # findAlpha's alpha, tests/data/alphahull); on Hills it fails as molaR's does, and the
+    # exact footprint measures it.
+    low = MESHES / "signdne_low.ply"
+    assert main(["rfi", "--preset", "molar", str(low)]) == 1
+    said = capsys.readouterr().err
+    assert "--find-alpha searches an alpha that passes" in said and "--preset exact" in said
+    assert main(["rfi", "--preset", "molar", "--find-alpha", str(low), "-o", str(output)]) == 0
+    (row,) = csv.DictReader(open(output))
+    assert float(row["alpha"]) == pytest.approx(0.152, abs=1e-12) and float(row["rfi"]) > 0
+    assert main(["rfi", "--preset", "exact", str(hills), "-o", str(output)]) == 0
+    (row,) = csv.DictReader(open(output))
+    assert float(row["rfi"]) > 0
 
 
 def test_the_loops_shortcut_decides_as_the_loop_does():

@@ -356,8 +356,15 @@ def _alpha_hull_result(mesh: Mesh, alpha: float, find: bool) -> RFIResult:
             stacklevel=3,
         )
     if footprint.stops:
+        advice = (
+            "" if find else "; --find-alpha searches an alpha that passes, as molaR's findAlpha"
+        )
         raise MolarStop(
-            f"molaR's RFI stops at alpha {alpha}: {footprint.reason}", mesh.path, footprint.reason
+            f"molaR's RFI stops at alpha {alpha}: {footprint.reason}{advice}; dnekit's exact "
+            "footprint measures any open crown (--preset exact; in dnekit metrics, "
+            "--rfi-preset exact)",
+            mesh.path,
+            footprint.reason,
         )
     area_3d = vcg_area(mesh.vertices, mesh.faces)
     return RFIResult(
@@ -420,27 +427,27 @@ def rfi(
     if not (np.isfinite(extent) and extent > 0):
         raise MeshError("the mesh has no extent (all vertices at one point)", mesh.path)
     vertices = (mesh.vertices - mesh.vertices.mean(axis=0)) / extent
-    area_3d = 0.5 * float(np.linalg.norm(face_cross_products(vertices, mesh.faces), axis=1).sum())
     if not _projected_triangle_areas(vertices, mesh.faces).sum() > 0:
         raise MeshError(
             "the projection onto the XY plane has no area: RFI needs the occlusal plane in XY",
             mesh.path,
         )
-    area_3d *= extent * extent
+    if projection == "alpha_hull":  # molaR's own 3D area (Rvcg's), and its stop
+        return _alpha_hull_result(mesh, alpha, find)
+    if projection in ("concave_hull", "convex_hull"):  # doolkit's own areas
+        area_3d, area_2d = _doolkit_areas(mesh, projection)
+        return _result(area_3d, area_2d)
+    cross = face_cross_products(vertices, mesh.faces)
+    area_3d = 0.5 * float(np.linalg.norm(cross, axis=1).sum()) * (extent * extent)
     if projection == "exact":
         # projected_area takes its own unit frame.
         area_2d = projected_area(mesh.vertices, mesh.faces, workers)
-    elif projection == "raster":
+    else:
         # MorphoTester's picture has margins and a scale bar in the file's own units.
         area_2d = raster_projected_area(mesh.vertices, mesh.faces)
-    elif projection in ("concave_hull", "convex_hull"):
-        area_3d, area_2d = _doolkit_areas(mesh, projection)
-    else:
-        return _alpha_hull_result(mesh, alpha, find)
+    return _result(area_3d, area_2d)
+
+
+def _result(area_3d: float, area_2d: float) -> RFIResult:
     ratio = area_3d / area_2d
-    return RFIResult(
-        rfi=0.5 * math.log(ratio),
-        ratio=ratio,
-        area_3d=area_3d,
-        area_2d=area_2d,
-    )
+    return RFIResult(rfi=0.5 * math.log(ratio), ratio=ratio, area_3d=area_3d, area_2d=area_2d)
