@@ -132,6 +132,14 @@ def test_the_thickness_command_writes_its_tables_all_or_none(tmp_path, capsys):
     assert not out.exists() and not per_face.exists()
 
 
+def test_a_pair_in_two_frames_is_refused_and_a_flat_junction_below_is_not():
+    oes, edj = bumpy_shell()  # a flat junction 0.2-0.4 below: boxes apart in z, yet a pair
+    assert thickness(oes, edj).maximum < 0.41
+    far = Mesh(edj.vertices + [0.0, 0.0, -50.0], edj.faces)  # another frame
+    with pytest.raises(ParameterError, match="do not overlap .* further than either is large"):
+        thickness(oes, far)
+
+
 def test_an_empty_surface_is_refused():
     oes, edj = bumpy_shell()
     with pytest.raises(MeshError, match="enamel-dentine junction has no faces"):

@@ -6,7 +6,9 @@ specimen."""
 import pandas as pd
 
 import dnekit
-from dnekit.commands.batch import thickness_result
+from dnekit.mesh.formats import load_mesh
+from dnekit.mesh.rvcg import rvcg_read
+from dnekit.metrics.thickness import thickness
 from dnekit.study.jobs import workflow_job
 from dnekit.writing import write_atomically
 
@@ -18,7 +20,8 @@ with workflow_job(snakemake, "paired surfaces") as log:
     for specimen, oes_path, edj_path in zip(
         params.specimens, snakemake.input.oes, snakemake.input.edj, strict=True
     ):
-        result = thickness_result(oes_path, edj_path, ray=False)  # as `dnekit thickness`
+        # read as doolkit reads them (Rvcg), as `dnekit thickness` reads them
+        result = thickness(*(rvcg_read(load_mesh(path)) for path in (oes_path, edj_path)))
         row = {
             "specimen_id": specimen,
             "thickness_mean": result.mean,

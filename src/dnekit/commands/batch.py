@@ -276,11 +276,9 @@ def patch_rows(options, path) -> Rows:
 def thickness_result(oes_path, edj_path, ray: bool):
     """doolkit's `oedist` of one pair of files (`dnekit.metrics.thickness`), both read as
     doolkit reads them (Rvcg): a pair whose surfaces do not overlap is refused."""
-    from ..metrics.thickness import check_pair, thickness
+    from ..metrics.thickness import thickness
 
-    oes, edj = read_mesh(oes_path, True), read_mesh(edj_path, True)
-    check_pair(oes, edj)
-    return thickness(oes, edj, ray)
+    return thickness(read_mesh(oes_path, True), read_mesh(edj_path, True), ray)
 
 
 def thickness_row(oes_path, edj_path, ray: bool, result=None) -> dict:

@@ -314,10 +314,9 @@ def map_of(
     note = "crown turned by its cervical margin" if orient == "cervix" else ""
     layers = mesh_layers(shown, bandwidth, distance, workers)
     if edj is not None:
-        from ..metrics.thickness import check_pair, thickness
+        from ..metrics.thickness import thickness
 
         junction = turn.apply(edj) if turn is not None else edj
-        check_pair(shown, junction)
         result = thickness(shown, junction, ray)
         layers = dataclasses.replace(layers, face_thickness=result.face, thickness_mean=result.mean)
     return render_map(layers, layer, path, note=note, **options)

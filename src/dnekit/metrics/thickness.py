@@ -105,7 +105,8 @@ def ray_distances(points: np.ndarray, normals: np.ndarray, surface: Mesh) -> np.
 
 
 def thickness(oes: Mesh, edj: Mesh, ray: bool = False) -> Thickness:
-    """doolkit's `oedist(oes, edj, ray)` with its vertex distances and summaries.
+    """doolkit's `oedist(oes, edj, ray)` with its vertex distances and summaries; a pair
+    that cannot be one tooth's surfaces is refused first (`check_pair`).
 
     Examples
     --------
@@ -123,6 +124,7 @@ def thickness(oes: Mesh, edj: Mesh, ray: bool = False) -> Thickness:
             raise MeshError(f"the {what} has no faces", mesh.path)
         if not np.isfinite(mesh.vertices).all():
             raise MeshError(f"the {what} has coordinates that are not finite", mesh.path)
+    check_pair(oes, edj)
     distances = closest_distances(oes.vertices, edj)
     if ray:
         # Rvcg's normals, made unit length in double precision: the rays' t are lengths.
