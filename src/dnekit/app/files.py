@@ -150,6 +150,7 @@ def groups_from_sheet(state: Session, info, column: str) -> None:
     groups, matched = dict(state.groups.get()), 0
     rows = dict(state.sheet_rows.get())
     pairs = dict(state.pairs.get())
+    stored_by_given = {state.given.get(n, n): n for n in state.added.get()}
     for name in state.added.get():
         as_given = state.given.get(name, name)
         found = by_name.get(as_given, by_id.get(Path(as_given).stem))
@@ -158,7 +159,7 @@ def groups_from_sheet(state: Session, info, column: str) -> None:
         k = rows_by_name.get(as_given, rows_by_id.get(Path(as_given).stem))
         if k is not None:  # the sheet's other columns (the taxa of a comparison with a tree)
             rows[name] = {c: str(sheet[c].iloc[k]) for c in ("genus", "diet")}
-        junction = sheet_junction(state, sheet, k)
+        junction = stored_by_given.get(sheet_junction(sheet, k))
         if junction is not None:
             try:
                 pairs = paired(pairs, state.added.get(), name, junction)
@@ -175,15 +176,14 @@ def groups_from_sheet(state: Session, info, column: str) -> None:
     state.bump()
 
 
-def sheet_junction(state: Session, sheet, k: int | None) -> str | None:
-    """The added file that row `k` of a sample sheet names as its specimen's enamel-dentine
-    junction (its `edj_path` ends in the file's name), or None."""
+def sheet_junction(sheet, k: int | None) -> str | None:
+    """The file name that row `k` of a sample sheet gives its specimen's enamel-dentine
+    junction (the last part of its `edj_path`), or None."""
     from ..study.sheet import PAIRED
 
     if k is None or PAIRED not in sheet.columns or not sheet[PAIRED].iloc[k]:
         return None
-    wanted = Path(str(sheet[PAIRED].iloc[k]).replace("\\", "/")).name
-    return next((n for n in state.added.get() if state.given.get(n, n) == wanted), None)
+    return Path(str(sheet[PAIRED].iloc[k]).replace("\\", "/")).name
 
 
 def files_table(state: Session):
@@ -191,12 +191,13 @@ def files_table(state: Session):
 
     state.tick.get()
     found, current, groups = state.checks.get(), state.run.get(), state.groups.get()
+    junctions = junction_cells(state.pairs.get())
     rows = [
         {
             **{c: found[n].get(c, "") for c in CHECK_SHOWN},
             "file": n,
             "group": groups.get(n, ""),
-            "edj": shown_junction(state, n),
+            "edj": junctions.get(n, ""),
             "status": status(current, n),
         }
         for n in state.added.get()
@@ -209,13 +210,10 @@ def files_table(state: Session):
     return pd.DataFrame(rows, columns=[*CHECK_SHOWN, "status"])
 
 
-def shown_junction(state: Session, name: str) -> str:
-    """The files' grid's `edj` cell: the file's enamel-dentine junction, or which file's
-    junction it is."""
-    pairs = state.pairs.get()
-    if name in pairs:
-        return pairs[name]
-    return next((f"(the EDJ of {o})" for o, e in pairs.items() if e == name), "")
+def junction_cells(pairs: dict[str, str]) -> dict[str, str]:
+    """The files' grid's `edj` cells: each outer surface's junction, and each junction's
+    outer surface."""
+    return {**{e: f"(the EDJ of {o})" for o, e in pairs.items()}, **pairs}
 
 
 def typed_group(state: Session, patch) -> str:
@@ -237,7 +235,7 @@ def typed_group(state: Session, patch) -> str:
         except ParameterError as error:
             raise SafeException(str(error)) from None
         state.bump()
-        return shown_junction(state, names[row])
+        return junction_cells(state.pairs.get()).get(names[row], "")
     state.groups.set({**state.groups.get(), names[row]: text})
     return text
 
