@@ -65,6 +65,7 @@ class ShinyClient:
                 message = json.loads(self.socket.recv(timeout=left))
             except TimeoutError:
                 return
+            self.received = getattr(self, "received", 0) + 1
             self.values.update(message.get("values") or {})
             if message.get("inputMessages"):
                 self.last_input_messages = message["inputMessages"]

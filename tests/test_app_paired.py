@@ -122,6 +122,11 @@ def test_paired_files_are_measured_recorded_and_mapped_as_the_commands_do(tmp_pa
         client.wait_for(done, 120, "the run")
         client.wait_for(lambda c: c.table("thickness"), 20, "the thickness table")
         assert client.text("thickness_progress") == "Enamel thickness of 1 of 1 pairs."
+        # All done, the poll's timer stops: an idle page is sent nothing.
+        client.pump(1.0)
+        before = client.received
+        client.pump(2.0)
+        assert client.received == before
         (row,) = client.table("thickness")
         assert (row["oes"], row["edj"], row["method"]) == (OES, EDJ, "closest")
         # doolkit 1.42.2's oedist of this pair (tests/data/networks/oedist.tsv), to 6 digits

@@ -11,7 +11,7 @@ from ..presets import PAIRED_LAYERS
 from . import jobs as app_jobs
 from . import runs as app_runs
 from .files import measured_groups
-from .session import POLL_SECONDS, Session, fitted_filename, outcome_of
+from .session import Session, fitted_filename, outcome_of
 
 
 def offered_files(state: Session) -> dict[str, str]:
@@ -224,6 +224,7 @@ def plot_by_group(state: Session, input, output) -> None:
     def _plot():
         try:
             drawn["job"] = job(".png")
+            state.watched.add(drawn["job"])
         except ParameterError as error:
             state.say(f"Not plotted: {error}")
         state.bump()
@@ -234,8 +235,7 @@ def plot_by_group(state: Session, input, output) -> None:
         future = drawn.get("job")
         if future is None:
             return None
-        if not future.done():
-            reactive.invalidate_later(POLL_SECONDS)
+        if not future.done():  # drawn again when the poll sees the job end
             return None
         kind, value = outcome_of(future)
         if kind != "ok":

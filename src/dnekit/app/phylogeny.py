@@ -8,7 +8,7 @@ from __future__ import annotations
 from ..errors import ParameterError
 from ..study.compare import MODELS
 from .page import TAXON_COLUMNS, TREE_SUFFIXES
-from .session import POLL_SECONDS, Session, finished, outcome_of
+from .session import Session, finished, outcome_of
 from .uploads import Refused, clean_name
 
 TREE_BYTES = 5_000_000
@@ -83,6 +83,7 @@ def phylogeny(state: Session, input, output) -> None:
         try:
             state.phylogeny["job"] = _start(state, input)
             state.phylogeny["outcome"] = None
+            state.watched.add(state.phylogeny["job"])
         except ParameterError as error:
             state.say(f"Not compared: {error}")
         state.bump()
@@ -93,8 +94,7 @@ def phylogeny(state: Session, input, output) -> None:
         job, outcome = state.phylogeny.get("job"), _outcome(state)
         if job is None:
             return "Add a tree, a sample sheet (its taxa) and groups, then Compare."
-        if outcome is None:
-            reactive.invalidate_later(POLL_SECONDS)
+        if outcome is None:  # drawn again when the poll sees the job end
             return "Comparing with the tree..."
         kind, value = outcome
         if kind != "ok":
@@ -111,8 +111,6 @@ def phylogeny(state: Session, input, output) -> None:
 
         state.tick.get()
         outcome = _outcome(state)
-        if outcome is None and state.phylogeny.get("job") is not None:
-            reactive.invalidate_later(POLL_SECONDS)  # until the job is done
         if outcome is None or outcome[0] != "ok":
             return render.DataGrid(pd.DataFrame())
         shown = [

@@ -51,12 +51,24 @@ def server_for(context):
 
 
 def poll(state: Session) -> None:
-    """The jobs' outcomes taken as they finish, and the uploads refused on the way."""
+    """The jobs' outcomes taken as they finish, and the uploads refused on the way.
+
+    One timer polls the session while something is under way, and nothing else invalidates
+    the effect that holds it: anything started bumps `tick`, which only wakes the poller
+    (`polling`). (Shiny prints a CancelledError's traceback when a context whose timer has
+    fired is invalidated by something else while the timer waits for the reactive lock.)"""
     from shiny import reactive
 
     @reactive.effect
+    def _wake():
+        state.tick.get()  # anything started (a check, a run, a Show, an upload, a job)
+        with reactive.isolate():
+            state.polling.set(True)  # no change, and so no invalidation, while polling
+
+    @reactive.effect
     def _poll():
-        state.tick.get()  # anything started (a check, a run, a Show, an upload) wakes it
+        if not state.polling.get():
+            return
         with reactive.isolate():
             changed = take_checks(state)
             current = state.run.get()
@@ -68,10 +80,16 @@ def poll(state: Session) -> None:
                 state.refusals.set([*state.refusals.get(), refusal_row(reason)])
                 state.say(f"Not added: {reason}")
                 changed = True
+            finished_jobs = {job for job in state.watched if job.done()}
+            state.watched -= finished_jobs  # the phylogeny's and the plot's, drawn on a bump
+            changed = changed or bool(finished_jobs)
             running = current is not None and bool(current.pending)
             busy = state.checking or running or state.look.get("jobs") or state.uploads.busy()
+            busy = bool(busy or state.watched)
             if changed:
                 state.bump()
+            if not busy:
+                state.polling.set(False)  # reruns this effect once, which returns at once
         # Nothing is sent to an idle page: it is polled only while something is under way.
         if busy:
             reactive.invalidate_later(POLL_SECONDS)

@@ -150,6 +150,8 @@ class Session:
         self.phylogeny: dict = {}  # the tree added, the comparison's job and outcome
         self.run = reactive.value(None)
         self.tick = reactive.value(0)
+        self.polling = reactive.value(False)  # whether `server.poll`'s timer runs
+        self.watched: set = set()  # other jobs whose end the poll bumps `tick` for
         self.notes = reactive.value([])
         self.given: dict[str, str] = {}  # stored name: the name the browser gave
         self.keys: dict[str, str] = {}  # stored name: the key of its derived files
